@@ -1,0 +1,4 @@
+//! brAIIn's simulator and tools: a headless world that stands in for the Spring engine, the thesis'
+//! experiments, and the real-engine match runner behind the `braiin` command.
+
+pub mod engine;

@@ -1,0 +1,262 @@
+//! The narrow interface between the AI and whatever runs it.
+//!
+//! Two things implement [`Game`]: the real engine (a safe wrapper over the Spring callback table, in
+//! `ffi`) and the frame-stepped simulator (`braiin-sim`). The AI sees nothing else of its host, so
+//! everything it needs is here and nothing more. Positions use the engine's convention: `x` and `z`
+//! span the map's ground plane in elmos (8 per map square), `y` is height.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// A unit's id, as the host hands it out. Unique per game, reused only after the unit died.
+pub type UnitId = i32;
+
+/// A unit type's id. Valid ids start at 1; the host never receives an id it did not hand out.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct UnitDefId(pub i32);
+
+/// A position in the world, in elmos.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Pos {
+    pub x: f32,
+    pub y: f32,
+    pub z: f32,
+}
+
+impl Pos {
+    pub const fn new(x: f32, y: f32, z: f32) -> Self {
+        Pos { x, y, z }
+    }
+
+    /// Distance on the ground plane, ignoring height.
+    pub fn distance_2d(self, other: Pos) -> f32 {
+        ((self.x - other.x).powi(2) + (self.z - other.z).powi(2)).sqrt()
+    }
+}
+
+/// The two resources of TA-like games.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Resource {
+    Metal,
+    Energy,
+}
+
+impl Resource {
+    pub const ALL: [Resource; 2] = [Resource::Metal, Resource::Energy];
+}
+
+/// One resource of a team's economy. Rates are per game second.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ResourceState {
+    pub current: f32,
+    pub income: f32,
+    pub usage: f32,
+    pub storage: f32,
+}
+
+impl ResourceState {
+    /// Income minus usage.
+    pub fn gain(&self) -> f32 {
+        self.income - self.usage
+    }
+}
+
+/// A weapon of a unit type.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct WeaponDef {
+    pub name: String,
+    /// Reach in elmos.
+    pub range: f32,
+    /// Damage of one salvo against ordinary armour.
+    pub damage: f32,
+    /// Seconds between salvos.
+    pub reload_time: f32,
+}
+
+impl WeaponDef {
+    /// Damage per second against ordinary armour.
+    pub fn dps(&self) -> f32 {
+        if self.reload_time > 0.0 {
+            self.damage / self.reload_time
+        } else {
+            self.damage
+        }
+    }
+}
+
+/// What the AI knows of a unit type. Read once at start; every property the AI's classification and
+/// economy model need, so no unit names are ever hard-coded.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct UnitDef {
+    pub id: UnitDefId,
+    /// The internal name (e.g. `armcom`).
+    pub name: String,
+    /// The name shown to players.
+    pub human_name: String,
+    pub metal_cost: f32,
+    pub energy_cost: f32,
+    /// Build time in the engine's work units: seconds to build = build_time / builder's worker_time.
+    pub build_time: f32,
+    /// Build power; 0 for non-builders.
+    pub worker_time: f32,
+    pub max_health: f32,
+    /// Maximum speed in elmos per second; 0 for buildings.
+    pub speed: f32,
+    /// Metal extraction depth (TA's `extractsmetal`); > 0 for metal extractors.
+    pub extracts_metal: f32,
+    /// Resources made per second without conditions (e.g. a solar collector's energy).
+    pub metal_make: f32,
+    pub energy_make: f32,
+    /// Resources drawn per second while active.
+    pub metal_upkeep: f32,
+    pub energy_upkeep: f32,
+    /// Storage this unit adds to its team.
+    pub metal_storage: f32,
+    pub energy_storage: f32,
+    pub is_builder: bool,
+    pub can_move: bool,
+    /// The game's commander flag (TA-like games mark the start unit so).
+    pub is_commander: bool,
+    /// Unit types this one can build (empty for non-builders).
+    pub build_options: Vec<UnitDefId>,
+    pub weapons: Vec<WeaponDef>,
+    /// Footprint in map squares (x, z).
+    pub footprint: (i32, i32),
+}
+
+impl UnitDef {
+    /// Sum of the weapons' damage per second.
+    pub fn dps(&self) -> f32 {
+        self.weapons.iter().map(WeaponDef::dps).sum()
+    }
+
+    /// Longest weapon range, 0 without weapons.
+    pub fn max_range(&self) -> f32 {
+        self.weapons.iter().map(|w| w.range).fold(0.0, f32::max)
+    }
+}
+
+/// A unit as seen now: one of ours, or an enemy in line of sight or radar.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct UnitInfo {
+    pub id: UnitId,
+    /// `None` for an enemy seen only on radar (its type is unknown).
+    pub def: Option<UnitDefId>,
+    pub pos: Pos,
+    pub health: f32,
+    pub max_health: f32,
+    /// Construction progress in [0, 1]; 1 for finished units.
+    pub build_progress: f32,
+    pub team: i32,
+}
+
+impl UnitInfo {
+    pub fn is_finished(&self) -> bool {
+        self.build_progress >= 1.0
+    }
+}
+
+/// The map the game is played on.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MapInfo {
+    /// Width (x) and height (z) in elmos.
+    pub width: f32,
+    pub height: f32,
+    /// Centres of the metal spots, from the engine's resource-spot query.
+    pub metal_spots: Vec<Pos>,
+    /// Where our team starts.
+    pub start_pos: Pos,
+}
+
+/// An order to one of our units. Orders are asynchronous: a successful [`Game::order`] means the host
+/// queued it, not that it was carried out; completion arrives later as an event.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Order {
+    /// Build a unit of the given type at a position (`facing`: 0 south, 1 east, 2 north, 3 west).
+    Build { def: UnitDefId, pos: Pos, facing: i32 },
+    Move(Pos),
+    Attack(UnitId),
+    /// Move, attacking what is met on the way.
+    Fight(Pos),
+    Patrol(Pos),
+    Guard(UnitId),
+    Repair(UnitId),
+    Stop,
+}
+
+/// Why a call to the host failed. Never a panic: the AI logs these and carries on.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum GameError {
+    #[error("unit {0} is not ours or does not exist")]
+    UnknownUnit(UnitId),
+    #[error("unknown unit def {0:?}")]
+    UnknownUnitDef(UnitDefId),
+    #[error("the host refused the order ({0})")]
+    OrderRefused(String),
+    #[error("the host call failed: {0}")]
+    CallFailed(String),
+}
+
+/// The events the AI reacts to, decoded from the host's raw events.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Event {
+    /// The game starts for this AI.
+    Init { team: i32 },
+    /// The AI is being unloaded (`reason` as the host gives it).
+    Release { reason: i32 },
+    /// A game frame passed (30 frames per game second).
+    Update { frame: i32 },
+    UnitCreated { unit: UnitId, builder: Option<UnitId> },
+    UnitFinished { unit: UnitId },
+    UnitIdle { unit: UnitId },
+    UnitMoveFailed { unit: UnitId },
+    UnitDamaged { unit: UnitId, attacker: Option<UnitId>, damage: f32 },
+    UnitDestroyed { unit: UnitId, attacker: Option<UnitId> },
+    /// A unit of ours changed team (given away or captured).
+    UnitGiven { unit: UnitId, old_team: i32, new_team: i32 },
+    EnemyEnterLos { enemy: UnitId },
+    EnemyLeaveLos { enemy: UnitId },
+    EnemyEnterRadar { enemy: UnitId },
+    EnemyLeaveRadar { enemy: UnitId },
+    EnemyDamaged { enemy: UnitId, attacker: Option<UnitId>, damage: f32 },
+    EnemyDestroyed { enemy: UnitId, attacker: Option<UnitId> },
+    EnemyCreated { enemy: UnitId },
+    EnemyFinished { enemy: UnitId },
+    /// A command of a unit finished (`command_id` as the host numbers commands).
+    CommandFinished { unit: UnitId, command_id: i32 },
+    /// A text message from a player.
+    Message { player: i32, text: String },
+}
+
+/// What the AI may ask of and tell its host.
+pub trait Game {
+    /// Current game frame (30 per game second).
+    fn frame(&self) -> i32;
+    /// Our team's id.
+    fn team(&self) -> i32;
+    /// The game's name (e.g. "brAIIn Test Game").
+    fn game_name(&self) -> String;
+    /// One resource of our team's economy.
+    fn economy(&self, resource: Resource) -> Result<ResourceState, GameError>;
+    /// Every unit type of the game, read once at start.
+    fn unit_defs(&self) -> Vec<UnitDef>;
+    /// The map: size, metal spots, our start position.
+    fn map(&self) -> MapInfo;
+    /// Our units, finished or under construction.
+    fn own_units(&self) -> Vec<UnitInfo>;
+    /// Enemy units in line of sight or radar.
+    fn enemy_units(&self) -> Vec<UnitInfo>;
+    /// One unit, ours or a visible enemy; `None` if unknown or out of sight.
+    fn unit(&self, id: UnitId) -> Option<UnitInfo>;
+    /// The closest position near `near` where a unit of type `def` can be built, within `radius`
+    /// elmos; `None` if there is none.
+    fn find_build_site(&self, def: UnitDefId, near: Pos, radius: f32) -> Option<Pos>;
+    /// Give one of our units an order, replacing its queue.
+    fn order(&mut self, unit: UnitId, order: Order) -> Result<(), GameError>;
+    /// Tell other players something in the game's chat or console (for debugging aids).
+    fn say(&mut self, text: &str);
+    /// A directory where this AI may keep files across games (learned tables); `None` if none.
+    fn data_dir(&self) -> Option<std::path::PathBuf>;
+    /// A lobby option (a key of AIOptions.lua) as text; `None` if unset.
+    fn option(&self, key: &str) -> Option<String>;
+}

@@ -1,0 +1,178 @@
+//! `cargo xtask <task>`: the project's tasks, runnable on a fresh Debian 12 machine with only the Rust
+//! toolchain. Each task first installs the Debian packages it needs (as root, or through sudo).
+//!
+//! - `setup [--engine]`: libclang (bindgen); with `--engine` also the Spring engine and its source
+//!   package's AI interface headers (for the ABI test).
+//! - `train [ARGS…]`: the main job: offline learning in the simulator (`braiin train ARGS…`).
+//! - `test [ARGS…]`: the whole test suite, real-engine tests included (`cargo test` ARGS…).
+//! - `lint`: `cargo fmt --check` and `cargo clippy -D warnings`.
+//! - `install [--data-dir DIR]`: build the release library and install it as a Spring Skirmish AI.
+
+use std::env;
+use std::path::{Path, PathBuf};
+use std::process::{exit, Command};
+
+/// Debian packages every build needs (bindgen loads libclang).
+const BUILD_PACKAGES: &[&str] = &["libclang-dev"];
+/// Debian packages the real-engine tests need: the engine, and dpkg-dev for `apt-get source`.
+const ENGINE_PACKAGES: &[&str] = &["spring", "dpkg-dev", "xz-utils"];
+
+fn main() {
+    let mut args = env::args().skip(1);
+    let task = args.next().unwrap_or_default();
+    let rest: Vec<String> = args.collect();
+    let result = match task.as_str() {
+        "setup" => setup(rest.iter().any(|a| a == "--engine")).map(|_| ()),
+        "train" => setup(false).and_then(|_| {
+            cargo(&["run", "--release", "-p", "braiin-sim", "--bin", "braiin", "--", "train"], &rest, &[])
+        }),
+        "test" => setup(true).and_then(|source| {
+            let source = source.expect("setup(true) yields the engine source");
+            let env = [("SPRING_SOURCE_DIR", source.display().to_string())];
+            cargo(&["build", "--release", "-p", "braiin", "-p", "braiin-sim"], &[], &env)?;
+            cargo(&["test", "--workspace", "--all-targets"], &rest, &env)
+        }),
+        "lint" => setup(false).and_then(|_| {
+            cargo(&["fmt", "--all", "--", "--check"], &[], &[])?;
+            cargo(&["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"], &[], &[])
+        }),
+        "install" => setup(false).and_then(|_| {
+            cargo(&["build", "--release", "-p", "braiin", "-p", "braiin-sim"], &[], &[])?;
+            let braiin = target_dir().join("release").join("braiin");
+            run(Command::new(braiin).arg("install").args(&rest))
+        }),
+        _ => {
+            eprintln!("usage: cargo xtask <setup [--engine] | train [ARGS…] | test [ARGS…] | lint | install [--data-dir DIR]>");
+            exit(2)
+        }
+    };
+    if let Err(message) = result {
+        eprintln!("xtask {task}: {message}");
+        exit(1);
+    }
+}
+
+fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace").to_path_buf()
+}
+
+fn target_dir() -> PathBuf {
+    env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| workspace_root().join("target"))
+}
+
+/// Install what is missing; with `engine`, return the unpacked engine source directory.
+fn setup(engine: bool) -> Result<Option<PathBuf>, String> {
+    let mut wanted: Vec<&str> = BUILD_PACKAGES.to_vec();
+    if engine {
+        wanted.extend_from_slice(ENGINE_PACKAGES);
+    }
+    let missing: Vec<&str> = wanted.into_iter().filter(|p| !is_installed(p)).collect();
+    if !missing.is_empty() {
+        eprintln!("xtask: installing Debian packages {missing:?}");
+        apt(&["update"])?;
+        let mut install = vec!["install", "-y", "--no-install-recommends"];
+        install.extend(&missing);
+        apt(&install)?;
+    }
+    if engine {
+        engine_source().map(Some)
+    } else {
+        Ok(None)
+    }
+}
+
+fn is_installed(package: &str) -> bool {
+    Command::new("dpkg-query")
+        .args(["-W", "-f=${Status}", package])
+        .output()
+        .map(|o| String::from_utf8_lossy(&o.stdout).contains("install ok installed"))
+        .unwrap_or(false)
+}
+
+fn is_root() -> bool {
+    Command::new("id").arg("-u").output().map(|o| o.stdout.starts_with(b"0")).unwrap_or(false)
+}
+
+fn apt(args: &[&str]) -> Result<(), String> {
+    let mut command = if is_root() {
+        Command::new("apt-get")
+    } else {
+        let mut sudo = Command::new("sudo");
+        sudo.arg("apt-get");
+        sudo
+    };
+    command.env("DEBIAN_FRONTEND", "noninteractive").args(args);
+    run(&mut command)
+}
+
+/// The engine's own source (Debian's source package of the installed spring), unpacked once under
+/// the target directory. Its AI interface headers are what the ABI test compares ours with.
+fn engine_source() -> Result<PathBuf, String> {
+    let dir = target_dir().join("spring-source");
+    let unpacked = dir.join("spring-106.0+dfsg");
+    if unpacked.join("rts/ExternalAI/Interface/SSkirmishAICallback.h").is_file() {
+        return Ok(unpacked);
+    }
+    let sources = Path::new("/etc/apt/sources.list.d/braiin-deb-src.sources");
+    if !has_deb_src() {
+        eprintln!("xtask: adding a deb-src line for bookworm main ({})", sources.display());
+        let text = "Types: deb-src\nURIs: http://deb.debian.org/debian\nSuites: bookworm\nComponents: main\nSigned-By: /usr/share/keyrings/debian-archive-keyring.gpg\n";
+        write_root_file(sources, text)?;
+        apt(&["update"])?;
+    }
+    std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    run(Command::new("apt-get").current_dir(&dir).args(["source", "spring=106.0+dfsg-1"]))?;
+    if unpacked.join("rts/ExternalAI/Interface/SSkirmishAICallback.h").is_file() {
+        Ok(unpacked)
+    } else {
+        Err(format!("apt-get source spring did not unpack {}", unpacked.display()))
+    }
+}
+
+fn has_deb_src() -> bool {
+    let mut files = vec![PathBuf::from("/etc/apt/sources.list")];
+    if let Ok(dir) = std::fs::read_dir("/etc/apt/sources.list.d") {
+        files.extend(dir.flatten().map(|e| e.path()));
+    }
+    files.iter().filter_map(|f| std::fs::read_to_string(f).ok()).any(|text| {
+        text.lines().any(|l| {
+            let l = l.trim();
+            (l.starts_with("deb-src ") || (l.starts_with("Types:") && l.contains("deb-src")))
+                && !l.starts_with('#')
+        })
+    })
+}
+
+fn write_root_file(path: &Path, text: &str) -> Result<(), String> {
+    if is_root() {
+        std::fs::write(path, text).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    } else {
+        let mut tee = Command::new("sudo");
+        tee.args(["sh", "-c", &format!("cat > '{}'", path.display())]);
+        tee.stdin(std::process::Stdio::piped());
+        let mut child = tee.spawn().map_err(|e| format!("cannot run sudo: {e}"))?;
+        use std::io::Write;
+        child.stdin.take().expect("piped").write_all(text.as_bytes()).map_err(|e| e.to_string())?;
+        let status = child.wait().map_err(|e| e.to_string())?;
+        status.success().then_some(()).ok_or_else(|| format!("cannot write {}", path.display()))
+    }
+}
+
+fn cargo(args: &[&str], extra: &[String], env: &[(&str, String)]) -> Result<(), String> {
+    let cargo = env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut command = Command::new(cargo);
+    command.current_dir(workspace_root()).args(args).args(extra);
+    for (key, value) in env {
+        command.env(key, value);
+    }
+    run(&mut command)
+}
+
+fn run(command: &mut Command) -> Result<(), String> {
+    let status = command.status().map_err(|e| format!("cannot start {command:?}: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{command:?} failed with {status}"))
+    }
+}
