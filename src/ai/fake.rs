@@ -1,0 +1,146 @@
+//! A small fake host for the AI's unit tests: records orders, lets the test place units and move time.
+//! Nothing is simulated; the tests say what happens, the AI's reaction is what they check.
+
+use crate::game::{
+    Event, Game, GameError, MapInfo, Order, Pos, Resource, ResourceState, UnitDef, UnitDefId,
+    UnitId, UnitInfo,
+};
+use std::collections::BTreeMap;
+
+pub struct FakeGame {
+    pub frame: i32,
+    pub defs: Vec<UnitDef>,
+    pub map: MapInfo,
+    pub own: BTreeMap<UnitId, UnitInfo>,
+    pub enemies: BTreeMap<UnitId, UnitInfo>,
+    pub orders: Vec<(UnitId, Order)>,
+    pub metal: ResourceState,
+    pub energy: ResourceState,
+    pub data_dir: Option<std::path::PathBuf>,
+    pub options: BTreeMap<String, String>,
+    next_id: UnitId,
+}
+
+impl FakeGame {
+    pub fn new(defs: Vec<UnitDef>) -> Self {
+        let full = ResourceState {
+            current: 1000.0,
+            income: 0.0,
+            usage: 0.0,
+            storage: 1000.0,
+        };
+        FakeGame {
+            frame: 0,
+            defs,
+            map: MapInfo {
+                width: 4096.0,
+                height: 4096.0,
+                metal_spots: vec![
+                    Pos::new(900.0, 0.0, 900.0),
+                    Pos::new(600.0, 0.0, 500.0),
+                    Pos::new(3000.0, 0.0, 3000.0),
+                ],
+                start_pos: Pos::new(500.0, 0.0, 500.0),
+            },
+            own: BTreeMap::new(),
+            enemies: BTreeMap::new(),
+            orders: Vec::new(),
+            metal: full,
+            energy: full,
+            data_dir: None,
+            options: BTreeMap::new(),
+            next_id: 1,
+        }
+    }
+
+    /// Place a finished unit of ours (or of the enemy, `team` 1) and return its id.
+    pub fn spawn(&mut self, def: i32, pos: Pos, team: i32) -> UnitId {
+        let id = self.next_id;
+        self.next_id += 1;
+        let hp = self.defs[(def - 1) as usize].max_health;
+        let info = UnitInfo {
+            id,
+            def: Some(UnitDefId(def)),
+            pos,
+            health: hp,
+            max_health: hp,
+            build_progress: 1.0,
+            team,
+        };
+        if team == 0 {
+            self.own.insert(id, info);
+        } else {
+            self.enemies.insert(id, info);
+        }
+        id
+    }
+
+    /// Advance to `frame`, feeding the AI one Update per frame.
+    pub fn run_to(&mut self, ai: &mut super::Ai, frame: i32) {
+        while self.frame < frame {
+            self.frame += 1;
+            let f = self.frame;
+            ai.handle_event(self, &Event::Update { frame: f });
+        }
+    }
+
+    pub fn build_orders(&self) -> Vec<(UnitId, UnitDefId, Pos)> {
+        self.orders
+            .iter()
+            .filter_map(|(u, o)| match o {
+                Order::Build { def, pos, .. } => Some((*u, *def, *pos)),
+                _ => None,
+            })
+            .collect()
+    }
+}
+
+impl Game for FakeGame {
+    fn frame(&self) -> i32 {
+        self.frame
+    }
+    fn team(&self) -> i32 {
+        0
+    }
+    fn game_name(&self) -> String {
+        "Fake Game".into()
+    }
+    fn economy(&self, resource: Resource) -> Result<ResourceState, GameError> {
+        Ok(match resource {
+            Resource::Metal => self.metal,
+            Resource::Energy => self.energy,
+        })
+    }
+    fn unit_defs(&self) -> Vec<UnitDef> {
+        self.defs.clone()
+    }
+    fn map(&self) -> MapInfo {
+        self.map.clone()
+    }
+    fn own_units(&self) -> Vec<UnitInfo> {
+        self.own.values().cloned().collect()
+    }
+    fn enemy_units(&self) -> Vec<UnitInfo> {
+        self.enemies.values().cloned().collect()
+    }
+    fn unit(&self, id: UnitId) -> Option<UnitInfo> {
+        self.own.get(&id).or_else(|| self.enemies.get(&id)).cloned()
+    }
+    fn find_build_site(&self, _def: UnitDefId, near: Pos, _radius: f32) -> Option<Pos> {
+        Some(near)
+    }
+    fn order(&mut self, unit: UnitId, order: Order) -> Result<(), GameError> {
+        if !self.own.contains_key(&unit) {
+            return Err(GameError::UnknownUnit(unit));
+        }
+        self.orders.push((unit, order));
+        Ok(())
+    }
+    fn say(&mut self, _text: &str) {}
+    fn data_dir(&self) -> Option<std::path::PathBuf> {
+        self.data_dir.clone()
+    }
+    fn option(&self, key: &str) -> Option<String> {
+        self.options.get(key).cloned()
+    }
+}
