@@ -1,0 +1,399 @@
+//! Q-learning, SMDPQ, TRS and Watkins' Q(lambda) over one Q-table shared by identical agents.
+//!
+//! Each [`Agent`] keeps its own pending decision (state, action, start time), the reward collected
+//! while that action runs, and its own eligibility traces; the [`Learner`] holds the one table all
+//! agents read and update (section 2.4.4). The decision loop of one agent is:
+//!
+//! ```text
+//! a = learner.act(&mut agent, s, t, rng)          // epsilon-greedy, starts the action
+//! learner.reward(&mut agent, r, t')               // any number of times while it runs
+//! learner.complete(&mut agent, s', t'')           // applies the update; or complete_terminal
+//! ```
+//!
+//! or, shorter, `learner.step(&mut agent, s, t, rng)` which completes the pending action into `s`
+//! and starts the next one.
+//!
+//! ## Discounting convention
+//! A reward is discounted from the moment it arrives back to the start of the action it belongs to:
+//! under [`UpdateRule::Smdpq`] a reward arriving `e` time units after the start is worth `gamma^e`,
+//! so a reward at the completion of an action of duration `tau` is worth `gamma^tau` (Eq. 3.3.3);
+//! under [`UpdateRule::QLearning`] every action is one step, and its rewards are worth `gamma`.
+//! This is the convention the thesis computes Fig. 3.1 and 3.2 with. It scales one-step Q-learning's
+//! values by `gamma` against Eq. 2.4.1 read literally, which leaves every greedy policy unchanged.
+
+use rand::Rng;
+
+use crate::{Hyperparameters, LearnError, QTable, TieBreak, UpdateRule};
+
+/// The state potential of potential-based shaping (Eq. 2.4.3).
+pub type Potential = Box<dyn Fn(usize) -> f64 + Send + Sync>;
+
+/// An action chosen by epsilon-greedy selection.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Choice {
+    pub action: usize,
+    /// The action's value is below the best in its state (it cuts Q(lambda)'s traces).
+    pub exploratory: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Pending {
+    state: usize,
+    action: usize,
+    start: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Trace {
+    state: usize,
+    action: usize,
+    eligibility: f64,
+}
+
+/// One agent's own part of learning: its pending decision and eligibility traces.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Agent {
+    pending: Option<Pending>,
+    /// Rewards of the pending action, discounted to its start.
+    reward: f64,
+    /// Rewards picked up when the pending (or next) action completes.
+    deferred: f64,
+    traces: Vec<Trace>,
+}
+
+impl Agent {
+    pub fn new() -> Self {
+        Agent {
+            traces: Vec::with_capacity(64),
+            ..Default::default()
+        }
+    }
+
+    /// The state and action of the running action, if any.
+    pub fn pending(&self) -> Option<(usize, usize)> {
+        self.pending.map(|p| (p.state, p.action))
+    }
+
+    /// When the running action started, if any.
+    pub fn started_at(&self) -> Option<f64> {
+        self.pending.map(|p| p.start)
+    }
+
+    /// How many (state, action) pairs carry an eligibility trace.
+    pub fn trace_len(&self) -> usize {
+        self.traces.len()
+    }
+
+    /// Forgets the running action, its rewards and traces without learning from them (e.g. the unit
+    /// the agent controlled died).
+    pub fn abandon(&mut self) {
+        self.pending = None;
+        self.reward = 0.0;
+        self.deferred = 0.0;
+        self.traces.clear();
+    }
+}
+
+/// The learner shared by identical agents: one Q-table, the hyperparameters and the current epsilon.
+pub struct Learner {
+    table: QTable,
+    hp: Hyperparameters,
+    epsilon: f64,
+    potential: Option<Potential>,
+    updates: u64,
+}
+
+impl std::fmt::Debug for Learner {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Learner")
+            .field("states", &self.table.state_count())
+            .field("actions", &self.table.action_count())
+            .field("hp", &self.hp)
+            .field("epsilon", &self.epsilon)
+            .field("shaping", &self.potential.is_some())
+            .field("updates", &self.updates)
+            .finish()
+    }
+}
+
+impl Learner {
+    pub fn new(table: QTable, hp: Hyperparameters) -> Result<Self, LearnError> {
+        hp.validate()?;
+        Ok(Learner {
+            table,
+            epsilon: hp.epsilon,
+            hp,
+            potential: None,
+            updates: 0,
+        })
+    }
+
+    pub fn table(&self) -> &QTable {
+        &self.table
+    }
+
+    pub fn table_mut(&mut self) -> &mut QTable {
+        &mut self.table
+    }
+
+    pub fn into_table(self) -> QTable {
+        self.table
+    }
+
+    pub fn hyperparameters(&self) -> &Hyperparameters {
+        &self.hp
+    }
+
+    /// The exploration rate in force now (after decay).
+    pub fn epsilon(&self) -> f64 {
+        self.epsilon
+    }
+
+    /// Overrides the current exploration rate (e.g. 0 to play greedily).
+    pub fn set_epsilon(&mut self, epsilon: f64) {
+        self.epsilon = epsilon.clamp(0.0, 1.0);
+    }
+
+    /// Multiplies epsilon by `epsilon_decay`, not below `epsilon_min`. Call once per episode.
+    pub fn decay_epsilon(&mut self) {
+        self.epsilon = (self.epsilon * self.hp.epsilon_decay).max(self.hp.epsilon_min);
+    }
+
+    /// Turns on potential-based shaping F = gamma^k * phi(s') - phi(s) (Eq. 2.4.3), with phi = 0 at
+    /// terminal completion; it leaves the optimal policy unchanged.
+    pub fn set_potential(&mut self, potential: impl Fn(usize) -> f64 + Send + Sync + 'static) {
+        self.potential = Some(Box::new(potential));
+    }
+
+    pub fn clear_potential(&mut self) {
+        self.potential = None;
+    }
+
+    /// How many updates have been applied.
+    pub fn update_count(&self) -> u64 {
+        self.updates
+    }
+
+    /// Epsilon-greedy choice in `state`. Draws one number from `rng` always, and more to pick an
+    /// exploratory action or to break a tie.
+    #[inline]
+    pub fn choose<R: Rng + ?Sized>(&self, state: usize, rng: &mut R) -> Result<Choice, LearnError> {
+        self.check_state(state)?;
+        let action = if rng.random::<f64>() < self.epsilon {
+            rng.random_range(0..self.table.action_count())
+        } else {
+            match self.hp.tie_break {
+                TieBreak::Lowest => self.table.greedy(state),
+                TieBreak::Random => self.table.greedy_random_tie(state, rng),
+            }
+        };
+        Ok(Choice {
+            action,
+            exploratory: self.is_exploratory(state, action),
+        })
+    }
+
+    /// The greedy action in `state` (ties to the lowest index), without exploration.
+    pub fn best_action(&self, state: usize) -> Result<usize, LearnError> {
+        self.check_state(state)?;
+        Ok(self.table.greedy(state))
+    }
+
+    /// Starts `action` in `state` at `time`. An action valued below the best cuts the agent's traces
+    /// (Watkins' Q(lambda)).
+    #[inline]
+    pub fn start(
+        &self,
+        agent: &mut Agent,
+        state: usize,
+        action: usize,
+        time: f64,
+    ) -> Result<(), LearnError> {
+        self.check_state(state)?;
+        self.check_action(action)?;
+        if agent.pending.is_some() {
+            return Err(LearnError::ActionPending);
+        }
+        if self.is_exploratory(state, action) {
+            agent.traces.clear();
+        }
+        agent.pending = Some(Pending {
+            state,
+            action,
+            start: time,
+        });
+        agent.reward = 0.0;
+        Ok(())
+    }
+
+    /// Chooses epsilon-greedily and starts the action. Returns it.
+    #[inline]
+    pub fn act<R: Rng + ?Sized>(
+        &self,
+        agent: &mut Agent,
+        state: usize,
+        time: f64,
+        rng: &mut R,
+    ) -> Result<usize, LearnError> {
+        let choice = self.choose(state, rng)?;
+        self.start(agent, state, choice.action, time)?;
+        Ok(choice.action)
+    }
+
+    /// A reward arriving at `time` while the agent's action runs; discounted to the action's start.
+    #[inline]
+    pub fn reward(&self, agent: &mut Agent, reward: f64, time: f64) -> Result<(), LearnError> {
+        let pending = agent.pending.ok_or(LearnError::NoPendingAction)?;
+        agent.reward += self.discount(time - pending.start) * reward;
+        Ok(())
+    }
+
+    /// A reward the agent picks up only when its current action (or, if idle, its next one)
+    /// completes: the tau_cont task termination of section 4.4.5, where a reward given to all agents
+    /// reaches each agent at the end of its own action.
+    #[inline]
+    pub fn defer_reward(&self, agent: &mut Agent, reward: f64) {
+        agent.deferred += reward;
+    }
+
+    /// Completes the agent's action at `time` in non-terminal `next_state` and applies the update.
+    /// Returns the temporal-difference error.
+    #[inline]
+    pub fn complete(
+        &mut self,
+        agent: &mut Agent,
+        next_state: usize,
+        time: f64,
+    ) -> Result<f64, LearnError> {
+        self.check_state(next_state)?;
+        self.apply(agent, Some(next_state), time)
+    }
+
+    /// Completes the agent's action at `time` in a terminal state: no bootstrap, traces end.
+    #[inline]
+    pub fn complete_terminal(&mut self, agent: &mut Agent, time: f64) -> Result<f64, LearnError> {
+        let td = self.apply(agent, None, time)?;
+        agent.traces.clear();
+        Ok(td)
+    }
+
+    /// Completes the pending action (if any) into `state`, then chooses and starts the next one.
+    #[inline]
+    pub fn step<R: Rng + ?Sized>(
+        &mut self,
+        agent: &mut Agent,
+        state: usize,
+        time: f64,
+        rng: &mut R,
+    ) -> Result<usize, LearnError> {
+        if agent.pending.is_some() {
+            self.complete(agent, state, time)?;
+        }
+        self.act(agent, state, time, rng)
+    }
+
+    /// Ends the agent's episode: a pending action completes terminally. Returns its TD error, if any.
+    pub fn finish(&mut self, agent: &mut Agent, time: f64) -> Result<Option<f64>, LearnError> {
+        let td = if agent.pending.is_some() {
+            Some(self.complete_terminal(agent, time)?)
+        } else {
+            None
+        };
+        agent.abandon();
+        Ok(td)
+    }
+
+    #[inline]
+    fn apply(
+        &mut self,
+        agent: &mut Agent,
+        next: Option<usize>,
+        time: f64,
+    ) -> Result<f64, LearnError> {
+        let pending = agent.pending.take().ok_or(LearnError::NoPendingAction)?;
+        let tau = (time - pending.start).max(0.0);
+        let discount = self.discount(tau);
+        let mut ret = agent.reward + discount * (agent.deferred - self.hp.time_penalty * tau);
+        agent.reward = 0.0;
+        agent.deferred = 0.0;
+        if let Some(phi) = &self.potential {
+            let next_potential = next.map_or(0.0, |s| discount * phi(s));
+            ret += next_potential - phi(pending.state);
+        }
+        let target = match next {
+            Some(s) => ret + discount * self.table.max(s),
+            None => ret,
+        };
+        let td = target - self.table.get(pending.state, pending.action);
+        let alpha = self.hp.alpha;
+        if self.hp.lambda == 0.0 {
+            self.table.add(pending.state, pending.action, alpha * td);
+        } else {
+            self.update_traces(agent, pending, td, discount * self.hp.lambda);
+        }
+        self.updates += 1;
+        Ok(td)
+    }
+
+    /// Replacing traces: the completed pair gets eligibility 1, every traced pair moves by
+    /// alpha * td * e, then all decay by gamma^k * lambda and the faint ones are dropped.
+    fn update_traces(&mut self, agent: &mut Agent, pending: Pending, td: f64, decay: f64) {
+        match agent
+            .traces
+            .iter_mut()
+            .find(|t| t.state == pending.state && t.action == pending.action)
+        {
+            Some(t) => t.eligibility = 1.0,
+            None => agent.traces.push(Trace {
+                state: pending.state,
+                action: pending.action,
+                eligibility: 1.0,
+            }),
+        }
+        let step = self.hp.alpha * td;
+        let cutoff = self.hp.trace_cutoff;
+        let table = &mut self.table;
+        agent.traces.retain_mut(|t| {
+            table.add(t.state, t.action, step * t.eligibility);
+            t.eligibility *= decay;
+            t.eligibility >= cutoff
+        });
+    }
+
+    #[inline]
+    fn discount(&self, elapsed: f64) -> f64 {
+        match self.hp.rule {
+            UpdateRule::QLearning => self.hp.gamma,
+            UpdateRule::Smdpq => self.hp.gamma.powf(elapsed.max(0.0)),
+        }
+    }
+
+    #[inline]
+    fn is_exploratory(&self, state: usize, action: usize) -> bool {
+        self.table.get(state, action) < self.table.max(state)
+    }
+
+    #[inline]
+    fn check_state(&self, state: usize) -> Result<(), LearnError> {
+        if state < self.table.state_count() {
+            Ok(())
+        } else {
+            Err(LearnError::StateOutOfRange {
+                state,
+                states: self.table.state_count(),
+            })
+        }
+    }
+
+    #[inline]
+    fn check_action(&self, action: usize) -> Result<(), LearnError> {
+        if action < self.table.action_count() {
+            Ok(())
+        } else {
+            Err(LearnError::ActionOutOfRange {
+                action,
+                actions: self.table.action_count(),
+            })
+        }
+    }
+}
