@@ -70,6 +70,11 @@ impl Catalog {
         self.defs.is_empty()
     }
 
+    /// Every unit type by id.
+    pub fn defs(&self) -> &HashMap<UnitDefId, UnitDef> {
+        &self.defs
+    }
+
     pub fn def(&self, id: UnitDefId) -> Option<&UnitDef> {
         self.defs.get(&id)
     }

@@ -1,20 +1,37 @@
 //! The AI: one [`Ai`] per engine AI instance, seeing its host only through [`Game`].
 //!
+//! Small managers over one world model, each reacting to the events it cares about:
+//! [`world`] (what we know), [`threat`] (the threat map), [`builders`] (base building by learning
+//! agents), [`factories`] (production), [`military`] (attack groups, defence, the commander's
+//! safety), [`store`] (options and learned tables across games). Periodic work runs on different
+//! frames so no single frame carries it all.
+//!
 //! Log lines other tools grep for (formats agreed in the coordination notes; keep them stable):
 //! - `BrAIIn init: team 0, game 'Name', 7 unit defs`
 //! - `economy frame 300: metal 1000.0/1000.0 +1.5 -0.0, energy 1000.0/1000.0 +25.0 -0.0`
 //!   (current/storage +income -usage, per resource)
 //! - `built metal extractor unit 12`
+//! - `BrAIIn summary: ...` and `handle_event time per frame: ...` at release
 //! - `BrAIIn release: reason 0`
 
+pub mod builders;
 pub mod catalog;
+pub mod factories;
 #[cfg(test)]
 mod fake;
+pub mod military;
+pub mod store;
 pub mod threat;
+pub mod world;
 
-use crate::game::{Event, Game, Order, Pos, Resource, ResourceState, UnitDefId, UnitId};
-use catalog::{Catalog, Role};
-use std::collections::HashMap;
+use crate::game::{Event, Game, Resource, ResourceState};
+use builders::Builders;
+use catalog::Role;
+use factories::Factories;
+use military::{Military, NearestValuable};
+use std::time::{Duration, Instant};
+use threat::{ThreatConfig, ThreatMap, ThreatWeapon};
+use world::World;
 
 /// Frames between two economy log lines.
 pub const ECONOMY_LOG_INTERVAL: i32 = 300;
@@ -22,236 +39,164 @@ pub const ECONOMY_LOG_INTERVAL: i32 = 300;
 /// One AI instance, playing one team.
 #[derive(Default)]
 pub struct Ai {
-    state: Option<State>,
+    brain: Option<Brain>,
+    cost: FrameCost,
 }
 
-/// Everything the AI knows once the game started.
-struct State {
-    catalog: Catalog,
-    /// Our units by id, with their type.
-    own: HashMap<UnitId, UnitDefId>,
-    commander: Option<UnitId>,
-    /// The opening: what the commander builds first, in order.
-    opening: Vec<UnitDefId>,
-    /// The commander's order in progress, if any.
-    pending: Option<Pending>,
-}
-
-/// A build order sent and not yet done. Orders are asynchronous: the order is done when the unit it
-/// started is finished or destroyed, when the builder reports idle a while after the order, or on timeout.
-struct Pending {
-    sent_frame: i32,
-    building: Option<UnitId>,
+/// Everything the AI knows and does once the game started.
+struct Brain {
+    world: World,
+    threat: ThreatMap,
+    radar_weapons: Vec<ThreatWeapon>,
+    builders: Builders,
+    factories: Factories,
+    military: Military,
+    settings: builders::LearningSettings,
+    /// Games the builders' table learnt from before this one.
+    games: u64,
+    extractors_built: u32,
 }
 
 impl Ai {
     pub fn new() -> Self {
-        Ai { state: None }
+        Ai::default()
     }
 
     /// React to one event from the host.
     pub fn handle_event(&mut self, game: &mut dyn Game, event: &Event) {
+        let started = Instant::now();
         match event {
             Event::Init { team } => {
-                let catalog = Catalog::new(game.unit_defs());
+                let brain = Brain::new(game);
                 log::info!(
                     "BrAIIn init: team {}, game '{}', {} unit defs",
                     team,
                     game.game_name(),
-                    catalog.len()
+                    brain.world.catalog.len()
                 );
-                let mut state = State {
-                    catalog,
-                    own: HashMap::new(),
-                    commander: None,
-                    opening: Vec::new(),
-                    pending: None,
-                };
-                state.refresh_own_units(game);
-                self.state = Some(state);
+                self.brain = Some(brain);
             }
             Event::Release { reason } => {
+                if let Some(brain) = self.brain.take() {
+                    brain.release(game);
+                }
+                log::info!("{}", self.cost.summary());
                 log::info!("BrAIIn release: reason {reason}");
-                self.state = None;
             }
             _ => {
-                if let Some(state) = self.state.as_mut() {
-                    state.handle(game, event);
+                if let Some(brain) = self.brain.as_mut() {
+                    brain.handle(game, event);
                 }
             }
         }
+        self.cost.add(game.frame(), started.elapsed());
     }
 }
 
-impl State {
+impl Brain {
+    fn new(game: &mut dyn Game) -> Self {
+        let world = World::new(game);
+        let threat = ThreatMap::for_map(&world.map, cell_size(&world), ThreatConfig::default())
+            .or_else(|_| ThreatMap::new(8192.0, 8192.0, 16, 16, ThreatConfig::default()))
+            .expect("a constant threat grid is valid");
+        let radar_weapons = military::radar_stand_in(&world)
+            .and_then(|d| world.catalog.def(d))
+            .map(ThreatWeapon::of_unit)
+            .unwrap_or_default();
+        let settings = store::settings_from_options(game);
+        let model = builders::BuilderModel::standard();
+        let (table, games) = store::load_table(game, &model);
+        let seed = (game.team() as u64) << 32 ^ games;
+        Brain {
+            builders: Builders::new(table, settings, seed),
+            factories: Factories::new(),
+            military: Military::new(Box::new(NearestValuable::default())),
+            world,
+            threat,
+            radar_weapons,
+            settings,
+            games,
+            extractors_built: 0,
+        }
+    }
+
     fn handle(&mut self, game: &mut dyn Game, event: &Event) {
-        match *event {
-            Event::Update { frame } => {
-                if frame > 0 && frame % ECONOMY_LOG_INTERVAL == 0 {
-                    log_economy(game, frame);
+        self.world.handle(game, event);
+        self.threat
+            .on_event(game, self.world.catalog.defs(), &self.radar_weapons, event);
+        if let Event::Update { frame } = *event {
+            self.periodic(game, frame);
+        }
+        if let Event::UnitFinished { unit } = *event {
+            match self.world.role_of(unit) {
+                Some(Role::MetalExtractor) => {
+                    self.extractors_built += 1;
+                    log::info!("built metal extractor unit {unit}");
                 }
-                if self.commander.is_none() && frame % 30 == 0 {
-                    self.refresh_own_units(game);
-                }
-                if let Some(cmd) = self.commander {
-                    if self.pending.is_none() && frame % 15 == 0 {
-                        self.next_opening_order(game, cmd);
-                    }
-                    if let Some(p) = &self.pending {
-                        // An order that never showed up as a construction: give up on it.
-                        if p.building.is_none() && frame - p.sent_frame > 30 * 60 {
-                            self.pending = None;
-                        }
-                    }
-                }
+                Some(Role::EnergyProducer) => log::info!("built energy producer unit {unit}"),
+                Some(Role::Factory) => log::info!("built factory unit {unit}"),
+                _ => {}
             }
-            Event::UnitCreated { unit, builder } => {
-                if let Some(info) = game.unit(unit) {
-                    if let Some(def) = info.def {
-                        self.own.insert(unit, def);
-                    }
-                }
-                if builder.is_some() && builder == self.commander {
-                    if let Some(p) = self.pending.as_mut() {
-                        if p.building.is_none() {
-                            p.building = Some(unit);
-                            if !self.opening.is_empty() {
-                                self.opening.remove(0);
-                            }
-                        }
-                    }
-                }
-            }
-            Event::UnitFinished { unit } => {
-                let def = self
-                    .own
-                    .get(&unit)
-                    .copied()
-                    .or_else(|| game.unit(unit).and_then(|u| u.def));
-                if self
-                    .pending
-                    .as_ref()
-                    .is_some_and(|p| p.building == Some(unit))
-                {
-                    self.pending = None;
-                }
-                if let Some(def) = def {
-                    self.own.insert(unit, def);
-                    match self.catalog.role(def) {
-                        Role::MetalExtractor => log::info!("built metal extractor unit {unit}"),
-                        Role::EnergyProducer => log::info!("built energy producer unit {unit}"),
-                        _ => {}
-                    }
-                }
-            }
-            // Idle soon after an order may predate it; only a later idle ends the order.
-            Event::UnitIdle { unit }
-                if Some(unit) == self.commander
-                    && self
-                        .pending
-                        .as_ref()
-                        .is_some_and(|p| game.frame() - p.sent_frame > 30) =>
-            {
-                self.pending = None;
-            }
-            Event::UnitDestroyed { unit, .. } => {
-                if self
-                    .pending
-                    .as_ref()
-                    .is_some_and(|p| p.building == Some(unit))
-                {
-                    self.pending = None;
-                }
-                self.own.remove(&unit);
-                if self.commander == Some(unit) {
-                    self.commander = None;
+        }
+        self.builders.handle(game, &self.world, event);
+        self.factories.handle(game, &self.world, event);
+        self.military.handle(game, &self.world, &self.threat, event);
+    }
+
+    /// Work that runs every so many frames, each kind on its own frame of the cycle.
+    fn periodic(&mut self, game: &mut dyn Game, frame: i32) {
+        if frame > 0 && frame % ECONOMY_LOG_INTERVAL == 0 {
+            log_economy(game, frame);
+        }
+        match frame % 30 {
+            3 => self.threat.refresh(game, 32.0),
+            7 => self.world.refresh_enemies(game),
+            13 if frame % 300 == 13 => self.world.refresh_own(game),
+            14 => {
+                if let Some(cmd) = self.world.commander {
+                    let held = self.military.holds_commander(frame);
+                    self.builders.hold(game, &self.world, cmd, held);
                 }
             }
             _ => {}
         }
-    }
-
-    /// Read our units from the host and find the commander and its opening.
-    fn refresh_own_units(&mut self, game: &dyn Game) {
-        for u in game.own_units() {
-            if let Some(def) = u.def {
-                self.own.insert(u.id, def);
-            }
-        }
-        let builders: Vec<(UnitId, UnitDefId)> = self
-            .own
-            .iter()
-            .map(|(&id, &def)| (id, def))
-            .filter(|&(_, def)| self.catalog.is_mobile_builder(def))
-            .collect();
-        // The commander: the flagged type, or else the start unit (the lowest-numbered builder).
-        let commander = builders
-            .iter()
-            .filter(|&&(_, def)| self.catalog.role(def) == Role::Commander)
-            .chain(builders.iter())
-            .min_by_key(|&&(id, def)| (self.catalog.role(def) != Role::Commander, id))
-            .copied();
-        if let Some((id, def)) = commander {
-            self.commander = Some(id);
-            self.opening = [
-                self.catalog.best_extractor(def),
-                self.catalog.best_energy(def),
-            ]
-            .into_iter()
-            .flatten()
-            .collect();
+        if self.settings.learning && frame > 0 && frame % store::SAVE_INTERVAL == 17 {
+            store::save_table(
+                game,
+                &self.builders.model,
+                self.builders.table(),
+                self.games,
+            );
         }
     }
 
-    fn next_opening_order(&mut self, game: &mut dyn Game, cmd: UnitId) {
-        let Some(&def) = self.opening.first() else {
-            return;
-        };
-        let Some(me) = game.unit(cmd) else {
-            return;
-        };
-        let site = if self.catalog.role(def) == Role::MetalExtractor {
-            let taken: Vec<Pos> = game
-                .own_units()
-                .into_iter()
-                .chain(game.enemy_units())
-                .filter(|u| {
-                    u.def
-                        .is_some_and(|d| self.catalog.role(d) == Role::MetalExtractor)
-                })
-                .map(|u| u.pos)
-                .collect();
-            let mut spots = game.map().metal_spots;
-            spots.retain(|s| taken.iter().all(|t| t.distance_2d(*s) > 48.0));
-            spots.sort_by(|a, b| a.distance_2d(me.pos).total_cmp(&b.distance_2d(me.pos)));
-            spots
-                .into_iter()
-                .find_map(|s| game.find_build_site(def, s, 64.0))
-        } else {
-            game.find_build_site(def, me.pos, 600.0)
-        };
-        let Some(pos) = site else {
-            log::warn!("no build site for unit def {} near unit {cmd}", def.0);
-            self.opening.remove(0);
-            return;
-        };
-        match game.order(
-            cmd,
-            Order::Build {
-                def,
-                pos,
-                facing: 0,
-            },
-        ) {
-            Ok(()) => {
-                self.pending = Some(Pending {
-                    sent_frame: game.frame(),
-                    building: None,
-                })
-            }
-            Err(e) => log::warn!("build order for unit {cmd} failed: {e}"),
+    fn release(self, game: &mut dyn Game) {
+        let built: u32 = self.factories.built.values().sum();
+        log::info!(
+            "BrAIIn summary: frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), attacks {}, retreats {}, learning updates {}",
+            game.frame(),
+            self.builders.factories_finished,
+            self.extractors_built,
+            built,
+            self.builders.actions_started,
+            self.military.attacks_started,
+            self.military.retreats,
+            self.builders.learner.update_count(),
+        );
+        if self.settings.learning {
+            store::save_table(
+                game,
+                &self.builders.model,
+                self.builders.table(),
+                self.games + 1,
+            );
         }
     }
+}
+
+/// About sixteen threat cells along the longer side of the map.
+fn cell_size(world: &World) -> f32 {
+    (world.map.width.max(world.map.height) / 16.0).max(64.0)
 }
 
 fn log_economy(game: &dyn Game, frame: i32) {
@@ -271,15 +216,59 @@ fn log_economy(game: &dyn Game, frame: i32) {
     );
 }
 
+/// The AI's own time per game frame (all events of a frame summed), for the release report.
+#[derive(Default)]
+pub struct FrameCost {
+    frame: Option<i32>,
+    current: Duration,
+    /// Microseconds per finished frame.
+    per_frame: Vec<u32>,
+}
+
+impl FrameCost {
+    pub fn add(&mut self, frame: i32, spent: Duration) {
+        if self.frame != Some(frame) {
+            if self.frame.is_some() {
+                self.per_frame
+                    .push(self.current.as_micros().min(u32::MAX as u128) as u32);
+            }
+            self.frame = Some(frame);
+            self.current = Duration::ZERO;
+        }
+        self.current += spent;
+    }
+
+    /// Median, 99th percentile and maximum in microseconds, over the finished frames.
+    pub fn stats(&self) -> Option<(u32, u32, u32, usize)> {
+        if self.per_frame.is_empty() {
+            return None;
+        }
+        let mut v = self.per_frame.clone();
+        v.sort_unstable();
+        let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+        Some((at(0.5), at(0.99), v[v.len() - 1], v.len()))
+    }
+
+    pub fn summary(&self) -> String {
+        match self.stats() {
+            Some((median, p99, max, n)) => format!(
+                "handle_event time per frame: median {median} us, p99 {p99} us, max {max} us over {n} frames"
+            ),
+            None => "handle_event time per frame: no frames".into(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::game::Pos;
+    use crate::game::{Pos, UnitDefId};
     use fake::FakeGame;
 
     #[test]
     fn commander_builds_extractor_on_nearest_spot_then_energy() {
         let mut game = FakeGame::new(catalog::tests::test_defs());
+        game.options.insert("epsilon".into(), "0".into());
         let cmd = game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
         let mut ai = Ai::new();
         ai.handle_event(&mut game, &Event::Init { team: 0 });
@@ -298,6 +287,8 @@ mod tests {
         );
         game.run_to(&mut ai, 30);
         assert_eq!(game.build_orders().len(), 1, "no new order while building");
+        // The extractor draws energy: now energy is what the economy lacks.
+        game.energy.usage = 5.0;
         ai.handle_event(&mut game, &Event::UnitFinished { unit: mex });
         game.run_to(&mut ai, 50);
         let orders = game.build_orders();

@@ -1,0 +1,637 @@
+//! The builders (thesis ch. 4): every mobile builder, the commander included, is an agent; all
+//! share one Q-table. An agent's state is the team's economy in intervals and how many of the other
+//! builders run each action (approach 3); its actions are metal extractor, energy building and
+//! factory. Decisions are taken per agent when its own action ends (tau_cont), the economy reward
+//! of a finished factory goes to every agent and is picked up at the end of each one's action, and
+//! every action costs its duration (time-based reward).
+//!
+//! Orders are asynchronous, so each agent tracks its own task: the order was sent at a frame; the
+//! unit it started arrives as `UnitCreated` with this builder; the task ends when that unit is
+//! finished or destroyed, when the builder reports idle well after the order, or on a timeout.
+
+use super::catalog::{Catalog, Role};
+use super::world::World;
+use crate::game::{Event, Game, Order, Pos, Resource, ResourceState, UnitDefId, UnitId};
+use braiin_learn::concurrency::{Approach, ConcurrencyEncoder};
+use braiin_learn::encode::{EncoderDescription, Intervals, ProductEncoder};
+use braiin_learn::{Agent, Hyperparameters, Learner, QTable, UpdateRule};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::collections::HashMap;
+
+/// The builders' actions, in table order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BuildAction {
+    MetalExtractor = 0,
+    EnergyBuilding = 1,
+    Factory = 2,
+}
+
+impl BuildAction {
+    pub const ALL: [BuildAction; 3] = [
+        BuildAction::MetalExtractor,
+        BuildAction::EnergyBuilding,
+        BuildAction::Factory,
+    ];
+
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            BuildAction::MetalExtractor => "metal extractor",
+            BuildAction::EnergyBuilding => "energy building",
+            BuildAction::Factory => "factory",
+        }
+    }
+}
+
+/// The builders' state space and reward, shared by the AI and by offline training (`braiin train`
+/// uses this same type so its tables load here).
+#[derive(Clone, Debug)]
+pub struct BuilderModel {
+    /// Metal stored as a fraction of storage, metal gain, energy stored fraction, energy gain.
+    pub metal_stored: Intervals,
+    pub metal_gain: Intervals,
+    pub energy_stored: Intervals,
+    pub energy_gain: Intervals,
+    pub concurrency: ConcurrencyEncoder,
+    encoder: ProductEncoder,
+}
+
+/// Name of the builders' state space; part of the saved description, so a change refuses old tables.
+pub const BUILDER_STATE_SPACE: &str = "builders: economy intervals x concurrency approach 3, v1";
+
+/// Builders counted in the concurrency state (the agent itself and this many minus one others).
+pub const MAX_COUNTED_BUILDERS: usize = 4;
+
+impl BuilderModel {
+    /// The standard layout: 6 intervals per economy variable, approach 3 over up to 4 builders.
+    pub fn standard() -> Self {
+        let iv = |low, high| Intervals::new(low, high, 6).expect("constant intervals are valid");
+        let metal_stored = iv(0.0, 1.0);
+        let metal_gain = iv(-10.0, 20.0);
+        let energy_stored = iv(0.0, 1.0);
+        let energy_gain = iv(-100.0, 200.0);
+        let concurrency = ConcurrencyEncoder::new(
+            Approach::Counts,
+            MAX_COUNTED_BUILDERS,
+            BuildAction::ALL.len(),
+        )
+        .expect("constant concurrency encoder is valid");
+        let encoder = ProductEncoder::new(
+            BUILDER_STATE_SPACE,
+            [
+                metal_stored.variable("metal stored fraction [0,1]"),
+                metal_gain.variable("metal gain [-10,20]/s"),
+                energy_stored.variable("energy stored fraction [0,1]"),
+                energy_gain.variable("energy gain [-100,200]/s"),
+                concurrency.variable("other builders per action"),
+            ],
+        )
+        .expect("constant encoder is valid");
+        BuilderModel {
+            metal_stored,
+            metal_gain,
+            energy_stored,
+            energy_gain,
+            concurrency,
+            encoder,
+        }
+    }
+
+    pub fn description(&self) -> EncoderDescription {
+        self.encoder.description()
+    }
+
+    pub fn state_count(&self) -> usize {
+        self.encoder.state_count()
+    }
+
+    pub fn action_count(&self) -> usize {
+        BuildAction::ALL.len()
+    }
+
+    /// The state of an agent: the economy, and `others[a]` other builders running action `a`
+    /// (more builders than counted are cut off, the first actions' counts kept).
+    pub fn encode(
+        &self,
+        metal: &ResourceState,
+        energy: &ResourceState,
+        others: [usize; 3],
+    ) -> usize {
+        let mut counts = others;
+        let mut room = MAX_COUNTED_BUILDERS - 1;
+        for c in &mut counts {
+            *c = (*c).min(room);
+            room -= *c;
+        }
+        let values = [
+            self.metal_stored.index(fraction(metal)),
+            self.metal_gain.index(metal.gain() as f64),
+            self.energy_stored.index(fraction(energy)),
+            self.energy_gain.index(energy.gain() as f64),
+            self.concurrency
+                .encode_counts(&counts)
+                .expect("counts are clamped to the encoder's agents"),
+        ];
+        self.encoder
+            .encode(&values)
+            .expect("interval indices are in range")
+    }
+
+    /// The economy reward of a finished factory, in [0, 200]: the worse resource's gain on the gain
+    /// intervals' scale, [0, 100], plus the lower stored fraction, [0, 100].
+    pub fn economy_reward(&self, metal: &ResourceState, energy: &ResourceState) -> f64 {
+        let scale = |iv: &Intervals, x: f32| {
+            ((x as f64 - iv.low()) / (iv.high() - iv.low())).clamp(0.0, 1.0) * 100.0
+        };
+        let gain =
+            scale(&self.metal_gain, metal.gain()).min(scale(&self.energy_gain, energy.gain()));
+        let stored = (fraction(metal).min(fraction(energy))).clamp(0.0, 1.0) * 100.0;
+        gain + stored
+    }
+
+    /// The learning settings: SMDP Q-learning with time in game seconds, the thesis' alpha and
+    /// epsilon, a discount per second, and a time penalty of 1/5 per second (ch. 4's time factor).
+    pub fn hyperparameters() -> Hyperparameters {
+        Hyperparameters {
+            rule: UpdateRule::Smdpq,
+            alpha: 0.1,
+            gamma: 0.99,
+            epsilon: 0.1,
+            time_penalty: 0.2,
+            ..Hyperparameters::default()
+        }
+    }
+
+    pub fn empty_table(&self) -> QTable {
+        QTable::new(self.state_count(), self.action_count(), 0.0).expect("non-empty table")
+    }
+}
+
+fn fraction(r: &ResourceState) -> f64 {
+    if r.storage > 0.0 {
+        (r.current / r.storage) as f64
+    } else {
+        0.0
+    }
+}
+
+/// A build order of one builder, sent and not yet done.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Task {
+    pub action: BuildAction,
+    pub def: UnitDefId,
+    pub site: Pos,
+    pub sent_frame: i32,
+    /// The construction it started, once the host reported it.
+    pub building: Option<UnitId>,
+    /// The frame after which the task is given up.
+    pub deadline: i32,
+}
+
+#[derive(Default)]
+struct BuilderAgent {
+    agent: Agent,
+    task: Option<Task>,
+    /// Do not decide before this frame (after a failed order, or while held by another manager).
+    wait_until: i32,
+}
+
+/// How a builder's action ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TaskEnd {
+    Finished,
+    Failed,
+}
+
+/// Learning switches, from the AI options.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LearningSettings {
+    pub learning: bool,
+    pub epsilon: f64,
+}
+
+impl Default for LearningSettings {
+    fn default() -> Self {
+        LearningSettings {
+            learning: true,
+            epsilon: BuilderModel::hyperparameters().epsilon,
+        }
+    }
+}
+
+/// Frames between two rounds of decisions for idle builders.
+const DECIDE_INTERVAL: i32 = 15;
+/// An idle report this many frames after the order can still be the old one.
+const IDLE_GRACE: i32 = 30;
+
+pub struct Builders {
+    pub model: BuilderModel,
+    pub learner: Learner,
+    settings: LearningSettings,
+    agents: HashMap<UnitId, BuilderAgent>,
+    rng: ChaCha8Rng,
+    /// Builders another manager holds (e.g. a retreating commander): no decisions for them.
+    held: Vec<UnitId>,
+    pub factories_finished: u32,
+    pub actions_started: [u32; 3],
+}
+
+impl Builders {
+    pub fn new(table: QTable, settings: LearningSettings, seed: u64) -> Self {
+        let mut learner = Learner::new(table, BuilderModel::hyperparameters())
+            .expect("the builders' hyperparameters are valid");
+        learner.set_epsilon(settings.epsilon);
+        Builders {
+            model: BuilderModel::standard(),
+            learner,
+            settings,
+            agents: HashMap::new(),
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            held: Vec::new(),
+            factories_finished: 0,
+            actions_started: [0; 3],
+        }
+    }
+
+    pub fn table(&self) -> &QTable {
+        self.learner.table()
+    }
+
+    pub fn task(&self, builder: UnitId) -> Option<&Task> {
+        self.agents.get(&builder).and_then(|a| a.task.as_ref())
+    }
+
+    pub fn agent_count(&self) -> usize {
+        self.agents.len()
+    }
+
+    /// Take a builder away from building (its task ends as failed), or give it back.
+    pub fn hold(&mut self, game: &mut dyn Game, world: &World, builder: UnitId, held: bool) {
+        if held {
+            if !self.held.contains(&builder) {
+                self.held.push(builder);
+                if self.task(builder).is_some() {
+                    self.end_task(game, world, builder, TaskEnd::Failed);
+                }
+            }
+        } else {
+            self.held.retain(|&b| b != builder);
+        }
+    }
+
+    pub fn handle(&mut self, game: &mut dyn Game, world: &World, event: &Event) {
+        let frame = game.frame();
+        match *event {
+            Event::Update { frame } if frame % DECIDE_INTERVAL == 0 => {
+                self.sync_agents(game, world);
+                self.check_timeouts(game, world, frame);
+                self.decide_all(game, world, frame);
+            }
+            Event::UnitCreated {
+                unit,
+                builder: Some(builder),
+            } => {
+                if let Some(task) = self.agents.get_mut(&builder).and_then(|a| a.task.as_mut()) {
+                    if task.building.is_none() {
+                        task.building = Some(unit);
+                    }
+                }
+            }
+            Event::UnitFinished { unit } => {
+                if world.role_of(unit) == Some(Role::Factory) {
+                    self.factory_finished(game);
+                }
+                if let Some(b) = self.builder_of(unit) {
+                    self.end_task(game, world, b, TaskEnd::Finished);
+                }
+            }
+            Event::UnitIdle { unit } => {
+                let stale = self
+                    .task(unit)
+                    .is_some_and(|t| frame - t.sent_frame > IDLE_GRACE);
+                if stale {
+                    self.end_task(game, world, unit, TaskEnd::Failed);
+                }
+            }
+            Event::UnitDestroyed { unit, .. } => {
+                if let Some(mut a) = self.agents.remove(&unit) {
+                    a.agent.abandon();
+                }
+                if let Some(b) = self.builder_of(unit) {
+                    self.end_task(game, world, b, TaskEnd::Failed);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn builder_of(&self, building: UnitId) -> Option<UnitId> {
+        self.agents
+            .iter()
+            .find(|(_, a)| {
+                a.task
+                    .as_ref()
+                    .is_some_and(|t| t.building == Some(building))
+            })
+            .map(|(&b, _)| b)
+    }
+
+    /// Every finished mobile builder has an agent; dead ones lose theirs.
+    fn sync_agents(&mut self, _game: &dyn Game, world: &World) {
+        for b in world.mobile_builders() {
+            self.agents.entry(b).or_insert_with(|| BuilderAgent {
+                agent: Agent::new(),
+                ..Default::default()
+            });
+        }
+        self.agents.retain(|id, _| world.own.contains_key(id));
+    }
+
+    fn check_timeouts(&mut self, game: &mut dyn Game, world: &World, frame: i32) {
+        let late: Vec<UnitId> = self
+            .agents
+            .iter()
+            .filter(|(_, a)| a.task.as_ref().is_some_and(|t| frame > t.deadline))
+            .map(|(&b, _)| b)
+            .collect();
+        for b in late {
+            log::debug!("builder {b}: task timed out");
+            let _ = game.order(b, Order::Stop);
+            self.end_task(game, world, b, TaskEnd::Failed);
+        }
+    }
+
+    /// A factory was finished: every agent gets the economy reward, each at the end of its action.
+    fn factory_finished(&mut self, game: &dyn Game) {
+        self.factories_finished += 1;
+        let (metal, energy) = economy(game);
+        let reward = self.model.economy_reward(&metal, &energy);
+        for a in self.agents.values_mut() {
+            self.learner.defer_reward(&mut a.agent, reward);
+        }
+        log::info!(
+            "factory {} finished, economy reward {reward:.1}",
+            self.factories_finished
+        );
+    }
+
+    /// The other builders' running actions, counted per action.
+    fn others(&self, me: UnitId) -> [usize; 3] {
+        let mut counts = [0; 3];
+        let mut ids: Vec<&UnitId> = self.agents.keys().filter(|&&b| b != me).collect();
+        ids.sort_unstable();
+        for b in ids {
+            if let Some(t) = &self.agents[b].task {
+                counts[t.action.index()] += 1;
+            }
+        }
+        counts
+    }
+
+    fn end_task(&mut self, game: &mut dyn Game, world: &World, builder: UnitId, end: TaskEnd) {
+        let Some(a) = self.agents.get_mut(&builder) else {
+            return;
+        };
+        let Some(task) = a.task.take() else {
+            return;
+        };
+        log::debug!("builder {builder}: {} {:?}", task.action.name(), end);
+        let time = game.frame() as f64 / 30.0;
+        if end == TaskEnd::Failed {
+            a.wait_until = game.frame() + 45;
+        }
+        if self.settings.learning && a.agent.pending().is_some() {
+            let (metal, energy) = economy(game);
+            let others = self.others(builder);
+            let state = self.model.encode(&metal, &energy, others);
+            let a = self.agents.get_mut(&builder).expect("agent exists");
+            if let Err(e) = self.learner.complete(&mut a.agent, state, time) {
+                log::warn!("builder {builder}: learning update failed: {e}");
+            }
+        } else {
+            a.agent.abandon();
+        }
+        let _ = world;
+    }
+
+    fn decide_all(&mut self, game: &mut dyn Game, world: &World, frame: i32) {
+        let mut idle: Vec<UnitId> = self
+            .agents
+            .iter()
+            .filter(|(b, a)| a.task.is_none() && a.wait_until <= frame && !self.held.contains(b))
+            .map(|(&b, _)| b)
+            .collect();
+        idle.sort_unstable();
+        for b in idle {
+            self.decide(game, world, b, frame);
+        }
+    }
+
+    /// Choose and start the next action of one builder.
+    fn decide(&mut self, game: &mut dyn Game, world: &World, builder: UnitId, frame: i32) {
+        let Some(def) = world.own.get(&builder).map(|u| u.def) else {
+            return;
+        };
+        let Some(me) = game.unit(builder) else {
+            return;
+        };
+        let (metal, energy) = economy(game);
+        let state = self.model.encode(&metal, &energy, self.others(builder));
+        let claimed: Vec<Pos> = self
+            .agents
+            .values()
+            .filter_map(|a| a.task.as_ref())
+            .filter(|t| t.action == BuildAction::MetalExtractor)
+            .map(|t| t.site)
+            .collect();
+        // Where each action would build, if it can at all.
+        let plans: Vec<Option<(UnitDefId, Pos)>> = BuildAction::ALL
+            .iter()
+            .map(|&action| plan(game, world, def, me.pos, action, &claimed))
+            .collect();
+        let valid: Vec<usize> = (0..plans.len()).filter(|&i| plans[i].is_some()).collect();
+        if valid.is_empty() {
+            self.agents.get_mut(&builder).expect("agent").wait_until = frame + 150;
+            return;
+        }
+        let action = self.choose(state, &valid, &metal, &energy);
+        let (target, site) = plans[action].expect("valid plan");
+        let facing = facing_towards(site, world.map.width, world.map.height);
+        if let Err(e) = game.order(
+            builder,
+            Order::Build {
+                def: target,
+                pos: site,
+                facing,
+            },
+        ) {
+            log::warn!("builder {builder}: build order refused: {e}");
+            self.agents.get_mut(&builder).expect("agent").wait_until = frame + 90;
+            return;
+        }
+        let action = BuildAction::ALL[action];
+        self.actions_started[action.index()] += 1;
+        let deadline =
+            frame + deadline_frames(&world.catalog, def, target, me.pos.distance_2d(site));
+        let time = frame as f64 / 30.0;
+        let a = self.agents.get_mut(&builder).expect("agent");
+        a.agent.abandon_if_pending();
+        if let Err(e) = self
+            .learner
+            .start(&mut a.agent, state, action.index(), time)
+        {
+            log::warn!("builder {builder}: cannot start learning step: {e}");
+        }
+        a.task = Some(Task {
+            action,
+            def: target,
+            site,
+            sent_frame: frame,
+            building: None,
+            deadline,
+        });
+        log::debug!(
+            "builder {builder}: {} at ({:.0}, {:.0})",
+            action.name(),
+            site.x,
+            site.z
+        );
+    }
+
+    /// Epsilon-greedy over the valid actions. A state never updated (all values equal) falls back to a
+    /// simple economic rule, so an untrained table still plays sensibly.
+    fn choose(
+        &mut self,
+        state: usize,
+        valid: &[usize],
+        metal: &ResourceState,
+        energy: &ResourceState,
+    ) -> usize {
+        if self.rng.random::<f64>() < self.learner.epsilon() {
+            return valid[self.rng.random_range(0..valid.len())];
+        }
+        let row = self.learner.table().row(state);
+        let first = row[valid[0]];
+        if valid.iter().all(|&a| row[a] == first) {
+            let wanted = if energy.gain() < 0.0 || fraction(energy) < 0.2 {
+                BuildAction::EnergyBuilding
+            } else if metal.gain() < 2.0 || fraction(metal) < 0.2 {
+                BuildAction::MetalExtractor
+            } else {
+                BuildAction::Factory
+            };
+            return if valid.contains(&wanted.index()) {
+                wanted.index()
+            } else {
+                valid[0]
+            };
+        }
+        let best = valid
+            .iter()
+            .map(|&a| row[a])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let ties: Vec<usize> = valid.iter().copied().filter(|&a| row[a] == best).collect();
+        ties[self.rng.random_range(0..ties.len())]
+    }
+}
+
+/// Metal and energy now (zeros if the host cannot tell).
+pub fn economy(game: &dyn Game) -> (ResourceState, ResourceState) {
+    (
+        game.economy(Resource::Metal).unwrap_or_default(),
+        game.economy(Resource::Energy).unwrap_or_default(),
+    )
+}
+
+/// What and where `builder` (of type `def`, at `at`) would build for `action`; `None` if it cannot.
+fn plan(
+    game: &dyn Game,
+    world: &World,
+    def: UnitDefId,
+    at: Pos,
+    action: BuildAction,
+    claimed: &[Pos],
+) -> Option<(UnitDefId, Pos)> {
+    let catalog = &world.catalog;
+    match action {
+        BuildAction::MetalExtractor => {
+            let target = catalog.best_extractor(def)?;
+            let mut spots = world.free_metal_spots(game, claimed);
+            spots.sort_by(|a, b| a.distance_2d(at).total_cmp(&b.distance_2d(at)));
+            // The nearest few only: far spots belong to later expansion, and each query costs.
+            spots
+                .into_iter()
+                .take(4)
+                .find_map(|s| game.find_build_site(target, s, 64.0))
+                .map(|p| (target, p))
+        }
+        BuildAction::EnergyBuilding => {
+            let target = catalog.best_energy(def)?;
+            let near = towards(world.base(), at, 0.5);
+            game.find_build_site(target, near, 800.0)
+                .map(|p| (target, p))
+        }
+        BuildAction::Factory => {
+            let target = catalog.best_factory(def)?;
+            // Factories go between the base and the map centre, so their units come out forwards.
+            let centre = Pos::new(world.map.width / 2.0, 0.0, world.map.height / 2.0);
+            let near = towards(world.base(), centre, 0.15);
+            game.find_build_site(target, near, 1200.0)
+                .map(|p| (target, p))
+        }
+    }
+}
+
+fn towards(from: Pos, to: Pos, t: f32) -> Pos {
+    Pos::new(
+        from.x + (to.x - from.x) * t,
+        from.y,
+        from.z + (to.z - from.z) * t,
+    )
+}
+
+/// Face the map centre: 0 south (+z), 1 east (+x), 2 north, 3 west.
+fn facing_towards(site: Pos, width: f32, height: f32) -> i32 {
+    let dx = width / 2.0 - site.x;
+    let dz = height / 2.0 - site.z;
+    if dx.abs() > dz.abs() {
+        if dx > 0.0 {
+            1
+        } else {
+            3
+        }
+    } else if dz > 0.0 {
+        0
+    } else {
+        2
+    }
+}
+
+/// Frames a build order may take before it is given up: walking at half speed, building at a third of
+/// the builder's rate (shortages slow construction), plus a minute.
+fn deadline_frames(catalog: &Catalog, builder: UnitDefId, target: UnitDefId, distance: f32) -> i32 {
+    let (speed, work) = catalog
+        .def(builder)
+        .map(|d| (d.speed.max(0.1), d.worker_time.max(1.0)))
+        .unwrap_or((1.0, 1.0));
+    let build_time = catalog.def(target).map(|d| d.build_time).unwrap_or(0.0);
+    let secs = distance / (speed * 0.5) + build_time / work * 3.0 + 60.0;
+    (secs * 30.0).min(30.0 * 60.0 * 10.0) as i32
+}
+
+trait AbandonIfPending {
+    fn abandon_if_pending(&mut self);
+}
+
+impl AbandonIfPending for Agent {
+    /// A still-pending step (its task vanished without an end) is dropped, not learned from.
+    fn abandon_if_pending(&mut self) {
+        if self.pending().is_some() {
+            self.abandon();
+        }
+    }
+}

@@ -1,0 +1,138 @@
+//! Factories: keep every finished factory producing. The rule for construction units: a factory
+//! builds one when we have fewer mobile builders than `1 + 2 × factories` (at most
+//! [`MAX_BUILDERS`]) and at least a quarter of the metal storage is filled; otherwise it builds
+//! the best combat unit it can (damage and health per cost).
+
+use super::catalog::Role;
+use super::world::World;
+use crate::game::{Event, Game, Order, Resource, UnitDefId, UnitId};
+use std::collections::HashMap;
+
+/// More mobile builders than this are never produced.
+pub const MAX_BUILDERS: usize = 8;
+/// A production order with nothing started after this many frames is sent again.
+const ORDER_TIMEOUT: i32 = 30 * 45;
+
+/// What a factory is doing, as far as we know. Orders are asynchronous: an order counts from the
+/// frame it was sent until the unit it started appears.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Production {
+    Idle,
+    Ordered { sent_frame: i32 },
+    Building { unit: UnitId },
+}
+
+#[derive(Default)]
+pub struct Factories {
+    /// Our finished factories and what each was last told to build.
+    busy: HashMap<UnitId, Production>,
+    pub built: HashMap<UnitDefId, u32>,
+}
+
+impl Factories {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    pub fn count(&self) -> usize {
+        self.busy.len()
+    }
+
+    pub fn handle(&mut self, game: &mut dyn Game, world: &World, event: &Event) {
+        match *event {
+            Event::UnitFinished { unit } if world.role_of(unit) == Some(Role::Factory) => {
+                self.busy.insert(unit, Production::Idle);
+                self.produce(game, world, unit);
+            }
+            Event::UnitIdle { unit } if self.busy.contains_key(&unit) => {
+                let waiting = match self.busy[&unit] {
+                    Production::Ordered { sent_frame } => game.frame() - sent_frame < 15,
+                    Production::Building { unit: u } => world.own.contains_key(&u),
+                    Production::Idle => false,
+                };
+                if !waiting {
+                    self.produce(game, world, unit);
+                }
+            }
+            Event::UnitCreated {
+                unit,
+                builder: Some(factory),
+            } if self.busy.contains_key(&factory) => {
+                if let Some(def) = world.own.get(&unit).map(|u| u.def) {
+                    *self.built.entry(def).or_default() += 1;
+                }
+                self.busy.insert(factory, Production::Building { unit });
+            }
+            Event::UnitFinished { unit } => {
+                // A unit of ours came out of a factory: that factory is free for the next one.
+                let from = world.own.get(&unit).and_then(|u| u.builder);
+                if let Some(f) = from {
+                    if self.busy.get(&f) == Some(&Production::Building { unit }) {
+                        self.busy.insert(f, Production::Idle);
+                        self.produce(game, world, f);
+                    }
+                }
+            }
+            Event::UnitDestroyed { unit, .. } => {
+                self.busy.remove(&unit);
+            }
+            Event::Update { frame } if frame % 30 == 20 => {
+                let stuck: Vec<UnitId> = self
+                    .busy
+                    .iter()
+                    .filter(|(_, p)| match **p {
+                        Production::Idle => true,
+                        Production::Ordered { sent_frame } => frame - sent_frame > ORDER_TIMEOUT,
+                        Production::Building { unit } => !world.own.contains_key(&unit),
+                    })
+                    .map(|(&f, _)| f)
+                    .collect();
+                for f in stuck {
+                    self.produce(game, world, f);
+                }
+            }
+            _ => {}
+        }
+    }
+
+    /// What a factory should build next, by the rule in the module docs.
+    pub fn next_unit(&self, game: &dyn Game, world: &World, factory: UnitId) -> Option<UnitDefId> {
+        let def = world.own.get(&factory)?.def;
+        let builders = world.mobile_builders().len();
+        let wanted_builders = (1 + 2 * self.busy.len().max(1)).min(MAX_BUILDERS);
+        let metal = game.economy(Resource::Metal).unwrap_or_default();
+        let metal_ok = metal.storage <= 0.0 || metal.current >= 0.25 * metal.storage;
+        let constructor = world.catalog.best_constructor(def);
+        if builders < wanted_builders && metal_ok && constructor.is_some() {
+            return constructor;
+        }
+        world.catalog.best_combat(def).or(constructor)
+    }
+
+    fn produce(&mut self, game: &mut dyn Game, world: &World, factory: UnitId) {
+        let Some(next) = self.next_unit(game, world, factory) else {
+            return;
+        };
+        let Some(me) = game.unit(factory) else {
+            return;
+        };
+        match game.order(
+            factory,
+            Order::Build {
+                def: next,
+                pos: me.pos,
+                facing: 0,
+            },
+        ) {
+            Ok(()) => {
+                self.busy.insert(
+                    factory,
+                    Production::Ordered {
+                        sent_frame: game.frame(),
+                    },
+                );
+            }
+            Err(e) => log::warn!("factory {factory}: production order refused: {e}"),
+        }
+    }
+}

@@ -1,0 +1,343 @@
+//! The army: finished combat units gather at a rally point in front of the base; once the forming
+//! group is big enough it becomes an attack group with a target. Targets come from the
+//! [`TargetSelector`] (the simple rule in [`NearestValuable`] until the learned selector is plugged
+//! in). A group whose position the threat map shows the enemy superior at retreats to the rally
+//! point and rejoins the forming group. Enemies inside the base are fought by the forming group; the
+//! commander is pulled back when threatened and helps defend when we are the stronger side there.
+
+use super::catalog::Role;
+use super::threat::{ThreatLevel, ThreatMap};
+use super::world::World;
+use crate::game::{Event, Game, Order, Pos, UnitDefId, UnitId};
+
+/// What an attack group goes for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Target {
+    /// The enemy unit, if the target is one (else a place to scout).
+    pub unit: Option<UnitId>,
+    pub pos: Pos,
+}
+
+/// Picks a target for a group at `at` made of `units`.
+pub trait TargetSelector {
+    fn select(
+        &mut self,
+        world: &World,
+        threat: &ThreatMap,
+        units: &[UnitId],
+        at: Pos,
+    ) -> Option<Target>;
+    /// An attack on `target` ended (`success`: the target died). Learned selectors learn from it.
+    fn attack_ended(&mut self, _target: &Target, _success: bool) {}
+}
+
+/// The simple rule: the most valuable known enemy per distance (commander > factory > economy >
+/// other buildings > units), skipping targets where the group would be inferior; with nothing
+/// known, scout the probable enemy start, then the metal spots farthest from our base.
+#[derive(Default)]
+pub struct NearestValuable {
+    scouted: Vec<Pos>,
+}
+
+impl TargetSelector for NearestValuable {
+    fn select(
+        &mut self,
+        world: &World,
+        threat: &ThreatMap,
+        units: &[UnitId],
+        at: Pos,
+    ) -> Option<Target> {
+        let best = world
+            .enemies
+            .iter()
+            .filter_map(|(&id, e)| {
+                let value = match e.def.map(|d| (world.catalog.role(d), world.catalog.def(d))) {
+                    Some((Role::Commander, _)) => 8.0,
+                    Some((Role::Factory, _)) => 5.0,
+                    Some((Role::MetalExtractor | Role::EnergyProducer, _)) => 4.0,
+                    Some((Role::Defence, _)) => 2.0,
+                    Some((_, Some(d))) if !d.can_move => 3.0,
+                    _ => 1.0,
+                };
+                let level = threat
+                    .with_group_at(units, e.pos)
+                    .map(|w| w.compare(e.pos))
+                    .unwrap_or_else(|_| threat.compare(e.pos));
+                if level == ThreatLevel::Inferior {
+                    return None;
+                }
+                let score = value / (1.0 + at.distance_2d(e.pos) / 1000.0);
+                Some((
+                    score,
+                    Target {
+                        unit: Some(id),
+                        pos: e.pos,
+                    },
+                ))
+            })
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, t)| t);
+        if best.is_some() {
+            return best;
+        }
+        // Scout: the probable enemy start first, then far metal spots, each once.
+        let base = world.base();
+        let mut places = vec![world.enemy_start_guess];
+        let mut spots = world.map.metal_spots.clone();
+        spots.sort_by(|a, b| b.distance_2d(base).total_cmp(&a.distance_2d(base)));
+        places.extend(spots);
+        let next = places
+            .into_iter()
+            .find(|p| self.scouted.iter().all(|s| s.distance_2d(*p) > 300.0));
+        match next {
+            Some(p) => {
+                self.scouted.push(p);
+                Some(Target { unit: None, pos: p })
+            }
+            None => {
+                self.scouted.clear();
+                Some(Target {
+                    unit: None,
+                    pos: world.enemy_start_guess,
+                })
+            }
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Mode {
+    Attacking,
+    Retreating,
+}
+
+struct Group {
+    units: Vec<UnitId>,
+    mode: Mode,
+    target: Option<Target>,
+    last_order: i32,
+}
+
+/// Frames between two military rounds.
+const ROUND: i32 = 60;
+/// Enemies this close to the base are defended against.
+const BASE_RADIUS: f32 = 1200.0;
+
+pub struct Military {
+    selector: Box<dyn TargetSelector>,
+    forming: Vec<UnitId>,
+    groups: Vec<Group>,
+    /// Units a forming group needs before it attacks; grows when a group has to retreat.
+    pub attack_size: usize,
+    /// The commander is held back (retreating or defending) until this frame.
+    commander_held_until: i32,
+    pub attacks_started: u32,
+    pub retreats: u32,
+}
+
+impl Military {
+    pub fn new(selector: Box<dyn TargetSelector>) -> Self {
+        Military {
+            selector,
+            forming: Vec::new(),
+            groups: Vec::new(),
+            attack_size: 6,
+            commander_held_until: 0,
+            attacks_started: 0,
+            retreats: 0,
+        }
+    }
+
+    /// Swap in another target selector (e.g. the learned one once loaded).
+    pub fn set_selector(&mut self, selector: Box<dyn TargetSelector>) {
+        self.selector = selector;
+    }
+
+    pub fn group_count(&self) -> usize {
+        self.groups.len()
+    }
+
+    /// Where new units gather: a fifth of the way from the base to the map centre.
+    pub fn rally_point(world: &World) -> Pos {
+        let b = world.base();
+        let c = Pos::new(world.map.width / 2.0, b.y, world.map.height / 2.0);
+        Pos::new(b.x + (c.x - b.x) * 0.2, b.y, b.z + (c.z - b.z) * 0.2)
+    }
+
+    /// Whether the commander is held by the military this frame (the builders leave it alone).
+    pub fn holds_commander(&self, frame: i32) -> bool {
+        frame < self.commander_held_until
+    }
+
+    pub fn handle(
+        &mut self,
+        game: &mut dyn Game,
+        world: &World,
+        threat: &ThreatMap,
+        event: &Event,
+    ) {
+        match *event {
+            Event::UnitFinished { unit } if world.role_of(unit) == Some(Role::Combat) => {
+                self.forming.push(unit);
+                let _ = game.order(unit, Order::Move(Self::rally_point(world)));
+            }
+            Event::UnitDestroyed { unit, .. } => {
+                self.forming.retain(|&u| u != unit);
+                for g in &mut self.groups {
+                    g.units.retain(|&u| u != unit);
+                }
+            }
+            Event::EnemyDestroyed { enemy, .. } => {
+                for g in &mut self.groups {
+                    if let Some(t) = g.target.filter(|t| t.unit == Some(enemy)) {
+                        self.selector.attack_ended(&t, true);
+                        g.target = None;
+                    }
+                }
+            }
+            Event::Update { frame } if frame % ROUND == 10 => {
+                self.round(game, world, threat, frame)
+            }
+            _ => {}
+        }
+    }
+
+    fn round(&mut self, game: &mut dyn Game, world: &World, threat: &ThreatMap, frame: i32) {
+        self.forming.retain(|u| world.own.contains_key(u));
+        self.defend_base(game, world, threat, frame);
+        if self.forming.len() >= self.attack_size {
+            self.groups.push(Group {
+                units: std::mem::take(&mut self.forming),
+                mode: Mode::Attacking,
+                target: None,
+                last_order: 0,
+            });
+            self.attacks_started += 1;
+            log::info!("attack group {} formed", self.attacks_started);
+        }
+        let rally = Self::rally_point(world);
+        let mut merged = Vec::new();
+        for g in &mut self.groups {
+            g.units.retain(|u| world.own.contains_key(u));
+            let Some(centre) = centroid(game, &g.units) else {
+                continue;
+            };
+            match g.mode {
+                Mode::Attacking => {
+                    if threat.compare(centre) == ThreatLevel::Inferior {
+                        g.mode = Mode::Retreating;
+                        if let Some(t) = g.target.take() {
+                            self.selector.attack_ended(&t, false);
+                        }
+                        self.retreats += 1;
+                        self.attack_size = (self.attack_size + 2).min(24);
+                        for &u in &g.units {
+                            let _ = game.order(u, Order::Move(rally));
+                        }
+                        continue;
+                    }
+                    let gone = g.target.is_some_and(|t| match t.unit {
+                        Some(id) => !world.enemies.contains_key(&id),
+                        None => centre.distance_2d(t.pos) < 300.0,
+                    });
+                    if gone {
+                        g.target = None;
+                    }
+                    if g.target.is_none() {
+                        g.target = self.selector.select(world, threat, &g.units, centre);
+                        g.last_order = 0;
+                    }
+                    if let Some(t) = g.target {
+                        // The target may have moved; orders are refreshed every ten seconds.
+                        let pos = t
+                            .unit
+                            .and_then(|id| world.enemies.get(&id))
+                            .map(|e| e.pos)
+                            .unwrap_or(t.pos);
+                        if frame - g.last_order >= 300 {
+                            for &u in &g.units {
+                                let _ = game.order(u, Order::Fight(pos));
+                            }
+                            g.last_order = frame;
+                        }
+                    }
+                }
+                Mode::Retreating => {
+                    if centre.distance_2d(rally) < 400.0 || frame - g.last_order > 30 * 60 {
+                        merged.append(&mut g.units);
+                    } else if frame - g.last_order >= 300 {
+                        for &u in &g.units {
+                            let _ = game.order(u, Order::Move(rally));
+                        }
+                        g.last_order = frame;
+                    }
+                }
+            }
+        }
+        self.forming.extend(merged);
+        self.groups.retain(|g| !g.units.is_empty());
+    }
+
+    /// Enemies near the base: the forming group fights them; the commander retreats if it is in
+    /// danger and joins the fight where we are stronger.
+    fn defend_base(&mut self, game: &mut dyn Game, world: &World, threat: &ThreatMap, frame: i32) {
+        let base = world.base();
+        let intruder = world
+            .enemies
+            .values()
+            .filter(|e| e.visible && e.pos.distance_2d(base) < BASE_RADIUS)
+            .min_by(|a, b| a.pos.distance_2d(base).total_cmp(&b.pos.distance_2d(base)))
+            .map(|e| e.pos);
+        if let Some(at) = intruder {
+            for &u in &self.forming {
+                let _ = game.order(u, Order::Fight(at));
+            }
+        }
+        let Some(cmd) = world.commander else {
+            return;
+        };
+        let Some(me) = game.unit(cmd) else {
+            return;
+        };
+        let level = threat.compare(me.pos);
+        let hurt = me.max_health > 0.0 && me.health < 0.4 * me.max_health;
+        if level == ThreatLevel::Inferior || (hurt && level != ThreatLevel::NoEnemyThreat) {
+            // In danger: back to the base, behind the rally point, for twenty seconds.
+            let _ = game.order(cmd, Order::Move(base));
+            self.commander_held_until = frame + 600;
+        } else if let Some(at) = intruder {
+            if level == ThreatLevel::Superior && !hurt && at.distance_2d(me.pos) < 800.0 {
+                let _ = game.order(cmd, Order::Fight(at));
+                self.commander_held_until = frame + 300;
+            }
+        }
+    }
+}
+
+/// The mean position of the units the host still shows.
+fn centroid(game: &dyn Game, units: &[UnitId]) -> Option<Pos> {
+    let positions: Vec<Pos> = units
+        .iter()
+        .filter_map(|&u| game.unit(u))
+        .map(|u| u.pos)
+        .collect();
+    if positions.is_empty() {
+        return None;
+    }
+    let n = positions.len() as f32;
+    let (x, y, z) = positions
+        .iter()
+        .fold((0.0, 0.0, 0.0), |a, p| (a.0 + p.x, a.1 + p.y, a.2 + p.z));
+    Some(Pos::new(x / n, y / n, z / n))
+}
+
+/// The cheapest combat type of the game, standing in for enemies seen only on radar.
+pub fn radar_stand_in(world: &World) -> Option<UnitDefId> {
+    world
+        .catalog
+        .defs()
+        .values()
+        .filter(|d| world.catalog.role(d.id) == Role::Combat)
+        .min_by(|a, b| super::catalog::cost(a).total_cmp(&super::catalog::cost(b)))
+        .map(|d| d.id)
+}

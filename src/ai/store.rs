@@ -1,0 +1,156 @@
+//! Learning across games: the AI options that steer learning, and the builders' table on disk.
+//!
+//! The table lives at `<data dir>/learned/<game name>/builders.bin` (postcard, see
+//! `braiin_learn::persist`), one per game because unit costs differ between games. At init it is
+//! loaded from there; if there is none, from the pre-trained table the `pretrained` option names;
+//! else the AI starts fresh. A bad or mismatched file is moved aside by the learning crate and the
+//! AI starts fresh. The table is saved atomically every few game minutes and at release.
+
+use super::builders::{BuilderModel, LearningSettings};
+use crate::game::Game;
+use braiin_learn::persist::{self, LoadOutcome, SavedTable};
+use braiin_learn::QTable;
+use std::path::{Path, PathBuf};
+
+/// AIOptions keys (AIOptions.lua declares them; values arrive as text).
+pub const OPTION_LEARNING: &str = "learning";
+pub const OPTION_EPSILON: &str = "epsilon";
+pub const OPTION_PRETRAINED: &str = "pretrained";
+
+/// Frames between two saves during play (three game minutes).
+pub const SAVE_INTERVAL: i32 = 30 * 60 * 3;
+
+/// The learning settings the options ask for; unreadable values are logged and ignored.
+pub fn settings_from_options(game: &dyn Game) -> LearningSettings {
+    let mut s = LearningSettings::default();
+    if let Some(v) = game.option(OPTION_LEARNING) {
+        match v.trim().to_ascii_lowercase().as_str() {
+            "1" | "true" | "on" | "yes" => s.learning = true,
+            "0" | "false" | "off" | "no" => s.learning = false,
+            other => {
+                log::warn!("option {OPTION_LEARNING}: '{other}' is not on/off; learning stays on")
+            }
+        }
+    }
+    if let Some(v) = game.option(OPTION_EPSILON) {
+        match v.trim().parse::<f64>() {
+            Ok(e) if (0.0..=1.0).contains(&e) => s.epsilon = e,
+            _ => log::warn!(
+                "option {OPTION_EPSILON}: '{v}' is not in [0, 1]; keeping {}",
+                s.epsilon
+            ),
+        }
+    }
+    s
+}
+
+/// A file-system-safe form of the game's name.
+pub fn game_dir_name(game_name: &str) -> String {
+    let cleaned: String = game_name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if cleaned.is_empty() {
+        "unnamed".into()
+    } else {
+        cleaned
+    }
+}
+
+/// Where this game's builders table is kept, if the host gives us a data dir.
+pub fn table_path(game: &dyn Game) -> Option<PathBuf> {
+    game.data_dir().map(|d| {
+        d.join("learned")
+            .join(game_dir_name(&game.game_name()))
+            .join("builders.bin")
+    })
+}
+
+/// The builders' table at start, and how many games it learnt from.
+pub fn load_table(game: &dyn Game, model: &BuilderModel) -> (QTable, u64) {
+    let fresh = || {
+        SavedTable::new(
+            model.description(),
+            BuilderModel::hyperparameters(),
+            model.empty_table(),
+        )
+    };
+    let own = table_path(game);
+    if let Some(path) = own.as_deref().filter(|p| p.exists()) {
+        if let Some(t) = load_from(path, model, fresh) {
+            return t;
+        }
+    }
+    if let Some(pre) = game
+        .option(OPTION_PRETRAINED)
+        .filter(|p| !p.trim().is_empty())
+    {
+        if let Some(t) = load_from(Path::new(pre.trim()), model, fresh) {
+            return t;
+        }
+    }
+    log::info!(
+        "builders table: starting fresh ({} states)",
+        model.state_count()
+    );
+    (model.empty_table(), 0)
+}
+
+fn load_from(
+    path: &Path,
+    model: &BuilderModel,
+    fresh: impl FnOnce() -> SavedTable,
+) -> Option<(QTable, u64)> {
+    match persist::load_or_fresh(path, &model.description(), model.action_count(), fresh) {
+        Ok((saved, LoadOutcome::Loaded)) => {
+            log::info!(
+                "builders table: loaded {} ({} games learnt)",
+                path.display(),
+                saved.episodes
+            );
+            Some((saved.table, saved.episodes))
+        }
+        Ok((_, LoadOutcome::Missing)) => None,
+        Ok((_, LoadOutcome::Replaced { reason, kept_at })) => {
+            log::warn!(
+                "builders table: {} unusable ({reason}); kept aside as {}, starting fresh",
+                path.display(),
+                kept_at.display()
+            );
+            None
+        }
+        Err(e) => {
+            log::warn!("builders table: cannot read {} ({e})", path.display());
+            None
+        }
+    }
+}
+
+/// Save the table atomically; failures are logged, never fatal.
+pub fn save_table(game: &dyn Game, model: &BuilderModel, table: &QTable, games: u64) {
+    let Some(path) = table_path(game) else {
+        return;
+    };
+    if let Some(dir) = path.parent() {
+        if let Err(e) = std::fs::create_dir_all(dir) {
+            log::warn!("builders table: cannot create {} ({e})", dir.display());
+            return;
+        }
+    }
+    let mut saved = SavedTable::new(
+        model.description(),
+        BuilderModel::hyperparameters(),
+        table.clone(),
+    );
+    saved.episodes = games;
+    match persist::save(&path, &saved) {
+        Ok(()) => log::info!("builders table: saved {}", path.display()),
+        Err(e) => log::warn!("builders table: cannot save {} ({e})", path.display()),
+    }
+}
