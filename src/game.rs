@@ -12,7 +12,9 @@ use std::fmt;
 pub type UnitId = i32;
 
 /// A unit type's id. Valid ids start at 1; the host never receives an id it did not hand out.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize,
+)]
 pub struct UnitDefId(pub i32);
 
 /// A position in the world, in elmos.
@@ -173,7 +175,11 @@ pub struct MapInfo {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Order {
     /// Build a unit of the given type at a position (`facing`: 0 south, 1 east, 2 north, 3 west).
-    Build { def: UnitDefId, pos: Pos, facing: i32 },
+    Build {
+        def: UnitDefId,
+        pos: Pos,
+        facing: i32,
+    },
     Move(Pos),
     Attack(UnitId),
     /// Move, attacking what is met on the way.
@@ -201,31 +207,82 @@ pub enum GameError {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Event {
     /// The game starts for this AI.
-    Init { team: i32 },
+    Init {
+        team: i32,
+    },
     /// The AI is being unloaded (`reason` as the host gives it).
-    Release { reason: i32 },
+    Release {
+        reason: i32,
+    },
     /// A game frame passed (30 frames per game second).
-    Update { frame: i32 },
-    UnitCreated { unit: UnitId, builder: Option<UnitId> },
-    UnitFinished { unit: UnitId },
-    UnitIdle { unit: UnitId },
-    UnitMoveFailed { unit: UnitId },
-    UnitDamaged { unit: UnitId, attacker: Option<UnitId>, damage: f32 },
-    UnitDestroyed { unit: UnitId, attacker: Option<UnitId> },
+    Update {
+        frame: i32,
+    },
+    UnitCreated {
+        unit: UnitId,
+        builder: Option<UnitId>,
+    },
+    UnitFinished {
+        unit: UnitId,
+    },
+    UnitIdle {
+        unit: UnitId,
+    },
+    UnitMoveFailed {
+        unit: UnitId,
+    },
+    UnitDamaged {
+        unit: UnitId,
+        attacker: Option<UnitId>,
+        damage: f32,
+    },
+    UnitDestroyed {
+        unit: UnitId,
+        attacker: Option<UnitId>,
+    },
     /// A unit of ours changed team (given away or captured).
-    UnitGiven { unit: UnitId, old_team: i32, new_team: i32 },
-    EnemyEnterLos { enemy: UnitId },
-    EnemyLeaveLos { enemy: UnitId },
-    EnemyEnterRadar { enemy: UnitId },
-    EnemyLeaveRadar { enemy: UnitId },
-    EnemyDamaged { enemy: UnitId, attacker: Option<UnitId>, damage: f32 },
-    EnemyDestroyed { enemy: UnitId, attacker: Option<UnitId> },
-    EnemyCreated { enemy: UnitId },
-    EnemyFinished { enemy: UnitId },
+    UnitGiven {
+        unit: UnitId,
+        old_team: i32,
+        new_team: i32,
+    },
+    EnemyEnterLos {
+        enemy: UnitId,
+    },
+    EnemyLeaveLos {
+        enemy: UnitId,
+    },
+    EnemyEnterRadar {
+        enemy: UnitId,
+    },
+    EnemyLeaveRadar {
+        enemy: UnitId,
+    },
+    EnemyDamaged {
+        enemy: UnitId,
+        attacker: Option<UnitId>,
+        damage: f32,
+    },
+    EnemyDestroyed {
+        enemy: UnitId,
+        attacker: Option<UnitId>,
+    },
+    EnemyCreated {
+        enemy: UnitId,
+    },
+    EnemyFinished {
+        enemy: UnitId,
+    },
     /// A command of a unit finished (`command_id` as the host numbers commands).
-    CommandFinished { unit: UnitId, command_id: i32 },
+    CommandFinished {
+        unit: UnitId,
+        command_id: i32,
+    },
     /// A text message from a player.
-    Message { player: i32, text: String },
+    Message {
+        player: i32,
+        text: String,
+    },
 }
 
 /// What the AI may ask of and tell its host.
