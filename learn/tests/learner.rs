@@ -1,0 +1,285 @@
+//! The learner's bookkeeping: shared tables, per-agent pending decisions, reward timing, traces,
+//! exploration and errors.
+
+use braiin_learn::{Agent, Hyperparameters, LearnError, Learner, QTable, TieBreak, UpdateRule};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+fn learner(states: usize, actions: usize, hp: Hyperparameters) -> Learner {
+    Learner::new(QTable::new(states, actions, 0.0).unwrap(), hp).unwrap()
+}
+
+const G: f64 = 0.9;
+
+fn smdpq() -> Hyperparameters {
+    Hyperparameters {
+        rule: UpdateRule::Smdpq,
+        alpha: 0.5,
+        gamma: G,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn agents_sharing_a_table_keep_their_own_decisions() {
+    let mut l = learner(3, 2, smdpq());
+    l.table_mut().set(2, 1, 10.0);
+    let (mut a, mut b) = (Agent::new(), Agent::new());
+    l.start(&mut a, 0, 0, 0.0).unwrap();
+    l.start(&mut b, 1, 1, 1.0).unwrap();
+    assert_eq!(a.pending(), Some((0, 0)));
+    assert_eq!(b.pending(), Some((1, 1)));
+    // b runs from 1 to 3, a from 0 to 5; both end in state 2 (max value 10).
+    l.complete(&mut b, 2, 3.0).unwrap();
+    l.complete(&mut a, 2, 5.0).unwrap();
+    assert!((l.table().get(1, 1) - 0.5 * G.powi(2) * 10.0).abs() < 1e-12);
+    assert!((l.table().get(0, 0) - 0.5 * G.powi(5) * 10.0).abs() < 1e-12);
+    assert_eq!(a.pending(), None);
+    assert_eq!(l.update_count(), 2);
+}
+
+#[test]
+fn rewards_are_discounted_to_the_start_of_the_action() {
+    let mut l = learner(
+        2,
+        1,
+        Hyperparameters {
+            alpha: 1.0,
+            ..smdpq()
+        },
+    );
+    let mut agent = Agent::new();
+    l.start(&mut agent, 0, 0, 10.0).unwrap();
+    l.reward(&mut agent, 4.0, 11.0).unwrap(); // 1 unit in
+    l.reward(&mut agent, 2.0, 13.0).unwrap(); // at completion
+    l.complete_terminal(&mut agent, 13.0).unwrap();
+    let expected = 4.0 * G + 2.0 * G.powi(3);
+    assert!((l.table().get(0, 0) - expected).abs() < 1e-12);
+
+    // One-step Q-learning counts the whole action as one step: every reward is worth gamma.
+    let mut l = learner(
+        2,
+        1,
+        Hyperparameters {
+            alpha: 1.0,
+            gamma: G,
+            ..Default::default()
+        },
+    );
+    l.start(&mut agent, 0, 0, 10.0).unwrap();
+    l.reward(&mut agent, 4.0, 11.0).unwrap();
+    l.reward(&mut agent, 2.0, 13.0).unwrap();
+    l.complete_terminal(&mut agent, 13.0).unwrap();
+    assert!((l.table().get(0, 0) - 6.0 * G).abs() < 1e-12);
+}
+
+#[test]
+fn deferred_rewards_reach_each_agent_when_its_own_action_ends() {
+    // tau_cont: a reward for all agents at time 4; a ends at 4, b only at 9.
+    let mut l = learner(
+        1,
+        1,
+        Hyperparameters {
+            alpha: 1.0,
+            ..smdpq()
+        },
+    );
+    let (mut a, mut b) = (Agent::new(), Agent::new());
+    l.start(&mut a, 0, 0, 0.0).unwrap();
+    l.start(&mut b, 0, 0, 1.0).unwrap();
+    l.defer_reward(&mut a, 100.0);
+    l.defer_reward(&mut b, 100.0);
+    l.complete_terminal(&mut a, 4.0).unwrap();
+    assert!((l.table().get(0, 0) - 100.0 * G.powi(4)).abs() < 1e-9);
+    l.table_mut().set(0, 0, 0.0);
+    l.complete_terminal(&mut b, 9.0).unwrap();
+    assert!((l.table().get(0, 0) - 100.0 * G.powi(8)).abs() < 1e-9);
+    // A deferred reward given while idle is picked up by the next action.
+    l.defer_reward(&mut a, 7.0);
+    l.table_mut().set(0, 0, 0.0);
+    l.start(&mut a, 0, 0, 0.0).unwrap();
+    l.complete_terminal(&mut a, 1.0).unwrap();
+    assert!((l.table().get(0, 0) - 7.0 * G).abs() < 1e-12);
+}
+
+#[test]
+fn time_penalty_is_trs() {
+    for rule in [UpdateRule::QLearning, UpdateRule::Smdpq] {
+        let hp = Hyperparameters {
+            rule,
+            alpha: 1.0,
+            gamma: G,
+            time_penalty: 0.2,
+            ..Default::default()
+        };
+        let mut l = learner(1, 1, hp);
+        let mut agent = Agent::new();
+        l.start(&mut agent, 0, 0, 0.0).unwrap();
+        l.complete_terminal(&mut agent, 5.0).unwrap();
+        let d = if rule == UpdateRule::Smdpq {
+            G.powi(5)
+        } else {
+            G
+        };
+        assert!(
+            (l.table().get(0, 0) + d * 0.2 * 5.0).abs() < 1e-12,
+            "{rule:?}"
+        );
+    }
+}
+
+#[test]
+fn watkins_traces_spread_the_error_and_are_cut_by_exploration() {
+    let hp = Hyperparameters {
+        alpha: 0.5,
+        gamma: G,
+        lambda: 0.8,
+        ..Default::default()
+    };
+    let mut l = learner(4, 2, hp);
+    let mut agent = Agent::new();
+    // 0 -a0-> 1 -a0-> terminal with reward 10, all greedy (ties count as greedy).
+    l.start(&mut agent, 0, 0, 0.0).unwrap();
+    l.complete(&mut agent, 1, 1.0).unwrap();
+    assert_eq!(l.table().get(0, 0), 0.0);
+    assert_eq!(agent.trace_len(), 1);
+    l.start(&mut agent, 1, 0, 1.0).unwrap();
+    l.reward(&mut agent, 10.0, 2.0).unwrap();
+    let td = l.complete_terminal(&mut agent, 2.0).unwrap();
+    assert!((td - 10.0 * G).abs() < 1e-12);
+    assert!((l.table().get(1, 0) - 0.5 * td).abs() < 1e-12);
+    // The earlier pair moved by alpha * td * (gamma * lambda).
+    assert!((l.table().get(0, 0) - 0.5 * td * G * 0.8).abs() < 1e-12);
+    assert_eq!(agent.trace_len(), 0, "terminal completion ends the traces");
+
+    // Now state 2 -> 1 greedily, then an exploratory action in 1 cuts the trace of (2, 0).
+    l.start(&mut agent, 2, 0, 0.0).unwrap();
+    l.complete(&mut agent, 1, 1.0).unwrap();
+    let before = l.table().get(2, 0);
+    assert_eq!(agent.trace_len(), 1);
+    l.start(&mut agent, 1, 1, 1.0).unwrap(); // (1, 1) = 0 < (1, 0): exploratory
+    assert_eq!(agent.trace_len(), 0);
+    l.reward(&mut agent, 50.0, 2.0).unwrap();
+    l.complete_terminal(&mut agent, 2.0).unwrap();
+    assert_eq!(
+        l.table().get(2, 0),
+        before,
+        "the exploratory step's error must not reach (2, 0)"
+    );
+    assert!(l.table().get(1, 1) > 0.0);
+}
+
+#[test]
+fn runs_are_deterministic_per_seed() {
+    let run = |seed| {
+        let mut l = learner(
+            50,
+            3,
+            Hyperparameters {
+                epsilon: 0.3,
+                lambda: 0.5,
+                ..Default::default()
+            },
+        );
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut agents = [Agent::new(), Agent::new(), Agent::new()];
+        for step in 0..3000usize {
+            let k = step % 3;
+            let s = (step * 7 + k) % 50;
+            let a = l.step(&mut agents[k], s, step as f64, &mut rng).unwrap();
+            l.reward(
+                &mut agents[k],
+                (s * (a + 1)) as f64 % 5.0,
+                step as f64 + 0.5,
+            )
+            .unwrap();
+        }
+        l.into_table()
+    };
+    assert_eq!(run(1), run(1));
+    assert_ne!(run(1), run(2));
+}
+
+#[test]
+fn epsilon_greedy_explores_at_the_set_rate_and_decays() {
+    let mut l = learner(
+        1,
+        4,
+        Hyperparameters {
+            epsilon: 0.2,
+            epsilon_decay: 0.5,
+            epsilon_min: 0.01,
+            tie_break: TieBreak::Lowest,
+            ..Default::default()
+        },
+    );
+    l.table_mut().set(0, 2, 1.0);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let n = 20000;
+    let off_greedy = (0..n)
+        .filter(|_| l.choose(0, &mut rng).unwrap().action != 2)
+        .count();
+    // Exploration picks one of 4 actions, 3 of them not greedy: 0.2 * 3/4 = 15%.
+    let rate = off_greedy as f64 / n as f64;
+    assert!((rate - 0.15).abs() < 0.01, "{rate}");
+    l.decay_epsilon();
+    assert_eq!(l.epsilon(), 0.1);
+    for _ in 0..10 {
+        l.decay_epsilon();
+    }
+    assert_eq!(l.epsilon(), 0.01);
+    l.set_epsilon(0.0);
+    assert!((0..100).all(|_| l.choose(0, &mut rng).unwrap()
+        == braiin_learn::Choice {
+            action: 2,
+            exploratory: false
+        }));
+}
+
+#[test]
+fn misuse_is_an_error_not_a_panic() {
+    let mut l = learner(3, 2, Hyperparameters::default());
+    let mut agent = Agent::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    assert_eq!(
+        l.complete(&mut agent, 1, 1.0),
+        Err(LearnError::NoPendingAction)
+    );
+    assert_eq!(
+        l.reward(&mut agent, 1.0, 1.0),
+        Err(LearnError::NoPendingAction)
+    );
+    assert!(matches!(
+        l.start(&mut agent, 3, 0, 0.0),
+        Err(LearnError::StateOutOfRange { .. })
+    ));
+    assert!(matches!(
+        l.start(&mut agent, 0, 2, 0.0),
+        Err(LearnError::ActionOutOfRange { .. })
+    ));
+    assert!(matches!(
+        l.act(&mut agent, 9, 0.0, &mut rng),
+        Err(LearnError::StateOutOfRange { .. })
+    ));
+    l.start(&mut agent, 0, 0, 0.0).unwrap();
+    assert_eq!(
+        l.start(&mut agent, 0, 1, 0.0),
+        Err(LearnError::ActionPending)
+    );
+    assert!(matches!(
+        l.complete(&mut agent, 7, 1.0),
+        Err(LearnError::StateOutOfRange { .. })
+    ));
+    assert_eq!(
+        agent.pending(),
+        Some((0, 0)),
+        "a rejected completion keeps the action pending"
+    );
+    assert!(l.finish(&mut agent, 1.0).unwrap().is_some());
+    assert_eq!(l.finish(&mut agent, 2.0).unwrap(), None);
+    let bad = Hyperparameters {
+        lambda: -0.1,
+        ..Default::default()
+    };
+    assert!(Learner::new(QTable::new(1, 1, 0.0).unwrap(), bad).is_err());
+}
