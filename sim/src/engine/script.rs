@@ -1,0 +1,139 @@
+//! Start scripts (`script.txt`) for headless matches: one spectating host, one AI per team.
+
+use std::fmt::Write as _;
+
+/// One team of the start script.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScriptTeam {
+    pub ai_short_name: String,
+    pub ai_version: String,
+    /// Start position in elmos (x, z); `None` for all teams: the map's own, in team order.
+    pub start: Option<(f32, f32)>,
+    /// AI options ([AIn] [Options] section), key = value.
+    pub options: Vec<(String, String)>,
+}
+
+/// Everything the start script says.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StartScript {
+    pub game_type: String,
+    pub map_name: String,
+    pub teams: Vec<ScriptTeam>,
+    pub max_game_seconds: u32,
+    pub seed: u64,
+}
+
+const COLOURS: [&str; 4] = ["0.9 0.1 0.1", "0.1 0.3 0.9", "0.1 0.8 0.2", "0.9 0.8 0.1"];
+
+impl StartScript {
+    /// The script text. Each team is its own ally team (free for all); the host only watches.
+    pub fn render(&self) -> String {
+        let mut s = String::new();
+        let n = self.teams.len();
+        // `let _ =`: writing to a String cannot fail
+        let _ = writeln!(s, "[GAME]\n{{");
+        let _ = writeln!(s, "\tGameType={};", self.game_type);
+        let _ = writeln!(s, "\tMapName={};", self.map_name);
+        let _ = writeln!(
+            s,
+            "\tIsHost=1;\n\tOnlyLocal=1;\n\tHostIP=127.0.0.1;\n\tHostPort=0;"
+        );
+        let _ = writeln!(
+            s,
+            "\tMyPlayerName=Host;\n\tNumPlayers=1;\n\tNumUsers={};",
+            n + 1
+        );
+        let _ = writeln!(
+            s,
+            "\tNumTeams={n};\n\tNumAllyTeams={n};\n\tNumRestrictions=0;"
+        );
+        // 3: start positions chosen before the game (StartPosX/Z below); 0: the map's, fixed
+        let chosen = self.teams.iter().all(|t| t.start.is_some());
+        let _ = writeln!(
+            s,
+            "\tStartPosType={};\n\tGameStartDelay=0;",
+            if chosen { 3 } else { 0 }
+        );
+        let _ = writeln!(s, "\t[MODOPTIONS]\n\t{{");
+        // let headless run as fast as it can instead of in real time
+        let _ = writeln!(s, "\t\tMinSpeed=1000;\n\t\tMaxSpeed=1000;");
+        let _ = writeln!(s, "\t\tmaxgameseconds={};", self.max_game_seconds);
+        let _ = writeln!(s, "\t\tbraiin_seed={};", self.seed);
+        let _ = writeln!(s, "\t}}");
+        let _ = writeln!(s, "\t[PLAYER0]\n\t{{\n\t\tName=Host;\n\t\tSpectator=1;\n\t\tTeam=0;\n\t\tIsFromDemo=0;\n\t}}");
+        for (i, team) in self.teams.iter().enumerate() {
+            let _ = writeln!(s, "\t[AI{i}]\n\t{{");
+            let _ = writeln!(s, "\t\tName={}_{i};", team.ai_short_name);
+            let _ = writeln!(
+                s,
+                "\t\tShortName={};\n\t\tVersion={};",
+                team.ai_short_name, team.ai_version
+            );
+            let _ = writeln!(s, "\t\tTeam={i};\n\t\tHost=0;\n\t\tIsFromDemo=0;");
+            let _ = writeln!(s, "\t\t[Options]\n\t\t{{");
+            for (k, v) in &team.options {
+                let _ = writeln!(s, "\t\t\t{k}={v};");
+            }
+            let _ = writeln!(s, "\t\t}}\n\t}}");
+            let _ = writeln!(s, "\t[TEAM{i}]\n\t{{");
+            let _ = writeln!(
+                s,
+                "\t\tTeamLeader=0;\n\t\tAllyTeam={i};\n\t\tSide=Arm;\n\t\tHandicap=0;"
+            );
+            let _ = writeln!(s, "\t\tRGBColor={};", COLOURS[i % COLOURS.len()]);
+            if let (true, Some((x, z))) = (chosen, team.start) {
+                let _ = writeln!(s, "\t\tStartPosX={x:.0};\n\t\tStartPosZ={z:.0};");
+            }
+            let _ = writeln!(s, "\t}}");
+        }
+        for i in 0..n {
+            let _ = writeln!(s, "\t[ALLYTEAM{i}]\n\t{{\n\t\tNumAllies=0;\n\t}}");
+        }
+        let _ = writeln!(s, "}}");
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn script_names_every_team_and_ai() {
+        let script = StartScript {
+            game_type: "BraiinBA 1".into(),
+            map_name: "BraiinMap_256".into(),
+            teams: vec![
+                ScriptTeam {
+                    ai_short_name: "NullAI".into(),
+                    ai_version: "0.1".into(),
+                    start: Some((300.0, 300.0)),
+                    options: vec![],
+                },
+                ScriptTeam {
+                    ai_short_name: "KAIK".into(),
+                    ai_version: "0.13".into(),
+                    start: Some((1700.0, 1700.0)),
+                    options: vec![("difficulty".into(), "3".into())],
+                },
+            ],
+            max_game_seconds: 120,
+            seed: 7,
+        };
+        let text = script.render();
+        for needle in [
+            "GameType=BraiinBA 1;",
+            "MapName=BraiinMap_256;",
+            "NumTeams=2;",
+            "ShortName=KAIK;",
+            "Version=0.13;",
+            "StartPosX=1700;",
+            "maxgameseconds=120;",
+            "difficulty=3;",
+            "[ALLYTEAM1]",
+        ] {
+            assert!(text.contains(needle), "missing {needle} in\n{text}");
+        }
+        assert_eq!(text.matches('{').count(), text.matches('}').count());
+    }
+}

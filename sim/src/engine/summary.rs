@@ -1,0 +1,261 @@
+//! What a match produced: the per-team statistics the game's LuaRules write to the infolog
+//! (`BRAIIN_MATCH_RESULT {json}`), turned into a [`MatchSummary`].
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+/// The marker of the result line in infolog.txt.
+pub const RESULT_TAG: &str = "BRAIIN_MATCH_RESULT ";
+
+/// How the match ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// One team was left with its commander.
+    Victory,
+    /// The game-time limit was reached.
+    TimeLimit,
+    /// Every team lost its commander at the same time.
+    Draw,
+}
+
+/// One team's results.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TeamSummary {
+    pub team: u32,
+    /// The AI's short name (and version) that played the team.
+    pub ai: String,
+    /// Start position (x, z) in elmos.
+    pub start: (f32, f32),
+    /// Finished units by unit def name (the start commander not included).
+    pub built: BTreeMap<String, u32>,
+    /// Finished units alive at the end, by unit def name.
+    pub alive: BTreeMap<String, u32>,
+    /// Finished units lost.
+    pub lost: u32,
+    /// Enemy units destroyed.
+    pub kills: u32,
+    /// Damage dealt to enemy units.
+    pub damage_dealt: f64,
+    pub damage_taken: f64,
+    pub metal_produced: f64,
+    pub energy_produced: f64,
+    pub commander_alive: bool,
+}
+
+impl TeamSummary {
+    pub fn built_of(&self, unit: &str) -> u32 {
+        self.built.get(unit).copied().unwrap_or(0)
+    }
+    pub fn alive_total(&self) -> u32 {
+        self.alive.values().sum()
+    }
+}
+
+/// The result of one match.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MatchSummary {
+    pub game: String,
+    pub map: String,
+    pub seed: u64,
+    pub minutes_limit: f64,
+    pub outcome: Outcome,
+    /// Index into `teams` of the winning team (victory only).
+    pub winner: Option<usize>,
+    pub teams: Vec<TeamSummary>,
+    pub game_seconds: f64,
+    pub wall_seconds: f64,
+    /// The match's write dir, when it was kept.
+    pub write_dir: Option<PathBuf>,
+    /// The full infolog.txt of the match.
+    #[serde(skip)]
+    pub infolog: String,
+}
+
+impl MatchSummary {
+    /// Wall-clock seconds per simulated game minute.
+    pub fn wall_seconds_per_game_minute(&self) -> f64 {
+        if self.game_seconds > 0.0 {
+            self.wall_seconds / (self.game_seconds / 60.0)
+        } else {
+            f64::NAN
+        }
+    }
+
+    /// The winner's description: "team 1 (KAIK)" or "time limit" / "draw".
+    pub fn result_text(&self) -> String {
+        match (self.outcome, self.winner) {
+            (Outcome::Victory, Some(i)) => {
+                format!("team {} ({})", self.teams[i].team, self.teams[i].ai)
+            }
+            (Outcome::Victory, None) => "victory (unknown team)".into(),
+            (Outcome::TimeLimit, _) => "time limit".into(),
+            (Outcome::Draw, _) => "draw".into(),
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+struct RawResult {
+    reason: String,
+    game_seconds: f64,
+    winner_ally_team: i64,
+    teams: Vec<RawTeam>,
+}
+
+#[derive(Debug, Deserialize)]
+struct RawTeam {
+    team: u32,
+    ally_team: i64,
+    built: BTreeMap<String, u32>,
+    alive: BTreeMap<String, u32>,
+    lost: u32,
+    kills: u32,
+    damage_dealt: f64,
+    damage_taken: f64,
+    metal_produced: f64,
+    energy_produced: f64,
+    commander_alive: bool,
+    start_x: f32,
+    start_z: f32,
+}
+
+/// The parsed result line of an infolog, without the match's own data (AIs, names, timing).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GameResult {
+    pub outcome: Outcome,
+    /// Index into `teams` of the winning team.
+    pub winner: Option<usize>,
+    pub teams: Vec<TeamSummary>,
+    pub game_seconds: f64,
+}
+
+/// Finds and parses the result line of `infolog`. `ais[i]` names team i's AI.
+pub fn parse_result(infolog: &str, ais: &[String]) -> Result<Option<GameResult>, String> {
+    let Some(line) = infolog.lines().rev().find(|l| l.contains(RESULT_TAG)) else {
+        return Ok(None);
+    };
+    let json = &line[line.find(RESULT_TAG).unwrap_or(0) + RESULT_TAG.len()..];
+    let raw: RawResult =
+        serde_json::from_str(json.trim()).map_err(|e| format!("bad result line ({e}): {line}"))?;
+    let outcome = match raw.reason.as_str() {
+        "victory" => Outcome::Victory,
+        "time_limit" => Outcome::TimeLimit,
+        "draw" => Outcome::Draw,
+        other => return Err(format!("unknown end reason {other:?} in {line}")),
+    };
+    let mut teams: Vec<TeamSummary> = raw
+        .teams
+        .iter()
+        .map(|t| TeamSummary {
+            team: t.team,
+            ai: ais
+                .get(t.team as usize)
+                .cloned()
+                .unwrap_or_else(|| "?".into()),
+            start: (t.start_x, t.start_z),
+            built: t.built.clone(),
+            alive: t.alive.clone(),
+            lost: t.lost,
+            kills: t.kills,
+            damage_dealt: t.damage_dealt,
+            damage_taken: t.damage_taken,
+            metal_produced: t.metal_produced,
+            energy_produced: t.energy_produced,
+            commander_alive: t.commander_alive,
+        })
+        .collect();
+    teams.sort_by_key(|t| t.team);
+    let winner = if outcome == Outcome::Victory {
+        let team = raw
+            .teams
+            .iter()
+            .find(|t| t.ally_team == raw.winner_ally_team)
+            .map(|t| t.team);
+        team.and_then(|id| teams.iter().position(|t| t.team == id))
+    } else {
+        None
+    };
+    Ok(Some(GameResult {
+        outcome,
+        winner,
+        teams,
+        game_seconds: raw.game_seconds,
+    }))
+}
+
+impl fmt::Display for MatchSummary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "game {}  map {}  seed {}  limit {} min",
+            self.game, self.map, self.seed, self.minutes_limit
+        )?;
+        writeln!(
+            f,
+            "result: {}  after {:.0} game s ({:.1} game min) in {:.1} wall s",
+            self.result_text(),
+            self.game_seconds,
+            self.game_seconds / 60.0,
+            self.wall_seconds
+        )?;
+        writeln!(
+            f,
+            "{:<5} {:<14} {:>9} {:>6} {:>5} {:>5} {:>9} {:>9} {:>10}  built",
+            "team", "ai", "commander", "alive", "lost", "kills", "damage", "metal", "energy"
+        )?;
+        for t in &self.teams {
+            let built: Vec<String> = t.built.iter().map(|(k, v)| format!("{v} {k}")).collect();
+            writeln!(
+                f,
+                "{:<5} {:<14} {:>9} {:>6} {:>5} {:>5} {:>9.0} {:>9.0} {:>10.0}  {}",
+                t.team,
+                t.ai,
+                if t.commander_alive { "alive" } else { "dead" },
+                t.alive_total(),
+                t.lost,
+                t.kills,
+                t.damage_dealt,
+                t.metal_produced,
+                t.energy_produced,
+                if built.is_empty() {
+                    "-".to_string()
+                } else {
+                    built.join(", ")
+                }
+            )?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const LINE: &str = r#"[t=00:00:09.1][f=0003600] BRAIIN_MATCH_RESULT {"frame":3600,"game_seconds":120,"reason":"victory","teams":[{"alive":{"commander":1,"mex":2},"alive_total":3,"ally_team":0,"built":{"mex":2},"commander_alive":true,"commander_spawned":true,"damage_dealt":3000.5,"damage_taken":0,"energy":900,"energy_produced":3000,"kills":1,"lost":0,"metal":100,"metal_produced":200.25,"start_x":300,"start_z":300,"team":0},{"alive":{},"alive_total":0,"ally_team":1,"built":{},"commander_alive":false,"commander_spawned":true,"damage_dealt":0,"damage_taken":3000.5,"energy":0,"energy_produced":10,"kills":0,"lost":1,"metal":0,"metal_produced":5,"start_x":1700,"start_z":1700,"team":1}],"winner_ally_team":0}"#;
+
+    #[test]
+    fn parses_the_result_line() {
+        let log = format!("[f=0000000] hello\n{LINE}\n[f=0003601] bye\n");
+        let r = parse_result(&log, &["KAIK".into(), "NullAI".into()])
+            .unwrap()
+            .unwrap();
+        assert_eq!(r.outcome, Outcome::Victory);
+        assert_eq!(r.winner, Some(0));
+        assert_eq!(r.teams[0].ai, "KAIK");
+        assert_eq!(r.teams[0].built_of("mex"), 2);
+        assert_eq!(r.teams[0].alive_total(), 3);
+        assert!(!r.teams[1].commander_alive);
+        assert_eq!(r.game_seconds, 120.0);
+    }
+
+    #[test]
+    fn no_line_is_none_and_a_broken_line_an_error() {
+        assert_eq!(parse_result("[f=0] nothing\n", &[]).unwrap(), None);
+        assert!(parse_result("BRAIIN_MATCH_RESULT {\"reason\":", &[]).is_err());
+    }
+}
