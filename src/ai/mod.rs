@@ -14,6 +14,7 @@
 //! - `BrAIIn summary: ...` and `handle_event time per frame: ...` at release
 //! - `BrAIIn release: reason 0`
 
+pub mod attack;
 pub mod builders;
 pub mod catalog;
 pub mod factories;
