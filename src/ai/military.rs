@@ -19,7 +19,7 @@ pub struct Target {
 }
 
 /// Picks a target for a group at `at` made of `units`.
-pub trait TargetSelector {
+pub trait TargetSelector: Send {
     fn select(
         &mut self,
         world: &World,

@@ -1,0 +1,44 @@
+-- brAIIn's lobby options. The engine hands their values to the AI as text; the AI reads them
+-- through Game::option(key). Unknown or unreadable values are logged and the default is kept.
+local options = {
+	{
+		key  = 'learning',
+		name = 'Learning',
+		desc = 'Whether the builders keep learning during the game (and save what they learnt).\nkey: learning',
+		type = 'bool',
+		def  = true,
+	},
+	{
+		key  = 'epsilon',
+		name = 'Exploration',
+		desc = 'Share of decisions taken at random to explore (epsilon of the epsilon-greedy policy).\nkey: epsilon',
+		type = 'number',
+		def  = 0.1,
+		min  = 0.0,
+		max  = 1.0,
+		step = 0.01,
+	},
+	{
+		key  = 'pretrained',
+		name = 'Start From Table',
+		desc = 'A learned table to start from when this game has none yet (a file written by braiin train), or empty for none.\nkey: pretrained',
+		type = 'string',
+		def  = '',
+	},
+	{
+		key  = 'log_level',
+		name = 'Log Level',
+		desc = 'How much the AI writes into the engine log (infolog.txt).\nkey: log_level',
+		type = 'list',
+		def  = 'info',
+		items = {
+			{ key = 'error', name = 'Errors',   desc = 'Only errors.' },
+			{ key = 'warn',  name = 'Warnings', desc = 'Errors and warnings.' },
+			{ key = 'info',  name = 'Info',     desc = 'Start, economy reports and what was built.' },
+			{ key = 'debug', name = 'Debug',    desc = 'Also every decision and order.' },
+			{ key = 'trace', name = 'Trace',    desc = 'Everything, including ignored events.' },
+		},
+	},
+}
+
+return options

@@ -1,0 +1,532 @@
+//! `EngineGame`: the engine's callback table behind the safe [`Game`] interface.
+//!
+//! Rules kept here so that nothing above has to know them:
+//! - every call passes our AI id first and happens inside an entry point the engine called, on
+//!   the engine's thread (the AI is only ever run from those entry points);
+//! - a unit def id is passed to the engine only if the engine listed it (ids start at 1; the
+//!   engine dereferences whatever it is given), a weapon def id only if below the engine's count;
+//! - a missing callback or a refused order is an error value, never a panic.
+
+use super::bindings::*;
+use crate::game::{
+    Game, GameError, MapInfo, Order, Pos, Resource, ResourceState, UnitDef, UnitDefId, UnitId,
+    UnitInfo, WeaponDef,
+};
+use std::cell::OnceCell;
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::path::PathBuf;
+
+/// Elmos per map square: the engine gives map sizes in squares.
+const SQUARE: f32 = 8.0;
+/// Unit ids fetched at most per list query, if the engine does not say how many units exist.
+const FALLBACK_MAX_UNITS: usize = 32_000;
+
+/// One AI instance's handle on the engine: its id and the callback table the engine gave it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Callback {
+    id: c_int,
+    table: *const SSkirmishAICallback,
+}
+
+// SAFETY: the table is the engine's, valid from `init` until `release` of this id. We call through
+// it only from inside entry points the engine called, on the thread that called them, while it
+// waits for us. The engine uses more than one thread over a game (instances are created on its
+// loading thread, events come from its main thread) but never two at once, so the handle may move.
+unsafe impl Send for Callback {}
+unsafe impl Sync for Callback {}
+
+impl Callback {
+    /// `table` must be the non-null table the engine passed to `init` for `id`.
+    pub(crate) fn new(id: c_int, table: *const SSkirmishAICallback) -> Option<Callback> {
+        (!table.is_null()).then_some(Callback { id, table })
+    }
+
+    pub(crate) fn id(&self) -> c_int {
+        self.id
+    }
+
+    pub(crate) fn table(&self) -> &SSkirmishAICallback {
+        // SAFETY: non-null (checked in `new`) and alive until this instance's `release`, after
+        // which no Callback of it is used any more (its slot is gone).
+        unsafe { &*self.table }
+    }
+
+    /// Write one line per text line into the engine's log, whatever the log level.
+    pub(crate) fn log(&self, text: &str) {
+        let Some(log) = self.table().Log_log else {
+            eprintln!("{}: {text}", crate::SHORT_NAME);
+            return;
+        };
+        for line in text.lines() {
+            let line = c_text(line);
+            // SAFETY: a valid C string, our id; see `Callback`.
+            unsafe { log(self.id, line.as_ptr()) };
+        }
+    }
+}
+
+/// A C string of `text`, NUL bytes replaced (the engine would cut the text at them).
+fn c_text(text: &str) -> CString {
+    CString::new(text.replace('\0', "?")).expect("no NUL bytes left")
+}
+
+/// Copy a string the engine returned; a null pointer reads as "".
+///
+/// # Safety
+/// `p` must be null or point to a NUL-terminated string that lives for the duration of the call.
+unsafe fn rust_string(p: *const c_char) -> String {
+    if p.is_null() {
+        String::new()
+    } else {
+        CStr::from_ptr(p).to_string_lossy().into_owned()
+    }
+}
+
+fn missing(name: &str) -> GameError {
+    GameError::CallFailed(format!("the engine's callback table has no {name}"))
+}
+
+/// Call a callback of the table: `call!(cb, Name(args...))` gives `Result<R, GameError>`.
+macro_rules! call {
+    ($cb:expr, $name:ident ( $($arg:expr),* )) => {
+        match $cb.table().$name {
+            // SAFETY: see `Callback`; arguments are checked by the callers (valid ids, live
+            // buffers of the stated sizes).
+            Some(f) => Ok(unsafe { f($cb.id() $(, $arg)*) }),
+            None => Err(missing(stringify!($name))),
+        }
+    };
+}
+
+type ById<T> = Option<unsafe extern "C" fn(c_int, c_int) -> T>;
+type ByIdRes<T> = Option<unsafe extern "C" fn(c_int, c_int, c_int) -> T>;
+type IdList = Option<unsafe extern "C" fn(c_int, *mut c_int, c_int) -> c_int>;
+
+/// The engine as the AI sees it (see the module notes).
+pub(crate) struct EngineGame {
+    cb: Callback,
+    team: i32,
+    metal: Option<c_int>,
+    energy: Option<c_int>,
+    /// The unit def ids the engine listed, sorted: the only ones we ever pass back.
+    def_ids: Vec<c_int>,
+    weapon_defs: c_int,
+    max_units: usize,
+    defs: OnceCell<Vec<UnitDef>>,
+}
+
+impl EngineGame {
+    /// Read what stays fixed for the game: our team, the resource ids, the valid unit def ids.
+    pub(crate) fn new(cb: Callback) -> Result<EngineGame, GameError> {
+        let team = call!(cb, Game_getMyTeam())?;
+        let resource = |name: &str| -> Option<c_int> {
+            let name = c_text(name);
+            call!(cb, getResourceByName(name.as_ptr())).ok().filter(|&id| id >= 0)
+        };
+        let (metal, energy) = (resource("Metal"), resource("Energy"));
+        let mut game = EngineGame {
+            cb,
+            team,
+            metal,
+            energy,
+            def_ids: Vec::new(),
+            weapon_defs: call!(cb, getWeaponDefs()).unwrap_or(0).max(0),
+            max_units: call!(cb, Unit_getMax())
+                .ok()
+                .and_then(|n| usize::try_from(n).ok())
+                .filter(|&n| n > 0)
+                .unwrap_or(FALLBACK_MAX_UNITS),
+            defs: OnceCell::new(),
+        };
+        let count = call!(cb, getUnitDefs(std::ptr::null_mut(), 0))?;
+        let mut ids = game.fetch_ids(cb.table().getUnitDefs, usize::try_from(count).unwrap_or(0));
+        ids.retain(|&id| id >= 1);
+        ids.sort_unstable();
+        ids.dedup();
+        game.def_ids = ids;
+        Ok(game)
+    }
+
+    fn def_ok(&self, def: c_int) -> bool {
+        self.def_ids.binary_search(&def).is_ok()
+    }
+
+    fn weapon_ok(&self, wdef: c_int) -> bool {
+        (0..self.weapon_defs).contains(&wdef)
+    }
+
+    /// A value of one object (unit def, unit, weapon def...), or the default if the call is missing.
+    fn by_id<T: Default>(&self, f: ById<T>, id: c_int) -> T {
+        match f {
+            // SAFETY: see `Callback`; the callers check `id`.
+            Some(f) => unsafe { f(self.cb.id, id) },
+            None => T::default(),
+        }
+    }
+
+    fn by_id_res<T: Default>(&self, f: ByIdRes<T>, id: c_int, res: Option<c_int>) -> T {
+        match (f, res) {
+            // SAFETY: as `by_id`; `res` is a resource id the engine gave us.
+            (Some(f), Some(res)) => unsafe { f(self.cb.id, id, res) },
+            _ => T::default(),
+        }
+    }
+
+    fn str_by_id(&self, f: ById<*const c_char>, id: c_int) -> String {
+        match f {
+            // SAFETY: as `by_id`; the engine returns null or a string it keeps alive.
+            Some(f) => unsafe { rust_string(f(self.cb.id, id)) },
+            None => String::new(),
+        }
+    }
+
+    /// Fill a list of ids through a `(ids, max) -> count` call with room for `capacity` entries.
+    fn fetch_ids(&self, f: IdList, capacity: usize) -> Vec<c_int> {
+        let Some(f) = f else { return Vec::new() };
+        let mut ids = vec![0; capacity];
+        let max = c_int::try_from(capacity).unwrap_or(c_int::MAX);
+        // SAFETY: `ids` has room for `max` entries and outlives the call.
+        let n = unsafe { f(self.cb.id, ids.as_mut_ptr(), max) };
+        ids.truncate(usize::try_from(n).unwrap_or(0).min(capacity));
+        ids
+    }
+
+    fn pos_of(&self, f: Option<unsafe extern "C" fn(c_int, c_int, *mut f32)>, id: c_int) -> Pos {
+        let mut out = [0.0f32; 3];
+        if let Some(f) = f {
+            // SAFETY: `out` holds the three floats the engine writes.
+            unsafe { f(self.cb.id, id, out.as_mut_ptr()) };
+        }
+        Pos::new(out[0], out[1], out[2])
+    }
+
+    fn read_unit_def(&self, def: c_int) -> UnitDef {
+        let t = self.cb.table();
+        let (metal, energy) = (self.metal, self.energy);
+        let mut build_options = self.build_options(def);
+        build_options.sort();
+        build_options.dedup();
+        let category = self.str_by_id(t.UnitDef_getCategoryString, def);
+        let params = self.custom_params(def);
+        let flag = |key: &str| {
+            params.iter().any(|(k, v)| k.eq_ignore_ascii_case(key) && !matches!(v.trim(), "" | "0" | "false"))
+        };
+        UnitDef {
+            id: UnitDefId(def),
+            name: self.str_by_id(t.UnitDef_getName, def),
+            human_name: self.str_by_id(t.UnitDef_getHumanName, def),
+            metal_cost: self.by_id_res(t.UnitDef_getCost, def, metal),
+            energy_cost: self.by_id_res(t.UnitDef_getCost, def, energy),
+            build_time: self.by_id(t.UnitDef_getBuildTime, def),
+            worker_time: self.by_id(t.UnitDef_getBuildSpeed, def),
+            max_health: self.by_id(t.UnitDef_getHealth, def),
+            speed: self.by_id(t.UnitDef_getSpeed, def),
+            extracts_metal: self.by_id_res(t.UnitDef_getExtractsResource, def, metal),
+            metal_make: self.by_id_res(t.UnitDef_getResourceMake, def, metal),
+            energy_make: self.by_id_res(t.UnitDef_getResourceMake, def, energy),
+            metal_upkeep: self.by_id_res(t.UnitDef_getUpkeep, def, metal),
+            energy_upkeep: self.by_id_res(t.UnitDef_getUpkeep, def, energy),
+            metal_storage: self.by_id_res(t.UnitDef_getStorage, def, metal),
+            energy_storage: self.by_id_res(t.UnitDef_getStorage, def, energy),
+            is_builder: self.by_id(t.UnitDef_isBuilder, def),
+            can_move: self.by_id(t.UnitDef_isAbleToMove, def),
+            // The engine has no commander flag; games mark commanders by a custom parameter
+            // or (TA-like games) by the COMMANDER category.
+            is_commander: flag("iscommander")
+                || flag("commander")
+                || category.split_whitespace().any(|c| c.eq_ignore_ascii_case("COMMANDER")),
+            build_options,
+            weapons: self.weapons(def),
+            footprint: (self.by_id(t.UnitDef_getXSize, def), self.by_id(t.UnitDef_getZSize, def)),
+        }
+    }
+
+    fn build_options(&self, def: c_int) -> Vec<UnitDefId> {
+        let Some(f) = self.cb.table().UnitDef_getBuildOptions else { return Vec::new() };
+        // SAFETY: a null buffer asks for the count only.
+        let count = unsafe { f(self.cb.id, def, std::ptr::null_mut(), 0) };
+        let capacity = usize::try_from(count).unwrap_or(0);
+        let mut ids = vec![0; capacity];
+        // SAFETY: `ids` has room for `count` entries.
+        let n = unsafe { f(self.cb.id, def, ids.as_mut_ptr(), count.max(0)) };
+        ids.truncate(usize::try_from(n).unwrap_or(0).min(capacity));
+        ids.into_iter().filter(|&id| self.def_ok(id)).map(UnitDefId).collect()
+    }
+
+    fn custom_params(&self, def: c_int) -> Vec<(String, String)> {
+        let Some(f) = self.cb.table().UnitDef_getCustomParams else { return Vec::new() };
+        // SAFETY: null buffers ask for the count only.
+        let count = unsafe { f(self.cb.id, def, std::ptr::null_mut(), std::ptr::null_mut()) };
+        let n = usize::try_from(count).unwrap_or(0);
+        if n == 0 {
+            return Vec::new();
+        }
+        let mut keys = vec![std::ptr::null::<c_char>(); n];
+        let mut values = vec![std::ptr::null::<c_char>(); n];
+        // SAFETY: both arrays have room for the `count` entries the engine just announced.
+        unsafe { f(self.cb.id, def, keys.as_mut_ptr(), values.as_mut_ptr()) };
+        keys.iter()
+            .zip(&values)
+            // SAFETY: the engine filled the entries with its own strings (or left them null).
+            .map(|(&k, &v)| unsafe { (rust_string(k), rust_string(v)) })
+            .collect()
+    }
+
+    fn weapons(&self, def: c_int) -> Vec<WeaponDef> {
+        let t = self.cb.table();
+        let mounts: c_int = self.by_id(t.UnitDef_getWeaponMounts, def);
+        let mut weapons = Vec::new();
+        for mount in 0..mounts.max(0) {
+            let Ok(wdef) = call!(self.cb, UnitDef_WeaponMount_getWeaponDef(def, mount)) else { break };
+            if !self.weapon_ok(wdef) {
+                log::warn!("unit def {def} mounts an unknown weapon def {wdef}; skipped");
+                continue;
+            }
+            let salvo = self.by_id::<c_int>(t.WeaponDef_getSalvoSize, wdef).max(1) as f32;
+            let projectiles = self.by_id::<c_int>(t.WeaponDef_getProjectilesPerShot, wdef).max(1) as f32;
+            weapons.push(WeaponDef {
+                name: self.str_by_id(t.WeaponDef_getName, wdef),
+                range: self.by_id(t.WeaponDef_getRange, wdef),
+                damage: self.default_damage(wdef) * salvo * projectiles,
+                reload_time: self.by_id(t.WeaponDef_getReload, wdef),
+            });
+        }
+        weapons
+    }
+
+    /// Damage of one projectile against the default armour type (index 0).
+    fn default_damage(&self, wdef: c_int) -> f32 {
+        let Some(f) = self.cb.table().WeaponDef_Damage_getTypes else { return 0.0 };
+        // SAFETY: a null buffer asks for the count only.
+        let count = unsafe { f(self.cb.id, wdef, std::ptr::null_mut(), 0) };
+        if count <= 0 {
+            return 0.0;
+        }
+        let mut types = vec![0.0f32; count as usize];
+        // SAFETY: `types` has room for `count` floats.
+        unsafe { f(self.cb.id, wdef, types.as_mut_ptr(), count) };
+        types[0]
+    }
+
+    fn unit_info(&self, unit: UnitId) -> Option<UnitInfo> {
+        if unit < 0 {
+            return None;
+        }
+        let t = self.cb.table();
+        let def: c_int = self.by_id(t.Unit_getDef, unit);
+        let def = (def > 0 && self.def_ok(def)).then_some(UnitDefId(def));
+        let pos = self.pos_of(t.Unit_getPos, unit);
+        if def.is_none() && pos == Pos::default() {
+            return None; // neither seen nor on radar
+        }
+        let progress: f32 = self.by_id(t.Unit_getBuildProgress, unit);
+        Some(UnitInfo {
+            id: unit,
+            def,
+            pos,
+            health: self.by_id(t.Unit_getHealth, unit),
+            max_health: self.by_id(t.Unit_getMaxHealth, unit),
+            // The engine answers -1 for units it does not let us inspect (radar blips).
+            build_progress: if progress < 0.0 { 1.0 } else { progress.min(1.0) },
+            team: self.by_id(t.Unit_getTeam, unit),
+        })
+    }
+
+    fn resource(&self, resource: Resource) -> Option<c_int> {
+        match resource {
+            Resource::Metal => self.metal,
+            Resource::Energy => self.energy,
+        }
+    }
+
+    /// Send a unit order; the engine answers < 0 for a refused one.
+    fn send<T>(&self, unit: UnitId, topic: CommandTopic, what: &str, command: &mut T) -> Result<(), GameError> {
+        let data = (command as *mut T).cast::<c_void>();
+        let topic = c_int::try_from(topic).expect("command topics are small");
+        let answer = call!(self.cb, Engine_handleCommand(COMMAND_TO_ID_ENGINE, -1, topic, data))?;
+        if answer < 0 {
+            return Err(GameError::OrderRefused(format!("{what} for unit {unit}: engine answered {answer}")));
+        }
+        Ok(())
+    }
+}
+
+/// The four fields every unit order starts with: no group, no option keys, no time-out.
+macro_rules! unit_order {
+    ($ty:ident { unit: $unit:expr $(, $field:ident: $value:expr)* $(,)? }) => {
+        $ty { unitId: $unit, groupId: -1, options: 0, timeOut: c_int::MAX $(, $field: $value)* }
+    };
+}
+
+impl Game for EngineGame {
+    fn frame(&self) -> i32 {
+        call!(self.cb, Game_getCurrentFrame()).unwrap_or(0)
+    }
+
+    fn team(&self) -> i32 {
+        self.team
+    }
+
+    fn game_name(&self) -> String {
+        match call!(self.cb, Mod_getHumanName()) {
+            // SAFETY: the engine returns null or a string it keeps alive.
+            Ok(p) => unsafe { rust_string(p) },
+            Err(_) => String::new(),
+        }
+    }
+
+    fn economy(&self, resource: Resource) -> Result<ResourceState, GameError> {
+        let res = self
+            .resource(resource)
+            .ok_or_else(|| GameError::CallFailed(format!("the game has no resource {resource:?}")))?;
+        Ok(ResourceState {
+            current: call!(self.cb, Economy_getCurrent(res))?,
+            income: call!(self.cb, Economy_getIncome(res))?,
+            usage: call!(self.cb, Economy_getUsage(res))?,
+            storage: call!(self.cb, Economy_getStorage(res))?,
+        })
+    }
+
+    fn unit_defs(&self) -> Vec<UnitDef> {
+        self.defs
+            .get_or_init(|| self.def_ids.iter().map(|&def| self.read_unit_def(def)).collect())
+            .clone()
+    }
+
+    fn map(&self) -> MapInfo {
+        let t = self.cb.table();
+        let mut metal_spots = Vec::new();
+        if let (Some(f), Some(metal)) = (t.Map_getResourceMapSpotsPositions, self.metal) {
+            // SAFETY: a null buffer asks for the count (of floats, 3 per spot).
+            let floats = unsafe { f(self.cb.id, metal, std::ptr::null_mut(), 0) };
+            let n = usize::try_from(floats).unwrap_or(0);
+            let mut buffer = vec![0.0f32; n];
+            // SAFETY: `buffer` has room for the `floats` floats announced.
+            let got = unsafe { f(self.cb.id, metal, buffer.as_mut_ptr(), floats.max(0)) };
+            buffer.truncate(usize::try_from(got).unwrap_or(0).min(n));
+            metal_spots = buffer.chunks_exact(3).map(|s| Pos::new(s[0], s[1], s[2])).collect();
+        }
+        let mut start = [0.0f32; 3];
+        // SAFETY: `start` holds the three floats the engine writes.
+        let _ = call!(self.cb, Map_getStartPos(start.as_mut_ptr()));
+        MapInfo {
+            width: call!(self.cb, Map_getWidth()).unwrap_or(0) as f32 * SQUARE,
+            height: call!(self.cb, Map_getHeight()).unwrap_or(0) as f32 * SQUARE,
+            metal_spots,
+            start_pos: Pos::new(start[0], start[1], start[2]),
+        }
+    }
+
+    fn own_units(&self) -> Vec<UnitInfo> {
+        let ids = self.fetch_ids(self.cb.table().getTeamUnits, self.max_units);
+        ids.into_iter().filter_map(|id| self.unit_info(id)).collect()
+    }
+
+    fn enemy_units(&self) -> Vec<UnitInfo> {
+        let ids = self.fetch_ids(self.cb.table().getEnemyUnitsInRadarAndLos, self.max_units);
+        ids.into_iter().filter_map(|id| self.unit_info(id)).collect()
+    }
+
+    fn unit(&self, id: UnitId) -> Option<UnitInfo> {
+        self.unit_info(id)
+    }
+
+    fn find_build_site(&self, def: UnitDefId, near: Pos, radius: f32) -> Option<Pos> {
+        if !self.def_ok(def.0) {
+            log::warn!("find_build_site: {}", GameError::UnknownUnitDef(def));
+            return None;
+        }
+        let mut at = [near.x, near.y, near.z];
+        let mut out = [-1.0f32, 0.0, 0.0];
+        let facing = 0;
+        let min_distance = 0;
+        let found = call!(
+            self.cb,
+            Map_findClosestBuildSite(def.0, at.as_mut_ptr(), radius, min_distance, facing, out.as_mut_ptr())
+        );
+        if let Err(e) = found {
+            log::warn!("find_build_site: {e}");
+            return None;
+        }
+        // The engine answers x = -1 when there is no site.
+        (out[0] >= 0.0).then(|| Pos::new(out[0], out[1], out[2]))
+    }
+
+    fn order(&mut self, unit: UnitId, order: Order) -> Result<(), GameError> {
+        if unit < 0 {
+            return Err(GameError::UnknownUnit(unit));
+        }
+        match order {
+            Order::Build { def, pos, facing } => {
+                if !self.def_ok(def.0) {
+                    return Err(GameError::UnknownUnitDef(def));
+                }
+                let mut at = [pos.x, pos.y, pos.z];
+                let mut c = unit_order!(SBuildUnitCommand {
+                    unit: unit,
+                    toBuildUnitDefId: def.0,
+                    buildPos_posF3: at.as_mut_ptr(),
+                    facing: facing.clamp(0, 3),
+                });
+                self.send(unit, COMMAND_UNIT_BUILD, "build", &mut c)
+            }
+            Order::Move(pos) => {
+                let mut to = [pos.x, pos.y, pos.z];
+                let mut c = unit_order!(SMoveUnitCommand { unit: unit, toPos_posF3: to.as_mut_ptr() });
+                self.send(unit, COMMAND_UNIT_MOVE, "move", &mut c)
+            }
+            Order::Fight(pos) => {
+                let mut to = [pos.x, pos.y, pos.z];
+                let mut c = unit_order!(SFightUnitCommand { unit: unit, toPos_posF3: to.as_mut_ptr() });
+                self.send(unit, COMMAND_UNIT_FIGHT, "fight", &mut c)
+            }
+            Order::Patrol(pos) => {
+                let mut to = [pos.x, pos.y, pos.z];
+                let mut c = unit_order!(SPatrolUnitCommand { unit: unit, toPos_posF3: to.as_mut_ptr() });
+                self.send(unit, COMMAND_UNIT_PATROL, "patrol", &mut c)
+            }
+            Order::Attack(target) => {
+                let mut c = unit_order!(SAttackUnitCommand { unit: unit, toAttackUnitId: target });
+                self.send(unit, COMMAND_UNIT_ATTACK, "attack", &mut c)
+            }
+            Order::Guard(target) => {
+                let mut c = unit_order!(SGuardUnitCommand { unit: unit, toGuardUnitId: target });
+                self.send(unit, COMMAND_UNIT_GUARD, "guard", &mut c)
+            }
+            Order::Repair(target) => {
+                let mut c = unit_order!(SRepairUnitCommand { unit: unit, toRepairUnitId: target });
+                self.send(unit, COMMAND_UNIT_REPAIR, "repair", &mut c)
+            }
+            Order::Stop => {
+                let mut c = unit_order!(SStopUnitCommand { unit: unit });
+                self.send(unit, COMMAND_UNIT_STOP, "stop", &mut c)
+            }
+        }
+    }
+
+    fn say(&mut self, text: &str) {
+        let text_c = c_text(text);
+        let mut c = SSendTextMessageCommand { text: text_c.as_ptr(), zone: 0 };
+        let data = (&mut c as *mut SSendTextMessageCommand).cast::<c_void>();
+        let topic = COMMAND_SEND_TEXT_MESSAGE as c_int;
+        match call!(self.cb, Engine_handleCommand(COMMAND_TO_ID_ENGINE, -1, topic, data)) {
+            Ok(answer) if answer >= 0 => {}
+            Ok(answer) => log::warn!("the engine refused a text message ({answer})"),
+            Err(e) => log::warn!("say: {e}"),
+        }
+    }
+
+    fn data_dir(&self) -> Option<PathBuf> {
+        let p = call!(self.cb, DataDirs_getWriteableDir()).ok()?;
+        // SAFETY: the engine returns null or a path string it keeps for the game.
+        let dir = unsafe { rust_string(p) };
+        (!dir.is_empty()).then(|| PathBuf::from(dir))
+    }
+
+    fn option(&self, key: &str) -> Option<String> {
+        let key = c_text(key);
+        let p = call!(self.cb, SkirmishAI_OptionValues_getValueByKey(key.as_ptr())).ok()?;
+        // SAFETY: the engine returns null (no such option) or a string it keeps alive.
+        (!p.is_null()).then(|| unsafe { rust_string(p) })
+    }
+}

@@ -1,0 +1,219 @@
+//! The four functions the engine looks up in `libSkirmishAI.so`, and the per-instance state.
+//!
+//! Each engine AI instance (one per team running brAIIn) gets a [`Slot`] in the instance map:
+//! its own [`Ai`] and [`EngineGame`]; two instances share nothing else. Every entry point runs
+//! behind `catch_unwind`: a panic is written to the instance's engine log with its message and
+//! location and becomes a non-zero answer, never an unwind into the engine. The engine acts only
+//! on the answer to EVENT_INIT (non-zero disables the instance); after a panic in a later event
+//! the instance carries on with the next one.
+
+use super::bindings::{LevelOfSupport, SSkirmishAICallback, LOS_Working};
+use super::engine::{Callback, EngineGame};
+use super::events::{self, Decoded};
+use super::logger;
+use crate::ai::Ai;
+use crate::game::{Event, Game};
+use log::LevelFilter;
+use std::cell::RefCell;
+use std::collections::{BTreeMap, VecDeque};
+use std::ffi::{c_char, c_int, c_void};
+use std::panic::{self, AssertUnwindSafe};
+use std::sync::{Arc, Mutex, Once, PoisonError, TryLockError};
+
+/// Answers of the entry points (0: success).
+const OK: c_int = 0;
+const ERR_NO_CALLBACK: c_int = 1;
+const ERR_UNKNOWN_INSTANCE: c_int = 2;
+const ERR_BAD_EVENT: c_int = 3;
+const ERR_SETUP: c_int = 4;
+const ERR_PANIC: c_int = 10;
+
+/// The lobby option naming the log level (see AIOptions.lua).
+const LOG_LEVEL_OPTION: &str = "log_level";
+
+/// An AI and the engine it plays through.
+struct Instance {
+    ai: Ai,
+    game: EngineGame,
+}
+
+struct Slot {
+    callback: Callback,
+    team: i32,
+    level: LevelFilter,
+    instance: Mutex<Instance>,
+    /// Events that arrived while the instance was busy: the engine can deliver an event from
+    /// inside a call we make (e.g. a unit created by an order), and the AI is not re-entrant.
+    pending: Mutex<VecDeque<Event>>,
+}
+
+static INSTANCES: Mutex<BTreeMap<c_int, Arc<Slot>>> = Mutex::new(BTreeMap::new());
+
+fn instances() -> std::sync::MutexGuard<'static, BTreeMap<c_int, Arc<Slot>>> {
+    // The map is only inserted into and removed from; a panic elsewhere cannot leave it half-done.
+    INSTANCES.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+fn slot(ai: c_int) -> Option<Arc<Slot>> {
+    instances().get(&ai).cloned()
+}
+
+thread_local! {
+    /// Message and location of the last panic on this thread, kept by our panic hook.
+    static LAST_PANIC: RefCell<Option<String>> = const { RefCell::new(None) };
+}
+
+/// Replace the default panic output (stderr) by a note we log through the engine.
+fn install_panic_hook() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        panic::set_hook(Box::new(|info| {
+            let message = info
+                .payload()
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| info.payload().downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "(no message)".into());
+            let at = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
+            LAST_PANIC.with(|p| *p.borrow_mut() = Some(format!("{message}{at}")));
+        }));
+    });
+}
+
+/// Run `f`, turning a panic into a log line in `callback`'s engine log and [`ERR_PANIC`].
+fn guarded(callback: Callback, what: &str, f: impl FnOnce() -> c_int) -> c_int {
+    match panic::catch_unwind(AssertUnwindSafe(f)) {
+        Ok(answer) => answer,
+        Err(payload) => {
+            let message = LAST_PANIC.with(|p| p.borrow_mut().take()).unwrap_or_else(|| {
+                payload
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| payload.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "(no message)".into())
+            });
+            // Straight to the engine, whatever the log level: this must be seen.
+            callback.log(&format!("[error] panic in {what}: {message}"));
+            ERR_PANIC
+        }
+    }
+}
+
+/// The engine asks whether we support its version: we are made for 106.0 and interface C 0.1.
+#[no_mangle]
+pub extern "C" fn getLevelOfSupportFor(
+    _ai_name: *const c_char,
+    _ai_version: *const c_char,
+    _engine_version: *const c_char,
+    _engine_number: c_int,
+    _interface_name: *const c_char,
+    _interface_version: *const c_char,
+) -> LevelOfSupport {
+    LOS_Working
+}
+
+/// A new AI instance: set up its engine wrapper and AI.
+#[no_mangle]
+pub extern "C" fn init(ai: c_int, callback: *const SSkirmishAICallback) -> c_int {
+    let Some(callback) = Callback::new(ai, callback) else {
+        eprintln!("{}: init({ai}) without a callback table", crate::SHORT_NAME);
+        return ERR_NO_CALLBACK;
+    };
+    install_panic_hook();
+    logger::install();
+    let _scope = logger::enter(callback, LevelFilter::Info);
+    guarded(callback, "init", || {
+        let game = match EngineGame::new(callback) {
+            Ok(game) => game,
+            Err(e) => {
+                log::error!("cannot set up instance {ai}: {e}");
+                return ERR_SETUP;
+            }
+        };
+        let level = match game.option(LOG_LEVEL_OPTION) {
+            None => LevelFilter::Info,
+            Some(text) => logger::parse_level(&text).unwrap_or_else(|| {
+                log::warn!("unknown {LOG_LEVEL_OPTION} '{text}'; using info");
+                LevelFilter::Info
+            }),
+        };
+        let slot = Arc::new(Slot {
+            callback,
+            team: game.team(),
+            level,
+            instance: Mutex::new(Instance { ai: Ai::new(), game }),
+            pending: Mutex::new(VecDeque::new()),
+        });
+        if instances().insert(ai, slot).is_some() {
+            log::warn!("instance {ai} was initialised twice; the old one is dropped");
+        }
+        log::debug!("instance {ai} set up (version {})", crate::VERSION);
+        OK
+    })
+}
+
+/// The instance is unloaded (after its EVENT_RELEASE): drop its state.
+#[no_mangle]
+pub extern "C" fn release(ai: c_int) -> c_int {
+    let Some(slot) = instances().remove(&ai) else {
+        eprintln!("{}: release({ai}) of an unknown instance", crate::SHORT_NAME);
+        return ERR_UNKNOWN_INSTANCE;
+    };
+    let _scope = logger::enter(slot.callback, slot.level);
+    guarded(slot.callback, "release", || {
+        log::debug!("instance {ai} released");
+        drop(slot);
+        OK
+    })
+}
+
+/// One engine event for one instance.
+#[no_mangle]
+pub extern "C" fn handleEvent(ai: c_int, topic: c_int, data: *const c_void) -> c_int {
+    let Some(slot) = slot(ai) else {
+        eprintln!("{}: event {topic} for unknown instance {ai}", crate::SHORT_NAME);
+        return ERR_UNKNOWN_INSTANCE;
+    };
+    let _scope = logger::enter(slot.callback, slot.level);
+    guarded(slot.callback, &format!("event {topic}"), || {
+        // SAFETY: `data` is what the engine passed with `topic`.
+        let event = match unsafe { events::decode(topic, data) } {
+            Ok(Decoded::Event(event)) => event,
+            Ok(Decoded::Init) => Event::Init { team: slot.team },
+            Ok(Decoded::Ignored(name)) => {
+                log::trace!("event {name} ignored");
+                return OK;
+            }
+            Ok(Decoded::Unknown(topic)) => {
+                log::debug!("unknown event topic {topic} ignored");
+                return OK;
+            }
+            Err(e) => {
+                log::error!("bad event {topic}: {e}");
+                return ERR_BAD_EVENT;
+            }
+        };
+        deliver(&slot, event);
+        OK
+    })
+}
+
+/// Hand an event to the AI, or queue it if the AI is busy with an event further up the stack.
+fn deliver(slot: &Slot, event: Event) {
+    let mut instance = match slot.instance.try_lock() {
+        Ok(instance) => instance,
+        // An earlier event panicked while the AI ran: it stays in play with what state it has.
+        Err(TryLockError::Poisoned(poisoned)) => poisoned.into_inner(),
+        Err(TryLockError::WouldBlock) => {
+            slot.pending.lock().unwrap_or_else(PoisonError::into_inner).push_back(event);
+            return;
+        }
+    };
+    let Instance { ai, game } = &mut *instance;
+    ai.handle_event(game, &event);
+    loop {
+        let next = slot.pending.lock().unwrap_or_else(PoisonError::into_inner).pop_front();
+        let Some(next) = next else { break };
+        ai.handle_event(game, &next);
+    }
+}
