@@ -36,7 +36,7 @@ fn rules() -> [(&'static str, Hyperparameters); 4] {
                 ..base
             },
         ),
-        ("q-learning+shaping", Hyperparameters { ..base }),
+        ("q-learning+shaping", base),
     ]
 }
 
