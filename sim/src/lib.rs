@@ -2,3 +2,7 @@
 //! experiments, and the real-engine match runner behind the `braiin` command.
 
 pub mod engine;
+pub mod economy;
+pub mod experiments;
+pub mod plot;
+pub mod scenario;

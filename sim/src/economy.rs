@@ -1,0 +1,709 @@
+//! The team economy of a TA-like game (Balanced Annihilation), shared by both ways the simulator steps.
+//!
+//! Metal and energy each have a stock (`current`, capped by `storage`). Everything that makes or draws
+//! resources does so continuously, at rates per game second:
+//!
+//! - unconditional income (the commander's 1.5 M/s and 25 E/s, solar collectors' +20 E/s),
+//! - [`Activity`]s: anything that draws resources while it runs, optionally makes resources in
+//!   proportion (a metal extractor drawing energy upkeep), and optionally makes progress towards a
+//!   completion (a construction; a lab producing units, which repeats).
+//!
+//! When a stock is empty and the demand on it exceeds its income, every consumer of that resource is
+//! slowed by the same shortage ratio `income / demand` (as BA/Spring slow construction when the team
+//! cannot pay); a consumer of both resources runs at the smaller of the two ratios, and a metal extractor
+//! short of energy makes proportionally less metal.
+//!
+//! Between events all rates are constant, so the state moves linearly. Events are: an activity
+//! completing (or a production round finishing), and a stock becoming empty or full. [`Economy::advance`]
+//! walks from event to event inside any `dt`, so a 30 Hz frame loop and an event-driven jump
+//! ([`Economy::next_event`] then `advance`) compute the same trajectory.
+
+use braiin::game::{Resource, ResourceState};
+use serde::{Deserialize, Serialize};
+
+/// An amount or a rate of both resources.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Res {
+    pub metal: f64,
+    pub energy: f64,
+}
+
+impl Res {
+    pub const ZERO: Res = Res {
+        metal: 0.0,
+        energy: 0.0,
+    };
+
+    pub const fn new(metal: f64, energy: f64) -> Self {
+        Res { metal, energy }
+    }
+
+    pub fn get(self, resource: Resource) -> f64 {
+        match resource {
+            Resource::Metal => self.metal,
+            Resource::Energy => self.energy,
+        }
+    }
+
+    pub fn scale(self, k: f64) -> Res {
+        Res::new(self.metal * k, self.energy * k)
+    }
+}
+
+impl std::ops::Add for Res {
+    type Output = Res;
+    fn add(self, o: Res) -> Res {
+        Res::new(self.metal + o.metal, self.energy + o.energy)
+    }
+}
+
+impl std::ops::AddAssign for Res {
+    fn add_assign(&mut self, o: Res) {
+        *self = *self + o;
+    }
+}
+
+impl std::ops::Sub for Res {
+    type Output = Res;
+    fn sub(self, o: Res) -> Res {
+        Res::new(self.metal - o.metal, self.energy - o.energy)
+    }
+}
+
+/// Something that draws resources continuously while it runs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Activity {
+    /// Resources drawn per second at full speed (already multiplied by `count`).
+    pub demand: Res,
+    /// Resources made per second at full speed (already multiplied by `count`), scaled by the speed the
+    /// activity actually runs at (a metal extractor's metal).
+    pub output: Res,
+    /// Progress per second at full speed, in completions per second (construction: workertime /
+    /// buildtime); 0 for activities that never complete (upkeep).
+    pub work_rate: f64,
+    /// Progress of the current round in [0, 1].
+    pub progress: f64,
+    /// Production: on completion progress starts again at 0 and `completed` counts the rounds.
+    /// Construction (`false`): on completion the activity stops drawing and waits to be removed.
+    pub repeat: bool,
+    /// Rounds completed so far.
+    pub completed: u64,
+    /// How many identical units this activity stands for (demand, output and work are for all of them).
+    pub count: u32,
+}
+
+/// How fast an activity runs under the given shortage ratios.
+fn speed_at(a: &Activity, ratio: Res) -> f64 {
+    if a.is_done() {
+        return 0.0;
+    }
+    let mut f: f64 = 1.0;
+    if a.uses(Resource::Metal) {
+        f = f.min(ratio.metal);
+    }
+    if a.uses(Resource::Energy) {
+        f = f.min(ratio.energy);
+    }
+    f
+}
+
+/// The speed limit the `other` resource puts on an activity (1 if it does not use it).
+fn cap_of(a: &Activity, other: Resource, ratio: Res) -> f64 {
+    if a.uses(other) {
+        ratio.get(other)
+    } else {
+        1.0
+    }
+}
+
+impl Activity {
+    /// A construction of a unit costing `cost` with `build_time` work units, by builders with
+    /// `worker_time` build power in total: draws cost × workertime / buildtime per second.
+    pub fn construction(cost: Res, build_time: f64, worker_time: f64) -> Self {
+        let rate = worker_time / build_time;
+        Activity {
+            demand: cost.scale(rate),
+            output: Res::ZERO,
+            work_rate: rate,
+            progress: 0.0,
+            repeat: false,
+            completed: 0,
+            count: 1,
+        }
+    }
+
+    /// A factory producing one unit type over and over (its upkeep is what a lab costs the economy).
+    pub fn production(unit_cost: Res, unit_build_time: f64, factory_worker_time: f64) -> Self {
+        Activity {
+            repeat: true,
+            ..Activity::construction(unit_cost, unit_build_time, factory_worker_time)
+        }
+    }
+
+    /// `count` buildings with a constant upkeep and output (metal extractors with energy upkeep).
+    pub fn upkeep(demand: Res, output: Res, count: u32) -> Self {
+        Activity {
+            demand,
+            output,
+            work_rate: 0.0,
+            progress: 0.0,
+            repeat: false,
+            completed: 0,
+            count,
+        }
+    }
+
+    /// A construction that reached completion and now waits for its owner to remove it.
+    pub fn is_done(&self) -> bool {
+        !self.repeat && self.work_rate > 0.0 && self.progress >= 1.0
+    }
+
+    fn uses(&self, r: Resource) -> bool {
+        !self.is_done() && self.demand.get(r) > 0.0
+    }
+}
+
+/// Handle of an activity in an [`Economy`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct ActivityId(pub u32);
+
+/// One resource's stock.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Stock {
+    pub current: f64,
+    pub storage: f64,
+}
+
+/// The rates in force until the next event.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Flows {
+    /// Made per second (unconditional income plus activities' output at their speed).
+    pub income: Res,
+    /// Drawn per second by the activities at their speed.
+    pub usage: Res,
+    /// Shortage ratio per resource in (0, 1]: 1 unless the stock is empty and demand exceeds income.
+    pub ratio: Res,
+    /// Speed factor of each activity (same order as [`Economy::activities`]).
+    pub speed: Vec<f64>,
+}
+
+impl Flows {
+    /// Income minus usage (the change of an unconstrained stock).
+    pub fn net(&self) -> Res {
+        self.income - self.usage
+    }
+}
+
+/// What happens at the next event.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EventKind {
+    /// An activity finishes a round (a construction completes, a lab finishes a unit).
+    Completion(ActivityId),
+    /// A stock runs empty (shortage starts).
+    Empty(Resource),
+    /// A stock fills up (income beyond storage is lost from here on).
+    Full(Resource),
+}
+
+/// Stock values closer than this to 0 or to storage are snapped to it (avoids events a few ulps away).
+const EPS: f64 = 1e-9;
+
+/// A team's economy. Cheap to clone (a handful of activities).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Economy {
+    pub metal: Stock,
+    pub energy: Stock,
+    /// Unconditional income per second.
+    pub income: Res,
+    /// Game seconds since start.
+    pub time: f64,
+    ids: Vec<ActivityId>,
+    activities: Vec<Activity>,
+    next_id: u32,
+    /// Resources lost because a stock was full (for diagnostics and tests).
+    pub wasted: Res,
+    /// Reused buffer of the stepping functions.
+    scratch: Flows,
+}
+
+impl Economy {
+    /// A new economy with `start` resources in stock, `storage` capacity and unconditional `income`.
+    pub fn new(start: Res, storage: Res, income: Res) -> Self {
+        Economy {
+            metal: Stock {
+                current: start.metal.min(storage.metal),
+                storage: storage.metal,
+            },
+            energy: Stock {
+                current: start.energy.min(storage.energy),
+                storage: storage.energy,
+            },
+            income,
+            time: 0.0,
+            ids: Vec::new(),
+            activities: Vec::new(),
+            next_id: 0,
+            wasted: Res::ZERO,
+            scratch: Flows::default(),
+        }
+    }
+
+    pub fn stock(&self, r: Resource) -> &Stock {
+        match r {
+            Resource::Metal => &self.metal,
+            Resource::Energy => &self.energy,
+        }
+    }
+
+    fn stock_mut(&mut self, r: Resource) -> &mut Stock {
+        match r {
+            Resource::Metal => &mut self.metal,
+            Resource::Energy => &mut self.energy,
+        }
+    }
+
+    /// Current stock of both resources.
+    pub fn current(&self) -> Res {
+        Res::new(self.metal.current, self.energy.current)
+    }
+
+    /// Storage capacity of both resources.
+    pub fn storage(&self) -> Res {
+        Res::new(self.metal.storage, self.energy.storage)
+    }
+
+    /// Add unconditional income (a finished solar collector: `Res::new(0.0, 20.0)`).
+    pub fn add_income(&mut self, r: Res) {
+        self.income += r;
+    }
+
+    /// Add storage capacity (negative to remove; the stock is capped to the new capacity).
+    pub fn add_storage(&mut self, r: Res) {
+        self.metal.storage = (self.metal.storage + r.metal).max(0.0);
+        self.energy.storage = (self.energy.storage + r.energy).max(0.0);
+        self.metal.current = self.metal.current.min(self.metal.storage);
+        self.energy.current = self.energy.current.min(self.energy.storage);
+    }
+
+    pub fn add_activity(&mut self, a: Activity) -> ActivityId {
+        let id = ActivityId(self.next_id);
+        self.next_id += 1;
+        self.ids.push(id);
+        self.activities.push(a);
+        id
+    }
+
+    pub fn remove_activity(&mut self, id: ActivityId) -> Option<Activity> {
+        let i = self.ids.iter().position(|&x| x == id)?;
+        self.ids.swap_remove(i);
+        Some(self.activities.swap_remove(i))
+    }
+
+    pub fn activity(&self, id: ActivityId) -> Option<&Activity> {
+        self.ids
+            .iter()
+            .position(|&x| x == id)
+            .map(|i| &self.activities[i])
+    }
+
+    pub fn activity_mut(&mut self, id: ActivityId) -> Option<&mut Activity> {
+        self.ids
+            .iter()
+            .position(|&x| x == id)
+            .map(move |i| &mut self.activities[i])
+    }
+
+    /// All activities with their ids.
+    pub fn activities(&self) -> impl Iterator<Item = (ActivityId, &Activity)> {
+        self.ids.iter().copied().zip(self.activities.iter())
+    }
+
+    /// The rates in force now (constant until the next event).
+    pub fn flows(&self) -> Flows {
+        let mut f = Flows::default();
+        self.flows_into(&mut f);
+        f
+    }
+
+    /// [`Economy::flows`] into a reused buffer.
+    pub fn flows_into(&self, out: &mut Flows) {
+        let mut ratio = Res::new(1.0, 1.0);
+        let (empty_m, empty_e) = (self.metal.current <= 0.0, self.energy.current <= 0.0);
+        if empty_m || empty_e {
+            // Each empty resource's ratio is the largest that its consumers' draw (each also capped by
+            // the other resource's ratio if it uses both) can be paid from income: the stock then stays
+            // at exactly 0 until the next event. The two ratios depend on each other (an extractor's
+            // metal needs energy), so solve them in turn until they settle.
+            for _ in 0..8 {
+                let prev = ratio;
+                if empty_e {
+                    ratio.energy = self.solve_ratio(Resource::Energy, ratio);
+                }
+                if empty_m {
+                    ratio.metal = self.solve_ratio(Resource::Metal, ratio);
+                }
+                if (ratio.metal - prev.metal).abs() < 1e-15
+                    && (ratio.energy - prev.energy).abs() < 1e-15
+                {
+                    break;
+                }
+            }
+        }
+        out.speed.clear();
+        let mut income = self.income;
+        let mut usage = Res::ZERO;
+        for a in &self.activities {
+            let s = speed_at(a, ratio);
+            out.speed.push(s);
+            income += a.output.scale(s);
+            usage += a.demand.scale(s);
+        }
+        out.income = income;
+        out.usage = usage;
+        out.ratio = ratio;
+    }
+
+    /// The shortage ratio of empty resource `r` given the current ratios of both.
+    fn solve_ratio(&self, r: Resource, ratio: Res) -> f64 {
+        let other = match r {
+            Resource::Metal => Resource::Energy,
+            Resource::Energy => Resource::Metal,
+        };
+        let mut income = self.income.get(r);
+        let mut full = 0.0;
+        for a in &self.activities {
+            income += a.output.get(r) * speed_at(a, ratio);
+            if a.uses(r) {
+                full += a.demand.get(r) * cap_of(a, other, ratio);
+            }
+        }
+        if full <= income {
+            return 1.0;
+        }
+        // f(rho) = sum of demand * min(rho, cap) is increasing and piecewise linear; starting below
+        // its root, each step fixes the consumers already held back by their cap.
+        let mut rho = (income / full).clamp(0.0, 1.0);
+        for _ in 0..=self.activities.len() {
+            let (mut fixed, mut free) = (0.0, 0.0);
+            for a in self.activities.iter().filter(|a| a.uses(r)) {
+                let cap = cap_of(a, other, ratio);
+                let d = a.demand.get(r);
+                if cap < rho {
+                    fixed += d * cap;
+                } else {
+                    free += d;
+                }
+            }
+            let next = if free > 0.0 {
+                ((income - fixed) / free).clamp(0.0, 1.0)
+            } else {
+                1.0
+            };
+            if (next - rho).abs() < 1e-15 {
+                return next;
+            }
+            rho = next;
+        }
+        rho
+    }
+
+    /// Time from now to the next event and what it is; `None` if nothing will ever change.
+    pub fn next_event(&self) -> Option<(f64, EventKind)> {
+        self.next_event_with(&self.flows())
+    }
+
+    /// [`Economy::next_event`] with flows already computed.
+    pub fn next_event_with(&self, flows: &Flows) -> Option<(f64, EventKind)> {
+        let mut best: Option<(f64, EventKind)> = None;
+        let mut consider = |t: f64, k: EventKind| {
+            if t.is_finite() && best.map_or(true, |(b, _)| t < b) {
+                best = Some((t.max(0.0), k));
+            }
+        };
+        for (i, a) in self.activities.iter().enumerate() {
+            let rate = a.work_rate * flows.speed[i];
+            if rate > 0.0 && !a.is_done() {
+                consider(
+                    (1.0 - a.progress) / rate,
+                    EventKind::Completion(self.ids[i]),
+                );
+            }
+        }
+        let net = flows.net();
+        for r in Resource::ALL {
+            let s = self.stock(r);
+            let n = net.get(r);
+            if n < 0.0 && s.current > 0.0 {
+                consider(s.current / -n, EventKind::Empty(r));
+            } else if n > 0.0 && s.current < s.storage {
+                consider((s.storage - s.current) / n, EventKind::Full(r));
+            }
+        }
+        best
+    }
+
+    /// Move `dt` seconds forward, exactly (from event to event inside `dt`). Returns the activities that
+    /// completed a round during the step, in order; a completed construction stops drawing resources
+    /// and stays until removed.
+    pub fn advance(&mut self, dt: f64) -> Vec<ActivityId> {
+        let mut done = Vec::new();
+        self.advance_into(dt, &mut done);
+        done
+    }
+
+    /// [`Economy::advance`] appending the completions to `done` (no allocation in the hot loop).
+    pub fn advance_into(&mut self, dt: f64, done: &mut Vec<ActivityId>) {
+        let mut flows = std::mem::take(&mut self.scratch);
+        let mut left = dt;
+        while left > 0.0 {
+            self.flows_into(&mut flows);
+            match self.next_event_with(&flows) {
+                Some((t, kind)) if t <= left => {
+                    self.move_linear(t, &flows);
+                    left -= t;
+                    self.settle(kind, done);
+                }
+                _ => {
+                    self.move_linear(left, &flows);
+                    left = 0.0;
+                }
+            }
+        }
+        self.scratch = flows;
+    }
+
+    /// Jump to the next event (if any within `max_dt`), returning the time jumped. For event-driven
+    /// runners: piecewise-constant rates make the jump exact. Returns infinity (and changes nothing)
+    /// when no event will ever come and `max_dt` is infinite.
+    pub fn advance_to_next_event(&mut self, max_dt: f64, done: &mut Vec<ActivityId>) -> f64 {
+        let mut flows = std::mem::take(&mut self.scratch);
+        self.flows_into(&mut flows);
+        let step = match self.next_event_with(&flows) {
+            Some((t, kind)) if t <= max_dt => {
+                self.move_linear(t, &flows);
+                self.settle(kind, done);
+                t
+            }
+            // Nothing will ever happen: an infinite jump is reported, the state stays.
+            _ if max_dt.is_infinite() => f64::INFINITY,
+            _ => {
+                self.move_linear(max_dt, &flows);
+                max_dt
+            }
+        };
+        self.scratch = flows;
+        step
+    }
+
+    /// Apply an event reached exactly: snap the value that defines it.
+    fn settle(&mut self, kind: EventKind, done: &mut Vec<ActivityId>) {
+        match kind {
+            EventKind::Completion(id) => {
+                if let Some(a) = self.activity_mut(id) {
+                    a.completed += 1;
+                    a.progress = if a.repeat { 0.0 } else { 1.0 };
+                }
+                done.push(id);
+            }
+            EventKind::Empty(r) => self.stock_mut(r).current = 0.0,
+            EventKind::Full(r) => {
+                let s = self.stock_mut(r);
+                s.current = s.storage;
+            }
+        }
+    }
+
+    fn move_linear(&mut self, t: f64, flows: &Flows) {
+        if t <= 0.0 {
+            return;
+        }
+        self.time += t;
+        let net = flows.net();
+        for r in Resource::ALL {
+            let n = net.get(r);
+            let s = self.stock_mut(r);
+            let mut c = s.current + n * t;
+            let mut lost = 0.0;
+            if c > s.storage - EPS {
+                lost = (c - s.storage).max(0.0);
+                c = s.storage;
+            }
+            if c < EPS {
+                c = 0.0;
+            }
+            s.current = c;
+            match r {
+                Resource::Metal => self.wasted.metal += lost,
+                Resource::Energy => self.wasted.energy += lost,
+            }
+        }
+        for (a, s) in self.activities.iter_mut().zip(&flows.speed) {
+            if a.work_rate > 0.0 && !a.is_done() {
+                a.progress = (a.progress + a.work_rate * s * t).min(1.0);
+            }
+        }
+    }
+
+    /// One resource as the `Game` interface reports it.
+    pub fn resource_state(&self, r: Resource) -> ResourceState {
+        self.resource_state_with(r, &self.flows())
+    }
+
+    pub fn resource_state_with(&self, r: Resource, flows: &Flows) -> ResourceState {
+        let s = self.stock(r);
+        ResourceState {
+            current: s.current as f32,
+            income: flows.income.get(r) as f32,
+            usage: flows.usage.get(r) as f32,
+            storage: s.storage as f32,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn construction_draws_cost_times_workertime_over_buildtime() {
+        // A lab (650 M, 1200 E, 6500 work) by a construction kbot (workertime 80): 8 M/s, 14.77 E/s, 81.25 s.
+        let mut e = Economy::new(
+            Res::new(1000.0, 1000.0),
+            Res::new(1000.0, 1000.0),
+            Res::new(0.0, 25.0),
+        );
+        let id = e.add_activity(Activity::construction(
+            Res::new(650.0, 1200.0),
+            6500.0,
+            80.0,
+        ));
+        let f = e.flows();
+        assert!((f.usage.metal - 8.0).abs() < 1e-12);
+        assert!((f.usage.energy - 1200.0 * 80.0 / 6500.0).abs() < 1e-12);
+        let (t, k) = e.next_event().unwrap();
+        assert_eq!(k, EventKind::Completion(id));
+        assert!((t - 81.25).abs() < 1e-9);
+        let done = e.advance(100.0);
+        assert_eq!(done, vec![id]);
+        assert!((e.metal.current - 350.0).abs() < 1e-9);
+        // Energy: 25 E/s in, 14.8 E/s out; the stock stays at its cap and the surplus is lost.
+        assert_eq!(e.energy.current, 1000.0);
+        assert!((e.wasted.energy - (25.0 * 100.0 - 1200.0)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn shortage_slows_all_consumers_by_the_same_ratio() {
+        // No stock, 2 M/s income, two constructions wanting 8 M/s each: ratio 2/16, both run at 1/8.
+        let mut e = Economy::new(Res::ZERO, Res::new(1000.0, 1000.0), Res::new(2.0, 0.0));
+        e.add_activity(Activity::construction(Res::new(650.0, 0.0), 6500.0, 80.0));
+        e.add_activity(Activity::construction(Res::new(650.0, 0.0), 6500.0, 80.0));
+        let f = e.flows();
+        assert!((f.ratio.metal - 0.125).abs() < 1e-12);
+        assert_eq!(f.speed, vec![0.125, 0.125]);
+        assert!((f.usage.metal - 2.0).abs() < 1e-12);
+        // 81.25 s at full speed become 650 s.
+        let (t, _) = e.next_event().unwrap();
+        assert!((t - 650.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn extractor_short_of_energy_makes_less_metal() {
+        // Extractor: 2 M/s output, 3 E/s upkeep; energy income 1.5 E/s and empty: half speed.
+        let mut e = Economy::new(Res::ZERO, Res::new(100.0, 100.0), Res::new(0.0, 1.5));
+        e.add_activity(Activity::upkeep(Res::new(0.0, 3.0), Res::new(2.0, 0.0), 1));
+        let f = e.flows();
+        assert!((f.ratio.energy - 0.5).abs() < 1e-12);
+        assert!((f.income.metal - 1.0).abs() < 1e-12);
+        assert_eq!(f.net().energy, 0.0);
+        e.advance(10.0);
+        assert!((e.metal.current - 10.0).abs() < 1e-9);
+        assert_eq!(e.energy.current, 0.0);
+    }
+
+    #[test]
+    fn storage_caps_the_stock_and_income_beyond_is_lost() {
+        let mut e = Economy::new(
+            Res::new(900.0, 0.0),
+            Res::new(1000.0, 1000.0),
+            Res::new(10.0, 0.0),
+        );
+        let (t, k) = e.next_event().unwrap();
+        assert_eq!(k, EventKind::Full(Resource::Metal));
+        assert!((t - 10.0).abs() < 1e-12);
+        e.advance(25.0);
+        assert_eq!(e.metal.current, 1000.0);
+        assert!((e.wasted.metal - 150.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn running_empty_is_an_event_and_shortage_starts_there() {
+        // 100 M in stock, 8 M/s wanted, 2 M/s income: empty after 100/6 s, then ratio 1/4.
+        let mut e = Economy::new(
+            Res::new(100.0, 1000.0),
+            Res::new(1000.0, 1000.0),
+            Res::new(2.0, 0.0),
+        );
+        e.add_activity(Activity::construction(Res::new(650.0, 0.0), 6500.0, 80.0));
+        let (t, k) = e.next_event().unwrap();
+        assert_eq!(k, EventKind::Empty(Resource::Metal));
+        assert!((t - 100.0 / 6.0).abs() < 1e-12);
+        let mut done = Vec::new();
+        e.advance_to_next_event(f64::INFINITY, &mut done);
+        assert_eq!(e.metal.current, 0.0);
+        assert!((e.flows().ratio.metal - 0.25).abs() < 1e-12);
+        // Remaining work: 1 - (100/6)/81.25 at 1/4 speed.
+        let left = 1.0 - (100.0 / 6.0) / 81.25;
+        let (t2, _) = e.next_event().unwrap();
+        assert!((t2 - left * 81.25 * 4.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn frames_and_event_jumps_agree() {
+        let build = |e: &mut Economy| {
+            e.add_activity(Activity::construction(
+                Res::new(650.0, 1200.0),
+                6500.0,
+                80.0,
+            ));
+            e.add_activity(Activity::construction(Res::new(53.0, 560.0), 1800.0, 80.0));
+            e.add_activity(Activity::production(Res::new(47.0, 938.0), 1420.0, 100.0));
+            e.add_activity(Activity::upkeep(Res::new(0.0, 3.0), Res::new(2.0, 0.0), 2));
+        };
+        let mut a = Economy::new(
+            Res::new(300.0, 500.0),
+            Res::new(1000.0, 1000.0),
+            Res::new(1.5, 25.0),
+        );
+        let mut b = a.clone();
+        build(&mut a);
+        build(&mut b);
+        for _ in 0..(30 * 400) {
+            a.advance(1.0 / 30.0);
+        }
+        let mut done = Vec::new();
+        let mut t = 0.0;
+        while t < 400.0 - 1e-9 {
+            t += b.advance_to_next_event(400.0 - t, &mut done);
+        }
+        assert!((a.time - b.time).abs() < 1e-6);
+        assert!(
+            (a.metal.current - b.metal.current).abs() < 1e-6,
+            "{} {}",
+            a.metal.current,
+            b.metal.current
+        );
+        assert!((a.energy.current - b.energy.current).abs() < 1e-6);
+        let pa: Vec<_> = a
+            .activities()
+            .map(|(_, x)| (x.completed, x.progress))
+            .collect();
+        let pb: Vec<_> = b
+            .activities()
+            .map(|(_, x)| (x.completed, x.progress))
+            .collect();
+        for (x, y) in pa.iter().zip(&pb) {
+            assert_eq!(x.0, y.0);
+            assert!((x.1 - y.1).abs() < 1e-6);
+        }
+    }
+}
