@@ -5,10 +5,14 @@ use std::env;
 use std::path::PathBuf;
 
 fn main() {
-    let headers = PathBuf::from(env::var("CARGO_MANIFEST_DIR").expect("set by cargo")).join("spring-headers");
+    let headers =
+        PathBuf::from(env::var("CARGO_MANIFEST_DIR").expect("set by cargo")).join("spring-headers");
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-changed={}", headers.display());
-    for entry in std::fs::read_dir(&headers).expect("spring-headers/ exists").flatten() {
+    for entry in std::fs::read_dir(&headers)
+        .expect("spring-headers/ exists")
+        .flatten()
+    {
         println!("cargo:rerun-if-changed={}", entry.path().display());
     }
 
@@ -17,7 +21,7 @@ fn main() {
         .clang_arg(format!("-I{}", headers.display()))
         // The callback table, the event and command structs and their topic numbers; nothing
         // from the system headers.
-        .allowlist_type("SSkirmishAICallback")
+        .allowlist_type("SSkirmishAICallback|SSkirmishAILibrary")
         .allowlist_type("S.*Event")
         .allowlist_type("S.*Command")
         .allowlist_type("EventTopic|CommandTopic|UnitCommandOptions|LevelOfSupport")
@@ -30,5 +34,7 @@ fn main() {
         .unwrap_or_else(|e| panic!("bindgen could not read {}: {e}", headers.display()));
 
     let out = PathBuf::from(env::var("OUT_DIR").expect("set by cargo")).join("spring_ai.rs");
-    bindings.write_to_file(&out).unwrap_or_else(|e| panic!("cannot write {}: {e}", out.display()));
+    bindings
+        .write_to_file(&out)
+        .unwrap_or_else(|e| panic!("cannot write {}: {e}", out.display()));
 }

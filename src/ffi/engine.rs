@@ -121,7 +121,9 @@ impl EngineGame {
         let team = call!(cb, Game_getMyTeam())?;
         let resource = |name: &str| -> Option<c_int> {
             let name = c_text(name);
-            call!(cb, getResourceByName(name.as_ptr())).ok().filter(|&id| id >= 0)
+            call!(cb, getResourceByName(name.as_ptr()))
+                .ok()
+                .filter(|&id| id >= 0)
         };
         let (metal, energy) = (resource("Metal"), resource("Energy"));
         let mut game = EngineGame {
@@ -209,7 +211,9 @@ impl EngineGame {
         let category = self.str_by_id(t.UnitDef_getCategoryString, def);
         let params = self.custom_params(def);
         let flag = |key: &str| {
-            params.iter().any(|(k, v)| k.eq_ignore_ascii_case(key) && !matches!(v.trim(), "" | "0" | "false"))
+            params.iter().any(|(k, v)| {
+                k.eq_ignore_ascii_case(key) && !matches!(v.trim(), "" | "0" | "false")
+            })
         };
         UnitDef {
             id: UnitDefId(def),
@@ -234,15 +238,22 @@ impl EngineGame {
             // or (TA-like games) by the COMMANDER category.
             is_commander: flag("iscommander")
                 || flag("commander")
-                || category.split_whitespace().any(|c| c.eq_ignore_ascii_case("COMMANDER")),
+                || category
+                    .split_whitespace()
+                    .any(|c| c.eq_ignore_ascii_case("COMMANDER")),
             build_options,
             weapons: self.weapons(def),
-            footprint: (self.by_id(t.UnitDef_getXSize, def), self.by_id(t.UnitDef_getZSize, def)),
+            footprint: (
+                self.by_id(t.UnitDef_getXSize, def),
+                self.by_id(t.UnitDef_getZSize, def),
+            ),
         }
     }
 
     fn build_options(&self, def: c_int) -> Vec<UnitDefId> {
-        let Some(f) = self.cb.table().UnitDef_getBuildOptions else { return Vec::new() };
+        let Some(f) = self.cb.table().UnitDef_getBuildOptions else {
+            return Vec::new();
+        };
         // SAFETY: a null buffer asks for the count only.
         let count = unsafe { f(self.cb.id, def, std::ptr::null_mut(), 0) };
         let capacity = usize::try_from(count).unwrap_or(0);
@@ -250,11 +261,16 @@ impl EngineGame {
         // SAFETY: `ids` has room for `count` entries.
         let n = unsafe { f(self.cb.id, def, ids.as_mut_ptr(), count.max(0)) };
         ids.truncate(usize::try_from(n).unwrap_or(0).min(capacity));
-        ids.into_iter().filter(|&id| self.def_ok(id)).map(UnitDefId).collect()
+        ids.into_iter()
+            .filter(|&id| self.def_ok(id))
+            .map(UnitDefId)
+            .collect()
     }
 
     fn custom_params(&self, def: c_int) -> Vec<(String, String)> {
-        let Some(f) = self.cb.table().UnitDef_getCustomParams else { return Vec::new() };
+        let Some(f) = self.cb.table().UnitDef_getCustomParams else {
+            return Vec::new();
+        };
         // SAFETY: null buffers ask for the count only.
         let count = unsafe { f(self.cb.id, def, std::ptr::null_mut(), std::ptr::null_mut()) };
         let n = usize::try_from(count).unwrap_or(0);
@@ -277,13 +293,17 @@ impl EngineGame {
         let mounts: c_int = self.by_id(t.UnitDef_getWeaponMounts, def);
         let mut weapons = Vec::new();
         for mount in 0..mounts.max(0) {
-            let Ok(wdef) = call!(self.cb, UnitDef_WeaponMount_getWeaponDef(def, mount)) else { break };
+            let Ok(wdef) = call!(self.cb, UnitDef_WeaponMount_getWeaponDef(def, mount)) else {
+                break;
+            };
             if !self.weapon_ok(wdef) {
                 log::warn!("unit def {def} mounts an unknown weapon def {wdef}; skipped");
                 continue;
             }
             let salvo = self.by_id::<c_int>(t.WeaponDef_getSalvoSize, wdef).max(1) as f32;
-            let projectiles = self.by_id::<c_int>(t.WeaponDef_getProjectilesPerShot, wdef).max(1) as f32;
+            let projectiles = self
+                .by_id::<c_int>(t.WeaponDef_getProjectilesPerShot, wdef)
+                .max(1) as f32;
             weapons.push(WeaponDef {
                 name: self.str_by_id(t.WeaponDef_getName, wdef),
                 range: self.by_id(t.WeaponDef_getRange, wdef),
@@ -296,7 +316,9 @@ impl EngineGame {
 
     /// Damage of one projectile against the default armour type (index 0).
     fn default_damage(&self, wdef: c_int) -> f32 {
-        let Some(f) = self.cb.table().WeaponDef_Damage_getTypes else { return 0.0 };
+        let Some(f) = self.cb.table().WeaponDef_Damage_getTypes else {
+            return 0.0;
+        };
         // SAFETY: a null buffer asks for the count only.
         let count = unsafe { f(self.cb.id, wdef, std::ptr::null_mut(), 0) };
         if count <= 0 {
@@ -327,7 +349,11 @@ impl EngineGame {
             health: self.by_id(t.Unit_getHealth, unit),
             max_health: self.by_id(t.Unit_getMaxHealth, unit),
             // The engine answers -1 for units it does not let us inspect (radar blips).
-            build_progress: if progress < 0.0 { 1.0 } else { progress.min(1.0) },
+            build_progress: if progress < 0.0 {
+                1.0
+            } else {
+                progress.min(1.0)
+            },
             team: self.by_id(t.Unit_getTeam, unit),
         })
     }
@@ -340,12 +366,23 @@ impl EngineGame {
     }
 
     /// Send a unit order; the engine answers < 0 for a refused one.
-    fn send<T>(&self, unit: UnitId, topic: CommandTopic, what: &str, command: &mut T) -> Result<(), GameError> {
+    fn send<T>(
+        &self,
+        unit: UnitId,
+        topic: CommandTopic,
+        what: &str,
+        command: &mut T,
+    ) -> Result<(), GameError> {
         let data = (command as *mut T).cast::<c_void>();
         let topic = c_int::try_from(topic).expect("command topics are small");
-        let answer = call!(self.cb, Engine_handleCommand(COMMAND_TO_ID_ENGINE, -1, topic, data))?;
+        let answer = call!(
+            self.cb,
+            Engine_handleCommand(COMMAND_TO_ID_ENGINE, -1, topic, data)
+        )?;
         if answer < 0 {
-            return Err(GameError::OrderRefused(format!("{what} for unit {unit}: engine answered {answer}")));
+            return Err(GameError::OrderRefused(format!(
+                "{what} for unit {unit}: engine answered {answer}"
+            )));
         }
         Ok(())
     }
@@ -376,9 +413,9 @@ impl Game for EngineGame {
     }
 
     fn economy(&self, resource: Resource) -> Result<ResourceState, GameError> {
-        let res = self
-            .resource(resource)
-            .ok_or_else(|| GameError::CallFailed(format!("the game has no resource {resource:?}")))?;
+        let res = self.resource(resource).ok_or_else(|| {
+            GameError::CallFailed(format!("the game has no resource {resource:?}"))
+        })?;
         Ok(ResourceState {
             current: call!(self.cb, Economy_getCurrent(res))?,
             income: call!(self.cb, Economy_getIncome(res))?,
@@ -389,7 +426,12 @@ impl Game for EngineGame {
 
     fn unit_defs(&self) -> Vec<UnitDef> {
         self.defs
-            .get_or_init(|| self.def_ids.iter().map(|&def| self.read_unit_def(def)).collect())
+            .get_or_init(|| {
+                self.def_ids
+                    .iter()
+                    .map(|&def| self.read_unit_def(def))
+                    .collect()
+            })
             .clone()
     }
 
@@ -404,7 +446,10 @@ impl Game for EngineGame {
             // SAFETY: `buffer` has room for the `floats` floats announced.
             let got = unsafe { f(self.cb.id, metal, buffer.as_mut_ptr(), floats.max(0)) };
             buffer.truncate(usize::try_from(got).unwrap_or(0).min(n));
-            metal_spots = buffer.chunks_exact(3).map(|s| Pos::new(s[0], s[1], s[2])).collect();
+            metal_spots = buffer
+                .chunks_exact(3)
+                .map(|s| Pos::new(s[0], s[1], s[2]))
+                .collect();
         }
         let mut start = [0.0f32; 3];
         // SAFETY: `start` holds the three floats the engine writes.
@@ -419,12 +464,16 @@ impl Game for EngineGame {
 
     fn own_units(&self) -> Vec<UnitInfo> {
         let ids = self.fetch_ids(self.cb.table().getTeamUnits, self.max_units);
-        ids.into_iter().filter_map(|id| self.unit_info(id)).collect()
+        ids.into_iter()
+            .filter_map(|id| self.unit_info(id))
+            .collect()
     }
 
     fn enemy_units(&self) -> Vec<UnitInfo> {
         let ids = self.fetch_ids(self.cb.table().getEnemyUnitsInRadarAndLos, self.max_units);
-        ids.into_iter().filter_map(|id| self.unit_info(id)).collect()
+        ids.into_iter()
+            .filter_map(|id| self.unit_info(id))
+            .collect()
     }
 
     fn unit(&self, id: UnitId) -> Option<UnitInfo> {
@@ -442,7 +491,14 @@ impl Game for EngineGame {
         let min_distance = 0;
         let found = call!(
             self.cb,
-            Map_findClosestBuildSite(def.0, at.as_mut_ptr(), radius, min_distance, facing, out.as_mut_ptr())
+            Map_findClosestBuildSite(
+                def.0,
+                at.as_mut_ptr(),
+                radius,
+                min_distance,
+                facing,
+                out.as_mut_ptr()
+            )
         );
         if let Err(e) = found {
             log::warn!("find_build_site: {e}");
@@ -472,29 +528,47 @@ impl Game for EngineGame {
             }
             Order::Move(pos) => {
                 let mut to = [pos.x, pos.y, pos.z];
-                let mut c = unit_order!(SMoveUnitCommand { unit: unit, toPos_posF3: to.as_mut_ptr() });
+                let mut c = unit_order!(SMoveUnitCommand {
+                    unit: unit,
+                    toPos_posF3: to.as_mut_ptr()
+                });
                 self.send(unit, COMMAND_UNIT_MOVE, "move", &mut c)
             }
             Order::Fight(pos) => {
                 let mut to = [pos.x, pos.y, pos.z];
-                let mut c = unit_order!(SFightUnitCommand { unit: unit, toPos_posF3: to.as_mut_ptr() });
+                let mut c = unit_order!(SFightUnitCommand {
+                    unit: unit,
+                    toPos_posF3: to.as_mut_ptr()
+                });
                 self.send(unit, COMMAND_UNIT_FIGHT, "fight", &mut c)
             }
             Order::Patrol(pos) => {
                 let mut to = [pos.x, pos.y, pos.z];
-                let mut c = unit_order!(SPatrolUnitCommand { unit: unit, toPos_posF3: to.as_mut_ptr() });
+                let mut c = unit_order!(SPatrolUnitCommand {
+                    unit: unit,
+                    toPos_posF3: to.as_mut_ptr()
+                });
                 self.send(unit, COMMAND_UNIT_PATROL, "patrol", &mut c)
             }
             Order::Attack(target) => {
-                let mut c = unit_order!(SAttackUnitCommand { unit: unit, toAttackUnitId: target });
+                let mut c = unit_order!(SAttackUnitCommand {
+                    unit: unit,
+                    toAttackUnitId: target
+                });
                 self.send(unit, COMMAND_UNIT_ATTACK, "attack", &mut c)
             }
             Order::Guard(target) => {
-                let mut c = unit_order!(SGuardUnitCommand { unit: unit, toGuardUnitId: target });
+                let mut c = unit_order!(SGuardUnitCommand {
+                    unit: unit,
+                    toGuardUnitId: target
+                });
                 self.send(unit, COMMAND_UNIT_GUARD, "guard", &mut c)
             }
             Order::Repair(target) => {
-                let mut c = unit_order!(SRepairUnitCommand { unit: unit, toRepairUnitId: target });
+                let mut c = unit_order!(SRepairUnitCommand {
+                    unit: unit,
+                    toRepairUnitId: target
+                });
                 self.send(unit, COMMAND_UNIT_REPAIR, "repair", &mut c)
             }
             Order::Stop => {
@@ -506,10 +580,16 @@ impl Game for EngineGame {
 
     fn say(&mut self, text: &str) {
         let text_c = c_text(text);
-        let mut c = SSendTextMessageCommand { text: text_c.as_ptr(), zone: 0 };
+        let mut c = SSendTextMessageCommand {
+            text: text_c.as_ptr(),
+            zone: 0,
+        };
         let data = (&mut c as *mut SSendTextMessageCommand).cast::<c_void>();
         let topic = COMMAND_SEND_TEXT_MESSAGE as c_int;
-        match call!(self.cb, Engine_handleCommand(COMMAND_TO_ID_ENGINE, -1, topic, data)) {
+        match call!(
+            self.cb,
+            Engine_handleCommand(COMMAND_TO_ID_ENGINE, -1, topic, data)
+        ) {
             Ok(answer) if answer >= 0 => {}
             Ok(answer) => log::warn!("the engine refused a text message ({answer})"),
             Err(e) => log::warn!("say: {e}"),

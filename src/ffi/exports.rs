@@ -7,7 +7,7 @@
 //! on the answer to EVENT_INIT (non-zero disables the instance); after a panic in a later event
 //! the instance carries on with the next one.
 
-use super::bindings::{LevelOfSupport, SSkirmishAICallback, LOS_Working};
+use super::bindings::{LOS_Working, LevelOfSupport, SSkirmishAICallback, SSkirmishAILibrary};
 use super::engine::{Callback, EngineGame};
 use super::events::{self, Decoded};
 use super::logger;
@@ -74,7 +74,10 @@ fn install_panic_hook() {
                 .map(|s| s.to_string())
                 .or_else(|| info.payload().downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "(no message)".into());
-            let at = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
+            let at = info
+                .location()
+                .map(|l| format!(" at {}:{}", l.file(), l.line()))
+                .unwrap_or_default();
             LAST_PANIC.with(|p| *p.borrow_mut() = Some(format!("{message}{at}")));
         }));
     });
@@ -85,19 +88,30 @@ fn guarded(callback: Callback, what: &str, f: impl FnOnce() -> c_int) -> c_int {
     match panic::catch_unwind(AssertUnwindSafe(f)) {
         Ok(answer) => answer,
         Err(payload) => {
-            let message = LAST_PANIC.with(|p| p.borrow_mut().take()).unwrap_or_else(|| {
-                payload
-                    .downcast_ref::<&str>()
-                    .map(|s| s.to_string())
-                    .or_else(|| payload.downcast_ref::<String>().cloned())
-                    .unwrap_or_else(|| "(no message)".into())
-            });
+            let message = LAST_PANIC
+                .with(|p| p.borrow_mut().take())
+                .unwrap_or_else(|| {
+                    payload
+                        .downcast_ref::<&str>()
+                        .map(|s| s.to_string())
+                        .or_else(|| payload.downcast_ref::<String>().cloned())
+                        .unwrap_or_else(|| "(no message)".into())
+                });
             // Straight to the engine, whatever the log level: this must be seen.
             callback.log(&format!("[error] panic in {what}: {message}"));
             ERR_PANIC
         }
     }
 }
+
+/// The compiler checks that our exports have exactly the types of the engine's library table
+/// (whose C declaration tests/abi.rs checks against the engine's).
+const _: SSkirmishAILibrary = SSkirmishAILibrary {
+    getLevelOfSupportFor: Some(getLevelOfSupportFor),
+    init: Some(init),
+    release: Some(release),
+    handleEvent: Some(handleEvent),
+};
 
 /// The engine asks whether we support its version: we are made for 106.0 and interface C 0.1.
 #[no_mangle]
@@ -141,7 +155,10 @@ pub extern "C" fn init(ai: c_int, callback: *const SSkirmishAICallback) -> c_int
             callback,
             team: game.team(),
             level,
-            instance: Mutex::new(Instance { ai: Ai::new(), game }),
+            instance: Mutex::new(Instance {
+                ai: Ai::new(),
+                game,
+            }),
             pending: Mutex::new(VecDeque::new()),
         });
         if instances().insert(ai, slot).is_some() {
@@ -156,7 +173,10 @@ pub extern "C" fn init(ai: c_int, callback: *const SSkirmishAICallback) -> c_int
 #[no_mangle]
 pub extern "C" fn release(ai: c_int) -> c_int {
     let Some(slot) = instances().remove(&ai) else {
-        eprintln!("{}: release({ai}) of an unknown instance", crate::SHORT_NAME);
+        eprintln!(
+            "{}: release({ai}) of an unknown instance",
+            crate::SHORT_NAME
+        );
         return ERR_UNKNOWN_INSTANCE;
     };
     let _scope = logger::enter(slot.callback, slot.level);
@@ -171,7 +191,10 @@ pub extern "C" fn release(ai: c_int) -> c_int {
 #[no_mangle]
 pub extern "C" fn handleEvent(ai: c_int, topic: c_int, data: *const c_void) -> c_int {
     let Some(slot) = slot(ai) else {
-        eprintln!("{}: event {topic} for unknown instance {ai}", crate::SHORT_NAME);
+        eprintln!(
+            "{}: event {topic} for unknown instance {ai}",
+            crate::SHORT_NAME
+        );
         return ERR_UNKNOWN_INSTANCE;
     };
     let _scope = logger::enter(slot.callback, slot.level);
@@ -205,14 +228,21 @@ fn deliver(slot: &Slot, event: Event) {
         // An earlier event panicked while the AI ran: it stays in play with what state it has.
         Err(TryLockError::Poisoned(poisoned)) => poisoned.into_inner(),
         Err(TryLockError::WouldBlock) => {
-            slot.pending.lock().unwrap_or_else(PoisonError::into_inner).push_back(event);
+            slot.pending
+                .lock()
+                .unwrap_or_else(PoisonError::into_inner)
+                .push_back(event);
             return;
         }
     };
     let Instance { ai, game } = &mut *instance;
     ai.handle_event(game, &event);
     loop {
-        let next = slot.pending.lock().unwrap_or_else(PoisonError::into_inner).pop_front();
+        let next = slot
+            .pending
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .pop_front();
         let Some(next) = next else { break };
         ai.handle_event(game, &next);
     }

@@ -58,7 +58,11 @@ impl Log for EngineLogger {
         if !self.enabled(record.metadata()) {
             return;
         }
-        let text = format!("[{}] {}", record.level().as_str().to_lowercase(), record.args());
+        let text = format!(
+            "[{}] {}",
+            record.level().as_str().to_lowercase(),
+            record.args()
+        );
         match current() {
             Some((callback, _)) => callback.log(&text),
             None => eprintln!("{} {text}", crate::SHORT_NAME),
