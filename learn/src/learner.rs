@@ -21,12 +21,14 @@
 //! This is the convention the thesis computes Fig. 3.1 and 3.2 with. It scales one-step Q-learning's
 //! values by `gamma` against Eq. 2.4.1 read literally, which leaves every greedy policy unchanged.
 
+use std::sync::Arc;
+
 use rand::Rng;
 
 use crate::{Hyperparameters, LearnError, QTable, TieBreak, UpdateRule};
 
 /// The state potential of potential-based shaping (Eq. 2.4.3).
-pub type Potential = Box<dyn Fn(usize) -> f64 + Send + Sync>;
+pub type Potential = Arc<dyn Fn(usize) -> f64 + Send + Sync>;
 
 /// An action chosen by epsilon-greedy selection.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -95,6 +97,8 @@ impl Agent {
 }
 
 /// The learner shared by identical agents: one Q-table, the hyperparameters and the current epsilon.
+/// Cloning copies the table (a potential, if set, is shared).
+#[derive(Clone)]
 pub struct Learner {
     table: QTable,
     hp: Hyperparameters,
@@ -162,7 +166,7 @@ impl Learner {
     /// Turns on potential-based shaping F = gamma^k * phi(s') - phi(s) (Eq. 2.4.3), with phi = 0 at
     /// terminal completion; it leaves the optimal policy unchanged.
     pub fn set_potential(&mut self, potential: impl Fn(usize) -> f64 + Send + Sync + 'static) {
-        self.potential = Some(Box::new(potential));
+        self.potential = Some(Arc::new(potential));
     }
 
     pub fn clear_potential(&mut self) {
