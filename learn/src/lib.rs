@@ -8,6 +8,31 @@
 //! - [`ConcurrencyEncoder`]: the concurrency state spaces of section 4.3 (approaches 1-4, App. A).
 //! - [`StateSelector`]: the parametrised state selector of section 5.3.
 //! - [`persist`]: versioned, atomically written table files (JSON or postcard).
+//!
+//! One agent learning a build order over building counts, SMDPQ with TRS:
+//!
+//! ```
+//! use braiin_learn::{Agent, Hyperparameters, Learner, ProductEncoder, QTable, UpdateRule, Variable};
+//! use rand::SeedableRng;
+//!
+//! let states = ProductEncoder::new("base", [Variable::new("labs", 5), Variable::new("mex", 20)])?;
+//! let hp = Hyperparameters { rule: UpdateRule::Smdpq, time_penalty: 1.0, ..Default::default() };
+//! let mut learner = Learner::new(QTable::new(states.state_count(), 2, 0.0)?, hp)?;
+//! let mut agent = Agent::new();
+//! let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+//! let (mut labs, mut mex, mut time) = (0, 0, 0.0);
+//! while labs < 4 {
+//!     let s = states.encode(&[labs, mex])?;
+//!     // Completes the previous action into s (if any) and starts the next one.
+//!     let action = learner.step(&mut agent, s, time, &mut rng)?;
+//!     time += if action == 0 { 60.0 / (1.0 + mex as f64) } else { 10.0 };
+//!     if action == 0 { labs += 1 } else { mex = (mex + 1).min(19) }
+//! }
+//! learner.reward(&mut agent, 100.0, time)?;
+//! learner.finish(&mut agent, time)?;
+//! assert!(learner.update_count() >= 4);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub mod concurrency;
 pub mod encode;
