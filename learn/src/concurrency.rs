@@ -101,8 +101,8 @@ pub struct ConcurrencyEncoder {
     radix: usize,
     /// Count cap of approaches 3 and 4 (n for approach 3: no count can reach it).
     cap: usize,
-    /// Approaches 3 and 4: `ways[k * (n + 1) + b + 1]` = number of count vectors over k actions,
-    /// each below `cap`, with sum at most b; `ways[k * (n + 1)]` = 0 stands for b = -1.
+    /// Approaches 3 and 4: `cumulative[k * (n + 1) + b + 1]` = sum over j <= b of the number of
+    /// count vectors over k actions, each below `cap`, with sum at most j; the slot for b = -1 is 0.
     cumulative: Vec<usize>,
 }
 
@@ -407,7 +407,6 @@ fn cumulative_ways(actions: usize, cap: usize, max_sum: usize) -> Option<Vec<usi
             cumulative[k * row + b + 1] = cumulative[k * row + b].checked_add(ways[k][b])?;
         }
     }
-    // The encoder indexes rows with stride agents + 1 = max_sum + 2.
     Some(cumulative)
 }
 
