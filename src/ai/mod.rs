@@ -296,4 +296,115 @@ mod tests {
         assert_eq!(orders.len(), 2, "{orders:?}");
         assert_eq!((orders[1].0, orders[1].1), (cmd, UnitDefId(5)));
     }
+
+    #[test]
+    fn an_early_idle_report_does_not_end_a_build_order() {
+        let mut game = FakeGame::new(catalog::tests::test_defs());
+        game.options.insert("epsilon".into(), "0".into());
+        let cmd = game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
+        let mut ai = Ai::new();
+        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        game.run_to(&mut ai, 15);
+        assert_eq!(game.build_orders().len(), 1);
+        // The queue still looked empty when the host reported it: not a reason to order again.
+        ai.handle_event(&mut game, &Event::UnitIdle { unit: cmd });
+        game.run_to(&mut ai, 31);
+        assert_eq!(game.build_orders().len(), 1, "{:?}", game.build_orders());
+        // Idle well after the order: the order is over, a new decision follows.
+        game.run_to(&mut ai, 50);
+        ai.handle_event(&mut game, &Event::UnitIdle { unit: cmd });
+        game.run_to(&mut ai, 150);
+        assert_eq!(game.build_orders().len(), 2, "{:?}", game.build_orders());
+    }
+
+    #[test]
+    fn factories_make_constructors_then_combat_units() {
+        let mut game = FakeGame::new(catalog::tests::test_defs());
+        game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
+        let lab = game.spawn(3, Pos::new(700.0, 0.0, 700.0), 0);
+        let mut ai = Ai::new();
+        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        ai.handle_event(&mut game, &Event::UnitFinished { unit: lab });
+        let from_lab: Vec<UnitDefId> = game
+            .build_orders()
+            .into_iter()
+            .filter(|o| o.0 == lab)
+            .map(|o| o.1)
+            .collect();
+        assert_eq!(
+            from_lab,
+            vec![UnitDefId(2)],
+            "one builder, one lab: a constructor first"
+        );
+        for _ in 0..2 {
+            let w = game.spawn(2, Pos::new(700.0, 0.0, 700.0), 0);
+            ai.handle_event(
+                &mut game,
+                &Event::UnitCreated {
+                    unit: w,
+                    builder: Some(lab),
+                },
+            );
+            ai.handle_event(&mut game, &Event::UnitFinished { unit: w });
+        }
+        let last = game.build_orders().into_iter().rfind(|o| o.0 == lab);
+        assert_eq!(
+            last.map(|o| o.1),
+            Some(UnitDefId(6)),
+            "three builders: combat units"
+        );
+    }
+
+    #[test]
+    fn the_table_survives_games_and_a_bad_file_is_kept_aside() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut game = FakeGame::new(catalog::tests::test_defs());
+        game.data_dir = Some(dir.path().to_path_buf());
+        let model = builders::BuilderModel::standard();
+        let mut table = model.empty_table();
+        table.set(5, 2, 42.0);
+        store::save_table(&game, &model, &table, 3);
+        let (loaded, games) = store::load_table(&game, &model);
+        assert_eq!((loaded.get(5, 2), games), (42.0, 3));
+        let path = store::table_path(&game).unwrap();
+        std::fs::write(&path, b"not a table").unwrap();
+        let (fresh, games) = store::load_table(&game, &model);
+        assert_eq!((fresh.get(5, 2), games), (0.0, 0));
+        let kept: Vec<_> = std::fs::read_dir(path.parent().unwrap())
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name().to_string_lossy().contains("corrupt"))
+            .collect();
+        assert_eq!(kept.len(), 1, "the bad file is kept aside");
+    }
+
+    #[test]
+    fn frame_cost_reports_median_p99_and_max() {
+        let mut cost = FrameCost::default();
+        for f in 0..=100 {
+            cost.add(f, Duration::from_micros(f as u64 * 10));
+        }
+        // Frame 100 is still open; frames 0..99 are counted.
+        assert_eq!(cost.stats(), Some((500, 980, 990, 100)));
+    }
+
+    #[test]
+    fn economy_reward_spans_zero_to_two_hundred() {
+        let model = builders::BuilderModel::standard();
+        let r = |current, storage, income, usage| ResourceState {
+            current,
+            storage,
+            income,
+            usage,
+        };
+        let best = model.economy_reward(
+            &r(1000.0, 1000.0, 30.0, 0.0),
+            &r(1000.0, 1000.0, 300.0, 0.0),
+        );
+        let worst = model.economy_reward(&r(0.0, 1000.0, 0.0, 30.0), &r(0.0, 1000.0, 0.0, 300.0));
+        assert_eq!((best, worst), (200.0, 0.0));
+        let half =
+            model.economy_reward(&r(500.0, 1000.0, 5.0, 0.0), &r(1000.0, 1000.0, 300.0, 0.0));
+        assert!((half - 100.0).abs() < 1e-3, "{half}");
+    }
 }
