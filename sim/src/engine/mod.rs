@@ -58,9 +58,13 @@ pub struct MatchArgs {
     /// The spring-headless binary.
     #[arg(long)]
     pub engine: Option<PathBuf>,
-    /// Print the summary as one JSON object.
+    /// Print the summary as one JSON object (one line per match).
     #[arg(long)]
     pub json: bool,
+    /// Play this many matches, seeds `seed`, `seed + 1`, ..., and report the engine's speed
+    /// (wall seconds per game minute) over them.
+    #[arg(long, default_value_t = 1)]
+    pub repeat: u32,
 }
 
 impl MatchArgs {
@@ -85,16 +89,31 @@ impl MatchArgs {
     }
 }
 
-/// `braiin match`: plays the match and prints its summary; an engine failure is an error.
+/// `braiin match`: plays the match(es) and prints the summary; an engine failure is an error.
 pub fn run_match(args: &MatchArgs) -> anyhow::Result<()> {
-    let summary = play(&args.to_config())?;
-    if args.json {
-        println!("{}", serde_json::to_string(&summary)?);
-    } else {
-        print!("{summary}");
-        if let Some(dir) = &summary.write_dir {
-            println!("write dir: {}", dir.display());
+    let mut per_minute = Vec::new();
+    for i in 0..args.repeat.max(1) {
+        let mut config = args.to_config();
+        config.seed = args.seed + u64::from(i);
+        let summary = play(&config)?;
+        if args.json {
+            println!("{}", serde_json::to_string(&summary)?);
+        } else {
+            print!("{summary}");
+            if let Some(dir) = &summary.write_dir {
+                println!("write dir: {}", dir.display());
+            }
         }
+        per_minute.push(summary.wall_seconds_per_game_minute());
+    }
+    if args.repeat > 1 {
+        let mean = per_minute.iter().sum::<f64>() / per_minute.len() as f64;
+        let min = per_minute.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = per_minute.iter().copied().fold(0.0, f64::max);
+        eprintln!(
+            "wall seconds per game minute over {} matches: mean {mean:.2}, min {min:.2}, max {max:.2}",
+            per_minute.len()
+        );
     }
     Ok(())
 }

@@ -15,7 +15,7 @@ use rand_chacha::ChaCha8Rng;
 use super::content::{self, Content};
 use super::map::MapSpec;
 use super::script::{ScriptTeam, StartScript};
-use super::summary::{parse_result, MatchSummary};
+use super::summary::{parse_result, MatchSummary, RESULT_TAG};
 
 /// Where Debian's `spring` package puts the headless engine.
 pub const DEFAULT_ENGINE: &str = "/usr/games/spring-headless";
@@ -272,27 +272,55 @@ fn choose_starts(
     Ok(order.into_iter().take(teams).map(|i| starts[i]).collect())
 }
 
-/// Lines of the infolog worth showing when something went wrong: errors, AI messages, the end.
+/// Messages every headless run prints (no OpenGL), never the cause of a failure.
+const HEADLESS_NOISE: [&str; 7] = [
+    "FBO",
+    "PBO",
+    "atlas",
+    "TreeDrawer",
+    "InfoTexture",
+    "GLDebug",
+    "[VFS]",
+];
+
+/// Lines of the infolog worth showing when something went wrong: errors and AI messages, then the
+/// last lines of game time.
 pub fn relevant_lines(infolog: &str) -> String {
-    let lines: Vec<&str> = infolog.lines().collect();
-    let mut picked: Vec<&str> = lines
+    let useful: Vec<&str> = infolog
+        .lines()
+        .filter(|l| !HEADLESS_NOISE.iter().any(|n| l.contains(n)))
+        .collect();
+    let mut picked: Vec<&str> = useful
         .iter()
         .copied()
         .filter(|l| {
             let lower = l.to_lowercase();
-            lower.contains("error")
-                || lower.contains("fail")
-                || lower.contains("skirmish ai")
-                || lower.contains("exception")
-                || lower.contains("signal")
-                || lower.contains("crash")
+            [
+                "error",
+                "fail",
+                "skirmish ai",
+                "exception",
+                "signal",
+                "crash",
+            ]
+            .iter()
+            .any(|w| lower.contains(w))
         })
         .collect();
     if picked.len() > 40 {
         picked.drain(..picked.len() - 40);
     }
-    let tail_from = lines.len().saturating_sub(15);
-    for l in &lines[tail_from..] {
+    // the game's last lines, before the engine's shutdown messages
+    let end = useful
+        .iter()
+        .position(|l| l.contains(RESULT_TAG) || l.contains("[Game::KillLua]"))
+        .unwrap_or(useful.len());
+    let in_game: Vec<&str> = useful[..end]
+        .iter()
+        .copied()
+        .filter(|l| l.contains("[f="))
+        .collect();
+    for l in &in_game[in_game.len().saturating_sub(10)..] {
         if !picked.contains(l) {
             picked.push(l);
         }
@@ -300,16 +328,24 @@ pub fn relevant_lines(infolog: &str) -> String {
     picked.join("\n")
 }
 
-/// Does the infolog say an AI failed to load, failed to initialise or died?
-fn ai_failure(infolog: &str) -> bool {
-    infolog.lines().any(|l| {
-        let lower = l.to_lowercase();
-        (lower.contains("skirmish ai") || lower.contains("skirmishai"))
-            && (lower.contains("fail")
-                || lower.contains("died")
-                || lower.contains("crash")
-                || lower.contains("error"))
-    })
+/// Engine messages that mean a Skirmish AI is not playing: it was not found, its library did not
+/// load, its INIT failed (the engine then removes it), or it was removed from its team.
+const AI_FAILURE_MARKERS: [&str; 7] = [
+    "handling EVENT_INIT",
+    "Failed to initialize an AI for team",
+    "has no handleEvent function",
+    "being removed from team",
+    "unknown skirmish AI",
+    "required AI Interface for Skirmish AI",
+    "AI Interface <C-0.1>: severety",
+];
+
+/// The infolog lines saying an AI failed (empty: none did).
+fn ai_failures(infolog: &str) -> Vec<&str> {
+    infolog
+        .lines()
+        .filter(|l| AI_FAILURE_MARKERS.iter().any(|m| l.contains(m)))
+        .collect()
 }
 
 /// Writes content, AI configs and the start script into `write_dir`; returns the script's path.
@@ -469,14 +505,16 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
         .iter()
         .map(|a| format!("{} {}", a.short_name, a.version))
         .collect();
+    let failures = ai_failures(&infolog);
+    if !failures.is_empty() {
+        // the game went on without the AI, so its result says nothing about the AI
+        return Err(MatchError::AiFailed {
+            infolog: infolog_path,
+            lines: format!("{}\n...\n{}", failures.join("\n"), lines()),
+        });
+    }
     let result = match parse_result(&infolog, &names) {
         Ok(Some(r)) => r,
-        Ok(None) if ai_failure(&infolog) => {
-            return Err(MatchError::AiFailed {
-                infolog: infolog_path,
-                lines: lines(),
-            })
-        }
         Ok(None) => {
             return Err(MatchError::NoResult {
                 infolog: infolog_path,
@@ -490,12 +528,6 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
             })
         }
     };
-    if ai_failure(&infolog) {
-        return Err(MatchError::AiFailed {
-            infolog: infolog_path,
-            lines: lines(),
-        });
-    }
     let keep = config.keep_write_dir || chosen_dir;
     if !keep {
         let _ = fs::remove_dir_all(&write_dir);

@@ -44,6 +44,9 @@ return {
     buildcostmetal = 2667,
     buildcostenergy = 26667,
     buildtime = 75000,
+    -- combat value for AIs' threat estimates. The default, metal + energy / 60 = 3111, prices a unit
+    -- nobody builds; by sqrt(health x damage rate) it is worth about five light kbots (5 x 62.6)
+    power = 320,
     maxdamage = 3000,
     autoheal = 2.5,
     builder = true,
