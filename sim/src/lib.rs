@@ -6,3 +6,4 @@ pub mod economy;
 pub mod experiments;
 pub mod plot;
 pub mod scenario;
+pub mod world;

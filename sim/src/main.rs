@@ -13,11 +13,14 @@ struct Cli {
 enum Command {
     /// Play a headless match in the real Spring engine and summarise it.
     Match(braiin_sim::engine::MatchArgs),
+    /// Play a game in the frame-stepped simulator (brAIIn against an opponent) and summarise it.
+    Simulate(braiin_sim::world::SimulateArgs),
 }
 
 fn main() -> anyhow::Result<()> {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info")).init();
     match Cli::parse().command {
         Command::Match(args) => braiin_sim::engine::run_match(&args),
+        Command::Simulate(args) => braiin_sim::world::run_simulate(&args),
     }
 }

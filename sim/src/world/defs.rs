@@ -1,0 +1,236 @@
+//! The unit types of the simulated game, filled the way the engine fills [`UnitDef`]s, plus the few
+//! numbers only the simulator needs (line of sight, build distance). Every number lives here, so the
+//! world reads unit data from one place.
+
+use braiin::game::{UnitDef, UnitDefId, WeaponDef};
+
+/// One unit type: what the AI sees of it and what the simulator needs beside.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnitType {
+    pub def: UnitDef,
+    /// Line-of-sight radius in elmos.
+    pub los_radius: f32,
+    /// How far from a build site's centre a builder may stand while building, in elmos.
+    pub build_distance: f32,
+    /// Health regained per second.
+    pub auto_heal: f32,
+}
+
+impl UnitType {
+    /// Immobile (a lab may still "can move" to pass move orders on to its units).
+    pub fn is_building(&self) -> bool {
+        self.def.speed <= 0.0
+    }
+
+    pub fn is_factory(&self) -> bool {
+        self.def.is_builder && self.is_building()
+    }
+
+    pub fn is_armed(&self) -> bool {
+        !self.def.weapons.is_empty()
+    }
+
+    /// Half the footprint's extent along x and z, in elmos.
+    pub fn half_extent(&self) -> (f32, f32) {
+        (
+            self.def.footprint.0 as f32 * 4.0,
+            self.def.footprint.1 as f32 * 4.0,
+        )
+    }
+}
+
+/// Every unit type of a game; ids are 1-based positions in `types`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnitTable {
+    types: Vec<UnitType>,
+}
+
+impl UnitTable {
+    /// Build a table; the defs' ids must be 1, 2, ... in order.
+    pub fn new(types: Vec<UnitType>) -> Self {
+        for (i, t) in types.iter().enumerate() {
+            assert_eq!(
+                t.def.id,
+                UnitDefId(i as i32 + 1),
+                "unit def ids must be 1-based and dense"
+            );
+        }
+        UnitTable { types }
+    }
+
+    pub fn get(&self, id: UnitDefId) -> Option<&UnitType> {
+        usize::try_from(id.0 - 1)
+            .ok()
+            .and_then(|i| self.types.get(i))
+    }
+
+    pub fn by_name(&self, name: &str) -> Option<&UnitType> {
+        self.types.iter().find(|t| t.def.name == name)
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = &UnitType> {
+        self.types.iter()
+    }
+
+    pub fn defs(&self) -> Vec<UnitDef> {
+        self.types.iter().map(|t| t.def.clone()).collect()
+    }
+
+    /// The start unit: the first type with the commander flag.
+    pub fn commander(&self) -> Option<&UnitType> {
+        self.types.iter().find(|t| t.def.is_commander)
+    }
+
+    /// The project's test game (`sim/content/game`, Balanced Annihilation-like numbers): a commander,
+    /// a construction kbot, a light kbot, a kbot lab, a metal extractor, a solar collector and a
+    /// light laser tower, with the same names, costs, health, speeds, sight and weapons.
+    pub fn test_game() -> Self {
+        const COMMANDER: i32 = 1;
+        const CONSTRUCTOR: i32 = 2;
+        const LIGHT_KBOT: i32 = 3;
+        const LAB: i32 = 4;
+        const EXTRACTOR: i32 = 5;
+        const SOLAR: i32 = 6;
+        const TOWER: i32 = 7;
+        let base_options = vec![
+            UnitDefId(LAB),
+            UnitDefId(EXTRACTOR),
+            UnitDefId(SOLAR),
+            UnitDefId(TOWER),
+        ];
+        let weapon = |name: &str, range: f32, reload_time: f32, damage: f32| WeaponDef {
+            name: name.to_string(),
+            range,
+            damage,
+            reload_time,
+        };
+        let blank = |id: i32, name: &str, human: &str| UnitDef {
+            id: UnitDefId(id),
+            name: name.to_string(),
+            human_name: human.to_string(),
+            ..UnitDef::default()
+        };
+        // Speeds: the engine reports elmos per second (the unit files' per-frame maxvelocity × 30).
+        let types = vec![
+            UnitType {
+                def: UnitDef {
+                    metal_cost: 2667.0,
+                    energy_cost: 26667.0,
+                    build_time: 75000.0,
+                    worker_time: 300.0,
+                    max_health: 3000.0,
+                    speed: 1.25 * 30.0,
+                    metal_make: 1.5,
+                    energy_make: 25.0,
+                    is_builder: true,
+                    can_move: true,
+                    is_commander: true,
+                    build_options: base_options.clone(),
+                    weapons: vec![weapon("commander_laser", 300.0, 0.9, 70.0)],
+                    footprint: (2, 2),
+                    ..blank(COMMANDER, "commander", "Commander")
+                },
+                los_radius: 450.0,
+                build_distance: 120.0,
+                auto_heal: 2.5,
+            },
+            UnitType {
+                def: UnitDef {
+                    metal_cost: 109.0,
+                    energy_cost: 1622.0,
+                    build_time: 3453.0,
+                    worker_time: 80.0,
+                    max_health: 290.0,
+                    speed: 1.2 * 30.0,
+                    is_builder: true,
+                    can_move: true,
+                    build_options: base_options,
+                    footprint: (2, 2),
+                    ..blank(CONSTRUCTOR, "conkbot", "Construction Kbot")
+                },
+                los_radius: 400.0,
+                build_distance: 90.0,
+                auto_heal: 0.0,
+            },
+            UnitType {
+                def: UnitDef {
+                    metal_cost: 47.0,
+                    energy_cost: 938.0,
+                    build_time: 1420.0,
+                    max_health: 300.0,
+                    speed: 2.8 * 30.0,
+                    can_move: true,
+                    weapons: vec![weapon("kbot_laser", 180.0, 0.6, 18.0)],
+                    footprint: (2, 2),
+                    ..blank(LIGHT_KBOT, "lightkbot", "Light Kbot")
+                },
+                los_radius: 400.0,
+                build_distance: 0.0,
+                auto_heal: 0.0,
+            },
+            UnitType {
+                def: UnitDef {
+                    metal_cost: 650.0,
+                    energy_cost: 1200.0,
+                    build_time: 6500.0,
+                    worker_time: 100.0,
+                    max_health: 2900.0,
+                    is_builder: true,
+                    // As in the test game: "can move" so its units take the lab's move orders, speed 0.
+                    can_move: true,
+                    build_options: vec![UnitDefId(CONSTRUCTOR), UnitDefId(LIGHT_KBOT)],
+                    footprint: (6, 6),
+                    ..blank(LAB, "kbotlab", "Kbot Lab")
+                },
+                los_radius: 250.0,
+                build_distance: 100.0,
+                auto_heal: 0.0,
+            },
+            UnitType {
+                def: UnitDef {
+                    metal_cost: 53.0,
+                    energy_cost: 560.0,
+                    build_time: 1800.0,
+                    max_health: 280.0,
+                    extracts_metal: 0.001,
+                    metal_storage: 50.0,
+                    footprint: (3, 3),
+                    ..blank(EXTRACTOR, "mex", "Metal Extractor")
+                },
+                los_radius: 250.0,
+                build_distance: 0.0,
+                auto_heal: 0.0,
+            },
+            UnitType {
+                def: UnitDef {
+                    metal_cost: 150.0,
+                    energy_cost: 0.0,
+                    build_time: 2800.0,
+                    max_health: 500.0,
+                    energy_make: 20.0,
+                    energy_storage: 50.0,
+                    footprint: (4, 4),
+                    ..blank(SOLAR, "solar", "Solar Collector")
+                },
+                los_radius: 250.0,
+                build_distance: 0.0,
+                auto_heal: 0.0,
+            },
+            UnitType {
+                def: UnitDef {
+                    metal_cost: 86.0,
+                    energy_cost: 679.0,
+                    build_time: 2662.0,
+                    max_health: 560.0,
+                    weapons: vec![weapon("tower_laser", 430.0, 1.2, 75.0)],
+                    footprint: (2, 2),
+                    ..blank(TOWER, "llt", "Light Laser Tower")
+                },
+                los_radius: 470.0,
+                build_distance: 0.0,
+                auto_heal: 0.0,
+            },
+        ];
+        UnitTable::new(types)
+    }
+}

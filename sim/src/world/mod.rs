@@ -1,0 +1,583 @@
+//! The frame-stepped world: a small Spring that runs whole AIs through the [`Game`] interface.
+//!
+//! A [`World`] holds a map, the unit types, each team's economy (the shared model of
+//! [`crate::economy`]) and units, and one [`Controller`] per team. Every frame (30 per game second)
+//! it applies the orders given during the previous frame, moves units, builds (paid through the
+//! economy, slowed by shortage), fires weapons, removes the dead, updates each team's line of sight,
+//! and then delivers the frame's events to each controller the way the engine delivers them to an
+//! AI: `Init` first, then unit and enemy events as they happened, and `Update` every frame. A team
+//! loses when its commander dies or it has no units left; the game ends when one team is left or at
+//! the time limit. Everything is deterministic for a seed.
+//!
+//! ```
+//! use braiin_sim::world::{play, PlayerKind, WorldConfig};
+//! let summary = play(WorldConfig::duel(1, PlayerKind::Idle, PlayerKind::Idle).minutes(0.1));
+//! assert_eq!(summary.winner, None);
+//! ```
+
+pub mod defs;
+mod grid;
+pub mod map;
+mod opponents;
+mod state;
+mod view;
+
+pub use defs::{UnitTable, UnitType};
+pub use map::{MapError, MetalSpot, SimMap};
+pub use opponents::{Controller, IdleOpponent, ScriptedOpponent};
+pub use state::{command_id, FRAMES_PER_SECOND};
+pub use view::TeamView;
+
+use braiin::game::{Event, GameError, Order, Pos, UnitDefId, UnitId, UnitInfo};
+use serde::Serialize;
+use state::State;
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+/// Side of the default map in map squares: the real-engine test map's.
+pub const DEFAULT_MAP_SQUARES: u32 = 256;
+
+/// Why a world cannot be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum WorldError {
+    #[error("a game needs 1 to 32 players, not {0}")]
+    Players(usize),
+    #[error("{players} players but the map has {starts} start positions")]
+    StartPositions { players: usize, starts: usize },
+    #[error("the unit types have no commander (start unit)")]
+    NoCommander,
+    #[error("the time limit must be at least one frame, not {0}")]
+    TimeLimit(i32),
+}
+
+/// Who plays a team, for configurations built from the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PlayerKind {
+    /// brAIIn itself (`braiin::ai::Ai`).
+    Braiin,
+    /// The scripted opponent: a small defended base.
+    Scripted,
+    /// The scripted opponent that also attacks the enemy start in waves of eight light kbots.
+    Attacker,
+    /// Does nothing (like NullAI).
+    Idle,
+}
+
+impl PlayerKind {
+    pub fn controller(self) -> Box<dyn Controller> {
+        match self {
+            PlayerKind::Braiin => Box::new(braiin::ai::Ai::new()),
+            PlayerKind::Scripted => Box::new(ScriptedOpponent::new()),
+            PlayerKind::Attacker => Box::new(ScriptedOpponent::attacking(8)),
+            PlayerKind::Idle => Box::new(IdleOpponent),
+        }
+    }
+}
+
+/// One team's player: its controller, and what the host offers that AI.
+pub struct Player {
+    pub controller: Box<dyn Controller>,
+    /// What [`Game::data_dir`] answers (where an AI keeps learned tables); `None` by default.
+    pub data_dir: Option<PathBuf>,
+    /// What [`Game::option`] answers (lobby options).
+    pub options: BTreeMap<String, String>,
+}
+
+impl Player {
+    pub fn new(controller: Box<dyn Controller>) -> Self {
+        Player {
+            controller,
+            data_dir: None,
+            options: BTreeMap::new(),
+        }
+    }
+
+    pub fn with_data_dir(mut self, dir: impl Into<PathBuf>) -> Self {
+        self.data_dir = Some(dir.into());
+        self
+    }
+
+    pub fn with_option(mut self, key: &str, value: &str) -> Self {
+        self.options.insert(key.to_string(), value.to_string());
+        self
+    }
+}
+
+impl From<PlayerKind> for Player {
+    fn from(kind: PlayerKind) -> Self {
+        Player::new(kind.controller())
+    }
+}
+
+/// Everything a game needs.
+pub struct WorldConfig {
+    /// Recorded in the summary; [`WorldConfig::duel`] chooses the start positions by it. The same
+    /// configuration gives the same game.
+    pub seed: u64,
+    /// The map, with a start position for each player.
+    pub map: SimMap,
+    pub units: UnitTable,
+    /// The game ends in a draw after this many frames.
+    pub max_frames: i32,
+    pub game_name: String,
+    pub start_metal: f64,
+    pub start_energy: f64,
+    /// One per team, team ids in order.
+    pub players: Vec<Player>,
+}
+
+impl WorldConfig {
+    /// A 1v1 on the real-engine test map (256 squares, 2048 elmos) with the test game's units,
+    /// 20 game minutes; the seed picks the start positions.
+    pub fn duel(seed: u64, first: impl Into<Player>, second: impl Into<Player>) -> Self {
+        WorldConfig {
+            seed,
+            map: SimMap::test_map(DEFAULT_MAP_SQUARES, 2, seed)
+                .expect("the default test map has four start positions"),
+            units: UnitTable::test_game(),
+            max_frames: 20 * 60 * FRAMES_PER_SECOND,
+            game_name: "brAIIn Test Game".to_string(),
+            start_metal: 1000.0,
+            start_energy: 1000.0,
+            players: vec![first.into(), second.into()],
+        }
+    }
+
+    /// Sets the time limit in game minutes.
+    pub fn minutes(mut self, minutes: f64) -> Self {
+        self.max_frames = (minutes * 60.0 * FRAMES_PER_SECOND as f64).round().max(1.0) as i32;
+        self
+    }
+}
+
+/// How a game ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndReason {
+    /// Every team but the winner lost its commander or all its units.
+    Victory,
+    /// The time limit came first.
+    TimeLimit,
+    /// All teams lost in the same frame.
+    Draw,
+}
+
+/// One team's part of a [`SimSummary`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TeamSummary {
+    pub team: i32,
+    pub controller: String,
+    /// Units completed during the game by type name (the start commander not counted).
+    pub units_built: BTreeMap<String, u32>,
+    pub units_alive: u32,
+    pub units_lost: u32,
+    pub lost_by_kind: BTreeMap<String, u32>,
+    pub buildings_lost: u32,
+    pub enemies_killed: u32,
+    pub enemy_buildings_destroyed: u32,
+    pub damage_dealt: f64,
+    pub metal_produced: f64,
+    pub energy_produced: f64,
+    pub commander_alive: bool,
+}
+
+impl TeamSummary {
+    /// How many units of the named type were built.
+    pub fn built(&self, name: &str) -> u32 {
+        self.units_built.get(name).copied().unwrap_or(0)
+    }
+}
+
+/// The outcome of a simulated game, shaped like the real-engine match summary.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SimSummary {
+    pub seed: u64,
+    pub teams: Vec<TeamSummary>,
+    pub winner: Option<i32>,
+    pub end: EndReason,
+    pub frames: i32,
+    pub game_seconds: f64,
+    pub wall_seconds: f64,
+}
+
+impl fmt::Display for SimSummary {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let names: Vec<String> = self
+            .teams
+            .iter()
+            .map(|t| format!("{} (team {})", t.controller, t.team))
+            .collect();
+        writeln!(
+            f,
+            "simulated game, seed {}: {}",
+            self.seed,
+            names.join(" vs ")
+        )?;
+        match (self.end, self.winner) {
+            (EndReason::Victory, Some(w)) => {
+                let name = self
+                    .teams
+                    .get(w as usize)
+                    .map_or("?", |t| t.controller.as_str());
+                writeln!(f, "winner: team {w} ({name})")?
+            }
+            (EndReason::Draw, _) => writeln!(f, "draw: every team lost")?,
+            _ => writeln!(f, "time limit reached, no winner")?,
+        }
+        let speed = if self.wall_seconds > 0.0 {
+            self.game_seconds / self.wall_seconds
+        } else {
+            f64::INFINITY
+        };
+        writeln!(
+            f,
+            "game time {:.1} s ({} frames), wall time {:.2} s ({:.0}x real time)",
+            self.game_seconds, self.frames, self.wall_seconds, speed
+        )?;
+        for t in &self.teams {
+            let built: Vec<String> = t
+                .units_built
+                .iter()
+                .map(|(k, v)| format!("{k} {v}"))
+                .collect();
+            writeln!(f, "team {} {}:", t.team, t.controller)?;
+            writeln!(
+                f,
+                "  built: {}",
+                if built.is_empty() {
+                    "nothing".to_string()
+                } else {
+                    built.join(", ")
+                }
+            )?;
+            writeln!(
+                f,
+                "  alive {}, lost {} ({} buildings), killed {} ({} buildings), damage dealt {:.0}",
+                t.units_alive,
+                t.units_lost,
+                t.buildings_lost,
+                t.enemies_killed,
+                t.enemy_buildings_destroyed,
+                t.damage_dealt
+            )?;
+            writeln!(
+                f,
+                "  metal produced {:.0}, energy produced {:.0}, commander {}",
+                t.metal_produced,
+                t.energy_produced,
+                if t.commander_alive { "alive" } else { "dead" }
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// A game in progress.
+pub struct World {
+    state: State,
+    players: Vec<Player>,
+    released: Vec<bool>,
+    seed: u64,
+    max_frames: i32,
+    game_name: String,
+    started: bool,
+    end: Option<(EndReason, Option<i32>)>,
+    wall: Duration,
+}
+
+impl World {
+    /// Sets up the map, the unit types and one commander per player on its start position.
+    pub fn new(config: WorldConfig) -> Result<Self, WorldError> {
+        let players = config.players.len();
+        if players == 0 || players > 32 {
+            return Err(WorldError::Players(players));
+        }
+        let starts = config.map.start_positions.len();
+        if starts < players {
+            return Err(WorldError::StartPositions { players, starts });
+        }
+        if config.units.commander().is_none() {
+            return Err(WorldError::NoCommander);
+        }
+        if config.max_frames <= 0 {
+            return Err(WorldError::TimeLimit(config.max_frames));
+        }
+        let mut map = config.map;
+        map.start_positions.truncate(players);
+        let mut state = State::new(config.units, map, config.start_metal, config.start_energy);
+        // The commanders' creation is delivered after Init, as the engine does.
+        for team in &mut state.teams {
+            team.events.clear();
+        }
+        let released = vec![false; config.players.len()];
+        Ok(World {
+            state,
+            players: config.players,
+            released,
+            seed: config.seed,
+            max_frames: config.max_frames,
+            game_name: config.game_name,
+            started: false,
+            end: None,
+            wall: Duration::ZERO,
+        })
+    }
+
+    pub fn frame(&self) -> i32 {
+        self.state.frame
+    }
+
+    pub fn is_over(&self) -> bool {
+        self.end.is_some()
+    }
+
+    pub fn map(&self) -> &SimMap {
+        &self.state.map
+    }
+
+    pub fn unit_types(&self) -> &UnitTable {
+        &self.state.types
+    }
+
+    /// Every living unit, of all teams (the world's own view, not a team's).
+    pub fn units(&self) -> Vec<UnitInfo> {
+        self.state
+            .live_units()
+            .map(|u| self.state.info(u))
+            .collect()
+    }
+
+    /// One living unit, whatever its team.
+    pub fn unit(&self, id: UnitId) -> Option<UnitInfo> {
+        self.state.unit(id).map(|u| self.state.info(u))
+    }
+
+    /// The orders a unit holds now, the current one first.
+    pub fn unit_orders(&self, id: UnitId) -> Vec<Order> {
+        self.state
+            .unit(id)
+            .map_or_else(Vec::new, |u| u.queue.iter().cloned().collect())
+    }
+
+    /// The start commander of a team.
+    pub fn commander(&self, team: i32) -> Option<UnitId> {
+        self.state
+            .teams
+            .get(team as usize)
+            .and_then(|t| t.commander)
+    }
+
+    /// Places a finished unit of `team` (setting up a scenario); the team receives UnitCreated
+    /// (without builder) and UnitFinished with the next frame's events.
+    pub fn place_unit(&mut self, team: i32, def: UnitDefId, pos: Pos) -> Result<UnitId, GameError> {
+        self.state.place(team, def, pos)
+    }
+
+    /// A team's window on the world, as its AI sees it (tests and tools act through it).
+    pub fn view(&mut self, team: i32) -> TeamView<'_> {
+        let player = &self.players[team as usize];
+        TeamView {
+            state: &mut self.state,
+            team,
+            game_name: &self.game_name,
+            data_dir: player.data_dir.as_deref(),
+            options: &player.options,
+        }
+    }
+
+    fn deliver(&mut self, team: usize, event: &Event) {
+        if self.released[team] {
+            return;
+        }
+        let Player {
+            controller,
+            data_dir,
+            options,
+        } = &mut self.players[team];
+        let mut view = TeamView {
+            state: &mut self.state,
+            team: team as i32,
+            game_name: &self.game_name,
+            data_dir: data_dir.as_deref(),
+            options,
+        };
+        controller.handle_event(&mut view, event);
+    }
+
+    fn release(&mut self, team: usize, reason: i32) {
+        if !self.released[team] {
+            self.deliver(team, &Event::Release { reason });
+            self.released[team] = true;
+        }
+    }
+
+    fn deliver_pending(&mut self) {
+        for team in 0..self.players.len() {
+            let mut events = std::mem::take(&mut self.state.teams[team].events);
+            events.push(Event::Update {
+                frame: self.state.frame,
+            });
+            for event in &events {
+                self.deliver(team, event);
+            }
+        }
+    }
+
+    /// Plays one frame (the first call starts the game: Init and the commanders). Returns whether
+    /// the game goes on.
+    pub fn step(&mut self) -> bool {
+        if self.end.is_some() {
+            return false;
+        }
+        let started = Instant::now();
+        if !self.started {
+            self.started = true;
+            for team in 0..self.players.len() {
+                let mut events = vec![Event::Init { team: team as i32 }];
+                if let Some(c) = self.state.teams[team].commander {
+                    events.push(Event::UnitCreated {
+                        unit: c,
+                        builder: None,
+                    });
+                    events.push(Event::UnitFinished { unit: c });
+                }
+                // Units placed before the start follow.
+                events.append(&mut self.state.teams[team].events);
+                self.state.teams[team].events = events;
+            }
+            self.deliver_pending();
+        } else {
+            self.state.step();
+            let defeated = self.state.update_defeats();
+            self.deliver_pending();
+            for &team in &defeated {
+                self.state.mark_defeated(team);
+                // The engine's release reason 2: the AI's team died.
+                self.release(team as usize, 2);
+            }
+            let left: Vec<i32> = (0..self.players.len() as i32)
+                .filter(|&t| !self.state.teams[t as usize].defeated)
+                .collect();
+            if self.players.len() >= 2 && left.len() <= 1 {
+                self.end = Some(match left.first() {
+                    Some(&w) => (EndReason::Victory, Some(w)),
+                    None => (EndReason::Draw, None),
+                });
+            } else if self.state.frame >= self.max_frames {
+                self.end = Some((EndReason::TimeLimit, None));
+            }
+            if self.end.is_some() {
+                for team in 0..self.players.len() {
+                    // Release reason 1: the game ended.
+                    self.release(team, 1);
+                }
+            }
+        }
+        self.wall += started.elapsed();
+        self.end.is_none()
+    }
+
+    /// Plays until the game ends.
+    pub fn run(&mut self) {
+        while self.step() {}
+    }
+
+    /// Plays until `frame` (or the end of the game).
+    pub fn run_until(&mut self, frame: i32) {
+        while self.state.frame < frame && self.step() {}
+    }
+
+    pub fn summary(&self) -> SimSummary {
+        let (end, winner) = self.end.unwrap_or((EndReason::TimeLimit, None));
+        let teams = self
+            .state
+            .teams
+            .iter()
+            .zip(&self.players)
+            .map(|(t, p)| {
+                let alive = self.state.live_units().filter(|u| u.team == t.id).count() as u32;
+                TeamSummary {
+                    team: t.id,
+                    controller: p.controller.name(),
+                    units_built: t.stats.built.clone(),
+                    units_alive: alive,
+                    units_lost: t.stats.lost.values().sum(),
+                    lost_by_kind: t.stats.lost.clone(),
+                    buildings_lost: t.stats.buildings_lost,
+                    enemies_killed: t.stats.kills,
+                    enemy_buildings_destroyed: t.stats.buildings_killed,
+                    damage_dealt: t.stats.damage_dealt,
+                    metal_produced: t.stats.produced.metal,
+                    energy_produced: t.stats.produced.energy,
+                    commander_alive: t.commander_alive,
+                }
+            })
+            .collect();
+        SimSummary {
+            seed: self.seed,
+            teams,
+            winner,
+            end,
+            frames: self.state.frame,
+            game_seconds: self.state.frame as f64 / FRAMES_PER_SECOND as f64,
+            wall_seconds: self.wall.as_secs_f64(),
+        }
+    }
+}
+
+/// Plays a whole game and summarises it.
+pub fn try_play(config: WorldConfig) -> Result<SimSummary, WorldError> {
+    let mut world = World::new(config)?;
+    world.run();
+    Ok(world.summary())
+}
+
+/// [`try_play`] for configurations known to be valid ([`WorldConfig::duel`] and its builders).
+///
+/// # Panics
+/// If the configuration is invalid (see [`World::new`]).
+pub fn play(config: WorldConfig) -> SimSummary {
+    try_play(config).unwrap_or_else(|e| panic!("invalid world configuration: {e}"))
+}
+
+/// Arguments of `braiin simulate`.
+#[derive(clap::Args, Debug)]
+pub struct SimulateArgs {
+    /// Time limit in game minutes.
+    #[arg(long, default_value_t = 20.0)]
+    pub minutes: f64,
+    /// Seed of the map's metal spots.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Who plays team 0.
+    #[arg(long, value_enum, default_value_t = PlayerKind::Braiin)]
+    pub player: PlayerKind,
+    /// Who plays team 1.
+    #[arg(long, value_enum, default_value_t = PlayerKind::Scripted)]
+    pub opponent: PlayerKind,
+    /// Map side in map squares (8 elmos each; a multiple of 128, the real-engine test map is 256).
+    #[arg(long, default_value_t = DEFAULT_MAP_SQUARES)]
+    pub map_size: u32,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `braiin simulate`: one game in the simulator, summarised.
+pub fn run_simulate(args: &SimulateArgs) -> anyhow::Result<()> {
+    if !(args.minutes.is_finite() && args.minutes > 0.0 && args.minutes <= 600.0) {
+        anyhow::bail!("--minutes must be in (0, 600], got {}", args.minutes);
+    }
+    let mut config = WorldConfig::duel(args.seed, args.player, args.opponent).minutes(args.minutes);
+    config.map = SimMap::test_map(args.map_size, 2, args.seed)?;
+    let summary = try_play(config)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print!("{summary}");
+    }
+    Ok(())
+}

@@ -1,0 +1,518 @@
+//! The frame-stepped world behaves like the engine towards an AI: orders and their events, combat
+//! times from damage, reload and health, line of sight, refused orders, game end, determinism.
+
+use braiin::game::{Event, Game, GameError, Order, Pos, UnitDefId, UnitId};
+use braiin_sim::world::{
+    play, Controller, Player, PlayerKind, World, WorldConfig, FRAMES_PER_SECOND,
+};
+use std::cell::RefCell;
+use std::rc::Rc;
+
+/// Every event a team received, with the frame it came in.
+type Log = Rc<RefCell<Vec<(i32, Event)>>>;
+
+/// Records its events; does nothing else.
+struct Recorder(Log);
+
+impl Controller for Recorder {
+    fn name(&self) -> String {
+        "recorder".to_string()
+    }
+
+    fn handle_event(&mut self, game: &mut dyn Game, event: &Event) {
+        self.0.borrow_mut().push((game.frame(), event.clone()));
+    }
+}
+
+fn recorded() -> (Log, Player) {
+    let log: Log = Rc::default();
+    (log.clone(), Player::new(Box::new(Recorder(log))))
+}
+
+/// A duel between two recorders.
+fn recorded_world() -> (World, Log, Log) {
+    let (a, pa) = recorded();
+    let (b, pb) = recorded();
+    let world = World::new(WorldConfig::duel(1, pa, pb)).expect("valid config");
+    (world, a, b)
+}
+
+/// `d` elmos from `p` towards the map's centre (stays on the map from any start position).
+fn toward_centre(world: &World, p: Pos, d: f32) -> Pos {
+    let (cx, cz) = (world.map().width / 2.0, world.map().height / 2.0);
+    let len = ((cx - p.x).powi(2) + (cz - p.z).powi(2)).sqrt();
+    Pos::new(p.x + (cx - p.x) / len * d, p.y, p.z + (cz - p.z) / len * d)
+}
+
+fn shifted(p: Pos, dx: f32, dz: f32) -> Pos {
+    Pos::new(p.x + dx, p.y, p.z + dz)
+}
+
+/// Places a finished building of `team` on a free site near its start.
+fn place_near_start(world: &mut World, team: i32, name: &str) -> UnitId {
+    let def = def(world, name);
+    let start = world.map().start_positions[team as usize];
+    let site = world
+        .view(team)
+        .find_build_site(def, start, 800.0)
+        .expect(name);
+    world.place_unit(team, def, site).expect(name)
+}
+
+fn def(world: &World, name: &str) -> UnitDefId {
+    world.unit_types().by_name(name).expect(name).def.id
+}
+
+fn frame_of(log: &Log, wanted: &Event) -> Option<i32> {
+    log.borrow()
+        .iter()
+        .find(|(_, e)| e == wanted)
+        .map(|(f, _)| *f)
+}
+
+#[test]
+fn start_events_come_in_engine_order() {
+    let (mut world, log, _) = recorded_world();
+    world.step();
+    world.step();
+    let commander = world.commander(0).unwrap();
+    let events: Vec<Event> = log.borrow().iter().map(|(_, e)| e.clone()).collect();
+    assert_eq!(
+        events,
+        vec![
+            Event::Init { team: 0 },
+            Event::UnitCreated {
+                unit: commander,
+                builder: None
+            },
+            Event::UnitFinished { unit: commander },
+            Event::Update { frame: 0 },
+            Event::UnitIdle { unit: commander },
+            Event::Update { frame: 1 },
+        ]
+    );
+}
+
+#[test]
+fn build_order_gives_created_finished_command_finished_and_idle() {
+    let (mut world, log, _) = recorded_world();
+    world.step();
+    let commander = world.commander(0).unwrap();
+    let mex = def(&world, "mex");
+    let start = world.map().start_positions[0];
+    let site = world
+        .view(0)
+        .find_build_site(mex, start, 1000.0)
+        .expect("a free spot near the start");
+    assert!(world
+        .map()
+        .metal_spots
+        .iter()
+        .any(|s| s.pos.distance_2d(site) < 1.0));
+    world
+        .view(0)
+        .order(
+            commander,
+            Order::Build {
+                def: mex,
+                pos: site,
+                facing: 0,
+            },
+        )
+        .unwrap();
+    // Orders are asynchronous: nothing is queued until the next frame.
+    assert!(world.unit_orders(commander).is_empty());
+    world.step();
+    assert_eq!(world.unit_orders(commander).len(), 1);
+    world.run_until(60 * FRAMES_PER_SECOND);
+
+    let log_ref = log.borrow();
+    let created = log_ref
+        .iter()
+        .find_map(|(f, e)| match e {
+            Event::UnitCreated {
+                unit,
+                builder: Some(b),
+            } if *b == commander => Some((*f, *unit)),
+            _ => None,
+        })
+        .expect("the extractor was started");
+    drop(log_ref);
+    let (created_frame, extractor) = created;
+    let finished = frame_of(&log, &Event::UnitFinished { unit: extractor }).expect("finished");
+    let command = frame_of(
+        &log,
+        &Event::CommandFinished {
+            unit: commander,
+            command_id: -mex.0,
+        },
+    )
+    .expect("command finished");
+    let idle_frames: Vec<i32> = log
+        .borrow()
+        .iter()
+        .filter(|(_, e)| *e == Event::UnitIdle { unit: commander })
+        .map(|(f, _)| *f)
+        .collect();
+    // 1800 work units at the commander's 300 per second: 6 s, the team can pay all of it.
+    let build_frames = finished - created_frame;
+    assert!(
+        (179..=181).contains(&build_frames),
+        "built in {build_frames} frames"
+    );
+    assert_eq!(command, finished);
+    // No idle at the start (the order came first), once when the build is done.
+    assert_eq!(idle_frames, vec![finished]);
+    // It walked there first at its speed (37.5 elmos/s), stopping within build distance.
+    let walk = start.distance_2d(site) - 120.0 - 12.0;
+    let walk_frames = (walk.max(0.0) / 37.5 * 30.0) as i32;
+    assert!(
+        (created_frame - 1 - walk_frames).abs() <= 2,
+        "started at {created_frame}, walk {walk_frames}"
+    );
+    let info = world.unit(extractor).unwrap();
+    assert!(info.is_finished());
+    assert_eq!(info.health, info.max_health);
+    assert_eq!(info.pos, site);
+    // The extractor's 2 M/s shows in the income (commander 1.5 + extractor 2.0).
+    let metal = world
+        .view(0)
+        .economy(braiin::game::Resource::Metal)
+        .unwrap();
+    assert!((metal.income - 3.5).abs() < 0.01, "income {}", metal.income);
+}
+
+#[test]
+fn factory_builds_units_that_walk_out_and_report_idle() {
+    let (mut world, log, _) = recorded_world();
+    world.step();
+    let kbot_def = def(&world, "lightkbot");
+    let lab = place_near_start(&mut world, 0, "kbotlab");
+    // Enough energy for both kbots at full speed (938 E each over 14.2 s).
+    for _ in 0..3 {
+        place_near_start(&mut world, 0, "solar");
+    }
+    world.step();
+    let lab_pos = world.unit(lab).unwrap().pos;
+    world
+        .view(0)
+        .order(
+            lab,
+            Order::Build {
+                def: kbot_def,
+                pos: lab_pos,
+                facing: 0,
+            },
+        )
+        .unwrap();
+    world
+        .view(0)
+        .order(
+            lab,
+            Order::Build {
+                def: kbot_def,
+                pos: lab_pos,
+                facing: 0,
+            },
+        )
+        .unwrap();
+    world.run_until(60 * FRAMES_PER_SECOND);
+    let built: Vec<(i32, UnitId)> = log
+        .borrow()
+        .iter()
+        .filter_map(|(f, e)| match e {
+            Event::UnitCreated {
+                unit,
+                builder: Some(b),
+            } if *b == lab => Some((*f, *unit)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(built.len(), 2, "two queued orders, two units: {built:?}");
+    for &(created, kbot) in &built {
+        let finished = frame_of(&log, &Event::UnitFinished { unit: kbot }).unwrap();
+        // 1420 work units at the lab's 100 per second: 14.2 s.
+        assert!(
+            (425..=428).contains(&(finished - created)),
+            "{}",
+            finished - created
+        );
+        assert!(frame_of(&log, &Event::UnitIdle { unit: kbot }).unwrap() >= finished);
+        let pos = world.unit(kbot).unwrap().pos;
+        assert!(pos.distance_2d(lab_pos) > 24.0, "walked out of the lab");
+    }
+    // The second waits for the first.
+    assert!(built[1].0 > built[0].0 + 420);
+    assert_eq!(
+        log.borrow()
+            .iter()
+            .filter(|(_, e)| *e == Event::UnitIdle { unit: lab })
+            .count(),
+        2,
+        "idle after placing and after its queue ran out"
+    );
+}
+
+#[test]
+fn refused_orders_are_errors_and_change_nothing() {
+    let (mut world, _, _) = recorded_world();
+    world.step();
+    let ours = world.commander(0).unwrap();
+    let theirs = world.commander(1).unwrap();
+    let mex = def(&world, "mex");
+    let lab = def(&world, "kbotlab");
+    let kbot = def(&world, "lightkbot");
+    let start = world.map().start_positions[0];
+    let spot = world.map().metal_spots[0].pos;
+    let extractor = world.place_unit(0, mex, spot).unwrap();
+    let goal = toward_centre(&world, start, 50.0);
+    let mut game = world.view(0);
+    assert_eq!(
+        game.order(theirs, Order::Move(start)),
+        Err(GameError::UnknownUnit(theirs))
+    );
+    assert_eq!(
+        game.order(99_999, Order::Stop),
+        Err(GameError::UnknownUnit(99_999))
+    );
+    assert_eq!(
+        game.order(
+            ours,
+            Order::Build {
+                def: UnitDefId(77),
+                pos: start,
+                facing: 0
+            }
+        ),
+        Err(GameError::UnknownUnitDef(UnitDefId(77)))
+    );
+    let refused = |r: Result<(), GameError>| matches!(r, Err(GameError::OrderRefused(_)));
+    // The commander cannot build kbots, and sites must be free.
+    assert!(refused(game.order(
+        ours,
+        Order::Build {
+            def: kbot,
+            pos: start,
+            facing: 0
+        }
+    )));
+    assert!(refused(game.order(
+        ours,
+        Order::Build {
+            def: mex,
+            pos: spot,
+            facing: 0
+        }
+    )));
+    assert!(refused(game.order(
+        ours,
+        Order::Build {
+            def: lab,
+            pos: spot,
+            facing: 0
+        }
+    )));
+    assert!(refused(game.order(
+        ours,
+        Order::Build {
+            def: lab,
+            pos: Pos::new(-500.0, 0.0, 10.0),
+            facing: 0
+        }
+    )));
+    // Buildings do not walk, enemies out of sight cannot be attacked.
+    assert!(refused(game.order(extractor, Order::Move(start))));
+    assert!(refused(game.order(ours, Order::Attack(theirs))));
+    assert!(game.order(ours, Order::Move(goal)).is_ok());
+    world.step();
+    assert_eq!(world.unit_orders(ours), vec![Order::Move(goal)]);
+    assert!(world.unit_orders(extractor).is_empty());
+    assert!(world.unit_orders(theirs).is_empty());
+}
+
+#[test]
+fn a_tower_kills_a_light_kbot_in_the_time_its_damage_and_reload_give() {
+    let (mut world, log0, log1) = recorded_world();
+    world.step();
+    let tower_def = def(&world, "llt");
+    let kbot_def = def(&world, "lightkbot");
+    let tower_type = world.unit_types().get(tower_def).unwrap().def.clone();
+    let kbot_type = world.unit_types().get(kbot_def).unwrap().def.clone();
+    let centre = Pos::new(
+        world.map().width / 2.0,
+        0.0,
+        world.map().height / 2.0 + 300.0,
+    );
+    let tower = world.place_unit(0, tower_def, centre).unwrap();
+    // In the tower's reach (430) and sight (470), beyond the kbot's engage distance (180 + 150).
+    let kbot = world
+        .place_unit(1, kbot_def, shifted(centre, 400.0, 0.0))
+        .unwrap();
+    let placed = world.frame();
+    world.run_until(placed + 10 * FRAMES_PER_SECOND);
+    let weapon = &tower_type.weapons[0];
+    let shots = (kbot_type.max_health / weapon.damage).ceil() as i32;
+    // First shot at once, then one per reload.
+    let expected = placed + 1 + ((shots - 1) as f32 * weapon.reload_time * 30.0).round() as i32;
+    let destroyed = frame_of(
+        &log1,
+        &Event::UnitDestroyed {
+            unit: kbot,
+            attacker: Some(tower),
+        },
+    )
+    .expect("the kbot died, and its team saw who killed it");
+    assert!(
+        (destroyed - expected).abs() <= 1,
+        "died at frame {destroyed}, expected {expected}"
+    );
+    let hits: Vec<f32> = log1
+        .borrow()
+        .iter()
+        .filter_map(|(_, e)| match e {
+            Event::UnitDamaged { unit, damage, .. } if *unit == kbot => Some(*damage),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(hits, vec![weapon.damage; shots as usize]);
+    assert_eq!(
+        frame_of(
+            &log0,
+            &Event::EnemyDestroyed {
+                enemy: kbot,
+                attacker: Some(tower)
+            }
+        ),
+        Some(destroyed)
+    );
+    assert!(world.unit(kbot).is_none());
+    assert_eq!(world.unit(tower).unwrap().health, tower_type.max_health);
+    let summary = world.summary();
+    assert_eq!(summary.teams[0].enemies_killed, 1);
+    assert_eq!(summary.teams[1].units_lost, 1);
+    assert!((summary.teams[0].damage_dealt - kbot_type.max_health as f64).abs() < 1e-3);
+}
+
+#[test]
+fn line_of_sight_events_follow_distance() {
+    let (mut world, log0, log1) = recorded_world();
+    world.step();
+    let kbot_def = def(&world, "lightkbot");
+    let sight = world.unit_types().get(kbot_def).unwrap().los_radius;
+    // An enemy building in the middle, far from both bases; a kbot walks up to it and away again.
+    let centre = Pos::new(world.map().width / 2.0, 0.0, world.map().height / 2.0);
+    let solar = world.place_unit(1, def(&world, "solar"), centre).unwrap();
+    let far = shifted(centre, -900.0, 0.0);
+    let near = shifted(centre, -(sight - 50.0), 0.0);
+    let kbot = world.place_unit(0, kbot_def, far).unwrap();
+    world.step();
+    assert!(world.view(0).enemy_units().is_empty());
+    assert!(world.view(0).unit(solar).is_none());
+    assert!(world.view(1).unit(kbot).is_none());
+    world.view(0).order(kbot, Order::Move(near)).unwrap();
+    let mut entered = None;
+    for _ in 0..(15 * FRAMES_PER_SECOND) {
+        world.step();
+        let seen = world.view(0).enemy_units().iter().any(|u| u.id == solar);
+        let d = world.unit(kbot).unwrap().pos.distance_2d(centre);
+        assert_eq!(seen, d <= sight, "seen {seen} at distance {d}");
+        assert_eq!(seen, world.view(0).unit(solar).is_some());
+        if seen && entered.is_none() {
+            entered = Some(world.frame());
+        }
+    }
+    let entered = entered.expect("the kbot came within sight");
+    assert_eq!(
+        frame_of(&log0, &Event::EnemyEnterLos { enemy: solar }),
+        Some(entered)
+    );
+    // The solar collector sees 250 elmos: it never saw the kbot stop at 350.
+    assert!(world.view(1).unit(kbot).is_none());
+    assert!(log1
+        .borrow()
+        .iter()
+        .all(|(_, e)| *e != Event::EnemyEnterLos { enemy: kbot }));
+    world.view(0).order(kbot, Order::Move(far)).unwrap();
+    world.run_until(world.frame() + 15 * FRAMES_PER_SECOND);
+    let left = frame_of(&log0, &Event::EnemyLeaveLos { enemy: solar }).expect("left sight");
+    assert!(left > entered);
+    assert!(world.view(0).enemy_units().is_empty());
+}
+
+#[test]
+fn killing_the_commander_ends_the_game() {
+    let (mut world, log0, log1) = recorded_world();
+    world.step();
+    let kbot_def = def(&world, "lightkbot");
+    let enemy_commander = world.commander(1).unwrap();
+    let target = world.unit(enemy_commander).unwrap().pos;
+    let front = toward_centre(&world, target, 150.0);
+    for i in 0..12 {
+        world
+            .place_unit(0, kbot_def, shifted(front, 0.0, -60.0 + i as f32 * 10.0))
+            .unwrap();
+    }
+    world.run();
+    let summary = world.summary();
+    assert_eq!(summary.winner, Some(0));
+    assert!(!summary.teams[1].commander_alive);
+    assert!(summary.frames < 60 * FRAMES_PER_SECOND);
+    let last1: Vec<Event> = log1
+        .borrow()
+        .iter()
+        .rev()
+        .take(1)
+        .map(|(_, e)| e.clone())
+        .collect();
+    assert_eq!(last1, vec![Event::Release { reason: 2 }]);
+    assert!(log1.borrow().iter().any(
+        |(_, e)| matches!(e, Event::UnitDestroyed { unit, attacker: Some(_) } if *unit == enemy_commander)
+    ));
+    assert_eq!(
+        log0.borrow().last().unwrap().1,
+        Event::Release { reason: 1 }
+    );
+    assert!(!world.step(), "the game is over");
+}
+
+#[test]
+fn the_idle_opponent_builds_and_loses_nothing_against_the_scripted_base() {
+    let summary = play(WorldConfig::duel(2, PlayerKind::Scripted, PlayerKind::Idle).minutes(8.0));
+    let (scripted, idle) = (&summary.teams[0], &summary.teams[1]);
+    assert!(idle.units_built.is_empty());
+    assert_eq!(idle.units_lost, 0);
+    assert_eq!(idle.units_alive, 1);
+    assert!(idle.commander_alive);
+    assert_eq!(summary.winner, None);
+    // The scripted opponent built its base meanwhile.
+    assert!(scripted.built("kbotlab") >= 1, "{summary}");
+    assert!(scripted.built("mex") >= 4, "{summary}");
+    assert!(scripted.built("llt") >= 1, "{summary}");
+    assert!(scripted.built("lightkbot") >= 5, "{summary}");
+    assert!(scripted.metal_produced > idle.metal_produced);
+}
+
+#[test]
+fn the_same_seed_gives_the_same_game() {
+    let run = |seed| {
+        let mut world = World::new(
+            WorldConfig::duel(seed, PlayerKind::Attacker, PlayerKind::Scripted).minutes(6.0),
+        )
+        .unwrap();
+        world.run();
+        let mut summary = world.summary();
+        summary.wall_seconds = 0.0;
+        (summary, world.units())
+    };
+    let (a, units_a) = run(5);
+    let (b, units_b) = run(5);
+    assert_eq!(a, b);
+    assert_eq!(units_a, units_b);
+    assert!(
+        a.teams[0].enemies_killed + a.teams[1].enemies_killed > 0,
+        "{a}"
+    );
+    // Another seed starts the teams elsewhere.
+    let (_, units_c) = run(6);
+    assert_ne!(units_a, units_c);
+}
