@@ -18,3 +18,9 @@ pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
 /// The AI's short name, as the engine and lobbies know it.
 pub const SHORT_NAME: &str = "BrAIIn";
+
+/// The engine-facing info file (AIInfo.lua), installed with `@VERSION@` replaced by [`VERSION`].
+pub const AI_INFO_LUA: &str = include_str!("../AIInfo.lua");
+
+/// The lobby options file (AIOptions.lua), installed as is.
+pub const AI_OPTIONS_LUA: &str = include_str!("../AIOptions.lua");

@@ -4,6 +4,7 @@
 pub mod engine;
 pub mod economy;
 pub mod experiments;
+pub mod install;
 pub mod plot;
 pub mod scenario;
 pub mod world;
