@@ -79,6 +79,8 @@ fn an_ai_that_fails_to_initialise_is_an_error_with_its_infolog_lines() {
         MatchError::AiFailed { lines, infolog } => {
             assert!(lines.contains("EVENT_INIT"), "{lines}");
             assert!(infolog.is_file());
+            // a failed match keeps its write dir for inspection
+            let _ = std::fs::remove_dir_all(infolog.parent().unwrap());
         }
         other => panic!("expected AiFailed, got {other}"),
     }
@@ -119,4 +121,16 @@ fn matches_run_side_by_side_in_their_own_write_dirs() {
     }
     // seeds 0 and 1 use the two different diagonals of the map
     assert_ne!(summaries[0].teams[0].start, summaries[1].teams[0].start);
+}
+
+#[test]
+fn a_match_over_its_wall_clock_limit_is_stopped_and_reported() {
+    engine_present();
+    let mut config = MatchConfig::new(&["NullAI", "NullAI"], 600.0, 1);
+    config.timeout = Some(std::time::Duration::from_secs(3));
+    let err = play(&config).unwrap_err();
+    assert!(matches!(err, MatchError::Timeout { .. }), "{err}");
+    let log = err.infolog_path().expect("the engine ran").to_path_buf();
+    assert!(log.is_file());
+    let _ = std::fs::remove_dir_all(log.parent().unwrap());
 }
