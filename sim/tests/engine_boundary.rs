@@ -1,0 +1,122 @@
+//! The engine boundary in the real engine: spring-headless 106 loads BrAIIn from a private data
+//! dir and plays the test game against NullAI. From infolog.txt the test wants BrAIIn's init line
+//! (team, game name, a positive number of unit defs), its economy reports, a metal extractor it
+//! built and saw finished, and a clean release; the engine must exit with 0 and no panic may have
+//! been caught at the boundary.
+//!
+//! Needs the release library (`cargo xtask test` builds it first; or name one with
+//! $BRAIIN_AI_LIB) and spring-headless (Debian's `spring`); without either it fails and says so.
+
+use braiin_sim::engine::{play, MatchConfig};
+use braiin_sim::install::{install_ai, LIB_ENV, LIB_FILE};
+use std::path::{Path, PathBuf};
+
+/// Game minutes to play: the commander needs about two to build its first extractor.
+const MINUTES: f64 = 6.0;
+
+/// The release library of the target dir this test was built in, or $BRAIIN_AI_LIB.
+fn release_library() -> PathBuf {
+    let lib = match std::env::var_os(LIB_ENV) {
+        Some(lib) => PathBuf::from(lib),
+        None => {
+            let exe = std::env::current_exe().expect("test binary path");
+            // <target>/<profile>/deps/<test binary>
+            let target = exe
+                .parent()
+                .and_then(Path::parent)
+                .and_then(Path::parent)
+                .expect("test binary lives in <target>/<profile>/deps");
+            target.join("release").join(LIB_FILE)
+        }
+    };
+    assert!(
+        lib.is_file(),
+        "{} is missing: build it with `cargo build --release -p braiin` (cargo xtask test does) or set {LIB_ENV}",
+        lib.display()
+    );
+    lib
+}
+
+/// BrAIIn's own lines of the engine log, without the engine's prefix.
+fn braiin_lines(infolog: &str) -> Vec<String> {
+    let tag = format!("-{}>: ", braiin::VERSION);
+    infolog
+        .lines()
+        .filter(|l| l.contains("Skirmish AI <"))
+        .filter_map(|l| l.split_once(&tag).map(|(_, msg)| msg.to_string()))
+        .collect()
+}
+
+#[test]
+fn spring_headless_loads_braiin_and_it_plays_and_releases_cleanly() {
+    let lib = release_library();
+    let data = tempfile::tempdir().unwrap();
+    let installed = install_ai(&lib, data.path()).unwrap();
+    assert!(installed.join("libSkirmishAI.so").is_file());
+
+    let mut config = MatchConfig::new(&["BrAIIn", "NullAI"], MINUTES, 2);
+    config.data_dirs.push(data.path().to_path_buf());
+    config.ais[0]
+        .options
+        .push(("log_level".into(), "debug".into()));
+    // play() fails unless the engine exited with 0.
+    let summary = play(&config).unwrap_or_else(|e| panic!("the match failed: {e}"));
+    let lines = braiin_lines(&summary.infolog);
+    let report = || format!("BrAIIn's log lines:\n{}", lines.join("\n"));
+    println!("{}", report());
+
+    let init = lines
+        .iter()
+        .find_map(|l| l.strip_prefix("[info] BrAIIn init: "))
+        .unwrap_or_else(|| panic!("no init line; {}", report()));
+    assert!(init.starts_with("team 0, game '"), "init line: {init}");
+    let defs: u32 = init
+        .rsplit_once(", ")
+        .and_then(|(_, n)| n.strip_suffix(" unit defs"))
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("init line without a unit def count: {init}"));
+    assert!(defs > 0, "init line: {init}");
+
+    let economy = lines
+        .iter()
+        .filter(|l| l.starts_with("[info] economy frame "))
+        .count();
+    let expected = (MINUTES * 60.0 * 30.0 / 300.0) as usize;
+    assert!(
+        economy + 1 >= expected,
+        "{economy} economy lines, {expected} expected; {}",
+        report()
+    );
+
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("[info] built metal extractor unit ")),
+        "no finished metal extractor reported; {}",
+        report()
+    );
+    let mexes: u32 = summary.teams[0]
+        .built
+        .iter()
+        .filter(|(name, _)| name.as_str() == "mex")
+        .map(|(_, n)| *n)
+        .sum();
+    assert!(
+        mexes >= 1,
+        "the game counted no finished extractor of ours: {:?}",
+        summary.teams[0].built
+    );
+
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("[info] BrAIIn release: reason ")),
+        "no release line; {}",
+        report()
+    );
+    let trouble: Vec<&String> = lines
+        .iter()
+        .filter(|l| l.starts_with("[error]") || l.contains("panic in"))
+        .collect();
+    assert!(trouble.is_empty(), "errors at the boundary: {trouble:?}");
+}
