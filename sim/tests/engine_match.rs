@@ -134,3 +134,23 @@ fn a_match_over_its_wall_clock_limit_is_stopped_and_reported() {
     assert!(log.is_file());
     let _ = std::fs::remove_dir_all(log.parent().unwrap());
 }
+
+#[test]
+fn an_installed_map_is_played_from_its_own_start_positions() {
+    engine_present();
+    let data = tempfile::tempdir().unwrap();
+    let content = braiin_sim::engine::generate_content(data.path()).unwrap();
+    let mut config = MatchConfig::new(&["NullAI", "NullAI"], 1.0, 5);
+    config.map = braiin_sim::engine::MapChoice::Installed(content.map.name.clone());
+    config.data_dirs.push(data.path().to_path_buf());
+    let summary = play(&config).expect("match");
+    assert_eq!(summary.map, content.map.name);
+    assert_eq!(summary.outcome, Outcome::TimeLimit);
+    // fixed start positions: team i starts at the map's position i
+    for (team, &(x, z)) in summary.teams.iter().zip(&content.map.start_positions) {
+        assert!(
+            (team.start.0 - x).abs() < 1.0 && (team.start.1 - z).abs() < 1.0,
+            "{summary}"
+        );
+    }
+}

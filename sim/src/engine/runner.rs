@@ -162,6 +162,8 @@ pub enum MatchError {
     },
     #[error("the game ended without a result line (infolog {infolog}):\n{lines}")]
     NoResult { infolog: PathBuf, lines: String },
+    #[error("the game's rules (LuaRules) raised an error, so its statistics are not to be trusted (infolog {infolog}):\n{lines}")]
+    RulesFailed { infolog: PathBuf, lines: String },
 }
 
 impl MatchError {
@@ -171,7 +173,8 @@ impl MatchError {
             MatchError::AiFailed { infolog, .. }
             | MatchError::EngineFailed { infolog, .. }
             | MatchError::Timeout { infolog, .. }
-            | MatchError::NoResult { infolog, .. } => Some(infolog),
+            | MatchError::NoResult { infolog, .. }
+            | MatchError::RulesFailed { infolog, .. } => Some(infolog),
             _ => None,
         }
     }
@@ -339,6 +342,14 @@ const AI_FAILURE_MARKERS: [&str; 7] = [
     "required AI Interface for Skirmish AI",
     "AI Interface <C-0.1>: severety",
 ];
+
+/// The infolog lines of Lua errors in the game's rules (the engine logs them and plays on).
+fn rules_errors(infolog: &str) -> Vec<&str> {
+    infolog
+        .lines()
+        .filter(|l| l.contains("[LuaRules::") && l.contains("error="))
+        .collect()
+}
 
 /// The infolog lines saying an AI failed (empty: none did).
 fn ai_failures(infolog: &str) -> Vec<&str> {
@@ -513,6 +524,13 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
             lines: format!("{}\n...\n{}", failures.join("\n"), lines()),
         });
     }
+    let rules_failures = rules_errors(&infolog);
+    if !rules_failures.is_empty() {
+        return Err(MatchError::RulesFailed {
+            infolog: infolog_path,
+            lines: rules_failures.join("\n"),
+        });
+    }
     let result = match parse_result(&infolog, &names) {
         Ok(Some(r)) => r,
         Ok(None) => {
@@ -580,6 +598,20 @@ mod tests {
         }
         assert_eq!(seen.len(), 4);
         assert!(choose_starts(&starts, 5, 0).is_err());
+    }
+
+    #[test]
+    fn engine_failure_lines_are_recognised() {
+        let log = "[f=0000010] [LuaRules::RunCallInTraceback] error=2 (LUA_ERRRUN) callin=GameFrame trace=x\n\
+                   [f=0000030] [Game::ClientReadNet] local skirmish AI \"X_0\" (ID: 0) being removed from team 0\n\
+                   [f=0000040] Skirmish AI <BrAIIn-0.1.0>: [error] lost a unit\n";
+        assert_eq!(rules_errors(log).len(), 1);
+        assert_eq!(
+            ai_failures(log).len(),
+            1,
+            "an AI's own error message is not a failure"
+        );
+        assert!(relevant_lines(log).contains("being removed"));
     }
 
     #[test]
