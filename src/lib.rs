@@ -13,6 +13,10 @@ pub mod ai;
 mod ffi;
 pub mod game;
 
+/// The C types of Spring's Skirmish AI interface as Rust sees them (generated from
+/// `spring-headers/`), for Rust programs that host the AI library, such as the tests' fake engine.
+pub use ffi::bindings as spring_abi;
+
 /// The AI's version, from Cargo.toml: the one source of truth, written into the installed AIInfo.lua.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 

@@ -30,11 +30,26 @@ const ERR_PANIC: c_int = 10;
 
 /// The lobby option naming the log level (see AIOptions.lua).
 const LOG_LEVEL_OPTION: &str = "log_level";
+/// Fault injection for testing the panic containment in a real host: the AI panics when it
+/// handles the UPDATE of this frame (not in AIOptions.lua: not meant for players).
+const PANIC_FRAME_OPTION: &str = "debug_panic_frame";
 
 /// An AI and the engine it plays through.
 struct Instance {
     ai: Ai,
     game: EngineGame,
+    panic_frame: Option<i32>,
+}
+
+impl Instance {
+    fn handle(&mut self, event: &Event) {
+        if let (Event::Update { frame }, Some(at)) = (event, self.panic_frame) {
+            if *frame == at {
+                panic!("{PANIC_FRAME_OPTION}: panicking at frame {frame} as asked");
+            }
+        }
+        self.ai.handle_event(&mut self.game, event);
+    }
 }
 
 struct Slot {
@@ -151,6 +166,9 @@ pub extern "C" fn init(ai: c_int, callback: *const SSkirmishAICallback) -> c_int
                 LevelFilter::Info
             }),
         };
+        let panic_frame = game
+            .option(PANIC_FRAME_OPTION)
+            .and_then(|f| f.trim().parse().ok());
         let slot = Arc::new(Slot {
             callback,
             team: game.team(),
@@ -158,6 +176,7 @@ pub extern "C" fn init(ai: c_int, callback: *const SSkirmishAICallback) -> c_int
             instance: Mutex::new(Instance {
                 ai: Ai::new(),
                 game,
+                panic_frame,
             }),
             pending: Mutex::new(VecDeque::new()),
         });
@@ -235,8 +254,7 @@ fn deliver(slot: &Slot, event: Event) {
             return;
         }
     };
-    let Instance { ai, game } = &mut *instance;
-    ai.handle_event(game, &event);
+    instance.handle(&event);
     loop {
         let next = slot
             .pending
@@ -244,6 +262,6 @@ fn deliver(slot: &Slot, event: Event) {
             .unwrap_or_else(PoisonError::into_inner)
             .pop_front();
         let Some(next) = next else { break };
-        ai.handle_event(game, &next);
+        instance.handle(&next);
     }
 }

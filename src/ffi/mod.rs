@@ -6,7 +6,7 @@
 //! [`engine`] (`EngineGame`, the callback table behind [`crate::game::Game`]) and [`logger`] (the
 //! `log` backend that writes into the engine's log).
 
-mod bindings;
+pub mod bindings;
 mod engine;
 mod events;
 mod exports;
