@@ -51,7 +51,8 @@ impl BuildAction {
 /// uses this same type so its tables load here).
 #[derive(Clone, Debug)]
 pub struct BuilderModel {
-    /// Metal stored as a fraction of storage, metal gain, energy stored fraction, energy gain.
+    /// Metal stored, metal gain, energy stored, energy gain. Stored amounts are absolute: games give
+    /// storage from 1000 to a million, and what matters for building is the amount at hand.
     pub metal_stored: Intervals,
     pub metal_gain: Intervals,
     pub energy_stored: Intervals,
@@ -61,7 +62,10 @@ pub struct BuilderModel {
 }
 
 /// Name of the builders' state space; part of the saved description, so a change refuses old tables.
-pub const BUILDER_STATE_SPACE: &str = "builders: economy intervals x concurrency approach 3, v1";
+pub const BUILDER_STATE_SPACE: &str = "builders: economy intervals x concurrency approach 3, v2";
+
+/// The amount of a resource that counts as a full store for the state and the reward.
+pub const FULL_STORE: f64 = 1000.0;
 
 /// Builders counted in the concurrency state (the agent itself and this many minus one others).
 pub const MAX_COUNTED_BUILDERS: usize = 4;
@@ -70,9 +74,9 @@ impl BuilderModel {
     /// The standard layout: 6 intervals per economy variable, approach 3 over up to 4 builders.
     pub fn standard() -> Self {
         let iv = |low, high| Intervals::new(low, high, 6).expect("constant intervals are valid");
-        let metal_stored = iv(0.0, 1.0);
+        let metal_stored = iv(0.0, FULL_STORE);
         let metal_gain = iv(-10.0, 20.0);
-        let energy_stored = iv(0.0, 1.0);
+        let energy_stored = iv(0.0, FULL_STORE);
         let energy_gain = iv(-100.0, 200.0);
         let concurrency = ConcurrencyEncoder::new(
             Approach::Counts,
@@ -83,9 +87,9 @@ impl BuilderModel {
         let encoder = ProductEncoder::new(
             BUILDER_STATE_SPACE,
             [
-                metal_stored.variable("metal stored fraction [0,1]"),
+                metal_stored.variable("metal stored [0,1000]"),
                 metal_gain.variable("metal gain [-10,20]/s"),
-                energy_stored.variable("energy stored fraction [0,1]"),
+                energy_stored.variable("energy stored [0,1000]"),
                 energy_gain.variable("energy gain [-100,200]/s"),
                 concurrency.variable("other builders per action"),
             ],
@@ -128,9 +132,9 @@ impl BuilderModel {
             room -= *c;
         }
         let values = [
-            self.metal_stored.index(fraction(metal)),
+            self.metal_stored.index(metal.current as f64),
             self.metal_gain.index(metal.gain() as f64),
-            self.energy_stored.index(fraction(energy)),
+            self.energy_stored.index(energy.current as f64),
             self.energy_gain.index(energy.gain() as f64),
             self.concurrency
                 .encode_counts(&counts)
@@ -142,14 +146,14 @@ impl BuilderModel {
     }
 
     /// The economy reward of a finished factory, in [0, 200]: the worse resource's gain on the gain
-    /// intervals' scale, [0, 100], plus the lower stored fraction, [0, 100].
+    /// intervals' scale, [0, 100], plus the lower stored amount as a share of a full store, [0, 100].
     pub fn economy_reward(&self, metal: &ResourceState, energy: &ResourceState) -> f64 {
         let scale = |iv: &Intervals, x: f32| {
             ((x as f64 - iv.low()) / (iv.high() - iv.low())).clamp(0.0, 1.0) * 100.0
         };
         let gain =
             scale(&self.metal_gain, metal.gain()).min(scale(&self.energy_gain, energy.gain()));
-        let stored = (fraction(metal).min(fraction(energy))).clamp(0.0, 1.0) * 100.0;
+        let stored = (fullness(metal).min(fullness(energy))).clamp(0.0, 1.0) * 100.0;
         gain + stored
     }
 
@@ -171,12 +175,10 @@ impl BuilderModel {
     }
 }
 
-fn fraction(r: &ResourceState) -> f64 {
-    if r.storage > 0.0 {
-        (r.current / r.storage) as f64
-    } else {
-        0.0
-    }
+/// The stored amount as a share of a full store (the team's storage, if smaller, counts as full).
+fn fullness(r: &ResourceState) -> f64 {
+    let full = (r.storage as f64).clamp(1.0, FULL_STORE);
+    (r.current as f64 / full).clamp(0.0, 1.0)
 }
 
 /// A build order of one builder, sent and not yet done.
@@ -503,7 +505,8 @@ impl Builders {
     }
 
     /// Epsilon-greedy over the valid actions. A state never updated (all values equal) falls back to a
-    /// simple economic rule, so an untrained table still plays sensibly.
+    /// simple economic rule, so an untrained table still plays sensibly: energy when energy runs
+    /// down, an extractor when metal is short, else a factory.
     fn choose(
         &mut self,
         state: usize,
@@ -517,9 +520,9 @@ impl Builders {
         let row = self.learner.table().row(state);
         let first = row[valid[0]];
         if valid.iter().all(|&a| row[a] == first) {
-            let wanted = if energy.gain() < 0.0 || fraction(energy) < 0.2 {
+            let wanted = if energy.gain() < 0.0 && fullness(energy) < 0.5 {
                 BuildAction::EnergyBuilding
-            } else if metal.gain() < 2.0 || fraction(metal) < 0.2 {
+            } else if fullness(metal) < 0.3 {
                 BuildAction::MetalExtractor
             } else {
                 BuildAction::Factory

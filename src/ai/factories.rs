@@ -1,6 +1,6 @@
 //! Factories: keep every finished factory producing. The rule for construction units: a factory
 //! builds one when we have fewer mobile builders than `1 + 2 × factories` (at most
-//! [`MAX_BUILDERS`]) and at least a quarter of the metal storage is filled; otherwise it builds
+//! [`MAX_BUILDERS`]) and a quarter of the metal storage, or 200 metal, is at hand; otherwise it builds
 //! the best combat unit it can (damage and health per cost).
 
 use super::catalog::Role;
@@ -101,7 +101,7 @@ impl Factories {
         let builders = world.mobile_builders().len();
         let wanted_builders = (1 + 2 * self.busy.len().max(1)).min(MAX_BUILDERS);
         let metal = game.economy(Resource::Metal).unwrap_or_default();
-        let metal_ok = metal.storage <= 0.0 || metal.current >= 0.25 * metal.storage;
+        let metal_ok = metal.current >= (0.25 * metal.storage).min(200.0);
         let constructor = world.catalog.best_constructor(def);
         if builders < wanted_builders && metal_ok && constructor.is_some() {
             return constructor;

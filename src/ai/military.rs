@@ -32,8 +32,9 @@ pub trait TargetSelector: Send {
 }
 
 /// The simple rule: the most valuable known enemy per distance (commander > factory > economy >
-/// other buildings > units), skipping targets where the group would be inferior; with nothing
-/// known, scout the probable enemy start, then the metal spots farthest from our base.
+/// other buildings > units), skipping targets where the group would be inferior (if all known
+/// enemies are too strong: none); with nothing known, scout the probable enemy start, then the
+/// metal spots farthest from our base.
 #[derive(Default)]
 pub struct NearestValuable {
     scouted: Vec<Pos>,
@@ -77,7 +78,7 @@ impl TargetSelector for NearestValuable {
             })
             .max_by(|a, b| a.0.total_cmp(&b.0))
             .map(|(_, t)| t);
-        if best.is_some() {
+        if best.is_some() || !world.enemies.is_empty() {
             return best;
         }
         // Scout: the probable enemy start first, then far metal spots, each once.
@@ -120,6 +121,8 @@ struct Group {
 
 /// Frames between two military rounds.
 const ROUND: i32 = 60;
+/// Attack groups never wait for more units than this.
+const MAX_ATTACK_SIZE: usize = 40;
 /// Enemies this close to the base are defended against.
 const BASE_RADIUS: f32 = 1200.0;
 
@@ -230,7 +233,7 @@ impl Military {
                             self.selector.attack_ended(&t, false);
                         }
                         self.retreats += 1;
-                        self.attack_size = (self.attack_size + 2).min(24);
+                        self.attack_size = (self.attack_size + 2).min(MAX_ATTACK_SIZE);
                         for &u in &g.units {
                             let _ = game.order(u, Order::Move(rally));
                         }
@@ -246,6 +249,12 @@ impl Military {
                     if g.target.is_none() {
                         g.target = self.selector.select(world, threat, &g.units, centre);
                         g.last_order = 0;
+                        if g.target.is_none() {
+                            // Too weak for anything known: regroup with the next units.
+                            g.mode = Mode::Retreating;
+                            self.attack_size = (self.attack_size + 2).min(MAX_ATTACK_SIZE);
+                            continue;
+                        }
                     }
                     if let Some(t) = g.target {
                         // The target may have moved; orders are refreshed every ten seconds.

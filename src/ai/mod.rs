@@ -161,7 +161,10 @@ impl Brain {
             }
             _ => {}
         }
-        if self.settings.learning && frame > 0 && frame % store::SAVE_INTERVAL == 17 {
+        if self.settings.learning
+            && frame > store::SAVE_INTERVAL
+            && frame % store::SAVE_INTERVAL == 17
+        {
             store::save_table(
                 game,
                 &self.builders.model,
@@ -270,6 +273,8 @@ mod tests {
     fn commander_builds_extractor_on_nearest_spot_then_energy() {
         let mut game = FakeGame::new(catalog::tests::test_defs());
         game.options.insert("epsilon".into(), "0".into());
+        // Short of metal: an extractor first.
+        game.metal.current = 100.0;
         let cmd = game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
         let mut ai = Ai::new();
         ai.handle_event(&mut game, &Event::Init { team: 0 });
@@ -290,6 +295,7 @@ mod tests {
         assert_eq!(game.build_orders().len(), 1, "no new order while building");
         // The extractor draws energy: now energy is what the economy lacks.
         game.energy.usage = 5.0;
+        game.energy.current = 200.0;
         ai.handle_event(&mut game, &Event::UnitFinished { unit: mex });
         game.run_to(&mut ai, 50);
         let orders = game.build_orders();
