@@ -116,6 +116,9 @@ struct World {
     log: Vec<String>,
     /// Calls the real engine would have crashed on or refused to make sense of.
     violations: Vec<String>,
+    /// Refuse every unit order (as the engine does for a unit that cannot take it).
+    refuse_orders: bool,
+    refused: usize,
     options: BTreeMap<&'static str, CString>,
     // Strings handed out must outlive the call: they live here.
     game_name: CString,
@@ -145,6 +148,8 @@ impl World {
             other_orders: Vec::new(),
             log: Vec::new(),
             violations: Vec::new(),
+            refuse_orders: false,
+            refused: 0,
             options: BTreeMap::new(),
             game_name: CString::new("Fake Game 1").unwrap(),
             data_dir: CString::new(data_dir.to_str().unwrap()).unwrap(),
@@ -493,6 +498,10 @@ unsafe extern "C" fn handle_command(
         }
         if !ours {
             return -1; // the engine refuses orders to units not ours
+        }
+        if w.refuse_orders {
+            w.refused += 1;
+            return -1;
         }
         if topic == COMMAND_UNIT_BUILD as c_int {
             let c = *data.cast::<SBuildUnitCommand>();
@@ -943,4 +952,31 @@ fn two_instances_keep_to_their_own_log_and_units() {
     }
     a.stop();
     b.stop();
+}
+
+#[test]
+fn refused_orders_become_logged_errors_not_crashes() {
+    let s = Session::start(26, 0, &[("learning", "false"), ("log_level", "debug")]);
+    s.world(|w| w.refuse_orders = true);
+    let commander = commander_of(0);
+    assert_eq!(
+        s.event(EVENT_UNIT_FINISHED, &SUnitFinishedEvent { unit: commander }),
+        0
+    );
+    for frame in 1..=900 {
+        assert_eq!(s.update(frame), 0, "UPDATE {frame}");
+    }
+    assert!(
+        s.world(|w| w.refused) > 0,
+        "the AI gave no order to refuse; {:?}",
+        s.log()
+    );
+    let wanted = format!("[debug] order for unit {commander}: the host refused the order (build for unit {commander}: engine answered -1)");
+    assert!(
+        has_line(&s.log(), &wanted),
+        "no `{wanted}` in {:?}",
+        s.log()
+    );
+    assert!(s.world(|w| w.builds.is_empty()));
+    s.stop();
 }

@@ -98,6 +98,13 @@ macro_rules! call {
     };
 }
 
+/// The four fields every unit order starts with: no group, no option keys, no time-out.
+macro_rules! unit_order {
+    ($ty:ident { unit: $unit:expr $(, $field:ident: $value:expr)* $(,)? }) => {
+        $ty { unitId: $unit, groupId: -1, options: 0, timeOut: c_int::MAX $(, $field: $value)* }
+    };
+}
+
 type ById<T> = Option<unsafe extern "C" fn(c_int, c_int) -> T>;
 type ByIdRes<T> = Option<unsafe extern "C" fn(c_int, c_int, c_int) -> T>;
 type IdList = Option<unsafe extern "C" fn(c_int, *mut c_int, c_int) -> c_int>;
@@ -386,13 +393,77 @@ impl EngineGame {
         }
         Ok(())
     }
-}
 
-/// The four fields every unit order starts with: no group, no option keys, no time-out.
-macro_rules! unit_order {
-    ($ty:ident { unit: $unit:expr $(, $field:ident: $value:expr)* $(,)? }) => {
-        $ty { unitId: $unit, groupId: -1, options: 0, timeOut: c_int::MAX $(, $field: $value)* }
-    };
+    /// Send one order (see [`Game::order`]).
+    fn give(&mut self, unit: UnitId, order: Order) -> Result<(), GameError> {
+        if unit < 0 {
+            return Err(GameError::UnknownUnit(unit));
+        }
+        match order {
+            Order::Build { def, pos, facing } => {
+                if !self.def_ok(def.0) {
+                    return Err(GameError::UnknownUnitDef(def));
+                }
+                let mut at = [pos.x, pos.y, pos.z];
+                let mut c = unit_order!(SBuildUnitCommand {
+                    unit: unit,
+                    toBuildUnitDefId: def.0,
+                    buildPos_posF3: at.as_mut_ptr(),
+                    facing: facing.clamp(0, 3),
+                });
+                self.send(unit, COMMAND_UNIT_BUILD, "build", &mut c)
+            }
+            Order::Move(pos) => {
+                let mut to = [pos.x, pos.y, pos.z];
+                let mut c = unit_order!(SMoveUnitCommand {
+                    unit: unit,
+                    toPos_posF3: to.as_mut_ptr()
+                });
+                self.send(unit, COMMAND_UNIT_MOVE, "move", &mut c)
+            }
+            Order::Fight(pos) => {
+                let mut to = [pos.x, pos.y, pos.z];
+                let mut c = unit_order!(SFightUnitCommand {
+                    unit: unit,
+                    toPos_posF3: to.as_mut_ptr()
+                });
+                self.send(unit, COMMAND_UNIT_FIGHT, "fight", &mut c)
+            }
+            Order::Patrol(pos) => {
+                let mut to = [pos.x, pos.y, pos.z];
+                let mut c = unit_order!(SPatrolUnitCommand {
+                    unit: unit,
+                    toPos_posF3: to.as_mut_ptr()
+                });
+                self.send(unit, COMMAND_UNIT_PATROL, "patrol", &mut c)
+            }
+            Order::Attack(target) => {
+                let mut c = unit_order!(SAttackUnitCommand {
+                    unit: unit,
+                    toAttackUnitId: target
+                });
+                self.send(unit, COMMAND_UNIT_ATTACK, "attack", &mut c)
+            }
+            Order::Guard(target) => {
+                let mut c = unit_order!(SGuardUnitCommand {
+                    unit: unit,
+                    toGuardUnitId: target
+                });
+                self.send(unit, COMMAND_UNIT_GUARD, "guard", &mut c)
+            }
+            Order::Repair(target) => {
+                let mut c = unit_order!(SRepairUnitCommand {
+                    unit: unit,
+                    toRepairUnitId: target
+                });
+                self.send(unit, COMMAND_UNIT_REPAIR, "repair", &mut c)
+            }
+            Order::Stop => {
+                let mut c = unit_order!(SStopUnitCommand { unit: unit });
+                self.send(unit, COMMAND_UNIT_STOP, "stop", &mut c)
+            }
+        }
+    }
 }
 
 impl Game for EngineGame {
@@ -509,73 +580,14 @@ impl Game for EngineGame {
     }
 
     fn order(&mut self, unit: UnitId, order: Order) -> Result<(), GameError> {
-        if unit < 0 {
-            return Err(GameError::UnknownUnit(unit));
+        let result = self.give(unit, order);
+        match &result {
+            // Our own mistake: say so louder than a refusal by the engine.
+            Err(e @ GameError::UnknownUnitDef(_)) => log::warn!("order for unit {unit}: {e}"),
+            Err(e) => log::debug!("order for unit {unit}: {e}"),
+            Ok(()) => {}
         }
-        match order {
-            Order::Build { def, pos, facing } => {
-                if !self.def_ok(def.0) {
-                    return Err(GameError::UnknownUnitDef(def));
-                }
-                let mut at = [pos.x, pos.y, pos.z];
-                let mut c = unit_order!(SBuildUnitCommand {
-                    unit: unit,
-                    toBuildUnitDefId: def.0,
-                    buildPos_posF3: at.as_mut_ptr(),
-                    facing: facing.clamp(0, 3),
-                });
-                self.send(unit, COMMAND_UNIT_BUILD, "build", &mut c)
-            }
-            Order::Move(pos) => {
-                let mut to = [pos.x, pos.y, pos.z];
-                let mut c = unit_order!(SMoveUnitCommand {
-                    unit: unit,
-                    toPos_posF3: to.as_mut_ptr()
-                });
-                self.send(unit, COMMAND_UNIT_MOVE, "move", &mut c)
-            }
-            Order::Fight(pos) => {
-                let mut to = [pos.x, pos.y, pos.z];
-                let mut c = unit_order!(SFightUnitCommand {
-                    unit: unit,
-                    toPos_posF3: to.as_mut_ptr()
-                });
-                self.send(unit, COMMAND_UNIT_FIGHT, "fight", &mut c)
-            }
-            Order::Patrol(pos) => {
-                let mut to = [pos.x, pos.y, pos.z];
-                let mut c = unit_order!(SPatrolUnitCommand {
-                    unit: unit,
-                    toPos_posF3: to.as_mut_ptr()
-                });
-                self.send(unit, COMMAND_UNIT_PATROL, "patrol", &mut c)
-            }
-            Order::Attack(target) => {
-                let mut c = unit_order!(SAttackUnitCommand {
-                    unit: unit,
-                    toAttackUnitId: target
-                });
-                self.send(unit, COMMAND_UNIT_ATTACK, "attack", &mut c)
-            }
-            Order::Guard(target) => {
-                let mut c = unit_order!(SGuardUnitCommand {
-                    unit: unit,
-                    toGuardUnitId: target
-                });
-                self.send(unit, COMMAND_UNIT_GUARD, "guard", &mut c)
-            }
-            Order::Repair(target) => {
-                let mut c = unit_order!(SRepairUnitCommand {
-                    unit: unit,
-                    toRepairUnitId: target
-                });
-                self.send(unit, COMMAND_UNIT_REPAIR, "repair", &mut c)
-            }
-            Order::Stop => {
-                let mut c = unit_order!(SStopUnitCommand { unit: unit });
-                self.send(unit, COMMAND_UNIT_STOP, "stop", &mut c)
-            }
-        }
+        result
     }
 
     fn say(&mut self, text: &str) {
