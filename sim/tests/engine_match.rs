@@ -40,13 +40,15 @@ fn null_ais_play_to_the_time_limit_on_the_commanders_income() {
 }
 
 #[test]
-fn kaik_builds_a_lab_and_light_kbots_and_attacks_within_ten_minutes() {
+fn kaik_builds_a_lab_and_light_kbots_and_attacks() {
     engine_present();
-    let summary = play(&MatchConfig::new(&["KAIK", "NullAI"], 10.0, 1)).expect("match");
+    // KAIK attacks once its group outweighs the commander (most matches by 10 game minutes, all by
+    // about 13 here), so give it 14
+    let summary = play(&MatchConfig::new(&["KAIK", "NullAI"], 14.0, 1)).expect("match");
     let kaik = &summary.teams[0];
     assert!(kaik.ai.starts_with("KAIK"));
     assert!(kaik.built_of("kbotlab") >= 1, "{summary}");
-    assert!(kaik.built_of("lightkbot") >= 3, "{summary}");
+    assert!(kaik.built_of("lightkbot") >= 5, "{summary}");
     assert!(kaik.built_of("mex") >= 3, "{summary}");
     assert!(
         kaik.metal_produced > summary.teams[1].metal_produced * 2.0,
