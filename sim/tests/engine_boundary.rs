@@ -1,8 +1,9 @@
 //! The engine boundary in the real engine: spring-headless 106 loads BrAIIn from a private data
 //! dir and plays the test game against NullAI. From infolog.txt the test wants BrAIIn's init line
 //! (team, game name, a positive number of unit defs), its economy reports, a metal extractor it
-//! built and saw finished, and a clean release; the engine must exit with 0 and no panic may have
-//! been caught at the boundary.
+//! built and saw finished, and a clean release; the engine must exit with 0. The AI is also told
+//! (option `debug_panic_frame`) to panic in one UPDATE: the panic must show in the log, be the only
+//! error, and the AI must play on after it (economy reports, orders, release).
 //!
 //! Needs the release library (`cargo xtask test` builds it first; or name one with
 //! $BRAIIN_AI_LIB) and spring-headless (Debian's `spring`); without either it fails and says so.
@@ -13,6 +14,8 @@ use std::path::{Path, PathBuf};
 
 /// Game minutes to play: the commander needs about two to build its first extractor.
 const MINUTES: f64 = 6.0;
+/// The frame whose UPDATE panics inside the AI (fault injection).
+const PANIC_FRAME: i32 = 450;
 
 /// The release library of the target dir this test was built in, or $BRAIIN_AI_LIB.
 fn release_library() -> PathBuf {
@@ -56,9 +59,9 @@ fn spring_headless_loads_braiin_and_it_plays_and_releases_cleanly() {
 
     let mut config = MatchConfig::new(&["BrAIIn", "NullAI"], MINUTES, 2);
     config.data_dirs.push(data.path().to_path_buf());
-    config.ais[0]
-        .options
-        .push(("log_level".into(), "debug".into()));
+    let options = &mut config.ais[0].options;
+    options.push(("log_level".into(), "debug".into()));
+    options.push(("debug_panic_frame".into(), PANIC_FRAME.to_string()));
     // play() fails unless the engine exited with 0.
     let summary = play(&config).unwrap_or_else(|e| panic!("the match failed: {e}"));
     let lines = braiin_lines(&summary.infolog);
@@ -114,9 +117,25 @@ fn spring_headless_loads_braiin_and_it_plays_and_releases_cleanly() {
         "no release line; {}",
         report()
     );
+    // The injected panic, caught and logged, is the only error; reports go on after it.
     let trouble: Vec<&String> = lines
         .iter()
-        .filter(|l| l.starts_with("[error]") || l.contains("panic in"))
+        .filter(|l| l.starts_with("[error]") || l.contains("panic"))
         .collect();
-    assert!(trouble.is_empty(), "errors at the boundary: {trouble:?}");
+    let injected =
+        format!("[error] panic in event 3: debug_panic_frame: panicking at frame {PANIC_FRAME}");
+    assert!(
+        trouble.len() == 1 && trouble[0].starts_with(&injected),
+        "expected only the injected panic, got: {trouble:?}"
+    );
+    let after = lines
+        .iter()
+        .skip_while(|l| !l.starts_with(&injected))
+        .filter(|l| l.starts_with("[info] economy frame "))
+        .count();
+    assert!(
+        after >= 3,
+        "only {after} economy reports after the panic; {}",
+        report()
+    );
 }
