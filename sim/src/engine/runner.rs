@@ -207,15 +207,37 @@ fn fresh_write_dir() -> PathBuf {
     ))
 }
 
+/// The user's own data dir (`~/.spring`), when there is one. The engine runs with HOME set to the
+/// write dir, so this one is passed on explicitly.
+fn user_data_dir() -> Option<PathBuf> {
+    let dir = PathBuf::from(std::env::var_os("HOME")?).join(".spring");
+    dir.is_dir().then_some(dir)
+}
+
+/// Data dirs the engine reads besides the write dir and its system dirs.
+fn extra_data_dirs(config: &MatchConfig) -> Vec<PathBuf> {
+    config
+        .data_dirs
+        .iter()
+        .cloned()
+        .chain(user_data_dir())
+        .collect()
+}
+
 /// Data dirs searched for Skirmish AIs, in the engine's order of preference.
 fn ai_search_dirs(write_dir: &Path, config: &MatchConfig) -> Vec<PathBuf> {
     let mut dirs = vec![write_dir.to_path_buf()];
-    dirs.extend(config.data_dirs.iter().cloned());
-    if let Some(home) = std::env::var_os("HOME") {
-        dirs.push(PathBuf::from(home).join(".spring"));
-    }
+    dirs.extend(extra_data_dirs(config));
     dirs.extend(SYSTEM_DATA_DIRS.iter().map(PathBuf::from));
     dirs
+}
+
+/// Orders versions like "0.9" < "0.13" (numeric parts compared as numbers).
+fn version_key(version: &str) -> Vec<(u64, String)> {
+    version
+        .split(['.', '-'])
+        .map(|part| (part.parse().unwrap_or(0), part.to_string()))
+        .collect()
 }
 
 fn resolve_ai(spec: &AiSpec, dirs: &[PathBuf]) -> Result<InstalledAi, MatchError> {
@@ -233,7 +255,7 @@ fn resolve_ai(spec: &AiSpec, dirs: &[PathBuf]) -> Result<InstalledAi, MatchError
     }
     let found = match &spec.version {
         Some(v) => versions.iter().find(|x| *x == v).cloned(),
-        None => versions.iter().max().cloned(),
+        None => versions.iter().max_by_key(|v| version_key(v)).cloned(),
     };
     found
         .map(|version| InstalledAi {
@@ -447,8 +469,7 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
     let infolog_path = write_dir.join("infolog.txt");
     let stdout = fs::File::create(write_dir.join("stdout.txt")).map_err(io_err(&write_dir))?;
     let stderr = fs::File::create(write_dir.join("stderr.txt")).map_err(io_err(&write_dir))?;
-    let extra: Vec<String> = config
-        .data_dirs
+    let extra: Vec<String> = extra_data_dirs(config)
         .iter()
         .map(|d| d.display().to_string())
         .collect();
@@ -612,6 +633,13 @@ mod tests {
             "an AI's own error message is not a failure"
         );
         assert!(relevant_lines(log).contains("being removed"));
+    }
+
+    #[test]
+    fn versions_compare_by_number() {
+        let mut v = vec!["0.13", "0.9", "1.0", "0.10"];
+        v.sort_by_key(|x| version_key(x));
+        assert_eq!(v, ["0.9", "0.10", "0.13", "1.0"]);
     }
 
     #[test]
