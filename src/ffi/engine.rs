@@ -20,6 +20,14 @@ use std::path::PathBuf;
 const SQUARE: f32 = 8.0;
 /// Unit ids fetched at most per list query, if the engine does not say how many units exist.
 const FALLBACK_MAX_UNITS: usize = 32_000;
+/// Longest list we make room for, whatever count the engine announces (a garbled count must not
+/// turn into a huge allocation).
+const MAX_LIST: usize = 1 << 20;
+
+/// Room for a list of `count` entries the engine announced.
+fn room(count: c_int) -> usize {
+    usize::try_from(count).unwrap_or(0).min(MAX_LIST)
+}
 
 /// One AI instance's handle on the engine: its id and the callback table the engine gave it.
 #[derive(Clone, Copy, Debug)]
@@ -148,7 +156,7 @@ impl EngineGame {
             defs: OnceCell::new(),
         };
         let count = call!(cb, getUnitDefs(std::ptr::null_mut(), 0))?;
-        let mut ids = game.fetch_ids(cb.table().getUnitDefs, usize::try_from(count).unwrap_or(0));
+        let mut ids = game.fetch_ids(cb.table().getUnitDefs, room(count));
         ids.retain(|&id| id >= 1);
         ids.sort_unstable();
         ids.dedup();
@@ -192,6 +200,7 @@ impl EngineGame {
     /// Fill a list of ids through a `(ids, max) -> count` call with room for `capacity` entries.
     fn fetch_ids(&self, f: IdList, capacity: usize) -> Vec<c_int> {
         let Some(f) = f else { return Vec::new() };
+        let capacity = capacity.min(MAX_LIST);
         let mut ids = vec![0; capacity];
         let max = c_int::try_from(capacity).unwrap_or(c_int::MAX);
         // SAFETY: `ids` has room for `max` entries and outlives the call.
@@ -263,10 +272,10 @@ impl EngineGame {
         };
         // SAFETY: a null buffer asks for the count only.
         let count = unsafe { f(self.cb.id, def, std::ptr::null_mut(), 0) };
-        let capacity = usize::try_from(count).unwrap_or(0);
+        let capacity = room(count);
         let mut ids = vec![0; capacity];
-        // SAFETY: `ids` has room for `count` entries.
-        let n = unsafe { f(self.cb.id, def, ids.as_mut_ptr(), count.max(0)) };
+        // SAFETY: `ids` has room for `capacity` entries (at most MAX_LIST, so it fits a c_int).
+        let n = unsafe { f(self.cb.id, def, ids.as_mut_ptr(), capacity as c_int) };
         ids.truncate(usize::try_from(n).unwrap_or(0).min(capacity));
         ids.into_iter()
             .filter(|&id| self.def_ok(id))
@@ -280,8 +289,9 @@ impl EngineGame {
         };
         // SAFETY: null buffers ask for the count only.
         let count = unsafe { f(self.cb.id, def, std::ptr::null_mut(), std::ptr::null_mut()) };
-        let n = usize::try_from(count).unwrap_or(0);
-        if n == 0 {
+        let n = room(count);
+        // This call has no size limit: the engine writes all `count` entries.
+        if n == 0 || usize::try_from(count) != Ok(n) {
             return Vec::new();
         }
         let mut keys = vec![std::ptr::null::<c_char>(); n];
@@ -331,9 +341,9 @@ impl EngineGame {
         if count <= 0 {
             return 0.0;
         }
-        let mut types = vec![0.0f32; count as usize];
-        // SAFETY: `types` has room for `count` floats.
-        unsafe { f(self.cb.id, wdef, types.as_mut_ptr(), count) };
+        let mut types = vec![0.0f32; room(count)];
+        // SAFETY: `types` has room for the `types.len()` floats we allow.
+        unsafe { f(self.cb.id, wdef, types.as_mut_ptr(), types.len() as c_int) };
         types[0]
     }
 
@@ -512,10 +522,10 @@ impl Game for EngineGame {
         if let (Some(f), Some(metal)) = (t.Map_getResourceMapSpotsPositions, self.metal) {
             // SAFETY: a null buffer asks for the count (of floats, 3 per spot).
             let floats = unsafe { f(self.cb.id, metal, std::ptr::null_mut(), 0) };
-            let n = usize::try_from(floats).unwrap_or(0);
+            let n = room(floats);
             let mut buffer = vec![0.0f32; n];
-            // SAFETY: `buffer` has room for the `floats` floats announced.
-            let got = unsafe { f(self.cb.id, metal, buffer.as_mut_ptr(), floats.max(0)) };
+            // SAFETY: `buffer` has room for `n` floats (at most MAX_LIST).
+            let got = unsafe { f(self.cb.id, metal, buffer.as_mut_ptr(), n as c_int) };
             buffer.truncate(usize::try_from(got).unwrap_or(0).min(n));
             metal_spots = buffer
                 .chunks_exact(3)
