@@ -980,3 +980,39 @@ fn refused_orders_become_logged_errors_not_crashes() {
     assert!(s.world(|w| w.builds.is_empty()));
     s.stop();
 }
+
+#[test]
+fn each_instance_logs_at_its_own_level() {
+    let quiet = Session::start(41, 0, &[("learning", "false"), ("log_level", "warn")]);
+    let chatty = Session::start(42, 1, &[("learning", "false"), ("log_level", "trace")]);
+    for frame in 1..=300 {
+        assert_eq!(quiet.update(frame), 0);
+        assert_eq!(chatty.update(frame), 0);
+    }
+    let weapon = SWeaponFiredEvent {
+        unitId: commander_of(1),
+        weaponDefId: 0,
+    };
+    assert_eq!(chatty.event(EVENT_WEAPON_FIRED, &weapon), 0);
+    assert!(
+        quiet
+            .log()
+            .iter()
+            .all(|l| l.starts_with("[warn]") || l.starts_with("[error]")),
+        "{:?}",
+        quiet.log()
+    );
+    // The quiet one played all the same.
+    assert!(
+        !quiet.world(|w| w.builds.is_empty()),
+        "the warn-level instance gave no order"
+    );
+    assert!(has_line(&chatty.log(), "[info] BrAIIn init: team 1,"));
+    assert!(
+        has_line(&chatty.log(), "[trace] event WEAPON_FIRED ignored"),
+        "{:?}",
+        chatty.log()
+    );
+    quiet.stop();
+    chatty.stop();
+}
