@@ -122,6 +122,7 @@ where
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(err)?;
     ctx.configure_mesh()
+        .light_line_style(RGBColor(238, 238, 238))
         .x_desc(chart.x_label)
         .y_desc(chart.y_label)
         .label_style((FONT, 14))

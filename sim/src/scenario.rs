@@ -176,12 +176,13 @@ pub struct EconomyStateSpec {
 }
 
 impl Default for EconomyStateSpec {
+    /// The in-game AI's layout (`braiin::ai::builders::BuilderModel::standard`): 6 intervals each.
     fn default() -> Self {
         EconomyStateSpec {
             metal_stock: Intervals::new(0.0, 1000.0, 6),
-            metal_gain: Intervals::new(-8.0, 8.0, 8),
+            metal_gain: Intervals::new(-10.0, 20.0, 6),
             energy_stock: Intervals::new(0.0, 1000.0, 6),
-            energy_gain: Intervals::new(-80.0, 80.0, 8),
+            energy_gain: Intervals::new(-100.0, 200.0, 6),
         }
     }
 }
@@ -259,12 +260,14 @@ pub struct RewardSpec {
 }
 
 impl Default for RewardSpec {
+    /// As the in-game AI rewards a finished factory: gain on the state's gain scale, stock as a share
+    /// of a full store of 1000.
     fn default() -> Self {
         RewardSpec {
-            metal_gain: Intervals::new(0.0, 5.0, 1),
-            energy_gain: Intervals::new(0.0, 50.0, 1),
-            metal_stock: Intervals::new(0.0, 500.0, 1),
-            energy_stock: Intervals::new(0.0, 500.0, 1),
+            metal_gain: Intervals::new(-10.0, 20.0, 1),
+            energy_gain: Intervals::new(-100.0, 200.0, 1),
+            metal_stock: Intervals::new(0.0, 1000.0, 1),
+            energy_stock: Intervals::new(0.0, 1000.0, 1),
             time_step: 1.0,
         }
     }

@@ -168,66 +168,84 @@ impl<'s> BaseSim<'s> {
         if self.jobs.iter().all(Option::is_none) {
             return Err(Stuck::Idle);
         }
-        loop {
-            // Travel ends are the builders' own events; the economy does not know them.
-            let now = self.economy.time;
-            let travel_end = self
-                .jobs
-                .iter()
-                .filter_map(|j| match j {
-                    Some(Job::Travel { until, .. }) => Some(*until),
-                    _ => None,
-                })
-                .fold(f64::INFINITY, f64::min);
-            self.done.clear();
-            let jumped = self
-                .economy
-                .advance_to_next_event(travel_end - now, &mut self.done);
-            if !jumped.is_finite() {
-                return Err(Stuck::Starved);
-            }
-            if self.economy.time >= travel_end - 1e-12 {
-                for b in 0..self.jobs.len() {
-                    if let Some(Job::Travel { build, until }) = self.jobs[b] {
-                        if until <= self.economy.time + 1e-12 {
-                            let activity =
-                                self.economy.add_activity(self.scenario.construction(build));
-                            self.jobs[b] = Some(Job::Construct { build, activity });
-                        }
-                    }
-                }
-            }
-            if self.done.is_empty() {
-                continue;
-            }
-            let busy = self
-                .jobs
-                .iter()
-                .filter(|j| matches!(j, Some(Job::Construct { .. })))
-                .count();
-            if busy > self.done.len() {
-                self.finish_twins();
-            }
-            for b in 0..self.jobs.len() {
-                if let Some(Job::Construct { build, activity }) = self.jobs[b] {
-                    if self.done.contains(&activity) {
-                        self.economy.remove_activity(activity);
-                        self.jobs[b] = None;
-                        out.push(Finished {
-                            builder: b,
-                            build,
-                            started: self.started[b],
-                        });
-                    }
-                }
-            }
-            for f in out.iter() {
-                self.finish_building(f.build);
-            }
-            if !out.is_empty() {
-                return Ok(());
+        while out.is_empty() {
+            self.step_once(f64::INFINITY, out)?;
+        }
+        Ok(())
+    }
+
+    /// Move `dt` seconds forward (a frame of a frame-stepped loop), exactly: constructions finishing
+    /// inside it are reported in `out` and take effect at their own instant; their builders stay
+    /// idle until the caller starts something new.
+    pub fn advance(&mut self, dt: f64, out: &mut Vec<Finished>) {
+        out.clear();
+        let end = self.economy.time + dt;
+        while self.economy.time < end - 1e-12 {
+            if self.step_once(end, out).is_err() {
+                break;
             }
         }
+    }
+
+    /// One event (of the economy or a builder's travel), or up to `limit` if none comes first.
+    fn step_once(&mut self, limit: f64, out: &mut Vec<Finished>) -> Result<(), Stuck> {
+        // Travel ends are the builders' own events; the economy does not know them.
+        let now = self.economy.time;
+        let travel_end = self
+            .jobs
+            .iter()
+            .filter_map(|j| match j {
+                Some(Job::Travel { until, .. }) => Some(*until),
+                _ => None,
+            })
+            .fold(f64::INFINITY, f64::min);
+        self.done.clear();
+        let jumped = self
+            .economy
+            .advance_to_next_event(travel_end.min(limit) - now, &mut self.done);
+        if !jumped.is_finite() {
+            return Err(Stuck::Starved);
+        }
+        if self.economy.time >= travel_end - 1e-12 {
+            for b in 0..self.jobs.len() {
+                if let Some(Job::Travel { build, until }) = self.jobs[b] {
+                    if until <= self.economy.time + 1e-12 {
+                        let activity = self.economy.add_activity(self.scenario.construction(build));
+                        self.jobs[b] = Some(Job::Construct { build, activity });
+                    }
+                }
+            }
+        }
+        if self.done.is_empty() {
+            return Ok(());
+        }
+        let busy = self
+            .jobs
+            .iter()
+            .filter(|j| matches!(j, Some(Job::Construct { .. })))
+            .count();
+        if busy > self.done.len() {
+            self.finish_twins();
+        }
+        let first = out.len();
+        for b in 0..self.jobs.len() {
+            if let Some(Job::Construct { build, activity }) = self.jobs[b] {
+                if self.done.contains(&activity) {
+                    self.economy.remove_activity(activity);
+                    self.jobs[b] = None;
+                    out.push(Finished {
+                        builder: b,
+                        build,
+                        started: self.started[b],
+                    });
+                }
+            }
+        }
+        let builds: Vec<Build> = out[first..].iter().map(|f| f.build).collect();
+        for b in builds {
+            self.finish_building(b);
+        }
+        Ok(())
     }
 
     /// Identical constructions started together finish together; float rounding may leave a twin

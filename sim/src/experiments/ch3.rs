@@ -95,6 +95,10 @@ pub struct Ch3Args {
     /// Exponential smoothing factor of the plotted curves.
     #[arg(long, default_value_t = 0.02)]
     pub smoothing: f64,
+    /// Game seconds per time step of the time penalty and of SMDP discounting (default: the
+    /// scenario's `reward.time_step`).
+    #[arg(long)]
+    pub time_step: Option<f64>,
 }
 
 impl std::fmt::Display for Algorithm {
@@ -164,10 +168,12 @@ impl Ch3Params {
                 time_penalty: 0.0,
                 ..base
             },
+            // The time penalty is paid as −1 per time step, each step discounted (see `step_penalty`),
+            // not as a lump −τ discounted by γ^τ, which would make long actions look cheap.
             Algorithm::SmdpqTrs => Hyperparameters {
                 rule: UpdateRule::Smdpq,
                 gamma: self.gamma,
-                time_penalty: 1.0,
+                time_penalty: 0.0,
                 ..base
             },
         }
@@ -212,12 +218,24 @@ pub struct RunResult {
 /// Longest learning episode, in decisions, before it is cut off (a policy can loop in a capped state).
 pub const MAX_EPISODE_DECISIONS: usize = 2000;
 
-/// One learning run of `alg` for `episodes` episodes.
+/// One learning run of `alg` for `episodes` episodes (all of the experiment's measurements).
 pub fn run_one(
     scenario: &Scenario,
     params: &Ch3Params,
     alg: Algorithm,
     episodes: usize,
+    rng: &mut impl Rng,
+) -> Result<RunResult> {
+    run_one_with(scenario, params, alg, episodes, true, rng)
+}
+
+/// [`run_one`], optionally without playing the greedy policy after each episode (benchmarks).
+pub fn run_one_with(
+    scenario: &Scenario,
+    params: &Ch3Params,
+    alg: Algorithm,
+    episodes: usize,
+    eval_greedy: bool,
     rng: &mut impl Rng,
 ) -> Result<RunResult> {
     let enc = encoder(scenario)?;
@@ -246,6 +264,10 @@ pub fn run_one(
                 break;
             }
             let t = sim.time() / step;
+            if alg == Algorithm::SmdpqTrs {
+                let start = agent.started_at().unwrap_or(t);
+                learner.reward(&mut agent, step_penalty(params.gamma, t - start), start)?;
+            }
             if sim.labs() as usize >= goal {
                 learner.reward(&mut agent, params.terminal_reward, t)?;
                 learner.complete_terminal(&mut agent, t)?;
@@ -256,11 +278,25 @@ pub fn run_one(
         }
         res.episode_time
             .push(if finished { sim.time() } else { f64::INFINITY });
-        res.greedy_time
-            .push(greedy_time(scenario, &enc, learner.table(), &mut sim));
+        if eval_greedy {
+            res.greedy_time
+                .push(greedy_time(scenario, &enc, learner.table(), &mut sim));
+        }
     }
     res.table = learner.into_table();
     Ok(res)
+}
+
+/// The SMDP time penalty of an action lasting `tau` time steps: −1 per step, discounted to the start of
+/// the action, −(1 + γ + … + γ^(τ−1)) = −(1 − γ^τ)/(1 − γ) (continuous τ; −τ when γ = 1). With it the
+/// discounted return of a whole episode depends on its length only, so SMDPQ + TRS keeps SMDPQ's
+/// time-optimal policy.
+pub fn step_penalty(gamma: f64, tau: f64) -> f64 {
+    if gamma >= 1.0 {
+        -tau
+    } else {
+        -(1.0 - gamma.powf(tau)) / (1.0 - gamma)
+    }
 }
 
 /// Build time of the greedy policy of `table` (ties to the lowest action); infinite if it never
@@ -388,10 +424,14 @@ pub fn run_all(
 }
 
 pub fn run(args: &Ch3Args) -> Result<()> {
-    let scenario = match &args.scenario {
+    let mut scenario = match &args.scenario {
         Some(p) => Scenario::load(p, &Scenario::ch3())?,
         None => Scenario::ch3(),
     };
+    if let Some(t) = args.time_step {
+        scenario.reward.time_step = t;
+        scenario.validate()?;
+    }
     if args.seeds == 0 || args.episodes == 0 {
         anyhow::bail!("--seeds and --episodes must be at least 1");
     }
