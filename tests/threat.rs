@@ -446,22 +446,39 @@ fn safe_paths_go_round_superior_enemies() {
         .unwrap()
         .expect("a way round the wall");
     assert_eq!(*path.last().unwrap(), at(850.0, 150.0));
-    // Every step avoids cells where our unit would be inferior, and the path crosses column 5 in
-    // row 9, the only row whose 3×3 read holds no tower (row 8 still sees the tower in row 7).
-    for p in &path[..path.len() - 1] {
-        let w = map.with_group_at(&[1], *p).unwrap();
-        assert_ne!(w.compare(*p), ThreatLevel::Inferior, "unsafe step at {p:?}");
+    // Walking the path's straight legs, every cell passed (but the goal's) is one where our unit
+    // would not be inferior, and column 5 is crossed only in row 9, the one row whose 3×3 read
+    // holds no tower (row 8 still sees the tower in row 7).
+    let mut legs = vec![at(150.0, 150.0)];
+    legs.extend(path.iter().copied());
+    let goal = map.cell_of(at(850.0, 150.0));
+    let mut crossed_column_5 = false;
+    for leg in legs.windows(2) {
+        for k in 0..=100 {
+            let t = k as f32 / 100.0;
+            let p = at(
+                leg[0].x + (leg[1].x - leg[0].x) * t,
+                leg[0].z + (leg[1].z - leg[0].z) * t,
+            );
+            let c = map.cell_of(p);
+            if c == goal {
+                continue;
+            }
+            let w = map.with_group_at(&[1], map.centre(c)).unwrap();
+            assert_ne!(
+                w.compare_cell(c),
+                ThreatLevel::Inferior,
+                "unsafe cell {c:?}"
+            );
+            if c.col == 5 {
+                assert_eq!(c.row, 9);
+                crossed_column_5 = true;
+            }
+        }
     }
-    let crossings: Vec<_> = path.iter().filter(|p| map.cell_of(**p).col == 5).collect();
-    assert!(!crossings.is_empty());
-    assert!(crossings.iter().all(|p| map.cell_of(**p).row == 9));
-    // Consecutive steps are grid neighbours.
-    let mut prev = map.cell_of(at(150.0, 150.0));
-    for p in &path {
-        let c = map.cell_of(*p);
-        assert!(c.col.abs_diff(prev.col) <= 1 && c.row.abs_diff(prev.row) <= 1);
-        prev = c;
-    }
+    assert!(crossed_column_5);
+    // The legs are straightened: far fewer waypoints than grid cells walked (about 16).
+    assert!(path.len() <= 5, "{path:?}");
 
     // Close the gap: no safe way.
     for row in 8..10 {
@@ -485,7 +502,7 @@ fn safe_paths_go_round_superior_enemies() {
         .safe_path(&[1], at(150.0, 150.0), at(850.0, 150.0))
         .unwrap()
         .unwrap();
-    assert_eq!(straight.len(), 7);
+    assert_eq!(straight, vec![at(850.0, 150.0)]);
     assert_eq!(
         map.safe_path(&[42], at(0.0, 0.0), at(1.0, 1.0)),
         Err(ThreatError::UnknownUnit(42))

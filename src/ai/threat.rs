@@ -548,8 +548,10 @@ impl ThreatMap {
 
     /// A safe path for the units `group` from `from` to `to`: A* over the grid (8 neighbours, cost
     /// by distance) through cells where, were the group standing there, we would not be inferior.
-    /// The start and goal cells are always allowed. Returns cell centres from the cell after the
-    /// start up to `to` itself, or `None` if every way is blocked.
+    /// The start and goal cells are always allowed. The grid path is then straightened: waypoints
+    /// are dropped where a straight line to a later one crosses only safe cells. Returns the
+    /// waypoints after `from` (cell centres) ending with `to` itself, or `None` if every way is
+    /// blocked.
     pub fn safe_path(
         &self,
         group: &[UnitId],
@@ -609,12 +611,37 @@ impl ThreatMap {
                         row: i / self.grid.cols,
                     });
                 }
-                cells.pop(); // the start cell
-                cells.reverse();
-                let mut path: Vec<Pos> = cells.iter().map(|&c| self.grid.centre(c)).collect();
-                match path.last_mut() {
-                    Some(last) => *last = to,
-                    None => path.push(to),
+                cells.reverse(); // start .. goal
+                let last = cells.len() - 1;
+                let point = |k: usize| -> Pos {
+                    match k {
+                        0 => from,
+                        k if k == last => to,
+                        k => self.grid.centre(cells[k]),
+                    }
+                };
+                // String pulling: from each kept point, go straight to the farthest later point
+                // the straight line reaches through safe cells only.
+                let mut path = Vec::new();
+                let mut anchor = 0;
+                while anchor < last {
+                    let mut reach = anchor + 1;
+                    while reach < last
+                        && self.segment_is_safe(
+                            point(anchor),
+                            point(reach + 1),
+                            start,
+                            goal,
+                            &mut is_safe,
+                        )
+                    {
+                        reach += 1;
+                    }
+                    path.push(point(reach));
+                    anchor = reach;
+                }
+                if path.is_empty() {
+                    path.push(to);
                 }
                 return Ok(Some(path));
             }
@@ -638,6 +665,26 @@ impl ThreatMap {
             }
         }
         Ok(None)
+    }
+
+    /// Does the straight line from `a` to `b` cross only cells `is_safe` accepts (or the start or
+    /// goal cell)? Sampled at a quarter cell.
+    fn segment_is_safe(
+        &self,
+        a: Pos,
+        b: Pos,
+        start: Cell,
+        goal: Cell,
+        is_safe: &mut impl FnMut(Cell) -> bool,
+    ) -> bool {
+        let step = self.grid.cell_w.min(self.grid.cell_h) / 4.0;
+        let samples = (a.distance_2d(b) / step).ceil().max(1.0) as usize;
+        (0..=samples).all(|k| {
+            let t = k as f32 / samples as f32;
+            let p = Pos::new(a.x + (b.x - a.x) * t, 0.0, a.z + (b.z - a.z) * t);
+            let cell = self.grid.cell_of(p);
+            cell == start || cell == goal || is_safe(cell)
+        })
     }
 
     /// Bring the map up to date with one event from the host. `defs` maps unit types to their
