@@ -28,6 +28,7 @@ pub use opponents::{Controller, IdleOpponent, ScriptedOpponent};
 pub use state::{command_id, FRAMES_PER_SECOND};
 pub use view::TeamView;
 
+use crate::economy::Res;
 use braiin::game::{Event, GameError, Order, Pos, UnitDefId, UnitId, UnitInfo};
 use serde::Serialize;
 use state::State;
@@ -123,8 +124,11 @@ pub struct WorldConfig {
     /// The game ends in a draw after this many frames.
     pub max_frames: i32,
     pub game_name: String,
-    pub start_metal: f64,
-    pub start_energy: f64,
+    /// Each team's resources at the start.
+    pub start: Res,
+    /// Each team's storage before any storage building: the engine's default (a million of each)
+    /// when the game sets none, as the test game does.
+    pub storage: Res,
     /// One per team, team ids in order.
     pub players: Vec<Player>,
 }
@@ -140,8 +144,8 @@ impl WorldConfig {
             units: UnitTable::test_game(),
             max_frames: 20 * 60 * FRAMES_PER_SECOND,
             game_name: "brAIIn Test Game".to_string(),
-            start_metal: 1000.0,
-            start_energy: 1000.0,
+            start: Res::new(1000.0, 1000.0),
+            storage: Res::new(1e6, 1e6),
             players: vec![first.into(), second.into()],
         }
     }
@@ -307,7 +311,7 @@ impl World {
         }
         let mut map = config.map;
         map.start_positions.truncate(players);
-        let mut state = State::new(config.units, map, config.start_metal, config.start_energy);
+        let mut state = State::new(config.units, map, config.start, config.storage);
         // The commanders' creation is delivered after Init, as the engine does.
         for team in &mut state.teams {
             team.events.clear();

@@ -148,7 +148,7 @@ pub enum SiteProblem {
 }
 
 impl State {
-    pub fn new(types: UnitTable, map: SimMap, start_metal: f64, start_energy: f64) -> Self {
+    pub fn new(types: UnitTable, map: SimMap, stock: Res, storage: Res) -> Self {
         let teams: Vec<Team> = map
             .start_positions
             .iter()
@@ -156,11 +156,7 @@ impl State {
             .map(|(i, &start)| Team {
                 id: i as i32,
                 start,
-                economy: Economy::new(
-                    Res::new(start_metal, start_energy),
-                    Res::new(1000.0, 1000.0),
-                    Res::ZERO,
-                ),
+                economy: Economy::new(stock, storage, Res::ZERO),
                 events: Vec::new(),
                 commander: None,
                 commander_alive: false,
