@@ -211,6 +211,19 @@ pub fn evaluate(
 
 /// Train, evaluate both figure layouts, and report.
 pub fn experiment(args: &Ch5Args) -> Result<Ch5Report> {
+    // A table that cannot be saved should fail now, not after the training.
+    if let Some(path) = &args.save {
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => std::path::Path::new("."),
+        };
+        anyhow::ensure!(
+            dir.is_dir(),
+            "cannot save the attack table to {}: {} is not a directory",
+            path.display(),
+            dir.display()
+        );
+    }
     let (learner, visits, rewards) = train(args)?;
     let tenth = (rewards.len() / 10).max(1);
     let mean = |xs: &[f64]| xs.iter().sum::<f64>() / xs.len().max(1) as f64;
