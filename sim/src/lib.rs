@@ -1,6 +1,7 @@
 //! brAIIn's simulator and tools: a headless world that stands in for the Spring engine, the thesis'
 //! experiments, and the real-engine match runner behind the `braiin` command.
 
+pub mod attack;
 pub mod bench;
 pub mod economy;
 pub mod engine;

@@ -22,12 +22,15 @@ pub enum ExperimentCommand {
     Ch3(ch3::Ch3Args),
     /// Ch. 4: 2-10 builders sharing one table; approaches S0-S4, tau_all and tau_cont, time factors.
     Ch4(ch4::Ch4Args),
+    /// Ch. 5: train the attack selector on random layouts; learned values on Fig. 5.7 and 5.8.
+    Ch5(crate::attack::Ch5Args),
 }
 
 pub fn run(cmd: &ExperimentCommand) -> Result<()> {
     match cmd {
         ExperimentCommand::Ch3(a) => ch3::run(a),
         ExperimentCommand::Ch4(a) => ch4::run(a),
+        ExperimentCommand::Ch5(a) => crate::attack::run(a),
     }
 }
 
