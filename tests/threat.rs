@@ -284,6 +284,16 @@ fn bad_input_is_refused_and_changes_nothing() {
         Err(ThreatError::BadGrid { .. })
     ));
     assert!(ThreatMap::new(800.0, 800.0, 0, 8, ThreatConfig::default()).is_err());
+    assert!(ThreatMap::new(800.0, 800.0, 100_000, 100_000, ThreatConfig::default()).is_err());
+    let map_info = MapInfo {
+        width: 8192.0,
+        height: 8192.0,
+        ..MapInfo::default()
+    };
+    assert!(ThreatMap::for_map(&map_info, 0.0, ThreatConfig::default()).is_err());
+    assert!(ThreatMap::for_map(&map_info, f32::NAN, ThreatConfig::default()).is_err());
+    let fine = ThreatMap::for_map(&map_info, 128.0, ThreatConfig::default()).unwrap();
+    assert_eq!((fine.size(), fine.cell_size()), ((64, 64), (128.0, 128.0)));
     let mut map = map8();
     map.set_unit(1, Side::Own, at(150.0, 150.0), &gun(100.0, 10.0))
         .unwrap();

@@ -29,6 +29,9 @@ use std::collections::{BinaryHeap, HashMap};
 /// Fixed-point scale of the grid: one stored unit is 1/1000 damage per second.
 const FIXED_POINT: f32 = 1000.0;
 
+/// The most cells a map may have (a 2048 × 2048 grid), so a bad size fails instead of exhausting memory.
+const MAX_CELLS: usize = 1 << 22;
+
 /// Steps of the fade of a lost enemy's contribution.
 const FADE_STEPS: u8 = 8;
 
@@ -123,13 +126,15 @@ pub fn compare_threat(own: f32, enemy: f32, config: &ThreatConfig) -> ThreatLeve
 /// Errors of threat-map calls.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum ThreatError {
-    #[error("the threat map needs at least one cell in each direction and a positive map size (got {cols}x{rows} cells over {width}x{height} elmos)")]
+    #[error("the threat map needs 1 to 4194304 cells and a positive map size (got {cols}x{rows} cells over {width}x{height} elmos)")]
     BadGrid {
         cols: usize,
         rows: usize,
         width: f32,
         height: f32,
     },
+    #[error("a threat cell must be a positive number of elmos wide (got {0})")]
+    BadCellSize(f32),
     #[error("unit {0} is not on the threat map")]
     UnknownUnit(UnitId),
     #[error("a weapon needs a finite range >= 0 and damage per second >= 0 (got range {range}, dps {dps})")]
@@ -292,7 +297,8 @@ impl ThreatMap {
         config: ThreatConfig,
     ) -> Result<Self, ThreatError> {
         let finite = width.is_finite() && height.is_finite();
-        if cols == 0 || rows == 0 || !finite || width <= 0.0 || height <= 0.0 {
+        let too_many = cols.checked_mul(rows).map_or(true, |n| n > MAX_CELLS);
+        if cols == 0 || rows == 0 || too_many || !finite || width <= 0.0 || height <= 0.0 {
             return Err(ThreatError::BadGrid {
                 cols,
                 rows,
@@ -319,6 +325,9 @@ impl ThreatMap {
         cell_size: f32,
         config: ThreatConfig,
     ) -> Result<Self, ThreatError> {
+        if !(cell_size.is_finite() && cell_size > 0.0) {
+            return Err(ThreatError::BadCellSize(cell_size));
+        }
         let cols = (map.width / cell_size).round().max(1.0) as usize;
         let rows = (map.height / cell_size).round().max(1.0) as usize;
         Self::new(map.width, map.height, cols, rows, config)
