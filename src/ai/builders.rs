@@ -225,6 +225,8 @@ impl Default for LearningSettings {
     }
 }
 
+/// The commander builds extractors at most this far from the start position.
+pub const COMMANDER_RANGE: f32 = 1000.0;
 /// Frames between two rounds of decisions for idle builders.
 const DECIDE_INTERVAL: i32 = 15;
 /// An idle report this many frames after the order can still be the old one.
@@ -564,6 +566,10 @@ fn plan(
         BuildAction::MetalExtractor => {
             let target = catalog.best_extractor(def)?;
             let mut spots = world.free_metal_spots(game, claimed);
+            // The commander, whose death loses the game, expands only near the base.
+            if catalog.role(def) == Role::Commander {
+                spots.retain(|s| s.distance_2d(world.base()) <= COMMANDER_RANGE);
+            }
             spots.sort_by(|a, b| a.distance_2d(at).total_cmp(&b.distance_2d(at)));
             // The nearest few only: far spots belong to later expansion, and each query costs.
             spots

@@ -1,15 +1,16 @@
 //! Factories: keep every finished factory producing. The rule for construction units: a factory
-//! builds one when we have fewer mobile builders than `1 + 2 × factories` (at most
-//! [`MAX_BUILDERS`]) and a quarter of the metal storage, or 200 metal, is at hand; otherwise it builds
-//! the best combat unit it can (damage and health per cost).
+//! builds one when we have fewer mobile builders than `2 + 3 × factories` (at most
+//! [`MAX_BUILDERS`]); otherwise it builds the best combat unit it can (damage and health per cost).
+//! Metal at hand does not gate it: when metal is short, more builders (and their extractors) are
+//! what lifts the economy.
 
 use super::catalog::Role;
 use super::world::World;
-use crate::game::{Event, Game, Order, Resource, UnitDefId, UnitId};
+use crate::game::{Event, Game, Order, UnitDefId, UnitId};
 use std::collections::HashMap;
 
 /// More mobile builders than this are never produced.
-pub const MAX_BUILDERS: usize = 8;
+pub const MAX_BUILDERS: usize = 12;
 /// A production order with nothing started after this many frames is sent again.
 const ORDER_TIMEOUT: i32 = 30 * 45;
 
@@ -96,21 +97,19 @@ impl Factories {
     }
 
     /// What a factory should build next, by the rule in the module docs.
-    pub fn next_unit(&self, game: &dyn Game, world: &World, factory: UnitId) -> Option<UnitDefId> {
+    pub fn next_unit(&self, world: &World, factory: UnitId) -> Option<UnitDefId> {
         let def = world.own.get(&factory)?.def;
         let builders = world.mobile_builders().len();
-        let wanted_builders = (1 + 2 * self.busy.len().max(1)).min(MAX_BUILDERS);
-        let metal = game.economy(Resource::Metal).unwrap_or_default();
-        let metal_ok = metal.current >= (0.25 * metal.storage).min(200.0);
+        let wanted_builders = (2 + 3 * self.busy.len().max(1)).min(MAX_BUILDERS);
         let constructor = world.catalog.best_constructor(def);
-        if builders < wanted_builders && metal_ok && constructor.is_some() {
+        if builders < wanted_builders && constructor.is_some() {
             return constructor;
         }
         world.catalog.best_combat(def).or(constructor)
     }
 
     fn produce(&mut self, game: &mut dyn Game, world: &World, factory: UnitId) {
-        let Some(next) = self.next_unit(game, world, factory) else {
+        let Some(next) = self.next_unit(world, factory) else {
             return;
         };
         let Some(me) = game.unit(factory) else {

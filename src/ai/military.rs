@@ -3,7 +3,8 @@
 //! [`TargetSelector`] (the simple rule in [`NearestValuable`] until the learned selector is plugged
 //! in). A group whose position the threat map shows the enemy superior at retreats to the rally
 //! point and rejoins the forming group. Enemies inside the base are fought by the forming group; the
-//! commander is pulled back when threatened and helps defend when we are the stronger side there.
+//! commander is pulled back when the enemy is superior where it stands (or when it is hurt and
+//! threatened), and helps defend when we are the stronger side there.
 
 use super::catalog::Role;
 use super::threat::{ThreatLevel, ThreatMap};
@@ -311,8 +312,8 @@ impl Military {
         let level = threat.compare(me.pos);
         let hurt = me.max_health > 0.0 && me.health < 0.4 * me.max_health;
         if level == ThreatLevel::Inferior || (hurt && level != ThreatLevel::NoEnemyThreat) {
-            // In danger: back to the base, behind the rally point, for twenty seconds.
-            let _ = game.order(cmd, Order::Move(base));
+            // In danger: away from the nearest enemy, through the base, for twenty seconds.
+            let _ = game.order(cmd, Order::Move(flee_point(world, me.pos)));
             self.commander_held_until = frame + 600;
         } else if let Some(at) = intruder {
             if level == ThreatLevel::Superior && !hurt && at.distance_2d(me.pos) < 800.0 {
@@ -321,6 +322,26 @@ impl Military {
             }
         }
     }
+}
+
+/// Where the commander runs to: 600 elmos from the nearest visible enemy, on the far side of the
+/// base, kept inside the map.
+fn flee_point(world: &World, from: Pos) -> Pos {
+    let base = world.base();
+    let nearest = world
+        .enemies
+        .values()
+        .filter(|e| e.visible)
+        .min_by(|a, b| a.pos.distance_2d(from).total_cmp(&b.pos.distance_2d(from)));
+    let Some(enemy) = nearest else {
+        return base;
+    };
+    let (dx, dz) = (base.x - enemy.pos.x, base.z - enemy.pos.z);
+    let len = (dx * dx + dz * dz).sqrt().max(1.0);
+    let reach = (600.0 - enemy.pos.distance_2d(base)).max(0.0);
+    let x = (base.x + dx / len * reach).clamp(64.0, (world.map.width - 64.0).max(64.0));
+    let z = (base.z + dz / len * reach).clamp(64.0, (world.map.height - 64.0).max(64.0));
+    Pos::new(x, base.y, z)
 }
 
 /// The mean position of the units the host still shows.

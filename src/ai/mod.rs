@@ -342,7 +342,7 @@ mod tests {
             vec![UnitDefId(2)],
             "one builder, one lab: a constructor first"
         );
-        for _ in 0..2 {
+        for _ in 0..4 {
             let w = game.spawn(2, Pos::new(700.0, 0.0, 700.0), 0);
             ai.handle_event(
                 &mut game,
@@ -357,7 +357,7 @@ mod tests {
         assert_eq!(
             last.map(|o| o.1),
             Some(UnitDefId(6)),
-            "three builders: combat units"
+            "five builders: combat units"
         );
     }
 
