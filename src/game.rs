@@ -6,7 +6,6 @@
 //! span the map's ground plane in elmos (8 per map square), `y` is height.
 
 use serde::{Deserialize, Serialize};
-use std::fmt;
 
 /// A unit's id, as the host hands it out. Unique per game, reused only after the unit died.
 pub type UnitId = i32;
