@@ -516,3 +516,56 @@ fn the_same_seed_gives_the_same_game() {
     let (_, units_c) = run(6);
     assert_ne!(units_a, units_c);
 }
+
+#[test]
+fn construction_slows_to_what_the_team_can_pay() {
+    let (log, pa) = recorded();
+    let mut config = WorldConfig::duel(1, pa, PlayerKind::Idle);
+    // No metal in stock: the extractor (53 M) is paid from the commander's 1.5 M/s alone.
+    config.start = braiin_sim::economy::Res::new(0.0, 1000.0);
+    let mut world = World::new(config).unwrap();
+    world.step();
+    let commander = world.commander(0).unwrap();
+    let mex = def(&world, "mex");
+    let start = world.map().start_positions[0];
+    let site = world.view(0).find_build_site(mex, start, 1000.0).unwrap();
+    world
+        .view(0)
+        .order(
+            commander,
+            Order::Build {
+                def: mex,
+                pos: site,
+                facing: 0,
+            },
+        )
+        .unwrap();
+    world.run_until(90 * FRAMES_PER_SECOND);
+    let (created, extractor) = log
+        .borrow()
+        .iter()
+        .find_map(|(f, e)| match e {
+            Event::UnitCreated {
+                unit,
+                builder: Some(_),
+            } => Some((*f, *unit)),
+            _ => None,
+        })
+        .unwrap();
+    let finished = frame_of(&log, &Event::UnitFinished { unit: extractor }).unwrap();
+    let seconds = (finished - created) as f32 / FRAMES_PER_SECOND as f32;
+    // 6 s at full speed; paid from 1.5 M/s it takes what the metal gathered while the commander
+    // walked there does not cover.
+    let gathered = 1.5 * created as f32 / FRAMES_PER_SECOND as f32;
+    let expected = (53.0 - gathered) / 1.5;
+    assert!(expected > 30.0);
+    assert!(
+        (seconds - expected).abs() < 0.1,
+        "took {seconds} s, expected {expected}"
+    );
+    let metal = world
+        .view(0)
+        .economy(braiin::game::Resource::Metal)
+        .unwrap();
+    assert!((metal.income - 3.5).abs() < 0.01);
+}

@@ -176,13 +176,20 @@ pub struct TeamSummary {
     pub controller: String,
     /// Units completed during the game by type name (the start commander not counted).
     pub units_built: BTreeMap<String, u32>,
+    /// Finished units alive at the end.
     pub units_alive: u32,
+    pub alive_by_kind: BTreeMap<String, u32>,
+    /// Finished units destroyed (nanoframes destroyed before completion are not counted, as in
+    /// the test game's statistics).
     pub units_lost: u32,
     pub lost_by_kind: BTreeMap<String, u32>,
     pub buildings_lost: u32,
+    /// Finished enemy units destroyed.
     pub enemies_killed: u32,
     pub enemy_buildings_destroyed: u32,
+    /// Damage of every hit on enemy units (unfinished ones included).
     pub damage_dealt: f64,
+    pub damage_taken: f64,
     pub metal_produced: f64,
     pub energy_produced: f64,
     pub commander_alive: bool,
@@ -259,13 +266,14 @@ impl fmt::Display for SimSummary {
             )?;
             writeln!(
                 f,
-                "  alive {}, lost {} ({} buildings), killed {} ({} buildings), damage dealt {:.0}",
+                "  alive {}, lost {} ({} buildings), killed {} ({} buildings), damage dealt {:.0}, taken {:.0}",
                 t.units_alive,
                 t.units_lost,
                 t.buildings_lost,
                 t.enemies_killed,
                 t.enemy_buildings_destroyed,
-                t.damage_dealt
+                t.damage_dealt,
+                t.damage_taken
             )?;
             writeln!(
                 f,
@@ -502,18 +510,26 @@ impl World {
             .iter()
             .zip(&self.players)
             .map(|(t, p)| {
-                let alive = self.state.live_units().filter(|u| u.team == t.id).count() as u32;
+                let mut alive_by_kind = BTreeMap::new();
+                for u in self.state.live_units() {
+                    if u.team == t.id && u.is_finished() {
+                        let name = self.state.unit_type(u.def).def.name.clone();
+                        *alive_by_kind.entry(name).or_insert(0u32) += 1;
+                    }
+                }
                 TeamSummary {
                     team: t.id,
                     controller: p.controller.name(),
                     units_built: t.stats.built.clone(),
-                    units_alive: alive,
+                    units_alive: alive_by_kind.values().sum(),
+                    alive_by_kind,
                     units_lost: t.stats.lost.values().sum(),
                     lost_by_kind: t.stats.lost.clone(),
                     buildings_lost: t.stats.buildings_lost,
                     enemies_killed: t.stats.kills,
                     enemy_buildings_destroyed: t.stats.buildings_killed,
                     damage_dealt: t.stats.damage_dealt,
+                    damage_taken: t.stats.damage_taken,
                     metal_produced: t.stats.produced.metal,
                     energy_produced: t.stats.produced.energy,
                     commander_alive: t.commander_alive,

@@ -94,6 +94,7 @@ pub struct TeamStats {
     pub kills: u32,
     pub buildings_killed: u32,
     pub damage_dealt: f64,
+    pub damage_taken: f64,
     pub produced: Res,
 }
 
@@ -1109,15 +1110,16 @@ impl State {
         for (attacker, victim, damage) in hits {
             let Some(v) = self.unit(victim) else { continue };
             let victim_team = v.team;
-            let dealt = damage.min((v.health + damage).max(0.0));
             let attacker_team = self.unit(attacker).map_or(-1, |a| a.team);
             let seen = self.visible_to(victim_team, attacker);
             if let Some(v) = self.unit_mut(victim) {
                 v.last_attacker = Some(attacker);
             }
+            // As the engine's statistics: the full damage of each hit.
             if attacker_team >= 0 {
-                self.teams[attacker_team as usize].stats.damage_dealt += dealt as f64;
+                self.teams[attacker_team as usize].stats.damage_dealt += damage as f64;
             }
+            self.teams[victim_team as usize].stats.damage_taken += damage as f64;
             self.push_event(
                 victim_team,
                 Event::UnitDamaged {
@@ -1190,12 +1192,19 @@ impl State {
             if self.teams[team].commander == Some(id) {
                 self.teams[team].commander_alive = false;
             }
-            *self.teams[team].stats.lost.entry(name).or_default() += 1;
-            if is_building {
-                self.teams[team].stats.buildings_lost += 1;
+            // Losses and kills count finished units only, as the test game's statistics do.
+            let finished = u.is_finished();
+            if finished {
+                *self.teams[team].stats.lost.entry(name).or_default() += 1;
+                if is_building {
+                    self.teams[team].stats.buildings_lost += 1;
+                }
             }
             let attacker = u.last_attacker;
-            if let Some(killer_team) = attacker.and_then(|a| self.unit(a)).map(|a| a.team as usize)
+            if let Some(killer_team) = attacker
+                .and_then(|a| self.unit(a))
+                .map(|a| a.team as usize)
+                .filter(|_| finished)
             {
                 self.teams[killer_team].stats.kills += 1;
                 if is_building {
