@@ -30,6 +30,11 @@ fn null_ais_play_to_the_time_limit_on_the_commanders_income() {
         // the commander alone makes 1.5 metal and 25 energy per second
         assert!((team.metal_produced - 180.0).abs() < 10.0, "{summary}");
         assert!((team.energy_produced - 3000.0).abs() < 100.0, "{summary}");
+        // 1000 of each at the start, 1000 of storage: full stores
+        assert_eq!(team.metal_storage, 1000.0, "{summary:?}");
+        assert_eq!(team.energy_storage, 1000.0, "{summary:?}");
+        assert!(team.metal_at_end > 990.0, "{summary:?}");
+        assert!(team.energy_at_end > 990.0, "{summary:?}");
     }
     assert_ne!(summary.teams[0].start, summary.teams[1].start);
     assert!(summary.infolog.contains("BRAIIN_MATCH_RESULT"));
@@ -42,9 +47,9 @@ fn null_ais_play_to_the_time_limit_on_the_commanders_income() {
 #[test]
 fn kaik_builds_a_lab_and_light_kbots_and_attacks() {
     engine_present();
-    // KAIK attacks once its group outweighs the commander (most matches by 10 game minutes, all by
-    // about 13 here), so give it 14
-    let summary = play(&MatchConfig::new(&["KAIK", "NullAI"], 14.0, 1)).expect("match");
+    // KAIK attacks once its group outweighs the commander; it won every observed match in 8 to 10
+    // game minutes, so 12 leave room
+    let summary = play(&MatchConfig::new(&["KAIK", "NullAI"], 12.0, 1)).expect("match");
     let kaik = &summary.teams[0];
     assert!(kaik.ai.starts_with("KAIK"));
     assert!(kaik.built_of("kbotlab") >= 1, "{summary}");
@@ -132,9 +137,15 @@ fn a_match_over_its_wall_clock_limit_is_stopped_and_reported() {
     config.timeout = Some(std::time::Duration::from_secs(3));
     let err = play(&config).unwrap_err();
     assert!(matches!(err, MatchError::Timeout { .. }), "{err}");
-    let log = err.infolog_path().expect("the engine ran").to_path_buf();
-    assert!(log.is_file());
-    let _ = std::fs::remove_dir_all(log.parent().unwrap());
+    // the write dir is kept for inspection (the engine may not have written its log yet)
+    let write_dir = err
+        .infolog_path()
+        .expect("the engine ran")
+        .parent()
+        .unwrap()
+        .to_path_buf();
+    assert!(write_dir.join("script.txt").is_file());
+    let _ = std::fs::remove_dir_all(write_dir);
 }
 
 #[test]

@@ -143,8 +143,8 @@ fn height_field(spec: &MapSpec, info: &MapInfo) -> Vec<f32> {
             (
                 rng.random_range(0.0..side),
                 rng.random_range(0.0..side),
-                rng.random_range(side * 0.05..side * 0.12),
-                rng.random_range(0.25..0.7f32),
+                rng.random_range(side * 0.08..side * 0.16),
+                rng.random_range(0.12..0.3f32),
             )
         })
         .collect();
@@ -152,7 +152,7 @@ fn height_field(spec: &MapSpec, info: &MapInfo) -> Vec<f32> {
         .start_positions
         .iter()
         .map(|&(x, z)| (x, z, 260.0))
-        .chain(info.metal_spots.iter().map(|&(x, z)| (x, z, 90.0)))
+        .chain(info.metal_spots.iter().map(|&(x, z)| (x, z, 60.0)))
         .collect();
     let base = 0.3;
     let mut out = Vec::with_capacity(n * n);
@@ -165,19 +165,24 @@ fn height_field(spec: &MapSpec, info: &MapInfo) -> Vec<f32> {
                     a * (-((x - hx).powi(2) + (z - hz).powi(2)) / (2.0 * r * r)).exp()
                 })
                 .sum();
-            // 0 at a flat area's centre, 1 at twice its radius and beyond
+            // 0 within a flat area's radius, rising to 1 over the next FLAT_EDGE elmos
             let keep = flats
                 .iter()
                 .map(|&(fx, fz, r)| {
-                    let d = ((x - fx).powi(2) + (z - fz).powi(2)).sqrt() / r;
-                    smoothstep((d - 1.0).clamp(0.0, 1.0))
+                    let d = ((x - fx).powi(2) + (z - fz).powi(2)).sqrt();
+                    smoothstep(((d - r) / FLAT_EDGE).clamp(0.0, 1.0))
                 })
                 .fold(1.0f32, f32::min);
-            out.push((base + relief.min(0.7) * keep).clamp(0.0, 1.0));
+            // soft cap where hills overlap, so slopes stay walkable (kbots climb 36 degrees)
+            let capped = 0.35 * (1.0 - (-3.0 * relief).exp());
+            out.push((base + capped * keep).clamp(0.0, 1.0));
         }
     }
     out
 }
+
+/// Width of the slope from a flat area up into the hills, in elmos.
+const FLAT_EDGE: f32 = 250.0;
 
 fn smoothstep(t: f32) -> f32 {
     t * t * (3.0 - 2.0 * t)
@@ -402,6 +407,48 @@ mod tests {
             }
         }
         assert!((total - SPOT_METAL_PER_SECOND).abs() < 0.2, "{total}");
+    }
+
+    /// Slope in degrees of every square, row by row.
+    fn slopes(spec: &MapSpec) -> Vec<f32> {
+        let info = layout(spec).unwrap();
+        let h = height_field(spec, &info);
+        let n = spec.size as usize + 1;
+        let elmos = |v: f32| MIN_HEIGHT + (MAX_HEIGHT - MIN_HEIGHT) * v;
+        let mut out = Vec::new();
+        for z in 0..n - 1 {
+            for x in 0..n - 1 {
+                let a = elmos(h[z * n + x]);
+                let dx = elmos(h[z * n + x + 1]) - a;
+                let dz = elmos(h[(z + 1) * n + x]) - a;
+                out.push((dx.hypot(dz) / SQUARE_SIZE).atan().to_degrees());
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn relief_is_gentle_enough_to_walk_and_build_on() {
+        for seed in 0..4 {
+            let spec = MapSpec { size: 256, seed };
+            let s = slopes(&spec);
+            let max = s.iter().copied().fold(0.0, f32::max);
+            let steep = s.iter().filter(|&&d| d > 15.0).count() as f32 / s.len() as f32;
+            assert!(max < 30.0, "seed {seed}: max slope {max}");
+            assert!(steep < 0.05, "seed {seed}: {steep} of the map steeper than buildings allow");
+            assert!(max > 3.0, "seed {seed}: the map has some relief");
+            // flat around the start positions, where bases go
+            let info = layout(&spec).unwrap();
+            let n = spec.size as usize;
+            for &(sx, sz) in &info.start_positions {
+                for (i, d) in s.iter().enumerate() {
+                    let (x, z) = ((i % n) as f32 * SQUARE_SIZE, (i / n) as f32 * SQUARE_SIZE);
+                    if (x - sx).hypot(z - sz) < 240.0 {
+                        assert!(*d < 5.0, "seed {seed}: slope {d} near start {sx},{sz}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

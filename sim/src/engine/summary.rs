@@ -43,6 +43,11 @@ pub struct TeamSummary {
     pub damage_taken: f64,
     pub metal_produced: f64,
     pub energy_produced: f64,
+    /// Metal and energy in store at the end, and the storage capacity.
+    pub metal_at_end: f64,
+    pub energy_at_end: f64,
+    pub metal_storage: f64,
+    pub energy_storage: f64,
     pub commander_alive: bool,
 }
 
@@ -118,6 +123,10 @@ struct RawTeam {
     damage_taken: f64,
     metal_produced: f64,
     energy_produced: f64,
+    metal: f64,
+    energy: f64,
+    metal_storage: f64,
+    energy_storage: f64,
     commander_alive: bool,
     start_x: f32,
     start_z: f32,
@@ -165,6 +174,10 @@ pub fn parse_result(infolog: &str, ais: &[String]) -> Result<Option<GameResult>,
             damage_taken: t.damage_taken,
             metal_produced: t.metal_produced,
             energy_produced: t.energy_produced,
+            metal_at_end: t.metal,
+            energy_at_end: t.energy,
+            metal_storage: t.metal_storage,
+            energy_storage: t.energy_storage,
             commander_alive: t.commander_alive,
         })
         .collect();
@@ -236,7 +249,7 @@ impl fmt::Display for MatchSummary {
 mod tests {
     use super::*;
 
-    const LINE: &str = r#"[t=00:00:09.1][f=0003600] BRAIIN_MATCH_RESULT {"frame":3600,"game_seconds":120,"reason":"victory","teams":[{"alive":{"commander":1,"mex":2},"alive_total":3,"ally_team":0,"built":{"mex":2},"commander_alive":true,"commander_spawned":true,"damage_dealt":3000.5,"damage_taken":0,"energy":900,"energy_produced":3000,"kills":1,"lost":0,"metal":100,"metal_produced":200.25,"start_x":300,"start_z":300,"team":0},{"alive":{},"alive_total":0,"ally_team":1,"built":{},"commander_alive":false,"commander_spawned":true,"damage_dealt":0,"damage_taken":3000.5,"energy":0,"energy_produced":10,"kills":0,"lost":1,"metal":0,"metal_produced":5,"start_x":1700,"start_z":1700,"team":1}],"winner_ally_team":0}"#;
+    const LINE: &str = r#"[t=00:00:09.1][f=0003600] BRAIIN_MATCH_RESULT {"frame":3600,"game_seconds":120,"reason":"victory","teams":[{"alive":{"commander":1,"mex":2},"alive_total":3,"ally_team":0,"built":{"mex":2},"commander_alive":true,"commander_spawned":true,"damage_dealt":3000.5,"damage_taken":0,"energy":900,"energy_produced":3000,"kills":1,"lost":0,"metal":100,"metal_produced":200.25,"metal_storage":1000,"energy_storage":1000,"start_x":300,"start_z":300,"team":0},{"alive":{},"alive_total":0,"ally_team":1,"built":{},"commander_alive":false,"commander_spawned":true,"damage_dealt":0,"damage_taken":3000.5,"energy":0,"energy_produced":10,"kills":0,"lost":1,"metal":0,"metal_produced":5,"metal_storage":1000,"energy_storage":1000,"start_x":1700,"start_z":1700,"team":1}],"winner_ally_team":0}"#;
 
     #[test]
     fn parses_the_result_line() {

@@ -193,6 +193,8 @@ local function endGame(winnerAllyTeam, reason)
       t.energy_produced = energyProduced or 0
       t.metal = metal or 0
       t.energy = energy or 0
+      t.metal_storage = metalStorage or 0
+      t.energy_storage = energyStorage or 0
       result.teams[#result.teams + 1] = t
     end
   end
@@ -237,17 +239,22 @@ function Initialize()
   for _, teamID in ipairs(Spring.GetTeamList()) do
     if teamID ~= GAIA then
       teamStats(teamID)
-      -- the engine gives no start resources; BA's usual 1000 of each, with room for them
-      Spring.SetTeamResource(teamID, "ms", 1000)
-      Spring.SetTeamResource(teamID, "es", 1000)
-      Spring.SetTeamResource(teamID, "m", 1000)
-      Spring.SetTeamResource(teamID, "e", 1000)
     end
   end
   Spring.Echo("BRAIIN_MATCH_RULES maxgameseconds=" .. maxGameSeconds)
 end
 
 function GameStart()
+  -- the engine gives no start resources, and resets what Initialize() would set: BA's usual
+  -- 1000 of each, with room for exactly that
+  for _, teamID in ipairs(Spring.GetTeamList()) do
+    if teamID ~= GAIA then
+      Spring.SetTeamResource(teamID, "ms", 1000)
+      Spring.SetTeamResource(teamID, "es", 1000)
+      Spring.SetTeamResource(teamID, "m", 1000)
+      Spring.SetTeamResource(teamID, "e", 1000)
+    end
+  end
   spawnCommanders()
 end
 

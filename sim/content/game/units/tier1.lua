@@ -29,7 +29,8 @@ local function building(def, size)
   def.yardmap = def.yardmap or string.rep("o", size * size)
   def.footprintx = size
   def.footprintz = size
-  def.maxslope = 15
+  -- steeper than any slope of the generated map: every free land site is buildable
+  def.maxslope = 30
   def.maxwaterdepth = 0
   def.sightdistance = def.sightdistance or 250
   def.category = def.category or "ALL NOTAIR NOTSUB NOTSHIP NOWEAPON SURFACE"
