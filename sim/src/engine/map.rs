@@ -435,7 +435,10 @@ mod tests {
             let max = s.iter().copied().fold(0.0, f32::max);
             let steep = s.iter().filter(|&&d| d > 15.0).count() as f32 / s.len() as f32;
             assert!(max < 30.0, "seed {seed}: max slope {max}");
-            assert!(steep < 0.05, "seed {seed}: {steep} of the map steeper than buildings allow");
+            assert!(
+                steep < 0.05,
+                "seed {seed}: {steep} of the map steeper than 15 degrees"
+            );
             assert!(max > 3.0, "seed {seed}: the map has some relief");
             // flat around the start positions, where bases go
             let info = layout(&spec).unwrap();
