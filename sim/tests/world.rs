@@ -87,8 +87,23 @@ fn start_events_come_in_engine_order() {
             },
             Event::UnitFinished { unit: commander },
             Event::Update { frame: 0 },
-            Event::UnitIdle { unit: commander },
+            // No UnitIdle: the engine reports idle when a command finishes, not at the start.
             Event::Update { frame: 1 },
+        ]
+    );
+    // Stop is a command that finishes at once: then the commander is idle.
+    world.view(0).order(commander, Order::Stop).unwrap();
+    world.step();
+    let events: Vec<Event> = log.borrow()[5..].iter().map(|(_, e)| e.clone()).collect();
+    assert_eq!(
+        events,
+        vec![
+            Event::CommandFinished {
+                unit: commander,
+                command_id: 0
+            },
+            Event::UnitIdle { unit: commander },
+            Event::Update { frame: 2 },
         ]
     );
 }
@@ -248,8 +263,8 @@ fn factory_builds_units_that_walk_out_and_report_idle() {
             .iter()
             .filter(|(_, e)| *e == Event::UnitIdle { unit: lab })
             .count(),
-        2,
-        "idle after placing and after its queue ran out"
+        1,
+        "idle once its queue ran out"
     );
 }
 

@@ -277,6 +277,7 @@ impl Controller for ScriptedOpponent {
                 };
                 if d.is_commander && self.commander.is_none() {
                     self.commander = Some(unit);
+                    self.next_build(game);
                 } else if Some(def) == self.factory {
                     self.factories.insert(unit);
                     if let Some(fighter) = self.fighter {

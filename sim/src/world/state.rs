@@ -55,8 +55,9 @@ pub struct Unit {
     pub progress: f32,
     /// Orders, the current one first.
     pub queue: VecDeque<Order>,
-    /// UnitIdle was sent since the queue last emptied.
-    pub idle_reported: bool,
+    /// The queue ran out this frame: UnitIdle is due (the engine reports idle only when a command
+    /// finishes and leaves the queue empty, never for a unit that has had no orders).
+    pub idle_due: bool,
     /// Seconds until each weapon may fire again.
     pub reloads: Vec<f32>,
     /// The nanoframe this builder or factory works on for its current order.
@@ -294,7 +295,7 @@ impl State {
             },
             progress,
             queue: VecDeque::new(),
-            idle_reported: false,
+            idle_due: false,
             reloads: vec![0.0; weapons],
             working_on: None,
             patrol_from: None,
@@ -536,11 +537,13 @@ impl State {
             .unit(id)
             .is_some_and(|u| self.unit_type(u.def).is_factory());
         let Some(u) = self.unit_mut(id) else { return };
-        u.idle_reported = false;
+        u.idle_due = false;
         u.anchor = None;
         match order {
+            // Stop is a command of its own: it finishes at once (CommandFinished, then idle).
             Order::Stop => {
                 u.queue.clear();
+                u.queue.push_back(Order::Stop);
                 u.working_on = None;
                 u.patrol_from = None;
             }
@@ -648,6 +651,7 @@ impl State {
             Some(u) => {
                 u.queue.pop_front();
                 u.working_on = None;
+                u.idle_due = u.queue.is_empty();
                 u.team
             }
             None => return,
@@ -1049,8 +1053,10 @@ impl State {
             ));
             if let Some(u) = self.unit_mut(id) {
                 u.pos = exit;
-                if let Some(order) = rally {
-                    u.queue.push_back(order);
+                match rally {
+                    Some(order) => u.queue.push_back(order),
+                    // It has walked out of the factory: that command finished, nothing follows.
+                    None => u.idle_due = true,
                 }
             }
         }
@@ -1289,18 +1295,16 @@ impl State {
         for i in 0..self.live.len() {
             let id = self.live[i];
             let Some(u) = self.unit(id) else { continue };
-            if u.idle_reported || !u.is_finished() || !u.queue.is_empty() {
+            if !u.idle_due {
                 continue;
             }
-            let ty = self.unit_type(u.def);
-            if ty.is_building() && !ty.def.is_builder {
-                continue;
-            }
-            let team = u.team;
+            let (team, idle) = (u.team, u.queue.is_empty());
             if let Some(u) = self.unit_mut(id) {
-                u.idle_reported = true;
+                u.idle_due = false;
             }
-            self.push_event(team, Event::UnitIdle { unit: id });
+            if idle {
+                self.push_event(team, Event::UnitIdle { unit: id });
+            }
         }
     }
 
