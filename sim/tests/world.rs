@@ -584,3 +584,54 @@ fn construction_slows_to_what_the_team_can_pay() {
         .unwrap();
     assert!((metal.income - 3.5).abs() < 0.01);
 }
+
+#[test]
+fn a_unit_ordered_while_built_carries_the_order_out_after_finishing() {
+    let (mut world, log, _) = recorded_world();
+    world.step();
+    let kbot_def = def(&world, "lightkbot");
+    let lab = place_near_start(&mut world, 0, "kbotlab");
+    let lab_pos = world.unit(lab).unwrap().pos;
+    world
+        .view(0)
+        .order(
+            lab,
+            Order::Build {
+                def: kbot_def,
+                pos: lab_pos,
+                facing: 0,
+            },
+        )
+        .unwrap();
+    world.run_until(world.frame() + 30);
+    let kbot = log
+        .borrow()
+        .iter()
+        .find_map(|(_, e)| match e {
+            Event::UnitCreated {
+                unit,
+                builder: Some(b),
+            } if *b == lab => Some(*unit),
+            _ => None,
+        })
+        .expect("the lab started a kbot");
+    assert!(!world.unit(kbot).unwrap().is_finished());
+    let goal = toward_centre(&world, lab_pos, 300.0);
+    world.view(0).order(kbot, Order::Move(goal)).unwrap();
+    world.run_until(world.frame() + 30 * FRAMES_PER_SECOND);
+    assert!(world.unit(kbot).unwrap().pos.distance_2d(goal) < 1.0);
+    let finished = frame_of(&log, &Event::UnitFinished { unit: kbot }).unwrap();
+    let moved = frame_of(
+        &log,
+        &Event::CommandFinished {
+            unit: kbot,
+            command_id: braiin_sim::world::command_id::MOVE,
+        },
+    )
+    .unwrap();
+    let idle = frame_of(&log, &Event::UnitIdle { unit: kbot }).unwrap();
+    assert!(
+        finished < moved && moved == idle,
+        "{finished} {moved} {idle}"
+    );
+}

@@ -23,8 +23,6 @@ pub mod command_id {
     pub const REPAIR: i32 = 40;
 }
 
-/// How close a unit must come to a move goal to have arrived, in elmos.
-const ARRIVAL: f32 = 8.0;
 /// How far beyond its weapon's reach an idle or fighting unit goes after an enemy it sees.
 const ENGAGE_MARGIN: f32 = 150.0;
 /// How far an idle unit strays from where it stopped to fight.
@@ -451,11 +449,7 @@ impl State {
             .filter(|u| u.team == team)
             .ok_or(GameError::UnknownUnit(id))?;
         let ty = self.unit_type(unit.def);
-        if !unit.is_finished() {
-            return Err(GameError::OrderRefused(format!(
-                "unit {id} is still being built"
-            )));
-        }
+        // Units under construction take orders too (as in the engine); they start once finished.
         let refuse = |why: String| Err(GameError::OrderRefused(why));
         match order {
             Order::Stop => Ok(()),
@@ -711,7 +705,7 @@ impl State {
             }
             Some(Order::Stop) => self.finish_command(id, command_id::STOP),
             Some(Order::Move(goal)) => {
-                if self.move_towards(id, goal, 0.0) || pos.distance_2d(goal) <= ARRIVAL {
+                if self.move_towards(id, goal, 0.0) {
                     self.finish_command(id, command_id::MOVE);
                 }
             }
@@ -1054,6 +1048,8 @@ impl State {
             if let Some(u) = self.unit_mut(id) {
                 u.pos = exit;
                 match rally {
+                    // Orders given while it was built come first.
+                    _ if !u.queue.is_empty() => {}
                     Some(order) => u.queue.push_back(order),
                     // It has walked out of the factory: that command finished, nothing follows.
                     None => u.idle_due = true,
