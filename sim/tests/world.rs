@@ -635,3 +635,132 @@ fn a_unit_ordered_while_built_carries_the_order_out_after_finishing() {
         "{finished} {moved} {idle}"
     );
 }
+
+#[test]
+fn an_attack_order_walks_into_reach_and_ends_with_the_target() {
+    let (mut world, log0, log1) = recorded_world();
+    world.step();
+    let kbot_def = def(&world, "lightkbot");
+    let kbot_type = world.unit_types().get(kbot_def).unwrap().def.clone();
+    let centre = Pos::new(world.map().width / 2.0, 0.0, world.map().height / 2.0);
+    let solar = world.place_unit(1, def(&world, "solar"), centre).unwrap();
+    let solar_health = world.unit(solar).unwrap().max_health;
+    // In sight (400) but out of reach (180) and beyond what an idle kbot engages by itself (330).
+    let kbot = world
+        .place_unit(0, kbot_def, shifted(centre, -360.0, 0.0))
+        .unwrap();
+    world.step();
+    assert!(world.view(0).unit(solar).is_some());
+    world.run_until(world.frame() + 60);
+    assert_eq!(
+        world.unit(solar).unwrap().health,
+        solar_health,
+        "idle kbots hold"
+    );
+    world.view(0).order(kbot, Order::Attack(solar)).unwrap();
+    let ordered = world.frame();
+    world.run_until(ordered + 40 * FRAMES_PER_SECOND);
+    // The solar collector sees 250 elmos: its team sees who kills it.
+    let destroyed = frame_of(
+        &log1,
+        &Event::UnitDestroyed {
+            unit: solar,
+            attacker: Some(kbot),
+        },
+    )
+    .expect("the solar collector died");
+    let weapon = &kbot_type.weapons[0];
+    let walk = (360.0 - weapon.range * 0.9) / kbot_type.speed;
+    let shots = (solar_health / weapon.damage).ceil();
+    let expected = walk + (shots - 1.0) * weapon.reload_time;
+    let took = (destroyed - ordered) as f32 / FRAMES_PER_SECOND as f32;
+    assert!(
+        (took - expected).abs() < 0.2,
+        "took {took} s, expected {expected}"
+    );
+    assert_eq!(
+        frame_of(
+            &log0,
+            &Event::CommandFinished {
+                unit: kbot,
+                command_id: braiin_sim::world::command_id::ATTACK
+            }
+        ),
+        Some(destroyed + 1)
+    );
+    assert!(frame_of(&log0, &Event::UnitIdle { unit: kbot }).is_some());
+    let summary = world.summary();
+    assert_eq!(summary.teams[0].enemy_buildings_destroyed, 1);
+    assert_eq!(summary.teams[1].buildings_lost, 1);
+}
+
+#[test]
+fn builders_assisting_one_site_add_their_build_power() {
+    let lab_time = |assist: bool| {
+        let (mut world, log, _) = recorded_world();
+        world.step();
+        let commander = world.commander(0).unwrap();
+        let lab = def(&world, "kbotlab");
+        let start = world.map().start_positions[0];
+        let site = world.view(0).find_build_site(lab, start, 600.0).unwrap();
+        let helper = world
+            .place_unit(0, def(&world, "conkbot"), shifted(site, 0.0, 40.0))
+            .unwrap();
+        world
+            .view(0)
+            .order(
+                commander,
+                Order::Build {
+                    def: lab,
+                    pos: site,
+                    facing: 0,
+                },
+            )
+            .unwrap();
+        if assist {
+            // The same build order on the same site joins the construction.
+            world
+                .view(0)
+                .order(
+                    helper,
+                    Order::Build {
+                        def: lab,
+                        pos: site,
+                        facing: 0,
+                    },
+                )
+                .unwrap();
+        }
+        world.run_until(60 * FRAMES_PER_SECOND);
+        let created = log
+            .borrow()
+            .iter()
+            .filter_map(|(f, e)| match e {
+                Event::UnitCreated {
+                    unit,
+                    builder: Some(_),
+                } => Some((*f, *unit)),
+                _ => None,
+            })
+            .collect::<Vec<_>>();
+        assert_eq!(created.len(), 1, "one lab, however many builders");
+        let (start_frame, unit) = created[0];
+        let finished = frame_of(&log, &Event::UnitFinished { unit }).unwrap();
+        if assist {
+            assert!(log.borrow().iter().any(|(_, e)| *e
+                == Event::CommandFinished {
+                    unit: helper,
+                    command_id: -lab.0
+                }));
+        }
+        (finished - start_frame) as f32 / FRAMES_PER_SECOND as f32
+    };
+    let alone = lab_time(false);
+    let together = lab_time(true);
+    // 6500 work units: 300/s alone, 380/s with the construction kbot's 80.
+    assert!((alone - 6500.0 / 300.0).abs() < 0.1, "alone {alone} s");
+    assert!(
+        (together - 6500.0 / 380.0).abs() < 0.1,
+        "together {together} s"
+    );
+}
