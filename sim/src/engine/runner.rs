@@ -350,12 +350,24 @@ pub fn relevant_lines(infolog: &str) -> String {
             picked.push(l);
         }
     }
-    picked.join("\n")
+    // stack traces have very long lines; the start says enough
+    picked
+        .iter()
+        .map(|l| match l.char_indices().nth(MAX_LINE_CHARS) {
+            Some((cut, _)) => format!("{}...", &l[..cut]),
+            None => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
+const MAX_LINE_CHARS: usize = 240;
+
 /// Engine messages that mean a Skirmish AI is not playing: it was not found, its library did not
-/// load, its INIT failed (the engine then removes it), or it was removed from its team.
-const AI_FAILURE_MARKERS: [&str; 7] = [
+/// load, its INIT failed (the engine then removes it), it was removed from its team, or it crashed
+/// the engine (the crash handler names the AI).
+const AI_FAILURE_MARKERS: [&str; 8] = [
+    "This stacktrace indicates a problem with a skirmish AI",
     "handling EVENT_INIT",
     "Failed to initialize an AI for team",
     "has no handleEvent function",
@@ -520,10 +532,12 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
             lines: lines(),
         });
     };
-    if status.code() == Some(AI_CRASH_EXIT_CODE) {
+    let failures = ai_failures(&infolog);
+    if status.code() == Some(AI_CRASH_EXIT_CODE) || !failures.is_empty() {
+        // a crashed or removed AI: whatever the game did next says nothing about the AI
         return Err(MatchError::AiFailed {
             infolog: infolog_path,
-            lines: lines(),
+            lines: format!("{}\n...\n{}", failures.join("\n"), lines()),
         });
     }
     if !status.success() {
@@ -537,14 +551,6 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
         .iter()
         .map(|a| format!("{} {}", a.short_name, a.version))
         .collect();
-    let failures = ai_failures(&infolog);
-    if !failures.is_empty() {
-        // the game went on without the AI, so its result says nothing about the AI
-        return Err(MatchError::AiFailed {
-            infolog: infolog_path,
-            lines: format!("{}\n...\n{}", failures.join("\n"), lines()),
-        });
-    }
     let rules_failures = rules_errors(&infolog);
     if !rules_failures.is_empty() {
         return Err(MatchError::RulesFailed {
@@ -633,6 +639,10 @@ mod tests {
             "an AI's own error message is not a failure"
         );
         assert!(relevant_lines(log).contains("being removed"));
+        let crash = "[f=0012961] [CrashHandler] Error: This stacktrace indicates a problem with a skirmish AI.";
+        assert_eq!(ai_failures(crash).len(), 1);
+        let long = format!("[f=1] Error: {}", "x".repeat(1000));
+        assert!(relevant_lines(&long).len() < 300);
     }
 
     #[test]
