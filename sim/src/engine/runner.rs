@@ -140,7 +140,11 @@ pub enum MatchError {
     },
     #[error("the engine {0} was not found (install the Debian package `spring`, or set BRAIIN_SPRING_HEADLESS)")]
     EngineMissing(PathBuf),
-    #[error("Skirmish AI {name} (version {version}) is not installed in any of: {searched}")]
+    #[error(
+        "Skirmish AI {name} (version {version}) is not installed in any of: {searched} \
+         (an AI lives in <data dir>/AI/Skirmish/<name>/<version>/; pass its data dir with --data-dir; \
+         `cargo xtask install` installs BrAIIn into ~/.spring)"
+    )]
     AiNotFound {
         name: String,
         version: String,
@@ -267,6 +271,7 @@ fn resolve_ai(spec: &AiSpec, dirs: &[PathBuf]) -> Result<InstalledAi, MatchError
             version: spec.version.clone().unwrap_or_else(|| "any".into()),
             searched: dirs
                 .iter()
+                .filter(|d| d.is_dir())
                 .map(|d| d.join("AI/Skirmish").display().to_string())
                 .collect::<Vec<_>>()
                 .join(", "),
