@@ -29,7 +29,7 @@ pub const STANDARD_EXTRACTION: f32 = 0.001;
 /// Why a map cannot be made.
 #[derive(Debug, thiserror::Error)]
 pub enum MapError {
-    #[error("{0}")]
+    #[error(transparent)]
     Layout(#[from] std::io::Error),
     #[error("{teams} teams but the map has {starts} start positions")]
     TooManyTeams { teams: usize, starts: usize },

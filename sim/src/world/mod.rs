@@ -569,7 +569,7 @@ pub struct SimulateArgs {
     /// Time limit in game minutes.
     #[arg(long, default_value_t = 20.0)]
     pub minutes: f64,
-    /// Seed of the map's metal spots.
+    /// Chooses the start positions (as `braiin match --seed`); the same seed plays the same game.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Who plays team 0.
