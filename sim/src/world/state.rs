@@ -74,6 +74,8 @@ pub struct Unit {
     pub work_this_frame: f32,
     /// Last unit that damaged this one.
     pub last_attacker: Option<UnitId>,
+    /// Its team (kept, since the attacker may die first).
+    pub last_attacker_team: Option<i32>,
     /// Idle: where the unit stopped, which it does not stray far from.
     pub anchor: Option<Pos>,
 }
@@ -303,6 +305,7 @@ impl State {
             activity: None,
             work_this_frame: 0.0,
             last_attacker: None,
+            last_attacker_team: None,
             anchor: None,
         };
         if is_building {
@@ -1116,6 +1119,7 @@ impl State {
             let seen = self.visible_to(victim_team, attacker);
             if let Some(v) = self.unit_mut(victim) {
                 v.last_attacker = Some(attacker);
+                v.last_attacker_team = (attacker_team >= 0).then_some(attacker_team);
             }
             // As the engine's statistics: the full damage of each hit.
             if attacker_team >= 0 {
@@ -1203,11 +1207,8 @@ impl State {
                 }
             }
             let attacker = u.last_attacker;
-            if let Some(killer_team) = attacker
-                .and_then(|a| self.unit(a))
-                .map(|a| a.team as usize)
-                .filter(|_| finished)
-            {
+            let killer_team = u.last_attacker_team;
+            if let Some(killer_team) = killer_team.map(|t| t as usize).filter(|_| finished) {
                 self.teams[killer_team].stats.kills += 1;
                 if is_building {
                     self.teams[killer_team].stats.buildings_killed += 1;
@@ -1221,13 +1222,14 @@ impl State {
                     attacker: if seen { attacker } else { None },
                 },
             );
+            // Teams that saw it die hear of it; the killer's id only if it was theirs (as the engine).
             for t in 0..self.teams.len() as i32 {
                 if t != u.team && u.seen_by & bit(t) != 0 {
                     self.push_event(
                         t,
                         Event::EnemyDestroyed {
                             enemy: id,
-                            attacker,
+                            attacker: attacker.filter(|_| killer_team == Some(t)),
                         },
                     );
                 }
