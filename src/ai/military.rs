@@ -7,7 +7,7 @@
 //! threatened), and helps defend when we are the stronger side there.
 
 use super::catalog::Role;
-use super::threat::{ThreatLevel, ThreatMap};
+use super::threat::{compare_threat, Side, ThreatLevel, ThreatMap};
 use super::world::World;
 use crate::game::{Event, Game, Order, Pos, UnitDefId, UnitId};
 
@@ -49,6 +49,12 @@ impl TargetSelector for NearestValuable {
         units: &[UnitId],
         at: Pos,
     ) -> Option<Target> {
+        // What-if queries need units the map knows (armed and finished).
+        let units: Vec<UnitId> = units
+            .iter()
+            .copied()
+            .filter(|&u| threat.contains(u))
+            .collect();
         let best = world
             .enemies
             .iter()
@@ -61,10 +67,7 @@ impl TargetSelector for NearestValuable {
                     Some((_, Some(d))) if !d.can_move => 3.0,
                     _ => 1.0,
                 };
-                let level = threat
-                    .with_group_at(units, e.pos)
-                    .map(|w| w.compare(e.pos))
-                    .unwrap_or_else(|_| threat.compare(e.pos));
+                let level = group_level(world, threat, &units, e.pos);
                 if level == ThreatLevel::Inferior {
                     return None;
                 }
@@ -228,7 +231,7 @@ impl Military {
             };
             match g.mode {
                 Mode::Attacking => {
-                    if threat.compare(centre) == ThreatLevel::Inferior {
+                    if group_level(world, threat, &g.units, centre) == ThreatLevel::Inferior {
                         g.mode = Mode::Retreating;
                         if let Some(t) = g.target.take() {
                             self.selector.attack_ended(&t, false);
@@ -342,6 +345,20 @@ fn flee_point(world: &World, from: Pos) -> Pos {
     let x = (base.x + dx / len * reach).clamp(64.0, (world.map.width - 64.0).max(64.0));
     let z = (base.z + dz / len * reach).clamp(64.0, (world.map.height - 64.0).max(64.0));
     Pos::new(x, base.y, z)
+}
+
+/// How a group would fare at `pos`: its units' damage per second (from their types, wherever they
+/// stand now) plus what of ours the map shows there, against the enemy threat the map shows there.
+/// Units of the group already near `pos` count twice, which errs on the side of attacking.
+pub fn group_level(world: &World, threat: &ThreatMap, units: &[UnitId], pos: Pos) -> ThreatLevel {
+    let group: f32 = units
+        .iter()
+        .filter_map(|u| world.own.get(u))
+        .filter_map(|u| world.catalog.def(u.def))
+        .map(|d| d.dps())
+        .sum();
+    let own = group + threat.read(Side::Own, pos);
+    compare_threat(own, threat.read(Side::Enemy, pos), threat.config())
 }
 
 /// The mean position of the units the host still shows.

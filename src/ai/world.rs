@@ -168,7 +168,7 @@ impl World {
     }
 
     fn see_enemy(&mut self, game: &dyn Game, enemy: UnitId) {
-        let Some(info) = game.unit(enemy) else {
+        let Some(info) = game.unit(enemy).filter(|u| has_position(u.pos)) else {
             return;
         };
         let known_def = self.enemies.get(&enemy).and_then(|e| e.def);
@@ -186,7 +186,11 @@ impl World {
     /// Re-read the positions of visible enemies; forget those unseen for long (they moved on, or
     /// buildings we will see again when we come back).
     pub fn refresh_enemies(&mut self, game: &dyn Game) {
-        for info in game.enemy_units() {
+        for info in game
+            .enemy_units()
+            .into_iter()
+            .filter(|u| has_position(u.pos))
+        {
             let known_def = self.enemies.get(&info.id).and_then(|e| e.def);
             self.enemies.insert(
                 info.id,
@@ -271,6 +275,12 @@ impl World {
             })
             .collect()
     }
+}
+
+/// Whether the host gave a real position: the engine reports (0, 0, 0) for enemies whose position it
+/// does not reveal, and a target in the map's corner would lead groups astray.
+fn has_position(pos: Pos) -> bool {
+    pos.x.is_finite() && pos.z.is_finite() && !(pos.x == 0.0 && pos.y == 0.0 && pos.z == 0.0)
 }
 
 /// An extractor closer than this to a spot's centre takes the spot.
