@@ -107,13 +107,108 @@ fn speed_at(a: &Activity, ratio: Res) -> f64 {
     f
 }
 
-/// The speed limit the `other` resource puts on an activity (1 if it does not use it).
-fn cap_of(a: &Activity, other: Resource, ratio: Res) -> f64 {
-    if a.uses(other) {
-        ratio.get(other)
-    } else {
-        1.0
+/// A running activity's rates, for the shortage solver.
+#[derive(Clone, Copy, Debug, Default)]
+struct Row {
+    demand: Res,
+    output: Res,
+}
+
+impl Row {
+    fn speed(&self, ratio: Res) -> f64 {
+        let mut f: f64 = 1.0;
+        if self.demand.metal > 0.0 {
+            f = f.min(ratio.metal);
+        }
+        if self.demand.energy > 0.0 {
+            f = f.min(ratio.energy);
+        }
+        f
     }
+}
+
+/// The shortage ratios of the empty resources (`empty`: metal, energy). Each empty resource's ratio is
+/// the largest at which its consumers' draw (each also capped by the other resource's ratio if it
+/// uses both) can be paid from income, so the stock stays at exactly 0 until the next event. The two
+/// depend on each other (an extractor's metal needs energy), so they are solved in turn until they
+/// settle.
+fn shortage_ratios(rows: &[Row], base: Res, empty: (bool, bool)) -> Res {
+    let mut ratio = Res::new(1.0, 1.0);
+    for _ in 0..8 {
+        let prev = ratio;
+        if empty.1 {
+            ratio.energy = solve_ratio(rows, base, Resource::Energy, ratio);
+        }
+        if empty.0 {
+            ratio.metal = solve_ratio(rows, base, Resource::Metal, ratio);
+        }
+        // With one empty resource and no activity making what it uses, one pass is exact.
+        let settled =
+            (ratio.metal - prev.metal).abs() < 1e-12 && (ratio.energy - prev.energy).abs() < 1e-12;
+        let self_fed = rows.iter().any(|r| {
+            (empty.0 && r.output.metal > 0.0 && r.demand.metal > 0.0)
+                || (empty.1 && r.output.energy > 0.0 && r.demand.energy > 0.0)
+        });
+        let simple = empty.0 != empty.1 && !self_fed;
+        if settled || simple {
+            break;
+        }
+    }
+    ratio
+}
+
+/// The shortage ratio of empty resource `r` given the current ratios of both.
+fn solve_ratio(rows: &[Row], base: Res, r: Resource, ratio: Res) -> f64 {
+    let other = match r {
+        Resource::Metal => Resource::Energy,
+        Resource::Energy => Resource::Metal,
+    };
+    let cap = |row: &Row| {
+        if row.demand.get(other) > 0.0 {
+            ratio.get(other)
+        } else {
+            1.0
+        }
+    };
+    let mut income = base.get(r);
+    let (mut full, mut total) = (0.0, 0.0);
+    for row in rows {
+        income += row.output.get(r) * row.speed(ratio);
+        let d = row.demand.get(r);
+        if d > 0.0 {
+            full += d * cap(row);
+            total += d;
+        }
+    }
+    if full <= income {
+        return 1.0;
+    }
+    // f(rho) = sum of demand * min(rho, cap) is increasing, piecewise linear and at most rho * total,
+    // so its root is at least income / total. Starting there, each step fixes the consumers already
+    // held back by their cap; that set only grows, and once it stops changing the step repeats.
+    let mut rho = (income / total).clamp(0.0, 1.0);
+    for _ in 0..=rows.len() {
+        let (mut fixed, mut free) = (0.0, 0.0);
+        for row in rows.iter().filter(|row| row.demand.get(r) > 0.0) {
+            let c = cap(row);
+            let d = row.demand.get(r);
+            if c < rho {
+                fixed += d * c;
+            } else {
+                free += d;
+            }
+        }
+        let next = if free > 0.0 {
+            ((income - fixed) / free).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        if (next - rho).abs() <= 1e-15 {
+            return next;
+        }
+        rho = next;
+    }
+    rho
 }
 
 impl Activity {
@@ -328,26 +423,31 @@ impl Economy {
     /// [`Economy::flows`] into a reused buffer.
     pub fn flows_into(&self, out: &mut Flows) {
         let mut ratio = Res::new(1.0, 1.0);
-        let (empty_m, empty_e) = (self.metal.current <= 0.0, self.energy.current <= 0.0);
-        if empty_m || empty_e {
-            // Each empty resource's ratio is the largest that its consumers' draw (each also capped by
-            // the other resource's ratio if it uses both) can be paid from income: the stock then stays
-            // at exactly 0 until the next event. The two ratios depend on each other (an extractor's
-            // metal needs energy), so solve them in turn until they settle.
-            for _ in 0..8 {
-                let prev = ratio;
-                if empty_e {
-                    ratio.energy = self.solve_ratio(Resource::Energy, ratio);
-                }
-                if empty_m {
-                    ratio.metal = self.solve_ratio(Resource::Metal, ratio);
-                }
-                if (ratio.metal - prev.metal).abs() < 1e-15
-                    && (ratio.energy - prev.energy).abs() < 1e-15
-                {
+        let empty = (self.metal.current <= 0.0, self.energy.current <= 0.0);
+        if empty.0 || empty.1 {
+            // The running activities' rates, gathered once (on the stack for the usual handful).
+            let rows = self
+                .activities
+                .iter()
+                .filter(|a| !a.is_done())
+                .map(|a| Row {
+                    demand: a.demand,
+                    output: a.output,
+                });
+            let mut buf = [Row::default(); 32];
+            let mut k = 0;
+            for r in rows.clone() {
+                if k == buf.len() {
                     break;
                 }
+                buf[k] = r;
+                k += 1;
             }
+            ratio = if k < buf.len() {
+                shortage_ratios(&buf[..k], self.income, empty)
+            } else {
+                shortage_ratios(&rows.collect::<Vec<_>>(), self.income, empty)
+            };
         }
         out.speed.clear();
         let mut income = self.income;
@@ -361,50 +461,6 @@ impl Economy {
         out.income = income;
         out.usage = usage;
         out.ratio = ratio;
-    }
-
-    /// The shortage ratio of empty resource `r` given the current ratios of both.
-    fn solve_ratio(&self, r: Resource, ratio: Res) -> f64 {
-        let other = match r {
-            Resource::Metal => Resource::Energy,
-            Resource::Energy => Resource::Metal,
-        };
-        let mut income = self.income.get(r);
-        let mut full = 0.0;
-        for a in &self.activities {
-            income += a.output.get(r) * speed_at(a, ratio);
-            if a.uses(r) {
-                full += a.demand.get(r) * cap_of(a, other, ratio);
-            }
-        }
-        if full <= income {
-            return 1.0;
-        }
-        // f(rho) = sum of demand * min(rho, cap) is increasing and piecewise linear; starting below
-        // its root, each step fixes the consumers already held back by their cap.
-        let mut rho = (income / full).clamp(0.0, 1.0);
-        for _ in 0..=self.activities.len() {
-            let (mut fixed, mut free) = (0.0, 0.0);
-            for a in self.activities.iter().filter(|a| a.uses(r)) {
-                let cap = cap_of(a, other, ratio);
-                let d = a.demand.get(r);
-                if cap < rho {
-                    fixed += d * cap;
-                } else {
-                    free += d;
-                }
-            }
-            let next = if free > 0.0 {
-                ((income - fixed) / free).clamp(0.0, 1.0)
-            } else {
-                1.0
-            };
-            if (next - rho).abs() < 1e-15 {
-                return next;
-            }
-            rho = next;
-        }
-        rho
     }
 
     /// Time from now to the next event and what it is; `None` if nothing will ever change.

@@ -140,7 +140,7 @@ where
         ))
         .map_err(err)?
         .label(s.name.clone())
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
     }
     for l in chart.lines.iter().filter(|l| l.y.is_finite()) {
         let style = BLACK.stroke_width(1);

@@ -5,7 +5,7 @@
 //! output and, for labs, their unit production), so an episode costs a handful of activities whatever
 //! the number of buildings.
 
-use crate::economy::{Activity, ActivityId, Economy, Res};
+use crate::economy::{Activity, ActivityId, Economy, Flows, Res};
 use crate::scenario::{Build, Scenario};
 
 /// What one builder is doing.
@@ -60,6 +60,7 @@ pub struct BaseSim<'s> {
     jobs: Vec<Option<Job>>,
     started: Vec<f64>,
     done: Vec<ActivityId>,
+    flows: Flows,
 }
 
 impl<'s> BaseSim<'s> {
@@ -76,6 +77,7 @@ impl<'s> BaseSim<'s> {
             jobs: vec![None; builders],
             started: vec![0.0; builders],
             done: Vec::with_capacity(8),
+            flows: Flows::default(),
         }
     }
 
@@ -156,9 +158,9 @@ impl<'s> BaseSim<'s> {
     }
 
     /// Stock and gain (income − usage) now.
-    pub fn stock_and_gain(&self) -> (Res, Res) {
-        let f = self.economy.flows();
-        (self.economy.current(), f.net())
+    pub fn stock_and_gain(&mut self) -> (Res, Res) {
+        self.economy.flows_into(&mut self.flows);
+        (self.economy.current(), self.flows.net())
     }
 
     /// Jump to the moment the next construction finishes; every construction finishing at that instant
@@ -252,7 +254,6 @@ impl<'s> BaseSim<'s> {
     /// a hair short (or exactly done without its own event), so finish everything within a
     /// nanosecond of now.
     fn finish_twins(&mut self) {
-        let flows = self.economy.flows();
         for job in &self.jobs {
             let Some(Job::Construct { activity, .. }) = job else {
                 continue;
@@ -260,18 +261,12 @@ impl<'s> BaseSim<'s> {
             if self.done.contains(activity) {
                 continue;
             }
-            let Some(i) = self
+            // Within 1e-10 of done: at most a few nanoseconds of work at any build rate.
+            if self
                 .economy
-                .activities()
-                .position(|(id, _)| id == *activity)
-            else {
-                continue;
-            };
-            let Some(a) = self.economy.activity(*activity) else {
-                continue;
-            };
-            let rate = a.work_rate * flows.speed[i];
-            if a.is_done() || (rate > 0.0 && (1.0 - a.progress) / rate < 1e-9) {
+                .activity(*activity)
+                .is_some_and(|a| a.is_done() || a.progress > 1.0 - 1e-10)
+            {
                 self.done.push(*activity);
             }
         }

@@ -73,7 +73,7 @@ pub struct Ch3Args {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Learning episodes per run.
-    #[arg(long, default_value_t = 40_000)]
+    #[arg(long, default_value_t = 100_000)]
     pub episodes: usize,
     /// Algorithms to run (comma-separated).
     #[arg(long, value_delimiter = ',', default_values_t = Algorithm::ALL.to_vec())]
@@ -565,7 +565,10 @@ fn write_outputs(
         header.push(format!("{}_reward_smoothed", a.key()));
         header.push(format!("{}_greedy_optimal_share", a.key()));
     }
+    // At most 10,000 rows: every k-th episode of long runs.
+    let every = args.episodes.div_ceil(10_000).max(1);
     let rows: Vec<Vec<String>> = (0..args.episodes)
+        .filter(|e| e % every == every - 1 || every == 1)
         .map(|i| {
             let mut r = vec![(i + 1).to_string()];
             for (c, g) in columns.iter().zip(&greedy_cols) {

@@ -16,10 +16,11 @@
 //! The curve of an episode is the team's reward: the economy rewards of the first `goal` labs minus
 //! the time factor times the time steps until the goal-th lab.
 //!
-//! Convergence: the learning curve smoothed exponentially (factor `--smoothing`) has converged at the
-//! first episode after which it stays within `--band` (default 5%) of the spread between its start and
-//! its final level (the mean reward of the last 5% of episodes) - with constant ε the learners never
-//! stop exploring, so this measures when the curve reaches its plateau.
+//! Convergence: with constant ε the learners never stop exploring, so convergence means the learning
+//! curve reached its plateau: the first episode from which the moving average of the team reward
+//! (window: 2% of the episodes, at least 50) stays within `--band` (default 5%) of the curve's rise
+//! (start to final level) of its final level (the mean reward of the last 5% of episodes). A run
+//! too short to reach its plateau therefore reports a late episode or none.
 
 use super::base::{BaseSim, Finished};
 use super::{mean_curve, progress, run_rng, smooth, thin, with_threads, write_csv};
@@ -204,26 +205,19 @@ impl EconomyModel {
     }
 }
 
-/// What the other builders do, as the concurrency encoders take it.
-pub fn others(sim: &BaseSim, me: usize, buf: &mut Vec<OtherAgent>) {
-    buf.clear();
-    for b in (0..sim.builders()).filter(|&b| b != me) {
-        buf.push(match sim.job(b) {
-            Some(j) => OtherAgent::running(j.build().index(), sim.progress(b).min(0.999_999)),
-            None => OtherAgent::IDLE,
-        });
-    }
-}
-
 impl BuildModel for EconomyModel {
     fn state_count(&self) -> usize {
         self.encoder.state_count()
     }
 
     fn state(&self, sim: &BaseSim, builder: usize, stock: Res, gain: Res) -> usize {
-        let mut buf = Vec::with_capacity(sim.builders());
-        others(sim, builder, &mut buf);
-        let c = self.concurrency.encode(buf.iter().copied()).unwrap_or(0);
+        let others = (0..sim.builders())
+            .filter(|&b| b != builder)
+            .map(|b| match sim.job(b) {
+                Some(j) => OtherAgent::running(j.build().index(), sim.progress(b).min(0.999_999)),
+                None => OtherAgent::IDLE,
+            });
+        let c = self.concurrency.encode(others).unwrap_or(0);
         let v = [
             self.intervals[0].index(stock.metal),
             self.intervals[1].index(gain.metal),
@@ -322,13 +316,10 @@ impl<'s> Episode<'s> {
         self.time_step = step;
         let mut out = Outcome::default();
         let mut lab_rewards = 0.0;
-        let mut starts = vec![0.0; n];
         let mut lab_in_task = false;
-        let (mut stock, mut gain) = self.sim.stock_and_gain();
         // Everyone decides at the start, in builder order.
         for b in 0..n {
-            self.decide(model, learner, b, rng, learn, &mut out, &mut starts)?;
-            (stock, gain) = self.sim.stock_and_gain();
+            self.next_action(model, learner, b, rng, learn, false, &mut out)?;
         }
         loop {
             if out.decisions > MAX_DECISIONS {
@@ -343,7 +334,7 @@ impl<'s> Episode<'s> {
             }
             let now = self.sim.time();
             let t = now / step;
-            (stock, gain) = self.sim.stock_and_gain();
+            let mut economy_now: Option<(Res, Res)> = None;
             for f in &finished {
                 if record {
                     out.actions.push(ActionSpan {
@@ -360,6 +351,8 @@ impl<'s> Episode<'s> {
                 }
                 if f.build == Build::Lab {
                     out.labs += 1;
+                    let (stock, gain) =
+                        *economy_now.get_or_insert_with(|| self.sim.stock_and_gain());
                     let r = model.lab_reward(&self.sim, stock, gain);
                     if out.labs as usize <= rules.goal {
                         lab_rewards += r;
@@ -400,60 +393,37 @@ impl<'s> Episode<'s> {
                         break;
                     }
                     for f in &finished {
-                        let s = model.state(&self.sim, f.builder, stock, gain);
+                        self.next_action(model, learner, f.builder, rng, learn, true, &mut out)?;
+                    }
+                }
+                Termination::All if lab_in_task => {
+                    // The task is over for these builders: they wait for the others.
+                    for f in &finished {
+                        self.waiting[f.builder] = Some(t);
+                    }
+                    if (0..n).all(|b| self.sim.job(b).is_none()) {
                         if learn {
-                            learner.complete(&mut self.agents[f.builder], s, t)?;
+                            for (j, agent) in self.agents.iter_mut().enumerate() {
+                                if agent.pending().is_some() {
+                                    learner
+                                        .complete_terminal(agent, self.waiting[j].unwrap_or(t))?;
+                                }
+                            }
                         }
-                        self.decide(model, learner, f.builder, rng, learn, &mut out, &mut starts)?;
-                        (stock, gain) = self.sim.stock_and_gain();
+                        self.waiting.iter_mut().for_each(|w| *w = None);
+                        lab_in_task = false;
+                        if goal_reached {
+                            self.finished = finished;
+                            break;
+                        }
+                        for b in 0..n {
+                            self.next_action(model, learner, b, rng, learn, false, &mut out)?;
+                        }
                     }
                 }
                 Termination::All => {
-                    if lab_in_task {
-                        // The task is over for these builders: they wait for the others.
-                        for f in &finished {
-                            self.waiting[f.builder] = Some(t);
-                        }
-                        let all_done = (0..n).all(|b| self.sim.job(b).is_none());
-                        if all_done {
-                            if learn {
-                                for (j, agent) in self.agents.iter_mut().enumerate() {
-                                    if agent.pending().is_some() {
-                                        learner.complete_terminal(
-                                            agent,
-                                            self.waiting[j].unwrap_or(t),
-                                        )?;
-                                    }
-                                }
-                            }
-                            self.waiting.iter_mut().for_each(|w| *w = None);
-                            lab_in_task = false;
-                            if goal_reached {
-                                self.finished = finished;
-                                break;
-                            }
-                            for b in 0..n {
-                                self.decide(model, learner, b, rng, learn, &mut out, &mut starts)?;
-                            }
-                            (stock, gain) = self.sim.stock_and_gain();
-                        }
-                    } else {
-                        for f in &finished {
-                            let s = model.state(&self.sim, f.builder, stock, gain);
-                            if learn {
-                                learner.complete(&mut self.agents[f.builder], s, t)?;
-                            }
-                            self.decide(
-                                model,
-                                learner,
-                                f.builder,
-                                rng,
-                                learn,
-                                &mut out,
-                                &mut starts,
-                            )?;
-                            (stock, gain) = self.sim.stock_and_gain();
-                        }
+                    for f in &finished {
+                        self.next_action(model, learner, f.builder, rng, learn, true, &mut out)?;
                     }
                 }
             }
@@ -462,7 +432,6 @@ impl<'s> Episode<'s> {
         if out.goal_time == 0.0 {
             out.goal_time = f64::INFINITY;
         }
-        let _ = (stock, gain);
         out.reward = if out.goal_time.is_finite() {
             lab_rewards - rules.time_factor * out.goal_time / step
         } else {
@@ -476,26 +445,30 @@ impl<'s> Episode<'s> {
         Ok(out)
     }
 
+    /// Builder `b` (idle now) sees the state, completes its finished action into it if `complete`,
+    /// and starts its next one.
     #[allow(clippy::too_many_arguments)]
-    fn decide<M: BuildModel, R: Rng>(
+    fn next_action<M: BuildModel, R: Rng>(
         &mut self,
         model: &M,
         learner: &mut Learner,
         b: usize,
         rng: &mut R,
         learn: bool,
+        complete: bool,
         out: &mut Outcome,
-        starts: &mut [f64],
     ) -> Result<()> {
         let (stock, gain) = self.sim.stock_and_gain();
         let s = model.state(&self.sim, b, stock, gain);
-        let t = self.sim.time();
+        let t = self.sim.time() / self.time_step;
         let a = if learn {
-            learner.act(&mut self.agents[b], s, t / self.time_step, rng)?
+            if complete {
+                learner.complete(&mut self.agents[b], s, t)?;
+            }
+            learner.act(&mut self.agents[b], s, t, rng)?
         } else {
             learner.table().greedy(s)
         };
-        starts[b] = t;
         out.decisions += 1;
         self.sim.start(b, Build::from_index(a));
         Ok(())
@@ -627,29 +600,43 @@ pub fn run_setting(
     })
 }
 
-/// First episode (1-based) from which the smoothed curve stays within `band` × its rise of its final
-/// level (mean of the last 5% of raw rewards); `None` if it never settles.
-pub fn converged_at(raw: &[f64], smoothed: &[f64], band: f64) -> Option<usize> {
-    let tail = (raw.len() / 20).max(1);
-    let finite: Vec<f64> = raw[raw.len().saturating_sub(tail)..]
-        .iter()
-        .copied()
-        .filter(|x| x.is_finite())
-        .collect();
-    if finite.is_empty() || smoothed.is_empty() {
+/// First episode (1-based) from which the trailing moving average of the rewards (over `window`
+/// episodes) stays within `band` × its rise of its final level (the mean of the last 5% of episodes);
+/// `None` if it never settles. Cut-off episodes (NaN) count as the previous episode.
+pub fn converged_at(raw: &[f64], window: usize, band: f64) -> Option<usize> {
+    let filled = fill_nan(raw);
+    if filled.is_empty() {
         return None;
     }
-    let fin = finite.iter().sum::<f64>() / finite.len() as f64;
-    let rise = (fin - smoothed[0]).abs().max(1e-9);
+    let tail = (filled.len() / 20).max(1);
+    let fin = filled[filled.len() - tail..].iter().sum::<f64>() / tail as f64;
+    let w = window.clamp(1, filled.len());
+    let mut avg = Vec::with_capacity(filled.len());
+    let mut sum = 0.0;
+    for (i, &x) in filled.iter().enumerate() {
+        sum += x;
+        if i >= w {
+            sum -= filled[i - w];
+        }
+        avg.push(sum / (i + 1).min(w) as f64);
+    }
+    let rise = (fin - avg[0]).abs().max(1e-9);
     let tol = band * rise;
-    let last_out = smoothed
+    // The average only means something once its window is full.
+    let last_out = avg
         .iter()
-        .rposition(|&s| !(s.is_finite() && (s - fin).abs() <= tol));
+        .enumerate()
+        .rposition(|(i, &a)| i + 1 < w || (a - fin).abs() > tol);
     match last_out {
         None => Some(1),
-        Some(i) if i + 1 < smoothed.len() => Some(i + 2),
+        Some(i) if i + 1 < avg.len() => Some(i + 2),
         Some(_) => None,
     }
+}
+
+/// The moving-average window of the convergence rule: 2% of the episodes, at least 50.
+pub fn convergence_window(episodes: usize) -> usize {
+    (episodes / 50).max(50)
 }
 
 /// Summary of one setting.
@@ -787,13 +774,7 @@ pub fn run(args: &Ch4Args) -> Result<()> {
         }
         let per_seed: Vec<Option<usize>> = mine
             .iter()
-            .map(|r| {
-                converged_at(
-                    &r.rewards,
-                    &smooth(&fill_nan(&r.rewards), args.smoothing),
-                    args.band,
-                )
-            })
+            .map(|r| converged_at(&r.rewards, convergence_window(args.episodes), args.band))
             .collect();
         let tail = (args.episodes / 20).max(1);
         let tail_mean = |v: &[f64]| {
@@ -854,9 +835,9 @@ pub fn run(args: &Ch4Args) -> Result<()> {
         seeds: args.seeds,
         params: args.params,
         convergence_rule: format!(
-            "first episode after which the learning curve smoothed with factor {} stays within {}% of its \
-             rise of its final level (mean reward of the last 5% of episodes)",
-            args.smoothing,
+            "first episode from which the moving average of the team reward over {} episodes stays within \
+             {}% of its rise of its final level (mean reward of the last 5% of episodes)",
+            convergence_window(args.episodes),
             args.band * 100.0
         ),
         settings: summaries,
@@ -954,7 +935,10 @@ fn write_outputs(
         .collect();
     let mut header = vec!["episode".to_string()];
     header.extend(with.iter().map(|&i| settings[i].file_stem()));
+    // At most 10,000 rows: every k-th episode of long runs.
+    let every = args.episodes.div_ceil(10_000).max(1);
     let rows: Vec<Vec<String>> = (0..args.episodes)
+        .filter(|e| e % every == every - 1 || every == 1)
         .map(|e| {
             let mut r = vec![(e + 1).to_string()];
             r.extend(
@@ -1047,13 +1031,17 @@ mod tests {
 
     #[test]
     fn convergence_is_where_the_curve_settles() {
+        // A ramp to 100 over 300 episodes, then flat: with a 20-episode average the curve is within
+        // 5 of 100 from episode ~296 on.
         let raw: Vec<f64> = (0..1000)
             .map(|i| if i < 300 { i as f64 / 3.0 } else { 100.0 })
             .collect();
-        let s = smooth(&raw, 0.1);
-        let c = converged_at(&raw, &s, 0.05).unwrap();
-        assert!((280..340).contains(&c), "{c}");
+        let c = converged_at(&raw, 20, 0.05).unwrap();
+        assert!((290..320).contains(&c), "{c}");
         let flat = vec![5.0; 100];
-        assert_eq!(converged_at(&flat, &flat, 0.05), Some(1));
+        assert_eq!(converged_at(&flat, 10, 0.05), Some(10));
+        // Still rising at the end: never settles.
+        let up: Vec<f64> = (0..1000).map(f64::from).collect();
+        assert_eq!(converged_at(&up, 10, 0.01), None);
     }
 }
