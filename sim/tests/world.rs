@@ -764,3 +764,30 @@ fn builders_assisting_one_site_add_their_build_power() {
         "together {together} s"
     );
 }
+
+#[test]
+fn build_site_search_is_bounded_and_rejects_bad_input() {
+    let (mut world, _, _) = recorded_world();
+    world.step();
+    let lab = def(&world, "kbotlab");
+    let mex = def(&world, "mex");
+    let start = world.map().start_positions[0];
+    let game = world.view(0);
+    assert!(game
+        .find_build_site(lab, Pos::new(f32::NAN, 0.0, 10.0), 500.0)
+        .is_none());
+    assert!(game.find_build_site(lab, start, f32::INFINITY).is_none());
+    assert!(game.find_build_site(lab, start, -1.0).is_none());
+    assert!(game.find_build_site(UnitDefId(99), start, 500.0).is_none());
+    // A huge radius is as good as the whole map, and answers.
+    let site = game
+        .find_build_site(lab, start, 1e9)
+        .expect("room for a lab");
+    assert!(site.distance_2d(start) < 600.0);
+    // Every metal spot taken: no site for an extractor anywhere.
+    let spots: Vec<Pos> = world.map().metal_spots.iter().map(|s| s.pos).collect();
+    for p in spots {
+        world.place_unit(0, mex, p).unwrap();
+    }
+    assert!(world.view(0).find_build_site(mex, start, 1e9).is_none());
+}

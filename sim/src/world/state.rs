@@ -354,7 +354,8 @@ impl State {
             pos = self.map.metal_spots[spot].pos;
         }
         let (hx, hz) = ty.half_extent();
-        if pos.x - hx < 0.0
+        if !(pos.x.is_finite() && pos.z.is_finite())
+            || pos.x - hx < 0.0
             || pos.z - hz < 0.0
             || pos.x + hx > self.map.width
             || pos.z + hz > self.map.height
@@ -395,6 +396,11 @@ impl State {
     /// with a little room around it; extractors: the closest free metal spot.
     pub fn find_build_site(&self, def: UnitDefId, near: Pos, radius: f32) -> Option<Pos> {
         let ty = self.types.get(def)?;
+        if !(near.x.is_finite() && near.z.is_finite() && radius.is_finite()) || radius < 0.0 {
+            return None;
+        }
+        // Nothing lies farther than the map's diagonal.
+        let radius = radius.min(self.map.width.hypot(self.map.height));
         if ty.def.extracts_metal > 0.0 {
             let mut spots: Vec<&super::map::MetalSpot> = self
                 .map
