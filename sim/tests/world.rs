@@ -179,7 +179,9 @@ fn build_order_gives_created_finished_command_finished_and_idle() {
     // No idle at the start (the order came first), once when the build is done.
     assert_eq!(idle_frames, vec![finished]);
     // It walked there first at its speed (37.5 elmos/s), stopping within build distance.
-    let walk = start.distance_2d(site) - 120.0 - 12.0;
+    let types = world.unit_types();
+    let reach = types.commander().unwrap().build_distance + types.get(mex).unwrap().half_extent().0;
+    let walk = start.distance_2d(site) - reach;
     let walk_frames = (walk.max(0.0) / 37.5 * 30.0) as i32;
     assert!(
         (created_frame - 1 - walk_frames).abs() <= 2,

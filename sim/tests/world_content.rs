@@ -89,6 +89,16 @@ fn the_unit_types_are_the_test_game_units() {
     assert_eq!(weapons.len(), 3);
     let table = UnitTable::test_game();
     assert_eq!(table.iter().count(), lua.len());
+    // The engine numbers unit defs in the alphabetical order of their names, from 1.
+    let names: Vec<&str> = table.iter().map(|t| t.def.name.as_str()).collect();
+    let mut sorted = names.clone();
+    sorted.sort();
+    assert_eq!(names, sorted);
+    for t in table.iter() {
+        let mut ids = t.def.build_options.clone();
+        ids.sort();
+        assert_eq!(ids, t.def.build_options, "build options in id order");
+    }
     for t in table.iter() {
         let d = &t.def;
         let u = lua
@@ -132,17 +142,18 @@ fn the_unit_types_are_the_test_game_units() {
             other => panic!("{name}: unknown kind {other}"),
         };
         assert_eq!(d.speed > 0.0, mobile, "{name} mobility");
-        assert_eq!(d.footprint, (size, size), "{name} footprint");
+        // The engine reports footprints in map squares: the unit file's footprint times 2.
+        assert_eq!(d.footprint, (2 * size, 2 * size), "{name} footprint");
         let sight = u
             .number("sightdistance")
             .unwrap_or(if mobile { 400.0 } else { 250.0 });
         assert_eq!(t.los_radius, sight, "{name} sight");
-        let options: Vec<String> = d
+        let mut options: Vec<String> = d
             .build_options
             .iter()
             .map(|o| table.get(*o).unwrap().def.name.clone())
             .collect();
-        let lua_options: Vec<String> = u
+        let mut lua_options: Vec<String> = u
             .fields
             .get("buildoptions")
             .map(|v| {
@@ -153,6 +164,8 @@ fn the_unit_types_are_the_test_game_units() {
                     .collect()
             })
             .unwrap_or_default();
+        options.sort();
+        lua_options.sort();
         assert_eq!(options, lua_options, "{name} build options");
         let lua_weapon = u
             .fields

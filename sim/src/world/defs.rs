@@ -85,18 +85,20 @@ impl UnitTable {
     /// a construction kbot, a light kbot, a kbot lab, a metal extractor, a solar collector and a
     /// light laser tower, with the same names, costs, health, speeds, sight and weapons.
     pub fn test_game() -> Self {
+        // Ids as the engine numbers them: the game's unit names in alphabetical order.
         const COMMANDER: i32 = 1;
         const CONSTRUCTOR: i32 = 2;
-        const LIGHT_KBOT: i32 = 3;
-        const LAB: i32 = 4;
-        const EXTRACTOR: i32 = 5;
-        const SOLAR: i32 = 6;
-        const TOWER: i32 = 7;
+        const LAB: i32 = 3;
+        const LIGHT_KBOT: i32 = 4;
+        const TOWER: i32 = 5;
+        const EXTRACTOR: i32 = 6;
+        const SOLAR: i32 = 7;
+        // Build options in id order, as the engine lists them.
         let base_options = vec![
             UnitDefId(LAB),
+            UnitDefId(TOWER),
             UnitDefId(EXTRACTOR),
             UnitDefId(SOLAR),
-            UnitDefId(TOWER),
         ];
         let weapon = |name: &str, range: f32, reload_time: f32, damage: f32| WeaponDef {
             name: name.to_string(),
@@ -110,7 +112,8 @@ impl UnitTable {
             human_name: human.to_string(),
             ..UnitDef::default()
         };
-        // Speeds: the engine reports elmos per second (the unit files' per-frame maxvelocity × 30).
+        // Speeds: the engine reports elmos per second (the unit files' per-frame maxvelocity × 30);
+        // footprints in map squares (the unit files' footprint × 2).
         let types = vec![
             UnitType {
                 def: UnitDef {
@@ -127,7 +130,7 @@ impl UnitTable {
                     is_commander: true,
                     build_options: base_options.clone(),
                     weapons: vec![weapon("commander_laser", 300.0, 0.9, 70.0)],
-                    footprint: (2, 2),
+                    footprint: (4, 4),
                     ..blank(COMMANDER, "commander", "Commander")
                 },
                 los_radius: 450.0,
@@ -145,27 +148,11 @@ impl UnitTable {
                     is_builder: true,
                     can_move: true,
                     build_options: base_options,
-                    footprint: (2, 2),
+                    footprint: (4, 4),
                     ..blank(CONSTRUCTOR, "conkbot", "Construction Kbot")
                 },
                 los_radius: 400.0,
                 build_distance: 90.0,
-                auto_heal: 0.0,
-            },
-            UnitType {
-                def: UnitDef {
-                    metal_cost: 47.0,
-                    energy_cost: 938.0,
-                    build_time: 1420.0,
-                    max_health: 300.0,
-                    speed: 2.8 * 30.0,
-                    can_move: true,
-                    weapons: vec![weapon("kbot_laser", 180.0, 0.6, 18.0)],
-                    footprint: (2, 2),
-                    ..blank(LIGHT_KBOT, "lightkbot", "Light Kbot")
-                },
-                los_radius: 400.0,
-                build_distance: 0.0,
                 auto_heal: 0.0,
             },
             UnitType {
@@ -179,11 +166,41 @@ impl UnitTable {
                     // As in the test game: "can move" so its units take the lab's move orders, speed 0.
                     can_move: true,
                     build_options: vec![UnitDefId(CONSTRUCTOR), UnitDefId(LIGHT_KBOT)],
-                    footprint: (6, 6),
+                    footprint: (12, 12),
                     ..blank(LAB, "kbotlab", "Kbot Lab")
                 },
                 los_radius: 250.0,
                 build_distance: 100.0,
+                auto_heal: 0.0,
+            },
+            UnitType {
+                def: UnitDef {
+                    metal_cost: 47.0,
+                    energy_cost: 938.0,
+                    build_time: 1420.0,
+                    max_health: 300.0,
+                    speed: 2.8 * 30.0,
+                    can_move: true,
+                    weapons: vec![weapon("kbot_laser", 180.0, 0.6, 18.0)],
+                    footprint: (4, 4),
+                    ..blank(LIGHT_KBOT, "lightkbot", "Light Kbot")
+                },
+                los_radius: 400.0,
+                build_distance: 0.0,
+                auto_heal: 0.0,
+            },
+            UnitType {
+                def: UnitDef {
+                    metal_cost: 86.0,
+                    energy_cost: 679.0,
+                    build_time: 2662.0,
+                    max_health: 560.0,
+                    weapons: vec![weapon("tower_laser", 430.0, 1.2, 75.0)],
+                    footprint: (4, 4),
+                    ..blank(TOWER, "llt", "Light Laser Tower")
+                },
+                los_radius: 470.0,
+                build_distance: 0.0,
                 auto_heal: 0.0,
             },
             UnitType {
@@ -194,7 +211,7 @@ impl UnitTable {
                     max_health: 280.0,
                     extracts_metal: 0.001,
                     metal_storage: 50.0,
-                    footprint: (3, 3),
+                    footprint: (6, 6),
                     ..blank(EXTRACTOR, "mex", "Metal Extractor")
                 },
                 los_radius: 250.0,
@@ -209,24 +226,10 @@ impl UnitTable {
                     max_health: 500.0,
                     energy_make: 20.0,
                     energy_storage: 50.0,
-                    footprint: (4, 4),
+                    footprint: (8, 8),
                     ..blank(SOLAR, "solar", "Solar Collector")
                 },
                 los_radius: 250.0,
-                build_distance: 0.0,
-                auto_heal: 0.0,
-            },
-            UnitType {
-                def: UnitDef {
-                    metal_cost: 86.0,
-                    energy_cost: 679.0,
-                    build_time: 2662.0,
-                    max_health: 560.0,
-                    weapons: vec![weapon("tower_laser", 430.0, 1.2, 75.0)],
-                    footprint: (2, 2),
-                    ..blank(TOWER, "llt", "Light Laser Tower")
-                },
-                los_radius: 470.0,
                 build_distance: 0.0,
                 auto_heal: 0.0,
             },

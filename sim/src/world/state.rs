@@ -135,6 +135,10 @@ pub struct State {
     buildings: Grid,
     /// Extractor standing on each metal spot.
     spot_owner: Vec<Option<UnitId>>,
+    /// Half the widest footprint of any unit type, in elmos.
+    largest_half_extent: f32,
+    /// Room other buildings leave around a metal spot: half the widest extractor.
+    extractor_half_extent: f32,
 }
 
 /// Why a build site cannot take a building.
@@ -170,7 +174,16 @@ impl State {
         let grid = Grid::new(map.width, map.height);
         let teams_len = teams.len();
         let spot_owner = vec![None; map.metal_spots.len()];
+        let half = |t: &UnitType| t.half_extent().0.max(t.half_extent().1);
+        let largest_half_extent = types.iter().map(half).fold(0.0, f32::max);
+        let extractor_half_extent = types
+            .iter()
+            .filter(|t| t.def.extracts_metal > 0.0)
+            .map(half)
+            .fold(0.0, f32::max);
         let mut state = State {
+            largest_half_extent,
+            extractor_half_extent,
             frame: 0,
             types,
             units: vec![None],
@@ -363,8 +376,8 @@ impl State {
             return Err(SiteProblem::OutsideMap);
         }
         let mut blocker = None;
-        // 24 elmos: the largest half extent in BA-like games (a 6x6 lab); the check below is exact.
-        let reach = hx.max(hz) + gap + 24.0;
+        // Buildings whose centres lie within this reach can overlap; the check below is exact.
+        let reach = hx.max(hz) + gap + self.largest_half_extent;
         self.buildings.for_each_within(pos, reach * 1.5, |e, _| {
             if blocker.is_some() {
                 return;
@@ -382,8 +395,9 @@ impl State {
             return Err(SiteProblem::Occupied(b));
         }
         if ty.def.extracts_metal <= 0.0 {
+            let room = self.extractor_half_extent;
             let covers = self.map.metal_spots.iter().any(|s| {
-                (s.pos.x - pos.x).abs() < hx + 24.0 && (s.pos.z - pos.z).abs() < hz + 24.0
+                (s.pos.x - pos.x).abs() < hx + room && (s.pos.z - pos.z).abs() < hz + room
             });
             if covers {
                 return Err(SiteProblem::CoversMetalSpot);
