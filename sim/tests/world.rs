@@ -793,3 +793,55 @@ fn build_site_search_is_bounded_and_rejects_bad_input() {
     }
     assert!(world.view(0).find_build_site(mex, start, 1e9).is_none());
 }
+
+#[test]
+fn enemies_in_sight_hear_when_a_unit_is_finished() {
+    let (mut world, log0, log1) = recorded_world();
+    world.step();
+    let mex = def(&world, "mex");
+    let enemy_start = world.map().start_positions[1];
+    let enemy_commander = world.commander(1).unwrap();
+    let spot = world
+        .view(1)
+        .find_build_site(mex, enemy_start, 1000.0)
+        .unwrap();
+    // A tower that sees the spot (470) but cannot reach it (430).
+    let tower = world
+        .place_unit(0, def(&world, "llt"), toward_centre(&world, spot, 450.0))
+        .unwrap();
+    world
+        .view(1)
+        .order(
+            enemy_commander,
+            Order::Build {
+                def: mex,
+                pos: spot,
+                facing: 0,
+            },
+        )
+        .unwrap();
+    world.run_until(30 * FRAMES_PER_SECOND);
+    let extractor = log1
+        .borrow()
+        .iter()
+        .find_map(|(_, e)| match e {
+            Event::UnitCreated {
+                unit,
+                builder: Some(_),
+            } => Some(*unit),
+            _ => None,
+        })
+        .unwrap();
+    let finished = frame_of(&log1, &Event::UnitFinished { unit: extractor }).unwrap();
+    assert!(world.view(0).unit(extractor).is_some(), "the tower sees it");
+    assert_eq!(
+        frame_of(&log0, &Event::EnemyFinished { enemy: extractor }),
+        Some(finished)
+    );
+    assert!(frame_of(&log0, &Event::EnemyEnterLos { enemy: extractor }).unwrap() < finished);
+    assert!(log0
+        .borrow()
+        .iter()
+        .all(|(_, e)| !matches!(e, Event::EnemyCreated { .. })));
+    assert!(world.unit(tower).is_some());
+}

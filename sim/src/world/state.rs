@@ -1027,6 +1027,14 @@ impl State {
                 .entry(ty.def.name.clone())
                 .or_default() += 1;
         }
+        // Enemies that see it hear first, as the engine does (EnemyCreated never reaches an AI there:
+        // a new unit's sight status is set only after its creation is announced).
+        let seen_by = self.unit(id).map_or(0, |u| u.seen_by);
+        for t in 0..self.teams.len() as i32 {
+            if t != team && seen_by & bit(t) != 0 {
+                self.push_event(t, Event::EnemyFinished { enemy: id });
+            }
+        }
         self.push_event(team, Event::UnitFinished { unit: id });
         // Whoever built it is done with that order.
         let builders: Vec<UnitId> = self
