@@ -98,12 +98,13 @@ fn start_events_come_in_engine_order() {
     assert_eq!(
         events,
         vec![
+            // Update opens each frame's events, as in the engine.
+            Event::Update { frame: 2 },
             Event::CommandFinished {
                 unit: commander,
                 command_id: 0
             },
             Event::UnitIdle { unit: commander },
-            Event::Update { frame: 2 },
         ]
     );
 }

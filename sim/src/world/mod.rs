@@ -1,11 +1,13 @@
-//! The frame-stepped world: a small Spring that runs whole AIs through the [`Game`] interface.
+//! The frame-stepped world: a small Spring that runs whole AIs through the
+//! [`Game`](braiin::game::Game) interface.
 //!
 //! A [`World`] holds a map, the unit types, each team's economy (the shared model of
 //! [`crate::economy`]) and units, and one [`Controller`] per team. Every frame (30 per game second)
 //! it applies the orders given during the previous frame, moves units, builds (paid through the
 //! economy, slowed by shortage), fires weapons, removes the dead, updates each team's line of sight,
 //! and then delivers the frame's events to each controller the way the engine delivers them to an
-//! AI: `Init` first, then unit and enemy events as they happened, and `Update` every frame. A team
+//! AI: `Init` and the start units first; then each frame `Update`, followed by the unit and enemy
+//! events of that frame in the order they happened. A team
 //! loses when its commander dies or it has no units left; the game ends when one team is left or at
 //! the time limit. Everything is deterministic for a seed.
 //!
@@ -426,14 +428,22 @@ impl World {
         }
     }
 
-    fn deliver_pending(&mut self) {
+    /// Delivers the frame's events; `update_first`: `Update` opens the frame's events, as the
+    /// engine sends it before its units' events (the first frame ends with it, after the start).
+    fn deliver_pending(&mut self, update_first: bool) {
+        let update = Event::Update {
+            frame: self.state.frame,
+        };
         for team in 0..self.players.len() {
-            let mut events = std::mem::take(&mut self.state.teams[team].events);
-            events.push(Event::Update {
-                frame: self.state.frame,
-            });
+            let events = std::mem::take(&mut self.state.teams[team].events);
+            if update_first {
+                self.deliver(team, &update);
+            }
             for event in &events {
                 self.deliver(team, event);
+            }
+            if !update_first {
+                self.deliver(team, &update);
             }
         }
     }
@@ -460,11 +470,11 @@ impl World {
                 events.append(&mut self.state.teams[team].events);
                 self.state.teams[team].events = events;
             }
-            self.deliver_pending();
+            self.deliver_pending(false);
         } else {
             self.state.step();
             let defeated = self.state.update_defeats();
-            self.deliver_pending();
+            self.deliver_pending(true);
             for &team in &defeated {
                 self.state.mark_defeated(team);
                 // The engine's release reason 2: the AI's team died.
