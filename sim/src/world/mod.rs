@@ -145,7 +145,8 @@ impl WorldConfig {
                 .expect("the default test map has four start positions"),
             units: UnitTable::test_game(),
             max_frames: 20 * 60 * FRAMES_PER_SECOND,
-            game_name: "brAIIn Test Game".to_string(),
+            // The engine's name of the test game, so an AI keys what it learns here as it does there.
+            game_name: crate::engine::content::game_type(),
             start: Res::new(1000.0, 1000.0),
             storage: Res::new(1e6, 1e6),
             players: vec![first.into(), second.into()],
@@ -591,6 +592,13 @@ pub struct SimulateArgs {
     /// Map side in map squares (8 elmos each; a multiple of 128, the real-engine test map is 256).
     #[arg(long, default_value_t = DEFAULT_MAP_SQUARES)]
     pub map_size: u32,
+    /// The writable data dir brAIIn players get (`Game::data_dir`: their learned tables live
+    /// there across games); none by default.
+    #[arg(long)]
+    pub data_dir: Option<PathBuf>,
+    /// A lobby option for brAIIn players, `KEY=VALUE` (e.g. `learning=off`, `epsilon=0`); repeatable.
+    #[arg(long = "ai-option", value_name = "KEY=VALUE")]
+    pub ai_options: Vec<String>,
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
@@ -601,7 +609,28 @@ pub fn run_simulate(args: &SimulateArgs) -> anyhow::Result<()> {
     if !(args.minutes.is_finite() && args.minutes > 0.0 && args.minutes <= 600.0) {
         anyhow::bail!("--minutes must be in (0, 600], got {}", args.minutes);
     }
-    let mut config = WorldConfig::duel(args.seed, args.player, args.opponent).minutes(args.minutes);
+    let mut options = BTreeMap::new();
+    for option in &args.ai_options {
+        let (key, value) = option
+            .split_once('=')
+            .filter(|(k, _)| !k.trim().is_empty())
+            .ok_or_else(|| anyhow::anyhow!("--ai-option must be KEY=VALUE, got {option:?}"))?;
+        options.insert(key.trim().to_string(), value.trim().to_string());
+    }
+    if let Some(dir) = &args.data_dir {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| anyhow::anyhow!("cannot create data dir {}: {e}", dir.display()))?;
+    }
+    let player = |kind: PlayerKind| {
+        let mut p = Player::from(kind);
+        if kind == PlayerKind::Braiin {
+            p.data_dir = args.data_dir.clone();
+            p.options = options.clone();
+        }
+        p
+    };
+    let mut config = WorldConfig::duel(args.seed, player(args.player), player(args.opponent))
+        .minutes(args.minutes);
     config.map = SimMap::test_map(args.map_size, 2, args.seed)?;
     let summary = try_play(config)?;
     if args.json {
