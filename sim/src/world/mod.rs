@@ -392,6 +392,9 @@ impl World {
     }
 
     /// A team's window on the world, as its AI sees it (tests and tools act through it).
+    ///
+    /// # Panics
+    /// If `team` is not a team of this world.
     pub fn view(&mut self, team: i32) -> TeamView<'_> {
         let player = &self.players[team as usize];
         TeamView {
