@@ -128,8 +128,7 @@ pub struct WorldConfig {
     pub game_name: String,
     /// Each team's resources at the start.
     pub start: Res,
-    /// Each team's storage before any storage building: the engine's default (a million of each)
-    /// when the game sets none, as the test game does.
+    /// Each team's storage before any storage building (the test game sets 1000 of each).
     pub storage: Res,
     /// One per team, team ids in order.
     pub players: Vec<Player>,
@@ -148,7 +147,8 @@ impl WorldConfig {
             // The engine's name of the test game, so an AI keys what it learns here as it does there.
             game_name: crate::engine::content::game_type(),
             start: Res::new(1000.0, 1000.0),
-            storage: Res::new(1e6, 1e6),
+            // The test game sets 1000 of each with room for exactly that (LuaRules at GameStart).
+            storage: Res::new(1000.0, 1000.0),
             players: vec![first.into(), second.into()],
         }
     }
