@@ -4,7 +4,7 @@ local options = {
 	{
 		key  = 'learning',
 		name = 'Learning',
-		desc = 'Whether the builders keep learning during the game (and save what they learnt).\nkey: learning',
+		desc = 'Whether the builders and the army keep learning during the game (and save what they learnt).\nkey: learning',
 		type = 'bool',
 		def  = true,
 	},
@@ -22,6 +22,13 @@ local options = {
 		key  = 'pretrained',
 		name = 'Start From Table',
 		desc = 'A learned table to start from when this game has none yet (a file written by braiin train), or empty for none.\nkey: pretrained',
+		type = 'string',
+		def  = '',
+	},
+	{
+		key  = 'pretrained_attack',
+		name = 'Start From Attack Table',
+		desc = 'A learned attack table to start from when this game has none yet (a file written by braiin experiment ch5 --save), or empty for none.\nkey: pretrained_attack',
 		type = 'string',
 		def  = '',
 	},

@@ -1,11 +1,13 @@
 //! The army: finished combat units gather at a rally point in front of the base; once the forming
 //! group is big enough it becomes an attack group with a target. Targets come from the
-//! [`TargetSelector`] (the simple rule in [`NearestValuable`] until the learned selector is plugged
-//! in). A group whose position the threat map shows the enemy superior at retreats to the rally
+//! [`TargetSelector`]: the AI uses the learned chapter-5 selector
+//! ([`super::targeting::LearnedSelector`]); [`NearestValuable`] is the simple rule it falls back
+//! on. A group whose position the threat map shows the enemy superior at retreats to the rally
 //! point and rejoins the forming group. Enemies inside the base are fought by the forming group; the
 //! commander is pulled back when the enemy is superior where it stands (or when it is hurt and
 //! threatened), and helps defend when we are the stronger side there.
 
+use super::attack::AttackLearner;
 use super::catalog::Role;
 use super::threat::{compare_threat, Side, ThreatLevel, ThreatMap};
 use super::world::World;
@@ -23,13 +25,21 @@ pub struct Target {
 pub trait TargetSelector: Send {
     fn select(
         &mut self,
+        game: &dyn Game,
         world: &World,
         threat: &ThreatMap,
         units: &[UnitId],
         at: Pos,
     ) -> Option<Target>;
-    /// An attack on `target` ended (`success`: the target died). Learned selectors learn from it.
-    fn attack_ended(&mut self, _target: &Target, _success: bool) {}
+    /// Every event, before the army handles it (learned selectors credit kills here).
+    fn on_event(&mut self, _game: &dyn Game, _event: &Event) {}
+    /// An attack on `target` ended (`success`: the target died; else the group retreated or was
+    /// wiped out). Learned selectors learn from it, reading the group's health from `game`.
+    fn attack_ended(&mut self, _game: &dyn Game, _target: &Target, _success: bool) {}
+    /// The learned attack table, if the selector has one (saved with the builders' table).
+    fn attack_table(&self) -> Option<&AttackLearner> {
+        None
+    }
 }
 
 /// The simple rule: the most valuable known enemy per distance (commander > factory > economy >
@@ -44,6 +54,7 @@ pub struct NearestValuable {
 impl TargetSelector for NearestValuable {
     fn select(
         &mut self,
+        _game: &dyn Game,
         world: &World,
         threat: &ThreatMap,
         units: &[UnitId],
@@ -160,6 +171,10 @@ impl Military {
         self.selector = selector;
     }
 
+    pub fn selector(&self) -> &dyn TargetSelector {
+        self.selector.as_ref()
+    }
+
     pub fn group_count(&self) -> usize {
         self.groups.len()
     }
@@ -183,6 +198,7 @@ impl Military {
         threat: &ThreatMap,
         event: &Event,
     ) {
+        self.selector.on_event(game, event);
         match *event {
             Event::UnitFinished { unit } if world.role_of(unit) == Some(Role::Combat) => {
                 self.forming.push(unit);
@@ -197,7 +213,7 @@ impl Military {
             Event::EnemyDestroyed { enemy, .. } => {
                 for g in &mut self.groups {
                     if let Some(t) = g.target.filter(|t| t.unit == Some(enemy)) {
-                        self.selector.attack_ended(&t, true);
+                        self.selector.attack_ended(game, &t, true);
                         g.target = None;
                     }
                 }
@@ -227,6 +243,12 @@ impl Military {
         for g in &mut self.groups {
             g.units.retain(|u| world.own.contains_key(u));
             let Some(centre) = centroid(game, &g.units) else {
+                if g.units.is_empty() {
+                    // Wiped out: its attack is over.
+                    if let Some(t) = g.target.take() {
+                        self.selector.attack_ended(game, &t, false);
+                    }
+                }
                 continue;
             };
             match g.mode {
@@ -234,7 +256,7 @@ impl Military {
                     if group_level(world, threat, &g.units, centre) == ThreatLevel::Inferior {
                         g.mode = Mode::Retreating;
                         if let Some(t) = g.target.take() {
-                            self.selector.attack_ended(&t, false);
+                            self.selector.attack_ended(game, &t, false);
                         }
                         self.retreats += 1;
                         self.attack_size = (self.attack_size + 2).min(MAX_ATTACK_SIZE);
@@ -251,7 +273,7 @@ impl Military {
                         g.target = None;
                     }
                     if g.target.is_none() {
-                        g.target = self.selector.select(world, threat, &g.units, centre);
+                        g.target = self.selector.select(game, world, threat, &g.units, centre);
                         g.last_order = 0;
                         if g.target.is_none() {
                             // Too weak for anything known: regroup with the next units.

@@ -22,6 +22,7 @@ pub mod factories;
 mod fake;
 pub mod military;
 pub mod store;
+pub mod targeting;
 pub mod threat;
 pub mod world;
 
@@ -29,7 +30,7 @@ use crate::game::{Event, Game, Resource, ResourceState};
 use builders::Builders;
 use catalog::Role;
 use factories::Factories;
-use military::{Military, NearestValuable};
+use military::Military;
 use std::time::{Duration, Instant};
 use threat::{ThreatConfig, ThreatMap, ThreatWeapon};
 use world::World;
@@ -108,10 +109,12 @@ impl Brain {
         let model = builders::BuilderModel::standard();
         let (table, games) = store::load_table(game, &model);
         let seed = (game.team() as u64) << 32 ^ games;
+        let attack = store::load_attack(game, &settings);
+        let selector = targeting::LearnedSelector::new(attack, settings.learning, seed ^ 0x5eed);
         Brain {
             builders: Builders::new(table, settings, seed),
             factories: Factories::new(),
-            military: Military::new(Box::new(NearestValuable::default())),
+            military: Military::new(Box::new(selector)),
             world,
             threat,
             radar_weapons,
@@ -171,13 +174,20 @@ impl Brain {
                 self.builders.table(),
                 self.games,
             );
+            self.save_attack(game);
+        }
+    }
+
+    fn save_attack(&self, game: &dyn Game) {
+        if let Some(learner) = self.military.selector().attack_table() {
+            store::save_attack(game, learner);
         }
     }
 
     fn release(self, game: &mut dyn Game) {
         let built: u32 = self.factories.built.values().sum();
         log::info!(
-            "BrAIIn summary: frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), attacks {}, retreats {}, learning updates {}",
+            "BrAIIn summary: frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), attacks {}, retreats {}, learning updates {}, attack table episodes {}",
             game.frame(),
             self.builders.factories_finished,
             self.extractors_built,
@@ -186,6 +196,10 @@ impl Brain {
             self.military.attacks_started,
             self.military.retreats,
             self.builders.learner.update_count(),
+            self.military
+                .selector()
+                .attack_table()
+                .map_or(0, |l| l.episodes),
         );
         if self.settings.learning {
             store::save_table(
@@ -194,6 +208,7 @@ impl Brain {
                 self.builders.table(),
                 self.games + 1,
             );
+            self.save_attack(game);
         }
     }
 }

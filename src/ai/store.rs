@@ -5,7 +5,10 @@
 //! loaded from there; if there is none, from the pre-trained table the `pretrained` option names;
 //! else the AI starts fresh. A bad or mismatched file is moved aside by the learning crate and the
 //! AI starts fresh. The table is saved atomically every few game minutes and at release.
+//! The army's attack table (chapter 5) sits beside it as `attack.json`, with the
+//! `pretrained_attack` option, and is saved at the same moments.
 
+use super::attack::{AttackLearner, AttackStateConfig, AttackStateSpace};
 use super::builders::{BuilderModel, LearningSettings};
 use crate::game::Game;
 use braiin_learn::persist::{self, LoadOutcome, SavedTable};
@@ -152,5 +155,71 @@ pub fn save_table(game: &dyn Game, model: &BuilderModel, table: &QTable, games: 
     match persist::save(&path, &saved) {
         Ok(()) => log::info!("builders table: saved {}", path.display()),
         Err(e) => log::warn!("builders table: cannot save {} ({e})", path.display()),
+    }
+}
+
+/// AIOptions key: an attack table to start from when this game has none yet (written by
+/// `braiin experiment ch5 --save`).
+pub const OPTION_PRETRAINED_ATTACK: &str = "pretrained_attack";
+
+/// Step size of the attack values in play (the ch5 experiment's default).
+pub const ATTACK_ALPHA: f64 = 0.05;
+
+/// Where this game's attack table is kept (JSON, the format `braiin experiment ch5 --save` writes).
+pub fn attack_table_path(game: &dyn Game) -> Option<PathBuf> {
+    table_path(game).map(|p| p.with_file_name("attack.json"))
+}
+
+/// The attack learner at start: this game's table, else the pre-trained one the option names,
+/// else fresh. Unusable files are kept aside by `AttackLearner::load_or_fresh`.
+pub fn load_attack(game: &dyn Game, settings: &LearningSettings) -> AttackLearner {
+    let space = || AttackStateSpace::new(AttackStateConfig::default());
+    let own = attack_table_path(game);
+    let pre = game
+        .option(OPTION_PRETRAINED_ATTACK)
+        .map(|p| PathBuf::from(p.trim()))
+        .filter(|p| !p.as_os_str().is_empty());
+    for path in own.iter().chain(pre.iter()) {
+        let loaded = space().and_then(|s| {
+            AttackLearner::load_or_fresh(path, s, 0.0, ATTACK_ALPHA, settings.epsilon)
+        });
+        match loaded {
+            Ok((learner, LoadOutcome::Loaded)) => {
+                log::info!(
+                    "attack table: loaded {} ({} attacks learnt)",
+                    path.display(),
+                    learner.episodes
+                );
+                return learner;
+            }
+            Ok((_, LoadOutcome::Missing)) => {}
+            Ok((_, LoadOutcome::Replaced { reason, kept_at })) => log::warn!(
+                "attack table: {} unusable ({reason}); kept aside as {}, starting fresh",
+                path.display(),
+                kept_at.display()
+            ),
+            Err(e) => log::warn!("attack table: cannot read {} ({e})", path.display()),
+        }
+    }
+    log::info!("attack table: starting fresh");
+    space()
+        .and_then(|s| AttackLearner::new(s, 0.0, ATTACK_ALPHA, settings.epsilon))
+        .expect("the default attack state space and constant hyperparameters are valid")
+}
+
+/// Save the attack table atomically next to the builders' table; failures are logged.
+pub fn save_attack(game: &dyn Game, learner: &AttackLearner) {
+    let Some(path) = attack_table_path(game) else {
+        return;
+    };
+    if let Some(dir) = path.parent() {
+        if let Err(e) = std::fs::create_dir_all(dir) {
+            log::warn!("attack table: cannot create {} ({e})", dir.display());
+            return;
+        }
+    }
+    match learner.save(&path) {
+        Ok(()) => log::info!("attack table: saved {}", path.display()),
+        Err(e) => log::warn!("attack table: cannot save {} ({e})", path.display()),
     }
 }

@@ -358,6 +358,12 @@ impl EngineGame {
         if def.is_none() && pos == Pos::default() {
             return None; // neither seen nor on radar
         }
+        let team: c_int = self.by_id(t.Unit_getTeam, unit);
+        // The engine answers (0,0,0) for enemies whose position it does not reveal (outside LOS
+        // and radar); without the position call there is none either. Such enemies are unknown.
+        if team != self.team && (t.Unit_getPos.is_none() || pos == Pos::default()) {
+            return None;
+        }
         let progress: f32 = self.by_id(t.Unit_getBuildProgress, unit);
         Some(UnitInfo {
             id: unit,
@@ -371,7 +377,7 @@ impl EngineGame {
             } else {
                 progress.min(1.0)
             },
-            team: self.by_id(t.Unit_getTeam, unit),
+            team,
         })
     }
 
