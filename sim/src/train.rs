@@ -130,14 +130,16 @@ impl<T: BuildModel> BuildModelDyn for T {
 }
 
 impl BuildModel for &dyn BuildModelDyn {
+    // Explicit derefs: `self.state_dyn()` would resolve to this very impl again through the blanket
+    // `BuildModelDyn` impl and recurse.
     fn state_count(&self) -> usize {
-        self.state_count_dyn()
+        (**self).state_count_dyn()
     }
     fn state(&self, sim: &BaseSim, builder: usize, stock: Res, gain: Res) -> usize {
-        self.state_dyn(sim, builder, stock, gain)
+        (**self).state_dyn(sim, builder, stock, gain)
     }
     fn lab_reward(&self, sim: &BaseSim, stock: Res, gain: Res) -> f64 {
-        self.lab_reward_dyn(sim, stock, gain)
+        (**self).lab_reward_dyn(sim, stock, gain)
     }
 }
 
@@ -160,7 +162,7 @@ pub struct TrainArgs {
     #[arg(long, default_value = "out/train")]
     pub out: PathBuf,
     /// Learning episodes (each: the builders build the goal's labs).
-    #[arg(long, default_value_t = 40_000)]
+    #[arg(long, default_value_t = 100_000)]
     pub episodes: usize,
     /// Builders in the simulated team.
     #[arg(long, default_value_t = MAX_COUNTED_BUILDERS)]

@@ -304,6 +304,12 @@ fn train_writes_table_plots_and_policy() {
     let saved = braiin_learn::persist::load_unchecked(&args.out.join("builders.bin")).unwrap();
     assert_eq!(saved.encoder, model.description());
     assert_eq!(saved.episodes, 300);
+    // `braiin policy`'s path: a greedy episode of the saved table through its model.
+    let (o, n) =
+        braiin_sim::train::greedy_episode(&saved, &Scenario::ch4(3), Some(3), Termination::Cont)
+            .unwrap();
+    assert_eq!(n, 3);
+    assert!(!o.actions.is_empty());
     let html = std::fs::read_to_string(args.out.join("policy.html")).unwrap();
     assert!(html.contains("<svg") && html.contains("class=\"action\""));
     // qtable reads it back.

@@ -64,21 +64,15 @@ pub fn mean_curve(curves: &[&[f64]]) -> Vec<f64> {
         .collect()
 }
 
-/// At most `max` points of a curve (every k-th, and the last), as (episode, value) with 1-based episodes.
+/// At most `max` points of a curve for plotting: the means of equal buckets of episodes, at each
+/// bucket's last episode (1-based); a mean, not a sample, so the plot does not alias.
 pub fn thin(curve: &[f64], max: usize) -> Vec<(f64, f64)> {
     let step = curve.len().div_ceil(max.max(1)).max(1);
-    let mut pts: Vec<(f64, f64)> = curve
-        .iter()
+    curve
+        .chunks(step)
         .enumerate()
-        .step_by(step)
-        .map(|(i, &v)| ((i + 1) as f64, v))
-        .collect();
-    if let Some(&last) = curve.last() {
-        if pts.last().map(|p| p.0) != Some(curve.len() as f64) {
-            pts.push((curve.len() as f64, last));
-        }
-    }
-    pts
+        .map(|(k, c)| ((k * step + c.len()) as f64, c.iter().sum::<f64>() / c.len() as f64))
+        .collect()
 }
 
 /// Median and range of some numbers (`None` if there are none).
@@ -169,11 +163,12 @@ mod tests {
     }
 
     #[test]
-    fn thinning_keeps_first_and_last() {
+    fn thinning_averages_buckets() {
         let c: Vec<f64> = (0..1000).map(f64::from).collect();
         let p = thin(&c, 100);
-        assert!(p.len() <= 101);
-        assert_eq!(p[0], (1.0, 0.0));
-        assert_eq!(*p.last().unwrap(), (1000.0, 999.0));
+        assert_eq!(p.len(), 100);
+        assert_eq!(p[0], (10.0, 4.5));
+        assert_eq!(*p.last().unwrap(), (1000.0, 994.5));
+        assert_eq!(thin(&c[..3], 100), vec![(1.0, 0.0), (2.0, 1.0), (3.0, 2.0)]);
     }
 }
