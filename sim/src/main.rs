@@ -3,7 +3,11 @@
 use clap::{Parser, Subcommand};
 
 #[derive(Parser, Debug)]
-#[command(name = "braiin", version, about = "brAIIn: a reinforcement-learning Skirmish AI for Spring")]
+#[command(
+    name = "braiin",
+    version,
+    about = "brAIIn: a reinforcement-learning Skirmish AI for Spring"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -13,6 +17,8 @@ struct Cli {
 enum Command {
     /// Play a headless match in the real Spring engine and summarise it.
     Match(braiin_sim::engine::MatchArgs),
+    /// Install the built AI library into a Spring data dir as the Skirmish AI BrAIIn.
+    Install(braiin_sim::install::InstallArgs),
     /// Train the builders' table offline (the AI's pre-trained start), with plots and a policy page.
     Train(braiin_sim::train::TrainArgs),
     /// Draw one greedy episode of a builders table as each builder's actions over time (HTML).
@@ -24,8 +30,6 @@ enum Command {
     /// Run one of the thesis' experiments in the event-driven simulator.
     #[command(subcommand)]
     Experiment(braiin_sim::experiments::ExperimentCommand),
-    /// Install the built AI library into a Spring data dir as the Skirmish AI BrAIIn.
-    Install(braiin_sim::install::InstallArgs),
     /// Play a game in the frame-stepped simulator (brAIIn against an opponent) and summarise it.
     Simulate(braiin_sim::world::SimulateArgs),
 }
@@ -34,12 +38,12 @@ fn main() -> anyhow::Result<()> {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info")).init();
     match Cli::parse().command {
         Command::Match(args) => braiin_sim::engine::run_match(&args),
+        Command::Install(args) => braiin_sim::install::run(&args),
         Command::Experiment(cmd) => braiin_sim::experiments::run(&cmd),
         Command::Train(args) => braiin_sim::train::run(&args),
         Command::Policy(args) => braiin_sim::policy::run(&args),
         Command::Qtable(args) => braiin_sim::qtable::run(&args),
         Command::Bench(args) => braiin_sim::bench::run(&args),
-        Command::Install(args) => braiin_sim::install::run(&args),
         Command::Simulate(args) => braiin_sim::world::run_simulate(&args),
     }
 }

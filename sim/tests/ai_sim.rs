@@ -16,7 +16,10 @@ fn braiin_builds_labs_and_destroys_enemy_buildings() {
         .filter(|t| t.is_factory())
         .map(|t| ours.built(&t.def.name))
         .sum();
-    assert!(factories >= 4, "only {factories} factories built:\n{summary}");
+    assert!(
+        factories >= 4,
+        "only {factories} factories built:\n{summary}"
+    );
     assert!(
         ours.enemy_buildings_destroyed > 0,
         "no enemy building destroyed:\n{summary}"

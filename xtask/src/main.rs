@@ -24,20 +24,52 @@ fn main() {
     let result = match task.as_str() {
         "setup" => setup(rest.iter().any(|a| a == "--engine")).map(|_| ()),
         "train" => setup(false).and_then(|_| {
-            cargo(&["run", "--release", "-p", "braiin-sim", "--bin", "braiin", "--", "train"], &rest, &[])
+            cargo(
+                &[
+                    "run",
+                    "--release",
+                    "-p",
+                    "braiin-sim",
+                    "--bin",
+                    "braiin",
+                    "--",
+                    "train",
+                ],
+                &rest,
+                &[],
+            )
         }),
         "test" => setup(true).and_then(|source| {
             let source = source.expect("setup(true) yields the engine source");
             let env = [("SPRING_SOURCE_DIR", source.display().to_string())];
-            cargo(&["build", "--release", "-p", "braiin", "-p", "braiin-sim"], &[], &env)?;
+            cargo(
+                &["build", "--release", "-p", "braiin", "-p", "braiin-sim"],
+                &[],
+                &env,
+            )?;
             cargo(&["test", "--workspace", "--all-targets"], &rest, &env)
         }),
         "lint" => setup(false).and_then(|_| {
             cargo(&["fmt", "--all", "--", "--check"], &[], &[])?;
-            cargo(&["clippy", "--workspace", "--all-targets", "--", "-D", "warnings"], &[], &[])
+            cargo(
+                &[
+                    "clippy",
+                    "--workspace",
+                    "--all-targets",
+                    "--",
+                    "-D",
+                    "warnings",
+                ],
+                &[],
+                &[],
+            )
         }),
         "install" => setup(false).and_then(|_| {
-            cargo(&["build", "--release", "-p", "braiin", "-p", "braiin-sim"], &[], &[])?;
+            cargo(
+                &["build", "--release", "-p", "braiin", "-p", "braiin-sim"],
+                &[],
+                &[],
+            )?;
             let braiin = target_dir().join("release").join("braiin");
             run(Command::new(braiin).arg("install").args(&rest))
         }),
@@ -53,11 +85,16 @@ fn main() {
 }
 
 fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("xtask lives in the workspace").to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+        .to_path_buf()
 }
 
 fn target_dir() -> PathBuf {
-    env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| workspace_root().join("target"))
+    env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| workspace_root().join("target"))
 }
 
 /// Install what is missing; with `engine`, return the unpacked engine source directory.
@@ -90,7 +127,11 @@ fn is_installed(package: &str) -> bool {
 }
 
 fn is_root() -> bool {
-    Command::new("id").arg("-u").output().map(|o| o.stdout.starts_with(b"0")).unwrap_or(false)
+    Command::new("id")
+        .arg("-u")
+        .output()
+        .map(|o| o.stdout.starts_with(b"0"))
+        .unwrap_or(false)
 }
 
 fn apt(args: &[&str]) -> Result<(), String> {
@@ -110,22 +151,36 @@ fn apt(args: &[&str]) -> Result<(), String> {
 fn engine_source() -> Result<PathBuf, String> {
     let dir = target_dir().join("spring-source");
     let unpacked = dir.join("spring-106.0+dfsg");
-    if unpacked.join("rts/ExternalAI/Interface/SSkirmishAICallback.h").is_file() {
+    if unpacked
+        .join("rts/ExternalAI/Interface/SSkirmishAICallback.h")
+        .is_file()
+    {
         return Ok(unpacked);
     }
     let sources = Path::new("/etc/apt/sources.list.d/braiin-deb-src.sources");
     if !has_deb_src() {
-        eprintln!("xtask: adding a deb-src line for bookworm main ({})", sources.display());
+        eprintln!(
+            "xtask: adding a deb-src line for bookworm main ({})",
+            sources.display()
+        );
         let text = "Types: deb-src\nURIs: http://deb.debian.org/debian\nSuites: bookworm\nComponents: main\nSigned-By: /usr/share/keyrings/debian-archive-keyring.gpg\n";
         write_root_file(sources, text)?;
         apt(&["update"])?;
     }
     std::fs::create_dir_all(&dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    run(Command::new("apt-get").current_dir(&dir).args(["source", "spring=106.0+dfsg-1"]))?;
-    if unpacked.join("rts/ExternalAI/Interface/SSkirmishAICallback.h").is_file() {
+    run(Command::new("apt-get")
+        .current_dir(&dir)
+        .args(["source", "spring=106.0+dfsg-1"]))?;
+    if unpacked
+        .join("rts/ExternalAI/Interface/SSkirmishAICallback.h")
+        .is_file()
+    {
         Ok(unpacked)
     } else {
-        Err(format!("apt-get source spring did not unpack {}", unpacked.display()))
+        Err(format!(
+            "apt-get source spring did not unpack {}",
+            unpacked.display()
+        ))
     }
 }
 
@@ -134,13 +189,16 @@ fn has_deb_src() -> bool {
     if let Ok(dir) = std::fs::read_dir("/etc/apt/sources.list.d") {
         files.extend(dir.flatten().map(|e| e.path()));
     }
-    files.iter().filter_map(|f| std::fs::read_to_string(f).ok()).any(|text| {
-        text.lines().any(|l| {
-            let l = l.trim();
-            (l.starts_with("deb-src ") || (l.starts_with("Types:") && l.contains("deb-src")))
-                && !l.starts_with('#')
+    files
+        .iter()
+        .filter_map(|f| std::fs::read_to_string(f).ok())
+        .any(|text| {
+            text.lines().any(|l| {
+                let l = l.trim();
+                (l.starts_with("deb-src ") || (l.starts_with("Types:") && l.contains("deb-src")))
+                    && !l.starts_with('#')
+            })
         })
-    })
 }
 
 fn write_root_file(path: &Path, text: &str) -> Result<(), String> {
@@ -152,9 +210,17 @@ fn write_root_file(path: &Path, text: &str) -> Result<(), String> {
         tee.stdin(std::process::Stdio::piped());
         let mut child = tee.spawn().map_err(|e| format!("cannot run sudo: {e}"))?;
         use std::io::Write;
-        child.stdin.take().expect("piped").write_all(text.as_bytes()).map_err(|e| e.to_string())?;
+        child
+            .stdin
+            .take()
+            .expect("piped")
+            .write_all(text.as_bytes())
+            .map_err(|e| e.to_string())?;
         let status = child.wait().map_err(|e| e.to_string())?;
-        status.success().then_some(()).ok_or_else(|| format!("cannot write {}", path.display()))
+        status
+            .success()
+            .then_some(())
+            .ok_or_else(|| format!("cannot write {}", path.display()))
     }
 }
 
@@ -169,7 +235,9 @@ fn cargo(args: &[&str], extra: &[String], env: &[(&str, String)]) -> Result<(), 
 }
 
 fn run(command: &mut Command) -> Result<(), String> {
-    let status = command.status().map_err(|e| format!("cannot start {command:?}: {e}"))?;
+    let status = command
+        .status()
+        .map_err(|e| format!("cannot start {command:?}: {e}"))?;
     if status.success() {
         Ok(())
     } else {

@@ -71,7 +71,12 @@ pub fn thin(curve: &[f64], max: usize) -> Vec<(f64, f64)> {
     curve
         .chunks(step)
         .enumerate()
-        .map(|(k, c)| ((k * step + c.len()) as f64, c.iter().sum::<f64>() / c.len() as f64))
+        .map(|(k, c)| {
+            (
+                (k * step + c.len()) as f64,
+                c.iter().sum::<f64>() / c.len() as f64,
+            )
+        })
         .collect()
 }
 
