@@ -43,8 +43,11 @@ pub struct Hyperparameters {
     pub epsilon_decay: f64,
     /// Epsilon never decays below this.
     pub epsilon_min: f64,
-    /// Time-based reward shaping (TRS, Eq. 3.3.1): a reward of `-time_penalty * tau` is given when an
-    /// action of duration `tau` completes. 0 switches it off; 1 is the thesis' F = -tau(a).
+    /// Time-based reward shaping (TRS, Eq. 3.3.1): an action of duration `tau` costs
+    /// `time_penalty` per time unit. Under one-step Q-learning it is given as `-time_penalty * tau`
+    /// when the action completes; under SMDPQ it is paid unit by unit and discounted like any
+    /// reward during the action ([`crate::learner::discounted_duration`]). 0 switches it off; 1 is
+    /// the thesis' F = -tau(a).
     pub time_penalty: f64,
     /// Eligibility traces that have decayed below this are dropped.
     pub trace_cutoff: f64,

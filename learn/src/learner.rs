@@ -317,7 +317,7 @@ impl Learner {
         let pending = agent.pending.take().ok_or(LearnError::NoPendingAction)?;
         let tau = (time - pending.start).max(0.0);
         let discount = self.discount(tau);
-        let mut ret = agent.reward + discount * (agent.deferred - self.hp.time_penalty * tau);
+        let mut ret = agent.reward + discount * agent.deferred - self.time_cost(tau);
         agent.reward = 0.0;
         agent.deferred = 0.0;
         if let Some(phi) = &self.potential {
@@ -365,6 +365,21 @@ impl Learner {
     }
 
     #[inline]
+    /// The TRS penalty of an action that lasted `tau`, discounted to the action's start. Under
+    /// SMDPQ it is paid once per time unit while the action runs (`-time_penalty * sum of gamma^k`,
+    /// k < tau); one lump `-time_penalty * tau * gamma^tau` at the end would make actions longer
+    /// than 1/ln(1/gamma) look cheaper the longer they last. Under one-step Q-learning it is the
+    /// thesis' lump `-time_penalty * tau`, discounted by gamma like every completion reward.
+    fn time_cost(&self, tau: f64) -> f64 {
+        if self.hp.time_penalty == 0.0 {
+            return 0.0;
+        }
+        match self.hp.rule {
+            UpdateRule::QLearning => self.hp.gamma * self.hp.time_penalty * tau,
+            UpdateRule::Smdpq => self.hp.time_penalty * discounted_duration(self.hp.gamma, tau),
+        }
+    }
+
     fn discount(&self, elapsed: f64) -> f64 {
         match self.hp.rule {
             UpdateRule::QLearning => self.hp.gamma,
@@ -399,5 +414,16 @@ impl Learner {
                 actions: self.table.action_count(),
             })
         }
+    }
+}
+
+/// Sum of `gamma^k` over the time units `k < tau` of an action (`tau` itself when `gamma` is 1):
+/// the discounted worth, at the action's start, of one unit of reward per unit of time while it
+/// runs. Fractional `tau` continues the geometric sum smoothly.
+pub fn discounted_duration(gamma: f64, tau: f64) -> f64 {
+    if gamma >= 1.0 {
+        tau
+    } else {
+        (1.0 - gamma.powf(tau)) / (1.0 - gamma)
     }
 }

@@ -116,15 +116,43 @@ fn time_penalty_is_trs() {
         let mut agent = Agent::new();
         l.start(&mut agent, 0, 0, 0.0).unwrap();
         l.complete_terminal(&mut agent, 5.0).unwrap();
-        let d = if rule == UpdateRule::Smdpq {
-            G.powi(5)
-        } else {
-            G
+        // One-step Q-learning: the thesis' lump -0.2 * 5, discounted by gamma like any completion
+        // reward. SMDPQ: 0.2 per time unit while the action runs, each discounted to its start.
+        let expected = match rule {
+            UpdateRule::QLearning => -G * 0.2 * 5.0,
+            UpdateRule::Smdpq => -0.2 * (1.0 + G + G * G + G.powi(3) + G.powi(4)),
         };
         assert!(
-            (l.table().get(0, 0) + d * 0.2 * 5.0).abs() < 1e-12,
-            "{rule:?}"
+            (l.table().get(0, 0) - expected).abs() < 1e-12,
+            "{rule:?}: {} vs {expected}",
+            l.table().get(0, 0)
         );
+    }
+}
+
+#[test]
+fn under_smdpq_a_longer_action_always_costs_more_time_penalty() {
+    // gamma 0.99 per second: a lump -c * tau * gamma^tau would peak at tau = 100 s and then make
+    // slower actions look cheaper.
+    let hp = Hyperparameters {
+        rule: UpdateRule::Smdpq,
+        alpha: 1.0,
+        gamma: 0.99,
+        time_penalty: 0.2,
+        ..Default::default()
+    };
+    let mut previous = 0.0;
+    for tau in [10.0, 50.0, 100.0, 200.0, 400.0, 1000.0] {
+        let mut l = learner(1, 1, hp.clone());
+        let mut agent = Agent::new();
+        l.start(&mut agent, 0, 0, 0.0).unwrap();
+        l.complete_terminal(&mut agent, tau).unwrap();
+        let value = l.table().get(0, 0);
+        assert!(
+            value < previous,
+            "tau {tau}: {value} is not below {previous}"
+        );
+        previous = value;
     }
 }
 

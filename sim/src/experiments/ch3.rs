@@ -292,11 +292,7 @@ pub fn run_one_with(
 /// discounted return of a whole episode depends on its length only, so SMDPQ + TRS keeps SMDPQ's
 /// time-optimal policy.
 pub fn step_penalty(gamma: f64, tau: f64) -> f64 {
-    if gamma >= 1.0 {
-        -tau
-    } else {
-        -(1.0 - gamma.powf(tau)) / (1.0 - gamma)
-    }
+    -braiin_learn::discounted_duration(gamma, tau)
 }
 
 /// Build time of the greedy policy of `table` (ties to the lowest action); infinite if it never
