@@ -143,7 +143,7 @@ fn under_smdpq_a_longer_action_always_costs_more_time_penalty() {
     };
     let mut previous = 0.0;
     for tau in [10.0, 50.0, 100.0, 200.0, 400.0, 1000.0] {
-        let mut l = learner(1, 1, hp.clone());
+        let mut l = learner(1, 1, hp);
         let mut agent = Agent::new();
         l.start(&mut agent, 0, 0, 0.0).unwrap();
         l.complete_terminal(&mut agent, tau).unwrap();
