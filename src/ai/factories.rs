@@ -1,8 +1,10 @@
 //! Factories: keep every finished factory producing. The rule for construction units: a factory
 //! builds one when we have fewer mobile builders than `2 + 3 × factories` (at most
-//! [`MAX_BUILDERS`]); otherwise it builds the best combat unit it can (damage and health per cost).
-//! Metal at hand does not gate it: when metal is short, more builders (and their extractors) are
-//! what lifts the economy.
+//! [`MAX_BUILDERS`]) and the factories have made no more than [`FREE_CONSTRUCTORS`] construction
+//! units beyond one for every [`COMBAT_PER_CONSTRUCTOR`] combat units; otherwise it builds the best
+//! combat unit it can (damage and health per cost). Metal at hand does not gate it: when metal is
+//! short, more builders (and their extractors) are what lifts the economy. The ratio keeps an army
+//! coming when raiders kill builders as fast as they are replaced.
 
 use super::catalog::Role;
 use super::world::World;
@@ -11,6 +13,10 @@ use std::collections::HashMap;
 
 /// More mobile builders than this are never produced.
 pub const MAX_BUILDERS: usize = 12;
+/// Construction units the factories may make before any combat unit.
+pub const FREE_CONSTRUCTORS: u32 = 2;
+/// Beyond the free ones, one construction unit per this many combat units.
+pub const COMBAT_PER_CONSTRUCTOR: u32 = 2;
 /// A production order with nothing started after this many frames is sent again.
 const ORDER_TIMEOUT: i32 = 30 * 45;
 
@@ -28,6 +34,8 @@ pub struct Factories {
     /// Our finished factories and what each was last told to build.
     busy: HashMap<UnitId, Production>,
     pub built: HashMap<UnitDefId, u32>,
+    constructors_built: u32,
+    combat_built: u32,
 }
 
 impl Factories {
@@ -61,6 +69,11 @@ impl Factories {
             } if self.busy.contains_key(&factory) => {
                 if let Some(def) = world.own.get(&unit).map(|u| u.def) {
                     *self.built.entry(def).or_default() += 1;
+                    match world.catalog.role(def) {
+                        Role::MobileBuilder => self.constructors_built += 1,
+                        Role::Combat => self.combat_built += 1,
+                        _ => {}
+                    }
                 }
                 self.busy.insert(factory, Production::Building { unit });
             }
@@ -102,7 +115,11 @@ impl Factories {
         let builders = world.mobile_builders().len();
         let wanted_builders = (2 + 3 * self.busy.len().max(1)).min(MAX_BUILDERS);
         let constructor = world.catalog.best_constructor(def);
-        if builders < wanted_builders && constructor.is_some() {
+        let constructors_allowed = FREE_CONSTRUCTORS + self.combat_built / COMBAT_PER_CONSTRUCTOR;
+        if builders < wanted_builders
+            && self.constructors_built < constructors_allowed
+            && constructor.is_some()
+        {
             return constructor;
         }
         world.catalog.best_combat(def).or(constructor)
