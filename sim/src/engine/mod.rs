@@ -65,12 +65,55 @@ pub struct MatchArgs {
     /// (wall seconds per game minute) over them.
     #[arg(long, default_value_t = 1)]
     pub repeat: u32,
+    /// An AI option for the start script, `KEY=VALUE` for every team or `TEAM:KEY=VALUE` for one
+    /// (e.g. `pretrained=out/train/builders.bin`, `0:learning=false`); repeatable.
+    #[arg(long = "ai-option", value_parser = parse_ai_option)]
+    pub ai_options: Vec<AiOption>,
+}
+
+/// One `--ai-option`: a key and value for one team, or for all when `team` is `None`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AiOption {
+    pub team: Option<usize>,
+    pub key: String,
+    pub value: String,
+}
+
+fn parse_ai_option(text: &str) -> Result<AiOption, String> {
+    let (target, value) = text
+        .split_once('=')
+        .ok_or_else(|| format!("'{text}' is not KEY=VALUE or TEAM:KEY=VALUE"))?;
+    let (team, key) = match target.split_once(':') {
+        Some((team, key)) => {
+            let team = team
+                .parse()
+                .map_err(|_| format!("'{team}' in '{text}' is not a team number"))?;
+            (Some(team), key)
+        }
+        None => (None, target),
+    };
+    if key.is_empty() {
+        return Err(format!("'{text}' has an empty option name"));
+    }
+    Ok(AiOption {
+        team,
+        key: key.to_string(),
+        value: value.to_string(),
+    })
 }
 
 impl MatchArgs {
     pub fn to_config(&self) -> MatchConfig {
+        let mut ais = self.ais.clone();
+        for option in &self.ai_options {
+            for (team, ai) in ais.iter_mut().enumerate() {
+                if option.team.map_or(true, |t| t == team) {
+                    ai.options.push((option.key.clone(), option.value.clone()));
+                }
+            }
+        }
         MatchConfig {
-            ais: self.ais.clone(),
+            ais,
             minutes: self.minutes,
             seed: self.seed,
             map: match &self.map {
@@ -91,6 +134,17 @@ impl MatchArgs {
 
 /// `braiin match`: plays the match(es) and prints the summary; an engine failure is an error.
 pub fn run_match(args: &MatchArgs) -> anyhow::Result<()> {
+    if let Some(bad) = args
+        .ai_options
+        .iter()
+        .find(|o| o.team.is_some_and(|t| t >= args.ais.len()))
+    {
+        anyhow::bail!(
+            "--ai-option {:?}: there are only teams 0 to {}",
+            bad,
+            args.ais.len() - 1
+        );
+    }
     let mut per_minute = Vec::new();
     for i in 0..args.repeat.max(1) {
         let mut config = args.to_config();
@@ -116,4 +170,59 @@ pub fn run_match(args: &MatchArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: MatchArgs,
+    }
+
+    #[test]
+    fn ai_options_reach_the_teams_they_name() {
+        let cli = Cli::try_parse_from([
+            "match",
+            "--ai",
+            "BrAIIn",
+            "--ai",
+            "KAIK",
+            "--ai-option",
+            "pretrained=t.bin",
+            "--ai-option",
+            "0:learning=false",
+        ])
+        .unwrap();
+        let config = cli.args.to_config();
+        assert_eq!(
+            config.ais[0].options,
+            vec![
+                ("pretrained".to_string(), "t.bin".to_string()),
+                ("learning".to_string(), "false".to_string())
+            ]
+        );
+        assert_eq!(
+            config.ais[1].options,
+            vec![("pretrained".to_string(), "t.bin".to_string())]
+        );
+    }
+
+    #[test]
+    fn malformed_ai_options_are_refused() {
+        assert!(parse_ai_option("novalue").is_err());
+        assert!(parse_ai_option("x:key=1").is_err());
+        assert!(parse_ai_option("=1").is_err());
+        assert_eq!(
+            parse_ai_option("2:a=b=c").unwrap(),
+            AiOption {
+                team: Some(2),
+                key: "a".into(),
+                value: "b=c".into()
+            }
+        );
+    }
 }
