@@ -8,8 +8,21 @@
 //! Orders are asynchronous, so each agent tracks its own task: the order was sent at a frame; the
 //! unit it started arrives as `UnitCreated` with this builder; the task ends when that unit is
 //! finished or destroyed, when the builder reports idle well after the order, or on a timeout.
+//!
+//! Around the learned choice, a few rules keep a game playable (they narrow what the learner
+//! chooses from, they never choose for it):
+//! - an action is offered only where it can build: a free metal spot that no superior enemy threat
+//!   covers and where no order failed in the last two minutes; a site for energy or a factory;
+//! - energy is not offered while the energy store is at least 80% full and still filling;
+//! - another factory is not offered while the metal income is less than one and a half times what
+//!   one more factory draws making its best combat unit (the builders need metal too), unless the
+//!   metal store is more than half full; the first factory is always offered;
+//! - a builder offered nothing assists the nearest factory for a while;
+//! - defence towers are not a learned action: once enemies have been seen, an idle builder first
+//!   builds a tower by a factory or an extractor that has none, one for every three of them.
 
 use super::catalog::{Catalog, Role};
+use super::threat::{ThreatLevel, ThreatMap};
 use super::world::World;
 use crate::game::{Event, Game, Order, Pos, Resource, ResourceState, UnitDefId, UnitId};
 use braiin_learn::concurrency::{Approach, ConcurrencyEncoder};
@@ -181,10 +194,26 @@ fn fullness(r: &ResourceState) -> f64 {
     (r.current as f64 / full).clamp(0.0, 1.0)
 }
 
+/// What a task builds: a learned action, or a defence tower the rules asked for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TaskKind {
+    Learned(BuildAction),
+    Defence,
+}
+
+impl TaskKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            TaskKind::Learned(a) => a.name(),
+            TaskKind::Defence => "defence",
+        }
+    }
+}
+
 /// A build order of one builder, sent and not yet done.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Task {
-    pub action: BuildAction,
+    pub kind: TaskKind,
     pub def: UnitDefId,
     pub site: Pos,
     pub sent_frame: i32,
@@ -226,7 +255,13 @@ impl Default for LearningSettings {
 }
 
 /// The commander builds extractors at most this far from the start position.
-pub const COMMANDER_RANGE: f32 = 1000.0;
+pub const COMMANDER_RANGE: f32 = 700.0;
+/// A site where an order failed is not tried again for this many frames.
+const FAILED_SITE_MEMORY: i32 = 30 * 120;
+/// Energy is not offered while the store is at least this full (and not emptying).
+const ENERGY_FULL: f64 = 0.8;
+/// A place with one of our defences this close has its defence.
+const DEFENDED_RADIUS: f32 = 350.0;
 /// Frames between two rounds of decisions for idle builders.
 const DECIDE_INTERVAL: i32 = 15;
 /// An idle report this many frames after the order can still be the old one.
@@ -240,8 +275,13 @@ pub struct Builders {
     rng: ChaCha8Rng,
     /// Builders another manager holds (e.g. a retreating commander): no decisions for them.
     held: Vec<UnitId>,
+    /// Sites where an order failed, and until which frame they are avoided.
+    failed_sites: Vec<(Pos, i32)>,
     pub factories_finished: u32,
     pub actions_started: [u32; 3],
+    pub defences_started: u32,
+    /// Times a builder with nothing worth building was sent to assist a factory.
+    pub assists: u32,
 }
 
 impl Builders {
@@ -256,8 +296,11 @@ impl Builders {
             agents: HashMap::new(),
             rng: ChaCha8Rng::seed_from_u64(seed),
             held: Vec::new(),
+            failed_sites: Vec::new(),
             factories_finished: 0,
             actions_started: [0; 3],
+            defences_started: 0,
+            assists: 0,
         }
     }
 
@@ -287,13 +330,20 @@ impl Builders {
         }
     }
 
-    pub fn handle(&mut self, game: &mut dyn Game, world: &World, event: &Event) {
+    pub fn handle(
+        &mut self,
+        game: &mut dyn Game,
+        world: &World,
+        threat: &ThreatMap,
+        event: &Event,
+    ) {
         let frame = game.frame();
         match *event {
             Event::Update { frame } if frame % DECIDE_INTERVAL == 0 => {
                 self.sync_agents(game, world);
                 self.check_timeouts(game, world, frame);
-                self.decide_all(game, world, frame);
+                self.failed_sites.retain(|&(_, until)| until > frame);
+                self.decide_all(game, world, threat, frame);
             }
             Event::UnitCreated {
                 unit,
@@ -363,7 +413,15 @@ impl Builders {
             .map(|(&b, _)| b)
             .collect();
         for b in late {
-            log::debug!("builder {b}: task timed out");
+            if let (Some(me), Some(t)) = (game.unit(b), self.task(b)) {
+                log::debug!(
+                    "builder {b}: task timed out at ({:.0}, {:.0}), {:.0} from its site, construction {:?}",
+                    me.pos.x,
+                    me.pos.z,
+                    me.pos.distance_2d(t.site),
+                    t.building
+                );
+            }
             let _ = game.order(b, Order::Stop);
             self.end_task(game, world, b, TaskEnd::Failed);
         }
@@ -389,8 +447,8 @@ impl Builders {
         let mut ids: Vec<&UnitId> = self.agents.keys().filter(|&&b| b != me).collect();
         ids.sort_unstable();
         for b in ids {
-            if let Some(t) = &self.agents[b].task {
-                counts[t.action.index()] += 1;
+            if let Some(TaskKind::Learned(action)) = self.agents[b].task.as_ref().map(|t| t.kind) {
+                counts[action.index()] += 1;
             }
         }
         counts
@@ -403,11 +461,14 @@ impl Builders {
         let Some(task) = a.task.take() else {
             return;
         };
-        log::debug!("builder {builder}: {} {:?}", task.action.name(), end);
+        log::debug!("builder {builder}: {} {:?}", task.kind.name(), end);
         let time = game.frame() as f64 / 30.0;
         if end == TaskEnd::Failed {
             a.wait_until = game.frame() + 45;
+            self.failed_sites
+                .push((task.site, game.frame() + FAILED_SITE_MEMORY));
         }
+        let a = self.agents.get_mut(&builder).expect("agent exists");
         if self.settings.learning && a.agent.pending().is_some() {
             let (metal, energy) = economy(game);
             let others = self.others(builder);
@@ -422,7 +483,7 @@ impl Builders {
         let _ = world;
     }
 
-    fn decide_all(&mut self, game: &mut dyn Game, world: &World, frame: i32) {
+    fn decide_all(&mut self, game: &mut dyn Game, world: &World, threat: &ThreatMap, frame: i32) {
         let mut idle: Vec<UnitId> = self
             .agents
             .iter()
@@ -431,12 +492,122 @@ impl Builders {
             .collect();
         idle.sort_unstable();
         for b in idle {
-            self.decide(game, world, b, frame);
+            if !self.defend(game, world, b, frame) {
+                self.decide(game, world, threat, b, frame);
+            }
         }
     }
 
+    /// Towers wanted now: none before enemies were seen, then one per three factories and
+    /// extractors.
+    fn defences_wanted(&self, world: &World) -> usize {
+        if world.enemies_seen == 0 {
+            return 0;
+        }
+        (world.count_finished(Role::Factory) + world.count_finished(Role::MetalExtractor))
+            .div_ceil(3)
+    }
+
+    /// Start a defence tower with `builder` if the rules want one; true if an order went out.
+    fn defend(&mut self, game: &mut dyn Game, world: &World, builder: UnitId, frame: i32) -> bool {
+        let planned = self
+            .agents
+            .values()
+            .filter(|a| a.task.as_ref().is_some_and(|t| t.kind == TaskKind::Defence))
+            .count();
+        let have = world.count_finished(Role::Defence) + planned;
+        if have >= self.defences_wanted(world) {
+            return false;
+        }
+        let Some(def) = world.own.get(&builder).map(|u| u.def) else {
+            return false;
+        };
+        let Some(tower) = world.catalog.best_defence(def) else {
+            return false;
+        };
+        let Some(me) = game.unit(builder) else {
+            return false;
+        };
+        // The undefended factory or extractor nearest to this builder.
+        let defended: Vec<Pos> = world
+            .own_positions(game, Role::Defence)
+            .into_iter()
+            .chain(
+                self.agents
+                    .values()
+                    .filter_map(|a| a.task.as_ref())
+                    .filter(|t| t.kind == TaskKind::Defence)
+                    .map(|t| t.site),
+            )
+            .collect();
+        let mut anchors: Vec<Pos> = world
+            .own_positions(game, Role::Factory)
+            .into_iter()
+            .chain(world.own_positions(game, Role::MetalExtractor))
+            .filter(|p| defended.iter().all(|d| d.distance_2d(*p) > DEFENDED_RADIUS))
+            .filter(|p| {
+                world.catalog.role(def) != Role::Commander
+                    || p.distance_2d(world.base()) <= COMMANDER_RANGE
+            })
+            .collect();
+        anchors.sort_by(|a, b| a.distance_2d(me.pos).total_cmp(&b.distance_2d(me.pos)));
+        // In front of the anchor, towards where the enemy comes from.
+        let site = anchors.into_iter().take(3).find_map(|anchor| {
+            let near = step_towards(anchor, world.enemy_start_guess, 120.0);
+            find_clear_site(game, world, tower, near, 200.0).filter(|p| !self.recently_failed(*p))
+        });
+        let Some(site) = site else {
+            return false;
+        };
+        let facing = facing_towards(site, world.map.width, world.map.height);
+        if let Err(e) = game.order(
+            builder,
+            Order::Build {
+                def: tower,
+                pos: site,
+                facing,
+            },
+        ) {
+            log::warn!("builder {builder}: defence order refused: {e}");
+            return false;
+        }
+        self.defences_started += 1;
+        let deadline =
+            frame + deadline_frames(&world.catalog, def, tower, me.pos.distance_2d(site));
+        let a = self.agents.get_mut(&builder).expect("agent");
+        // A rule's task is no learning step; rewards meanwhile wait for the next one.
+        a.agent.abandon_if_pending();
+        a.task = Some(Task {
+            kind: TaskKind::Defence,
+            def: tower,
+            site,
+            sent_frame: frame,
+            building: None,
+            deadline,
+        });
+        log::debug!(
+            "builder {builder}: defence at ({:.0}, {:.0})",
+            site.x,
+            site.z
+        );
+        true
+    }
+
+    fn recently_failed(&self, site: Pos) -> bool {
+        self.failed_sites
+            .iter()
+            .any(|(p, _)| p.distance_2d(site) < SITE_MATCH)
+    }
+
     /// Choose and start the next action of one builder.
-    fn decide(&mut self, game: &mut dyn Game, world: &World, builder: UnitId, frame: i32) {
+    fn decide(
+        &mut self,
+        game: &mut dyn Game,
+        world: &World,
+        threat: &ThreatMap,
+        builder: UnitId,
+        frame: i32,
+    ) {
         let Some(def) = world.own.get(&builder).map(|u| u.def) else {
             return;
         };
@@ -449,17 +620,40 @@ impl Builders {
             .agents
             .values()
             .filter_map(|a| a.task.as_ref())
-            .filter(|t| t.action == BuildAction::MetalExtractor)
+            .filter(|t| t.kind == TaskKind::Learned(BuildAction::MetalExtractor))
             .map(|t| t.site)
+            .chain(self.failed_sites.iter().map(|&(p, _)| p))
             .collect();
-        // Where each action would build, if it can at all.
+        // Where each action would build, if it can at all and it is worth it.
         let plans: Vec<Option<(UnitDefId, Pos)>> = BuildAction::ALL
             .iter()
-            .map(|&action| plan(game, world, def, me.pos, action, &claimed))
+            .map(|&action| {
+                if !worth_it(world, def, action, &metal, &energy) {
+                    return None;
+                }
+                plan(game, world, threat, def, me.pos, action, &claimed)
+                    .filter(|(_, site)| !self.recently_failed(*site))
+            })
             .collect();
         let valid: Vec<usize> = (0..plans.len()).filter(|&i| plans[i].is_some()).collect();
         if valid.is_empty() {
-            self.agents.get_mut(&builder).expect("agent").wait_until = frame + 150;
+            // Nothing worth building: lend the build power to the nearest factory for a while.
+            let factory = world
+                .own
+                .iter()
+                .filter(|(_, u)| u.finished && world.catalog.role(u.def) == Role::Factory)
+                .filter_map(|(&id, _)| game.unit(id))
+                .min_by(|a, b| {
+                    a.pos
+                        .distance_2d(me.pos)
+                        .total_cmp(&b.pos.distance_2d(me.pos))
+                });
+            if let Some(f) = factory {
+                if game.order(builder, Order::Guard(f.id)).is_ok() {
+                    self.assists += 1;
+                }
+            }
+            self.agents.get_mut(&builder).expect("agent").wait_until = frame + ASSIST_FRAMES;
             return;
         }
         let action = self.choose(state, &valid, &metal, &energy);
@@ -491,7 +685,7 @@ impl Builders {
             log::warn!("builder {builder}: cannot start learning step: {e}");
         }
         a.task = Some(Task {
-            action,
+            kind: TaskKind::Learned(action),
             def: target,
             site,
             sent_frame: frame,
@@ -508,7 +702,7 @@ impl Builders {
 
     /// Epsilon-greedy over the valid actions. A state never updated (all values equal) falls back to a
     /// simple economic rule, so an untrained table still plays sensibly: energy when energy runs
-    /// down, an extractor when metal is short, else a factory.
+    /// down, an extractor when metal is short or its income still low, else a factory.
     fn choose(
         &mut self,
         state: usize,
@@ -524,7 +718,7 @@ impl Builders {
         if valid.iter().all(|&a| row[a] == first) {
             let wanted = if energy.gain() < 0.0 && fullness(energy) < 0.5 {
                 BuildAction::EnergyBuilding
-            } else if fullness(metal) < 0.3 {
+            } else if fullness(metal) < 0.3 || metal.income < OPENING_METAL_INCOME {
                 BuildAction::MetalExtractor
             } else {
                 BuildAction::Factory
@@ -552,10 +746,47 @@ pub fn economy(game: &dyn Game) -> (ResourceState, ResourceState) {
     )
 }
 
+/// Whether `action` is worth offering to the learner now (the rules in the module docs).
+fn worth_it(
+    world: &World,
+    def: UnitDefId,
+    action: BuildAction,
+    metal: &ResourceState,
+    energy: &ResourceState,
+) -> bool {
+    match action {
+        BuildAction::MetalExtractor => true,
+        BuildAction::EnergyBuilding => fullness(energy) < ENERGY_FULL || energy.gain() < 0.0,
+        BuildAction::Factory => {
+            let factories = world.count_finished(Role::Factory);
+            if factories == 0 || fullness(metal) > 0.5 {
+                return true;
+            }
+            let draw = world
+                .catalog
+                .best_factory(def)
+                .map_or(0.0, |f| world.catalog.factory_metal_draw(f));
+            metal.income >= FACTORY_INCOME_MARGIN * draw * (factories + 1) as f32
+        }
+    }
+}
+
+/// Below this metal income (per second) an untrained state prefers extractors.
+const OPENING_METAL_INCOME: f32 = 8.0;
+/// Metal income per metal a factory draws that an extra factory needs (the rest feeds builders).
+const FACTORY_INCOME_MARGIN: f32 = 1.5;
+
+/// A builder with nothing worth building assists a factory this long before it decides again.
+const ASSIST_FRAMES: i32 = 30 * 15;
+
+/// Sites closer than this are the same site.
+const SITE_MATCH: f32 = 48.0;
+
 /// What and where `builder` (of type `def`, at `at`) would build for `action`; `None` if it cannot.
 fn plan(
     game: &dyn Game,
     world: &World,
+    threat: &ThreatMap,
     def: UnitDefId,
     at: Pos,
     action: BuildAction,
@@ -566,6 +797,8 @@ fn plan(
         BuildAction::MetalExtractor => {
             let target = catalog.best_extractor(def)?;
             let mut spots = world.free_metal_spots(game, claimed);
+            // Builders sent under superior enemy fire only feed the enemy.
+            spots.retain(|s| threat.compare(*s) != ThreatLevel::Inferior);
             // The commander, whose death loses the game, expands only near the base.
             if catalog.role(def) == Role::Commander {
                 spots.retain(|s| s.distance_2d(world.base()) <= COMMANDER_RANGE);
@@ -581,16 +814,14 @@ fn plan(
         BuildAction::EnergyBuilding => {
             let target = catalog.best_energy(def)?;
             let near = towards(world.base(), at, 0.5);
-            game.find_build_site(target, near, 800.0)
-                .map(|p| (target, p))
+            find_clear_site(game, world, target, near, 800.0).map(|p| (target, p))
         }
         BuildAction::Factory => {
             let target = catalog.best_factory(def)?;
             // Factories go between the base and the map centre, so their units come out forwards.
             let centre = Pos::new(world.map.width / 2.0, 0.0, world.map.height / 2.0);
             let near = towards(world.base(), centre, 0.15);
-            game.find_build_site(target, near, 1200.0)
-                .map(|p| (target, p))
+            find_clear_site(game, world, target, near, 1200.0).map(|p| (target, p))
         }
     }
 }
@@ -601,6 +832,96 @@ fn towards(from: Pos, to: Pos, t: f32) -> Pos {
         from.y,
         from.z + (to.z - from.z) * t,
     )
+}
+
+/// A build site for `def` near `near` that leaves every factory's exit free: the host's site
+/// search knows nothing of the lane units leave a factory by, and a building there traps them.
+/// Tries `near`, then places around it.
+fn find_clear_site(
+    game: &dyn Game,
+    world: &World,
+    def: UnitDefId,
+    near: Pos,
+    radius: f32,
+) -> Option<Pos> {
+    let factories: Vec<Pos> = world
+        .own
+        .iter()
+        .filter(|(_, u)| world.catalog.role(u.def) == Role::Factory)
+        .filter_map(|(&id, _)| game.unit(id))
+        .map(|u| u.pos)
+        .collect();
+    let size = world
+        .catalog
+        .def(def)
+        .map_or(0.0, |d| d.footprint.0.max(d.footprint.1) as f32 * 8.0);
+    let candidates = std::iter::once(near).chain((0..8).map(|i| {
+        let angle = i as f32 * std::f32::consts::FRAC_PI_4;
+        Pos::new(
+            near.x + 250.0 * angle.cos(),
+            near.y,
+            near.z + 250.0 * angle.sin(),
+        )
+    }));
+    // A new factory's own lane must be free of metal spots and of our buildings.
+    let obstacles: Vec<Pos> = if world.catalog.role(def) == Role::Factory {
+        world
+            .own
+            .iter()
+            .filter(|(_, u)| world.catalog.def(u.def).is_some_and(|d| !d.can_move))
+            .filter_map(|(&id, _)| game.unit(id))
+            .map(|u| u.pos)
+            .chain(world.map.metal_spots.iter().copied())
+            .collect()
+    } else {
+        Vec::new()
+    };
+    for centre in candidates {
+        if let Some(site) = game.find_build_site(def, centre, radius) {
+            let blocks = factories
+                .iter()
+                .any(|&f| f.distance_2d(site) > 1.0 && in_exit_lane(world, f, site, size));
+            let blocked = obstacles
+                .iter()
+                .any(|&o| in_exit_lane(world, site, o, OBSTACLE_HALF_SIZE));
+            if !blocks && !blocked {
+                return Some(site);
+            }
+        }
+    }
+    None
+}
+
+/// Half the size of a building or spot counted as an obstacle in a factory's lane.
+const OBSTACLE_HALF_SIZE: f32 = 24.0;
+
+/// Whether a building of half-size `half` at `site` stands in the exit lane of the factory at
+/// `factory` (which faces the map centre, as all of ours are built).
+fn in_exit_lane(world: &World, factory: Pos, site: Pos, half: f32) -> bool {
+    let (dx, dz) = match facing_towards(factory, world.map.width, world.map.height) {
+        0 => (0.0, 1.0),
+        1 => (1.0, 0.0),
+        2 => (0.0, -1.0),
+        _ => (-1.0, 0.0),
+    };
+    let (rx, rz) = (site.x - factory.x, site.z - factory.z);
+    let along = rx * dx + rz * dz;
+    let across = (rx * dz - rz * dx).abs();
+    along > -half && along < EXIT_LANE_LENGTH + half && across < EXIT_LANE_HALF_WIDTH + half
+}
+
+/// The lane kept free in front of a factory: this long from its centre...
+const EXIT_LANE_LENGTH: f32 = 320.0;
+/// ...and this wide on each side of its axis.
+const EXIT_LANE_HALF_WIDTH: f32 = 64.0;
+
+/// `distance` elmos from `from` on the way to `to` (or `to`, if nearer).
+fn step_towards(from: Pos, to: Pos, distance: f32) -> Pos {
+    let d = from.distance_2d(to);
+    if d <= distance {
+        return to;
+    }
+    towards(from, to, distance / d)
 }
 
 /// Face the map centre: 0 south (+z), 1 east (+x), 2 north, 3 west.

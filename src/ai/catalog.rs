@@ -140,6 +140,25 @@ impl Catalog {
         })
     }
 
+    /// The defence `builder` can build with the best damage, health and range per cost.
+    pub fn best_defence(&self, builder: UnitDefId) -> Option<UnitDefId> {
+        self.best_by(builder, Role::Defence, |d| {
+            (d.dps() * d.max_health.max(1.0)).sqrt() * d.max_range().max(1.0) / cost(d).max(1.0)
+        })
+    }
+
+    /// Metal per second a factory of type `factory` draws while making its best combat unit.
+    pub fn factory_metal_draw(&self, factory: UnitDefId) -> f32 {
+        let Some(f) = self.def(factory) else {
+            return 0.0;
+        };
+        self.best_combat(factory)
+            .and_then(|u| self.def(u))
+            .map_or(0.0, |u| {
+                u.metal_cost * f.worker_time / u.build_time.max(1.0)
+            })
+    }
+
     /// The construction unit `factory` builds, the cheapest if several.
     pub fn best_constructor(&self, factory: UnitDefId) -> Option<UnitDefId> {
         self.best_by(factory, Role::MobileBuilder, |d| -cost(d))

@@ -1,10 +1,11 @@
 //! Factories: keep every finished factory producing. The rule for construction units: a factory
-//! builds one when we have fewer mobile builders than `2 + 3 × factories` (at most
+//! builds one when we have fewer mobile builders than `4 + 2 × factories` (at most
 //! [`MAX_BUILDERS`]) and the factories have made no more than [`FREE_CONSTRUCTORS`] construction
 //! units beyond one for every [`COMBAT_PER_CONSTRUCTOR`] combat units; otherwise it builds the best
 //! combat unit it can (damage and health per cost). Metal at hand does not gate it: when metal is
 //! short, more builders (and their extractors) are what lifts the economy. The ratio keeps an army
-//! coming when raiders kill builders as fast as they are replaced.
+//! coming when raiders kill builders as fast as they are replaced. While enemy units are in sight
+//! near the base, factories make combat units only.
 
 use super::catalog::Role;
 use super::world::World;
@@ -14,9 +15,11 @@ use std::collections::HashMap;
 /// More mobile builders than this are never produced.
 pub const MAX_BUILDERS: usize = 12;
 /// Construction units the factories may make before any combat unit.
-pub const FREE_CONSTRUCTORS: u32 = 2;
+pub const FREE_CONSTRUCTORS: u32 = 4;
 /// Beyond the free ones, one construction unit per this many combat units.
 pub const COMBAT_PER_CONSTRUCTOR: u32 = 2;
+/// Enemy units this close to the base make the factories build combat units only.
+const RAID_RADIUS: f32 = 1200.0;
 /// A production order with nothing started after this many frames is sent again.
 const ORDER_TIMEOUT: i32 = 30 * 45;
 
@@ -97,7 +100,10 @@ impl Factories {
                     .filter(|(_, p)| match **p {
                         Production::Idle => true,
                         Production::Ordered { sent_frame } => frame - sent_frame > ORDER_TIMEOUT,
-                        Production::Building { unit } => !world.own.contains_key(&unit),
+                        // Finished (its event missed) or gone: the factory is free.
+                        Production::Building { unit } => {
+                            world.own.get(&unit).map_or(true, |u| u.finished)
+                        }
                     })
                     .map(|(&f, _)| f)
                     .collect();
@@ -113,10 +119,18 @@ impl Factories {
     pub fn next_unit(&self, world: &World, factory: UnitId) -> Option<UnitDefId> {
         let def = world.own.get(&factory)?.def;
         let builders = world.mobile_builders().len();
-        let wanted_builders = (2 + 3 * self.busy.len().max(1)).min(MAX_BUILDERS);
+        let wanted_builders = (4 + 2 * self.busy.len().max(1)).min(MAX_BUILDERS);
         let constructor = world.catalog.best_constructor(def);
         let constructors_allowed = FREE_CONSTRUCTORS + self.combat_built / COMBAT_PER_CONSTRUCTOR;
+        let raided = world.enemies.values().any(|e| {
+            e.visible
+                && e.pos.distance_2d(world.base()) < RAID_RADIUS
+                && e.def
+                    .and_then(|d| world.catalog.def(d))
+                    .map_or(true, |d| d.can_move)
+        });
         if builders < wanted_builders
+            && !raided
             && self.constructors_built < constructors_allowed
             && constructor.is_some()
         {
@@ -141,6 +155,7 @@ impl Factories {
             },
         ) {
             Ok(()) => {
+                log::debug!("factory {factory}: building {}", next.0);
                 self.busy.insert(
                     factory,
                     Production::Ordered {

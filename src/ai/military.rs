@@ -96,7 +96,14 @@ impl TargetSelector for NearestValuable {
         if best.is_some() || !world.enemies.is_empty() {
             return best;
         }
-        // Scout: the probable enemy start first, then far metal spots, each once.
+        Some(self.scout(world))
+    }
+}
+
+impl NearestValuable {
+    /// The next place to look for the enemy: the probable enemy start first, then the metal spots
+    /// farthest from our base, each once, then all over again.
+    pub fn scout(&mut self, world: &World) -> Target {
         let base = world.base();
         let mut places = vec![world.enemy_start_guess];
         let mut spots = world.map.metal_spots.clone();
@@ -108,14 +115,14 @@ impl TargetSelector for NearestValuable {
         match next {
             Some(p) => {
                 self.scouted.push(p);
-                Some(Target { unit: None, pos: p })
+                Target { unit: None, pos: p }
             }
             None => {
                 self.scouted.clear();
-                Some(Target {
+                Target {
                     unit: None,
                     pos: world.enemy_start_guess,
-                })
+                }
             }
         }
     }
@@ -179,6 +186,11 @@ impl Military {
         self.groups.len()
     }
 
+    /// Units in attack groups (attacking or retreating).
+    pub fn grouped(&self) -> usize {
+        self.groups.iter().map(|g| g.units.len()).sum()
+    }
+
     /// Where new units gather: a fifth of the way from the base to the map centre.
     pub fn rally_point(world: &World) -> Pos {
         let b = world.base();
@@ -228,7 +240,18 @@ impl Military {
     fn round(&mut self, game: &mut dyn Game, world: &World, threat: &ThreatMap, frame: i32) {
         self.forming.retain(|u| world.own.contains_key(u));
         self.defend_base(game, world, threat, frame);
-        if self.forming.len() >= self.attack_size {
+        // A full forming group reinforces an attacking group that has shrunk below full size.
+        let weakest = self
+            .groups
+            .iter_mut()
+            .filter(|g| {
+                g.mode == Mode::Attacking && g.target.is_some() && g.units.len() < self.attack_size
+            })
+            .min_by_key(|g| g.units.len());
+        if let (true, Some(g)) = (self.forming.len() >= self.attack_size, weakest) {
+            g.units.append(&mut self.forming);
+            g.last_order = 0;
+        } else if self.forming.len() >= self.attack_size {
             self.groups.push(Group {
                 units: std::mem::take(&mut self.forming),
                 mode: Mode::Attacking,
@@ -253,6 +276,15 @@ impl Military {
             };
             match g.mode {
                 Mode::Attacking => {
+                    if g.units.len() < (self.attack_size / 3).max(2) {
+                        // Too few to fight on: back to the forming group.
+                        g.mode = Mode::Retreating;
+                        if let Some(t) = g.target.take() {
+                            self.selector.attack_ended(game, &t, false);
+                        }
+                        g.last_order = 0;
+                        continue;
+                    }
                     if group_level(world, threat, &g.units, centre) == ThreatLevel::Inferior {
                         g.mode = Mode::Retreating;
                         if let Some(t) = g.target.take() {

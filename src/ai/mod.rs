@@ -11,6 +11,7 @@
 //! - `economy frame 300: metal 1000.0/1000.0 +1.5 -0.0, energy 1000.0/1000.0 +25.0 -0.0`
 //!   (current/storage +income -usage, per resource)
 //! - `built metal extractor unit 12`
+//! - `status frame 1800: ...` once a game minute (counts per role, the commander, the army)
 //! - `BrAIIn summary: ...` and `handle_event time per frame: ...` at release
 //! - `BrAIIn release: reason 0`
 
@@ -26,7 +27,7 @@ pub mod targeting;
 pub mod threat;
 pub mod world;
 
-use crate::game::{Event, Game, Resource, ResourceState};
+use crate::game::{Event, Game, Pos, Resource, ResourceState};
 use builders::Builders;
 use catalog::Role;
 use factories::Factories;
@@ -37,6 +38,8 @@ use world::World;
 
 /// Frames between two economy log lines.
 pub const ECONOMY_LOG_INTERVAL: i32 = 300;
+/// Frames between two status lines.
+pub const STATUS_LOG_INTERVAL: i32 = 1800;
 
 /// One AI instance, playing one team.
 #[derive(Default)]
@@ -131,6 +134,20 @@ impl Brain {
         if let Event::Update { frame } = *event {
             self.periodic(game, frame);
         }
+        if let Event::UnitDestroyed { unit, attacker } = *event {
+            if Some(unit) == self.world.commander {
+                let by = attacker
+                    .and_then(|a| self.world.enemies.get(&a))
+                    .and_then(|e| e.def)
+                    .and_then(|d| self.world.catalog.def(d))
+                    .map_or("unknown", |d| d.name.as_str());
+                let near = self.enemies_near(self.world.base(), 800.0);
+                log::info!(
+                    "commander destroyed at frame {} by {by}; {near} enemies within 800 of the base",
+                    game.frame()
+                );
+            }
+        }
         if let Event::UnitFinished { unit } = *event {
             match self.world.role_of(unit) {
                 Some(Role::MetalExtractor) => {
@@ -142,7 +159,7 @@ impl Brain {
                 _ => {}
             }
         }
-        self.builders.handle(game, &self.world, event);
+        self.builders.handle(game, &self.world, &self.threat, event);
         self.factories.handle(game, &self.world, event);
         self.military.handle(game, &self.world, &self.threat, event);
     }
@@ -151,6 +168,9 @@ impl Brain {
     fn periodic(&mut self, game: &mut dyn Game, frame: i32) {
         if frame > 0 && frame % ECONOMY_LOG_INTERVAL == 0 {
             log_economy(game, frame);
+        }
+        if frame > 0 && frame % STATUS_LOG_INTERVAL == 0 {
+            self.log_status(game, frame);
         }
         match frame % 30 {
             3 => self.threat.refresh(game, 32.0),
@@ -178,6 +198,44 @@ impl Brain {
         }
     }
 
+    fn enemies_near(&self, at: Pos, radius: f32) -> usize {
+        self.world
+            .enemies
+            .values()
+            .filter(|e| e.pos.distance_2d(at) < radius)
+            .count()
+    }
+
+    /// One line a game minute: what we have, where the commander is, what the army does.
+    fn log_status(&self, game: &dyn Game, frame: i32) {
+        let count = |role| self.world.count_finished(role);
+        let commander =
+            self.world
+                .commander
+                .and_then(|c| game.unit(c))
+                .map_or("dead".to_string(), |c| {
+                    format!(
+                        "hp {:.0}/{:.0} at {:.0} from base",
+                        c.health,
+                        c.max_health,
+                        c.pos.distance_2d(self.world.base())
+                    )
+                });
+        log::info!(
+            "status frame {frame}: builders {}, extractors {}, energy {}, factories {}, defences {}, combat {} ({} in groups {}), commander {commander}, enemies known {} ({} near base)",
+            count(Role::MobileBuilder) + count(Role::Commander),
+            count(Role::MetalExtractor),
+            count(Role::EnergyProducer),
+            count(Role::Factory),
+            count(Role::Defence),
+            count(Role::Combat),
+            self.military.grouped(),
+            self.military.group_count(),
+            self.world.enemies.len(),
+            self.enemies_near(self.world.base(), 1200.0),
+        );
+    }
+
     fn save_attack(&self, game: &dyn Game) {
         if let Some(learner) = self.military.selector().attack_table() {
             store::save_attack(game, learner);
@@ -187,12 +245,14 @@ impl Brain {
     fn release(self, game: &mut dyn Game) {
         let built: u32 = self.factories.built.values().sum();
         log::info!(
-            "BrAIIn summary: frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), attacks {}, retreats {}, learning updates {}, attack table episodes {}",
+            "BrAIIn summary: frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), defences {}, factory assists {}, attacks {}, retreats {}, learning updates {}, attack table episodes {}",
             game.frame(),
             self.builders.factories_finished,
             self.extractors_built,
             built,
             self.builders.actions_started,
+            self.builders.defences_started,
+            self.builders.assists,
             self.military.attacks_started,
             self.military.retreats,
             self.builders.learner.update_count(),

@@ -5,7 +5,8 @@
 //! start) and ends with `learn(state, reward)` when the group is destroyed, when our group is
 //! wiped out, when it retreats, or when the remaining buildings are lost from sight.
 //! When the hierarchy has nothing (no enemy known, or only other buildings), the simple rule
-//! [`NearestValuable`] picks (scouting included).
+//! [`NearestValuable`] picks (scouting included). Until an enemy factory or commander has been
+//! seen, every other group scouts for the enemy base instead of attacking what is known.
 
 use super::attack::{
     choose_target, cluster_buildings, AttackDecision, AttackGroup, AttackLearner, AttackRecord,
@@ -37,6 +38,8 @@ pub struct LearnedSelector {
     rng: ChaCha8Rng,
     fallback: NearestValuable,
     active: Vec<ActiveAttack>,
+    /// Whether the next selection without a known enemy base scouts.
+    scout_next: bool,
     /// Attacks learnt from in this game.
     pub attacks_learnt: u32,
 }
@@ -53,6 +56,7 @@ impl LearnedSelector {
             rng: ChaCha8Rng::seed_from_u64(seed),
             fallback: NearestValuable::default(),
             active: Vec::new(),
+            scout_next: false,
             attacks_learnt: 0,
         }
     }
@@ -210,6 +214,18 @@ impl TargetSelector for LearnedSelector {
                 None => self.finish(game, i, "remaining buildings lost from sight"),
             }
         }
+        let base_known = world.enemies.values().any(|e| {
+            matches!(
+                e.def.map(|d| world.catalog.role(d)),
+                Some(Role::Factory | Role::Commander)
+            )
+        });
+        if !base_known {
+            self.scout_next = !self.scout_next;
+            if self.scout_next {
+                return Some(self.fallback.scout(world));
+            }
+        }
         self.decide(game, world, threat, units, at)
             .or_else(|| self.fallback.select(game, world, threat, units, at))
     }
@@ -315,8 +331,13 @@ mod tests {
         assert_eq!(kept, 1, "the bad file is kept aside");
     }
 
-    /// Our group of four combat units at our base, two enemy extractors close together far away.
+    /// Our group of four combat units at our base, two enemy extractors close together far away,
+    /// and the enemy's factory (so the enemy base is known).
     fn scene() -> (FakeGame, World, ThreatMap, Vec<UnitId>, [UnitId; 2]) {
+        scene_with_base(true)
+    }
+
+    fn scene_with_base(base_known: bool) -> (FakeGame, World, ThreatMap, Vec<UnitId>, [UnitId; 2]) {
         let mut game = FakeGame::new(catalog::tests::test_defs());
         game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
         let units: Vec<UnitId> = (0..4)
@@ -326,6 +347,9 @@ mod tests {
             game.spawn(4, Pos::new(3000.0, 0.0, 3000.0), 1),
             game.spawn(4, Pos::new(3150.0, 0.0, 3000.0), 1),
         ];
+        if base_known {
+            game.spawn(3, Pos::new(3600.0, 0.0, 3600.0), 1);
+        }
         let mut world = World::new(&game);
         world.refresh_enemies(&game);
         let threat = ThreatMap::for_map(&world.map, 256.0, ThreatConfig::default()).unwrap();
@@ -398,6 +422,30 @@ mod tests {
             assert_eq!(sel.attacks_learnt, u32::from(learning));
             assert_eq!(sel.learner().episodes, u64::from(learning));
             assert_eq!(sel.learner().value(state).unwrap(), 0.0);
+        }
+    }
+
+    #[test]
+    fn until_the_enemy_base_is_seen_every_other_group_scouts_for_it() {
+        let (game, world, threat, units, mexes) = scene_with_base(false);
+        let mut sel = LearnedSelector::new(fresh_learner(0.0), true, 3);
+        let at = Pos::new(710.0, 0.0, 700.0);
+        let first = sel.select(&game, &world, &threat, &units, at).unwrap();
+        assert_eq!(
+            first,
+            Target {
+                unit: None,
+                pos: world.enemy_start_guess
+            }
+        );
+        let second = sel.select(&game, &world, &threat, &units, at).unwrap();
+        assert!(mexes.contains(&second.unit.unwrap()), "{second:?}");
+        // With the base known, no group scouts while there is something to attack.
+        let (game, world, threat, units, _) = scene();
+        let mut sel = LearnedSelector::new(fresh_learner(0.0), true, 3);
+        for _ in 0..2 {
+            let t = sel.select(&game, &world, &threat, &units, at).unwrap();
+            assert!(t.unit.is_some(), "{t:?}");
         }
     }
 }

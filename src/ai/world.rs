@@ -36,6 +36,8 @@ pub struct World {
     pub commander: Option<UnitId>,
     /// Where the enemy base probably is, before it was seen: the point mirrored through the centre.
     pub enemy_start_guess: Pos,
+    /// Enemy units ever seen (each counted once).
+    pub enemies_seen: u32,
 }
 
 impl World {
@@ -55,6 +57,7 @@ impl World {
             enemies: HashMap::new(),
             commander: None,
             enemy_start_guess,
+            enemies_seen: 0,
         };
         world.refresh_own(game);
         world
@@ -171,7 +174,11 @@ impl World {
         let Some(info) = game.unit(enemy).filter(|u| has_position(u.pos)) else {
             return;
         };
-        let known_def = self.enemies.get(&enemy).and_then(|e| e.def);
+        let known = self.enemies.get(&enemy);
+        if known.is_none() {
+            self.enemies_seen += 1;
+        }
+        let known_def = known.and_then(|e| e.def);
         self.enemies.insert(
             enemy,
             Enemy {
@@ -224,6 +231,16 @@ impl World {
             .values()
             .filter(|u| u.finished && self.catalog.role(u.def) == role)
             .count()
+    }
+
+    /// Where our finished units of `role` stand now (as far as the host tells).
+    pub fn own_positions(&self, game: &dyn Game, role: Role) -> Vec<Pos> {
+        self.own
+            .iter()
+            .filter(|(_, u)| u.finished && self.catalog.role(u.def) == role)
+            .filter_map(|(&id, _)| game.unit(id))
+            .map(|u| u.pos)
+            .collect()
     }
 
     /// Our mobile builders (the commander included), finished.
