@@ -19,7 +19,8 @@
 //!   metal store is more than half full; the first factory is always offered;
 //! - a builder offered nothing assists the nearest factory for a while;
 //! - defence towers are not a learned action: once enemies have been seen, an idle builder first
-//!   builds a tower by a factory or an extractor that has none, one for every three of them.
+//!   builds a tower by the factory or extractor with the fewest towers, one for every three of them, and
+//!   one more for every three enemy units known near the base (at most six more).
 
 use super::catalog::{Catalog, Role};
 use super::threat::{ThreatLevel, ThreatMap};
@@ -260,7 +261,11 @@ pub const COMMANDER_RANGE: f32 = 700.0;
 const FAILED_SITE_MEMORY: i32 = 30 * 120;
 /// Energy is not offered while the store is at least this full (and not emptying).
 const ENERGY_FULL: f64 = 0.8;
-/// A place with one of our defences this close has its defence.
+/// Enemy units known this close to the base ask for more towers...
+const RAID_DEFENCE_RADIUS: f32 = 1000.0;
+/// ...one per three of them, up to this many more.
+const MAX_RAID_DEFENCES: usize = 6;
+/// Towers this close to a factory or extractor cover it.
 const DEFENDED_RADIUS: f32 = 350.0;
 /// Frames between two rounds of decisions for idle builders.
 const DECIDE_INTERVAL: i32 = 15;
@@ -504,8 +509,20 @@ impl Builders {
         if world.enemies_seen == 0 {
             return 0;
         }
+        let base = world.base();
+        let raiders = world
+            .enemies
+            .values()
+            .filter(|e| e.pos.distance_2d(base) < RAID_DEFENCE_RADIUS)
+            .filter(|e| {
+                e.def
+                    .and_then(|d| world.catalog.def(d))
+                    .map_or(true, |d| d.can_move)
+            })
+            .count();
         (world.count_finished(Role::Factory) + world.count_finished(Role::MetalExtractor))
             .div_ceil(3)
+            + (raiders / 3).min(MAX_RAID_DEFENCES)
     }
 
     /// Start a defence tower with `builder` if the rules want one; true if an order went out.
@@ -528,8 +545,8 @@ impl Builders {
         let Some(me) = game.unit(builder) else {
             return false;
         };
-        // The undefended factory or extractor nearest to this builder.
-        let defended: Vec<Pos> = world
+        // The factory or extractor with the fewest towers by it, the nearest to this builder first.
+        let towers: Vec<Pos> = world
             .own_positions(game, Role::Defence)
             .into_iter()
             .chain(
@@ -540,17 +557,27 @@ impl Builders {
                     .map(|t| t.site),
             )
             .collect();
-        let mut anchors: Vec<Pos> = world
+        let cover = |p: &Pos| {
+            towers
+                .iter()
+                .filter(|t| t.distance_2d(*p) <= DEFENDED_RADIUS)
+                .count()
+        };
+        let mut anchors: Vec<(usize, Pos)> = world
             .own_positions(game, Role::Factory)
             .into_iter()
             .chain(world.own_positions(game, Role::MetalExtractor))
-            .filter(|p| defended.iter().all(|d| d.distance_2d(*p) > DEFENDED_RADIUS))
             .filter(|p| {
                 world.catalog.role(def) != Role::Commander
                     || p.distance_2d(world.base()) <= COMMANDER_RANGE
             })
+            .map(|p| (cover(&p), p))
             .collect();
-        anchors.sort_by(|a, b| a.distance_2d(me.pos).total_cmp(&b.distance_2d(me.pos)));
+        anchors.sort_by(|a, b| {
+            a.0.cmp(&b.0)
+                .then(a.1.distance_2d(me.pos).total_cmp(&b.1.distance_2d(me.pos)))
+        });
+        let anchors = anchors.into_iter().map(|(_, p)| p);
         // In front of the anchor, towards where the enemy comes from.
         let site = anchors.into_iter().take(3).find_map(|anchor| {
             let near = step_towards(anchor, world.enemy_start_guess, 120.0);

@@ -5,7 +5,7 @@
 //! combat unit it can (damage and health per cost). Metal at hand does not gate it: when metal is
 //! short, more builders (and their extractors) are what lifts the economy. The ratio keeps an army
 //! coming when raiders kill builders as fast as they are replaced. While enemy units are in sight
-//! near the base, factories make combat units only.
+//! near the base, factories make combat units only (unless fewer than three builders are left).
 
 use super::catalog::Role;
 use super::world::World;
@@ -20,6 +20,8 @@ pub const FREE_CONSTRUCTORS: u32 = 4;
 pub const COMBAT_PER_CONSTRUCTOR: u32 = 2;
 /// Enemy units this close to the base make the factories build combat units only.
 const RAID_RADIUS: f32 = 1200.0;
+/// Under a raid, construction units are still made while there are fewer builders than this.
+const MIN_BUILDERS_UNDER_RAID: usize = 3;
 /// A production order with nothing started after this many frames is sent again.
 const ORDER_TIMEOUT: i32 = 30 * 45;
 
@@ -130,7 +132,7 @@ impl Factories {
                     .map_or(true, |d| d.can_move)
         });
         if builders < wanted_builders
-            && !raided
+            && (!raided || builders < MIN_BUILDERS_UNDER_RAID)
             && self.constructors_built < constructors_allowed
             && constructor.is_some()
         {

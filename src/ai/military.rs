@@ -146,7 +146,7 @@ const ROUND: i32 = 60;
 /// Attack groups never wait for more units than this.
 const MAX_ATTACK_SIZE: usize = 40;
 /// Enemies this close to the base are defended against.
-const BASE_RADIUS: f32 = 1200.0;
+const BASE_RADIUS: f32 = 800.0;
 
 pub struct Military {
     selector: Box<dyn TargetSelector>,
@@ -349,15 +349,24 @@ impl Military {
     /// danger and joins the fight where we are stronger.
     fn defend_base(&mut self, game: &mut dyn Game, world: &World, threat: &ThreatMap, frame: i32) {
         let base = world.base();
+        // Mobile intruders only: a tower the enemy put up nearby is an attack target, and units
+        // sent at it one by one as they come out of the factory would only feed it.
         let intruder = world
             .enemies
             .values()
             .filter(|e| e.visible && e.pos.distance_2d(base) < BASE_RADIUS)
+            .filter(|e| {
+                e.def
+                    .and_then(|d| world.catalog.def(d))
+                    .map_or(true, |d| d.can_move)
+            })
             .min_by(|a, b| a.pos.distance_2d(base).total_cmp(&b.pos.distance_2d(base)))
             .map(|e| e.pos);
         if let Some(at) = intruder {
-            for &u in &self.forming {
-                let _ = game.order(u, Order::Fight(at));
+            if group_level(world, threat, &self.forming, at) != ThreatLevel::Inferior {
+                for &u in &self.forming {
+                    let _ = game.order(u, Order::Fight(at));
+                }
             }
         }
         let Some(cmd) = world.commander else {
