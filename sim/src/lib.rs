@@ -11,5 +11,6 @@ pub mod plot;
 pub mod policy;
 pub mod qtable;
 pub mod scenario;
+pub mod timed;
 pub mod train;
 pub mod world;

@@ -19,6 +19,10 @@ enum Command {
     Match(braiin_sim::engine::MatchArgs),
     /// Install the built AI library into a Spring data dir as the Skirmish AI BrAIIn.
     Install(braiin_sim::install::InstallArgs),
+    /// Install Skirmish AIs behind the timing wrapper, as <ShortName>:<version>-timed.
+    InstallTimed(braiin_sim::timed::InstallTimedArgs),
+    /// Measure AIs' handleEvent time per game frame in the real engine, each against NullAI.
+    Cost(braiin_sim::timed::CostArgs),
     /// Train the builders' table offline (the AI's pre-trained start), with plots and a policy page.
     Train(braiin_sim::train::TrainArgs),
     /// Draw one greedy episode of a builders table as each builder's actions over time (HTML).
@@ -39,6 +43,8 @@ fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Match(args) => braiin_sim::engine::run_match(&args),
         Command::Install(args) => braiin_sim::install::run(&args),
+        Command::InstallTimed(args) => braiin_sim::timed::run_install(&args),
+        Command::Cost(args) => braiin_sim::timed::run_cost(&args),
         Command::Experiment(cmd) => braiin_sim::experiments::run(&cmd),
         Command::Train(args) => braiin_sim::train::run(&args),
         Command::Policy(args) => braiin_sim::policy::run(&args),

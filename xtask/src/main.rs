@@ -42,8 +42,18 @@ fn main() {
         "test" => setup(true).and_then(|source| {
             let source = source.expect("setup(true) yields the engine source");
             let env = [("SPRING_SOURCE_DIR", source.display().to_string())];
+            // the real-engine tests load these release libraries
             cargo(
-                &["build", "--release", "-p", "braiin", "-p", "braiin-sim"],
+                &[
+                    "build",
+                    "--release",
+                    "-p",
+                    "braiin",
+                    "-p",
+                    "braiin-sim",
+                    "-p",
+                    "braiin-timed-ai",
+                ],
                 &[],
                 &env,
             )?;

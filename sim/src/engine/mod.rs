@@ -21,6 +21,7 @@ pub use content::{generate_content, generate_content_with_map, Content, GAME_NAM
 pub use map::{MapInfo, MapSpec};
 pub use runner::{
     play, relevant_lines, AiSpec, MapChoice, MatchConfig, MatchError, DEFAULT_ENGINE,
+    SYSTEM_DATA_DIRS,
 };
 pub use summary::{MatchSummary, Outcome, TeamSummary};
 

@@ -20,7 +20,7 @@ use super::summary::{parse_result, MatchSummary, RESULT_TAG};
 /// Where Debian's `spring` package puts the headless engine.
 pub const DEFAULT_ENGINE: &str = "/usr/games/spring-headless";
 /// Data dirs of the installed engine that hold bundled AIs.
-const SYSTEM_DATA_DIRS: [&str; 2] = ["/usr/lib/spring", "/usr/share/games/spring"];
+pub const SYSTEM_DATA_DIRS: [&str; 2] = ["/usr/lib/spring", "/usr/share/games/spring"];
 /// Exit code of spring-headless when a Skirmish AI crashed it.
 pub const AI_CRASH_EXIT_CODE: i32 = 21;
 
