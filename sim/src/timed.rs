@@ -255,19 +255,46 @@ fn link(original: &Path, link: &Path) -> anyhow::Result<()> {
         .with_context(|| format!("cannot link {} to {}", link.display(), original.display()))
 }
 
-/// The wrapper's report line of one AI (braiin-timed-ai's `Report::line`).
+/// One series of the wrapper's per-frame figures (braiin-timed-ai's `Report::figures`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Figures {
+    pub median_us: f64,
+    pub p99_us: f64,
+    pub max_us: f64,
+    pub max_frame: i64,
+    /// The slowest frame after the first (the AI's start-up), and which it was.
+    pub later_max_us: f64,
+    pub later_max_frame: i64,
+    pub mean_us: f64,
+    pub total_ms: f64,
+    pub frames: u64,
+}
+
+impl Figures {
+    fn parse(text: &str) -> Option<Figures> {
+        Some(Figures {
+            median_us: number_after(text, "median ")?,
+            p99_us: number_after(text, "p99 ")?,
+            max_us: number_after(text, "max ")?,
+            max_frame: number_after(text, "(frame ")?,
+            later_max_us: number_after(text, "later max ")?,
+            later_max_frame: number_after(text.split_once("later max ")?.1, "(frame ")?,
+            mean_us: number_after(text, "mean ")?,
+            total_ms: number_after(text, "total ")?,
+            frames: number_after(text, "over ")?,
+        })
+    }
+}
+
+/// The wrapper's report line of one AI (braiin-timed-ai's `report_line`): wall-clock and thread
+/// CPU time spent in its handleEvent per frame.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CostLine {
     pub short_name: String,
     pub version: String,
     pub team: i32,
-    pub median_us: f64,
-    pub p99_us: f64,
-    pub max_us: f64,
-    pub max_frame: i64,
-    pub mean_us: f64,
-    pub total_ms: f64,
-    pub frames: u64,
+    pub wall: Figures,
+    pub cpu: Figures,
 }
 
 /// The number right after `key` in `text` (up to the next space, comma or parenthesis).
@@ -289,6 +316,8 @@ impl CostLine {
         let at = line.find("timed-ai ")?;
         let line = &line[at + "timed-ai ".len()..];
         let (who, figures) = line.split_once(": handleEvent time per frame:")?;
+        let (wall, rest) = figures.split_once("; thread CPU time per frame:")?;
+        let (cpu, _) = rest.split_once("; init call")?;
         let mut who = who.split(' ');
         let short_name = who.next()?.to_string();
         let version = who.next()?.to_string();
@@ -297,13 +326,8 @@ impl CostLine {
             short_name,
             version,
             team,
-            median_us: number_after(figures, "median ")?,
-            p99_us: number_after(figures, "p99 ")?,
-            max_us: number_after(figures, "max ")?,
-            max_frame: number_after(figures, "(frame ")?,
-            mean_us: number_after(figures, "mean ")?,
-            total_ms: number_after(figures, "total ")?,
-            frames: number_after(figures, "over ")?,
+            wall: Figures::parse(wall)?,
+            cpu: Figures::parse(cpu)?,
         })
     }
 }
@@ -453,12 +477,35 @@ fn range(values: impl Iterator<Item = f64>, digits: usize) -> String {
     }
 }
 
-/// The per-AI table (Markdown): ranges over the matches of each AI.
-pub fn summary_table(matches: &[CostMatch]) -> String {
+/// Each match's value in ms with its frame: `38.9 (0), 41.0 (0)`.
+fn with_frames(figures: &[Figures], pick: impl Fn(&Figures) -> (f64, i64)) -> String {
+    figures
+        .iter()
+        .map(|f| {
+            let (us, frame) = pick(f);
+            format!("{:.1} ({frame})", us / 1000.0)
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Which of the wrapper's series a table shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Clock {
+    Wall,
+    ThreadCpu,
+}
+
+/// The per-AI table (Markdown) of one clock: ranges over the matches of each AI; the wall-clock
+/// table also has brAIIn's own figures (which it measures with the wall clock).
+pub fn summary_table(matches: &[CostMatch], clock: Clock) -> String {
     let mut out = String::from(
-        "| AI (team 0, vs the opponent) | matches | median µs | p99 µs | max ms | mean µs | total ms | own log: median / p99 / max µs |\n\
-         |---|---|---|---|---|---|---|---|\n",
+        "| AI (team 0) | matches | median µs | p99 µs | max ms (frame) | max after frame 0, ms (frame) | mean µs | total ms |",
     );
+    out.push_str(match clock {
+        Clock::Wall => " own log: median / p99 / max µs |\n|---|---|---|---|---|---|---|---|---|\n",
+        Clock::ThreadCpu => "\n|---|---|---|---|---|---|---|---|\n",
+    });
     let mut names: Vec<&str> = Vec::new();
     for m in matches {
         if !names.contains(&m.ai.as_str()) {
@@ -467,28 +514,48 @@ pub fn summary_table(matches: &[CostMatch]) -> String {
     }
     for name in names {
         let of: Vec<&CostMatch> = matches.iter().filter(|m| m.ai == name).collect();
-        let own: Vec<String> = of
+        let figures: Vec<Figures> = of
             .iter()
-            .filter_map(|m| m.own)
-            .map(|o| format!("{} / {} / {}", o.median_us, o.p99_us, o.max_us))
+            .map(|m| match clock {
+                Clock::Wall => m.timed.wall,
+                Clock::ThreadCpu => m.timed.cpu,
+            })
             .collect();
-        let _ = writeln!(
+        let _ = write!(
             out,
             "| {name} | {} | {} | {} | {} | {} | {} | {} |",
             of.len(),
-            range(of.iter().map(|m| m.timed.median_us), 1),
-            range(of.iter().map(|m| m.timed.p99_us), 1),
-            range(of.iter().map(|m| m.timed.max_us / 1000.0), 1),
-            range(of.iter().map(|m| m.timed.mean_us), 1),
-            range(of.iter().map(|m| m.timed.total_ms), 0),
-            if own.is_empty() {
+            range(figures.iter().map(|f| f.median_us), 1),
+            range(figures.iter().map(|f| f.p99_us), 1),
+            with_frames(&figures, |f| (f.max_us, f.max_frame)),
+            with_frames(&figures, |f| (f.later_max_us, f.later_max_frame)),
+            range(figures.iter().map(|f| f.mean_us), 1),
+            range(figures.iter().map(|f| f.total_ms), 0),
+        );
+        if clock == Clock::Wall {
+            let own: Vec<String> = of
+                .iter()
+                .filter_map(|m| m.own)
+                .map(|o| format!("{} / {} / {}", o.median_us, o.p99_us, o.max_us))
+                .collect();
+            let own = if own.is_empty() {
                 "–".to_string()
             } else {
                 own.join("; ")
-            },
-        );
+            };
+            let _ = write!(out, " {own} |");
+        }
+        out.push('\n');
     }
     out
+}
+
+fn figures_text(f: &Figures) -> String {
+    format!(
+        "median {:.1} us, p99 {:.1} us, max {:.1} us (frame {}), later max {:.1} us (frame {}), mean {:.1} us, \
+         total {:.1} ms",
+        f.median_us, f.p99_us, f.max_us, f.max_frame, f.later_max_us, f.later_max_frame, f.mean_us, f.total_ms
+    )
 }
 
 /// `braiin cost`.
@@ -530,12 +597,16 @@ pub fn run_cost(args: &CostArgs) -> anyhow::Result<()> {
                         if args.json {
                             println!("{}", serde_json::to_string(&m)?);
                         } else {
-                            let t = &m.timed;
                             println!(
-                                "{} seed {seed}: {:?} at {:.0} game s ({:.0} wall s), {} frames: median {:.1} us, \
-                                 p99 {:.1} us, max {:.1} us (frame {}), mean {:.1} us, total {:.1} ms{}",
-                                m.ai, m.outcome, m.game_seconds, m.wall_seconds, t.frames, t.median_us,
-                                t.p99_us, t.max_us, t.max_frame, t.mean_us, t.total_ms,
+                                "{} seed {seed}: {:?} at {:.0} game s ({:.0} wall s), {} frames; wall: {}; \
+                                 thread CPU: {}{}",
+                                m.ai,
+                                m.outcome,
+                                m.game_seconds,
+                                m.wall_seconds,
+                                m.timed.wall.frames,
+                                figures_text(&m.timed.wall),
+                                figures_text(&m.timed.cpu),
                                 m.own.map_or(String::new(), |o| format!(
                                     "; own log: median {} us, p99 {} us, max {} us over {} frames",
                                     o.median_us, o.p99_us, o.max_us, o.frames
@@ -552,14 +623,18 @@ pub fn run_cost(args: &CostArgs) -> anyhow::Result<()> {
             }
         }
         if !args.json && !matches.is_empty() {
-            println!(
-                "\nhandleEvent wall time per game frame, {} game minutes against {}, seeds {}-{} (ranges over the matches):\n",
-                args.minutes,
-                args.opponent.short_name,
-                args.seed,
-                args.seed + u64::from(args.repeat.max(1)) - 1
-            );
-            print!("{}", summary_table(&matches));
+            let last = args.seed + u64::from(args.repeat.max(1)) - 1;
+            for (clock, title) in [
+                (Clock::Wall, "wall-clock"),
+                (Clock::ThreadCpu, "thread CPU"),
+            ] {
+                println!(
+                    "\nTime in handleEvent per game frame ({title}), {} game minutes against {}, seeds {}-{last} \
+                     (ranges over the matches):\n",
+                    args.minutes, opponent.short_name, args.seed,
+                );
+                print!("{}", summary_table(&matches, clock));
+            }
         }
         if !failures.is_empty() {
             bail!(
@@ -606,8 +681,10 @@ mod tests {
     #[test]
     fn report_lines_parse() {
         let line = "[f=0018001] Skirmish AI <Kloots Skirmish AI (KAIK)-0.13-timed>: timed-ai KAIK 0.13-timed team 0: \
-                    handleEvent time per frame: median 1.50 us, p99 49.10 us, max 15321.00 us (frame 0), mean 4.20 us, \
-                    total 75.6 ms over 18000 frames; init call 2.0 us, release event 3.1 us";
+                    handleEvent time per frame: median 1.50 us, p99 49.10 us, max 15321.00 us (frame 0), later max \
+                    812.00 us (frame 5417), mean 4.20 us, total 75.600 ms over 18000 frames; thread CPU time per \
+                    frame: median 1.90 us, p99 50.00 us, max 15000.00 us (frame 0), later max 700.00 us (frame 900), \
+                    mean 4.50 us, total 81.000 ms over 18000 frames; init call 2.0 us, release event 3.1 us";
         let parsed = CostLine::parse(line).unwrap();
         assert_eq!(
             parsed,
@@ -615,13 +692,28 @@ mod tests {
                 short_name: "KAIK".into(),
                 version: "0.13-timed".into(),
                 team: 0,
-                median_us: 1.5,
-                p99_us: 49.1,
-                max_us: 15321.0,
-                max_frame: 0,
-                mean_us: 4.2,
-                total_ms: 75.6,
-                frames: 18000,
+                wall: Figures {
+                    median_us: 1.5,
+                    p99_us: 49.1,
+                    max_us: 15321.0,
+                    max_frame: 0,
+                    later_max_us: 812.0,
+                    later_max_frame: 5417,
+                    mean_us: 4.2,
+                    total_ms: 75.6,
+                    frames: 18000,
+                },
+                cpu: Figures {
+                    median_us: 1.9,
+                    p99_us: 50.0,
+                    max_us: 15000.0,
+                    max_frame: 0,
+                    later_max_us: 700.0,
+                    later_max_frame: 900,
+                    mean_us: 4.5,
+                    total_ms: 81.0,
+                    frames: 18000,
+                },
             }
         );
         assert!(CostLine::parse(

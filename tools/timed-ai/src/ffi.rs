@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 
 use libloading::Library;
 
-use crate::frames::FrameTimes;
+use crate::frames::{report_line, FrameTimes};
 
 /// The wrapped AI's library, beside ours in the timed AI's directory.
 pub const WRAPPED_LIB: &str = "wrapped-libSkirmishAI.so";
@@ -84,7 +84,8 @@ struct Instance {
     short_name: String,
     version: String,
     team: i32,
-    times: FrameTimes,
+    wall: FrameTimes,
+    cpu: FrameTimes,
     init_call: Duration,
     release_event: Duration,
 }
@@ -152,7 +153,8 @@ fn prepare(id: c_int, callback: usize) -> Result<&'static Wrapped, String> {
         short_name: info_value(callback, id, "shortName").unwrap_or_else(|| "?".into()),
         version: info_value(callback, id, "version").unwrap_or_else(|| "?".into()),
         team: team_of(callback, id),
-        times: FrameTimes::default(),
+        wall: FrameTimes::default(),
+        cpu: FrameTimes::default(),
         init_call: Duration::ZERO,
         release_event: Duration::ZERO,
     };
@@ -160,6 +162,20 @@ fn prepare(id: c_int, callback: usize) -> Result<&'static Wrapped, String> {
     instances.retain(|i| i.id != id);
     instances.push(instance);
     Ok(wrapped)
+}
+
+/// CPU time of the calling thread (the engine's, which runs the AI), zero if unavailable. Unlike
+/// the wall clock it does not run on while the thread waits for a core.
+fn thread_cpu_time() -> Duration {
+    let mut now = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `now` is a valid timespec to fill.
+    if unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut now) } != 0 {
+        return Duration::ZERO;
+    }
+    Duration::new(now.tv_sec as u64, now.tv_nsec as u32)
 }
 
 fn wrapped() -> Option<&'static Wrapped> {
@@ -207,10 +223,12 @@ pub unsafe extern "C" fn release(id: c_int) -> c_int {
             at.map(|at| instances.remove(at))
         };
         if let Some(i) = instance {
-            let line = i.times.report().line(
+            let line = report_line(
                 &i.short_name,
                 &i.version,
                 i.team,
+                &i.wall.report(),
+                &i.cpu.report(),
                 i.init_call,
                 i.release_event,
             );
@@ -230,10 +248,13 @@ pub unsafe extern "C" fn handleEvent(id: c_int, topic: c_int, data: *const c_voi
     let frame = (topic == EVENT_UPDATE && !data.is_null())
         // SAFETY: an UPDATE's payload starts with its frame number (SUpdateEvent).
         .then(|| unsafe { *(data as *const c_int) });
+    // the wall-clock window lies inside the CPU-time one, so it holds none of the clock_gettime calls
+    let cpu_started = thread_cpu_time();
     let started = Instant::now();
     // SAFETY: forwarding the engine's own arguments to the wrapped AI.
     let result = unsafe { (wrapped.handle_event)(id, topic, data) };
     let spent = started.elapsed();
+    let cpu_spent = thread_cpu_time().saturating_sub(cpu_started);
     let _ = catch_unwind(AssertUnwindSafe(|| {
         with_instance(id, |i| {
             if topic == EVENT_RELEASE {
@@ -241,9 +262,11 @@ pub unsafe extern "C" fn handleEvent(id: c_int, topic: c_int, data: *const c_voi
                 return;
             }
             if let Some(frame) = frame {
-                i.times.start_frame(frame);
+                i.wall.start_frame(frame);
+                i.cpu.start_frame(frame);
             }
-            i.times.add(spent);
+            i.wall.add(spent);
+            i.cpu.add(cpu_spent);
         })
     }));
     result

@@ -42,6 +42,13 @@ impl FrameTimes {
             .enumerate()
             .max_by_key(|&(i, ns)| (ns, std::cmp::Reverse(i)))
             .unwrap_or((0, 0));
+        let (later_index, later_max_ns) = all
+            .iter()
+            .copied()
+            .enumerate()
+            .skip(1)
+            .max_by_key(|&(i, ns)| (ns, std::cmp::Reverse(i)))
+            .unwrap_or((0, 0));
         let total_ns: u64 = all.iter().sum();
         let frames = all.len();
         all.sort_unstable();
@@ -52,6 +59,8 @@ impl FrameTimes {
             p99_ns: at(0.99),
             max_ns,
             max_frame: first_frame + max_index as i32,
+            later_max_ns,
+            later_max_frame: first_frame + later_index as i32,
             total_ns,
         }
     }
@@ -66,6 +75,9 @@ pub struct Report {
     pub max_ns: u64,
     /// The frame that took longest (the first of equals).
     pub max_frame: i32,
+    /// The longest frame after the first one (which has the AI's start-up work), and which it was.
+    pub later_max_ns: u64,
+    pub later_max_frame: i32,
     pub total_ns: u64,
 }
 
@@ -74,32 +86,48 @@ impl Report {
         self.total_ns as f64 / self.frames.max(1) as f64
     }
 
-    /// The infolog line. `braiin cost` (crate braiin-sim, `timed::CostLine`) parses it: keep the
-    /// two in step.
-    pub fn line(
-        &self,
-        short_name: &str,
-        version: &str,
-        team: i32,
-        init_call: Duration,
-        release_event: Duration,
-    ) -> String {
+    /// `median .. us, p99 .. us, max .. us (frame F), later max .. us (frame G), mean .. us,
+    /// total .. ms over N frames`.
+    pub fn figures(&self) -> String {
         let us = |ns: u64| ns as f64 / 1000.0;
         format!(
-            "timed-ai {short_name} {version} team {team}: {REPORT_MARKER} median {:.2} us, p99 {:.2} us, \
-             max {:.2} us (frame {}), mean {:.2} us, total {:.3} ms over {} frames; init call {:.1} us, \
-             release event {:.1} us",
+            "median {:.2} us, p99 {:.2} us, max {:.2} us (frame {}), later max {:.2} us (frame {}), \
+             mean {:.2} us, total {:.3} ms over {} frames",
             us(self.median_ns),
             us(self.p99_ns),
             us(self.max_ns),
             self.max_frame,
+            us(self.later_max_ns),
+            self.later_max_frame,
             self.mean_ns() / 1000.0,
             self.total_ns as f64 / 1e6,
             self.frames,
-            init_call.as_secs_f64() * 1e6,
-            release_event.as_secs_f64() * 1e6,
         )
     }
+}
+
+/// The fixed part before the thread CPU time figures.
+pub const CPU_MARKER: &str = "thread CPU time per frame:";
+
+/// The infolog line: wall-clock and thread CPU time per frame, then the init call and the RELEASE
+/// event. `braiin cost` (crate braiin-sim, `timed::CostLine`) parses it: keep the two in step.
+pub fn report_line(
+    short_name: &str,
+    version: &str,
+    team: i32,
+    wall: &Report,
+    cpu: &Report,
+    init_call: Duration,
+    release_event: Duration,
+) -> String {
+    format!(
+        "timed-ai {short_name} {version} team {team}: {REPORT_MARKER} {}; {CPU_MARKER} {}; \
+         init call {:.1} us, release event {:.1} us",
+        wall.figures(),
+        cpu.figures(),
+        init_call.as_secs_f64() * 1e6,
+        release_event.as_secs_f64() * 1e6,
+    )
 }
 
 #[cfg(test)]
@@ -122,6 +150,10 @@ mod tests {
         assert_eq!(report.frames, 101);
         assert_eq!(report.max_ns, 510_000);
         assert_eq!(report.max_frame, 0);
+        assert_eq!(
+            (report.later_max_frame, report.later_max_ns),
+            (100, 101_000)
+        );
         // frames 1..=100 take 2..=101 us, frame 0 510 us: sorted, index 50 is 52 us
         assert_eq!(report.median_ns, 52_000);
         assert_eq!(report.p99_ns, 101_000);
@@ -137,12 +169,23 @@ mod tests {
         }
         let report = times.report();
         assert_eq!((report.max_frame, report.max_ns), (7, 90_000));
-        let line = report.line("KAIK", "0.13", 1, Duration::from_micros(2), Duration::ZERO);
+        let mut cpu = report;
+        cpu.median_ns = 2_500;
+        let line = report_line(
+            "KAIK",
+            "0.13",
+            1,
+            &report,
+            &cpu,
+            Duration::from_micros(2),
+            Duration::ZERO,
+        );
         assert_eq!(
             line,
             "timed-ai KAIK 0.13 team 1: handleEvent time per frame: median 3.00 us, p99 90.00 us, \
-             max 90.00 us (frame 7), mean 11.70 us, total 0.117 ms over 10 frames; init call 2.0 us, \
-             release event 0.0 us"
+             max 90.00 us (frame 7), later max 90.00 us (frame 7), mean 11.70 us, total 0.117 ms over 10 frames; \
+             thread CPU time per frame: median 2.50 us, p99 90.00 us, max 90.00 us (frame 7), later max 90.00 us \
+             (frame 7), mean 11.70 us, total 0.117 ms over 10 frames; init call 2.0 us, release event 0.0 us"
         );
     }
 

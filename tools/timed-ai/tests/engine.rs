@@ -64,13 +64,19 @@ fn wrapped_null_ais_report_every_frame() {
             ("NullAI", "0.1-timed")
         );
         // frames 0 to 1800, and those the engine runs before it stops after the time limit
-        assert!(line.frames > 60 * 30, "{line:?}");
-        assert!(line.max_frame < line.frames as i64, "{line:?}");
-        assert!(
-            line.max_us >= line.p99_us && line.p99_us >= line.median_us,
-            "{line:?}"
-        );
-        assert!(line.total_ms * 1000.0 >= line.max_us - 0.01, "{line:?}");
+        for figures in [line.wall, line.cpu] {
+            assert!(figures.frames > 60 * 30, "{line:?}");
+            assert!(figures.max_frame < figures.frames as i64, "{line:?}");
+            assert!(
+                figures.max_us >= figures.p99_us && figures.p99_us >= figures.median_us,
+                "{line:?}"
+            );
+            // the total is printed to the microsecond
+            assert!(
+                figures.total_ms * 1000.0 >= figures.max_us - 0.5,
+                "{line:?}"
+            );
+        }
     }
 }
 
@@ -98,6 +104,10 @@ fn wrapped_kaik_plays_and_reports() {
         .find(|l| l.team == 0)
         .expect("KAIK's report");
     assert_eq!(line.short_name, "KAIK");
-    assert!(line.frames > 4 * 60 * 30, "{line:?}");
-    assert!(line.total_ms > 0.0, "{line:?}");
+    assert!(line.wall.frames > 4 * 60 * 30, "{line:?}");
+    assert_eq!(line.cpu.frames, line.wall.frames);
+    assert!(
+        line.wall.total_ms > 0.0 && line.cpu.total_ms > 0.0,
+        "{line:?}"
+    );
 }
