@@ -470,10 +470,11 @@ fn range(values: impl Iterator<Item = f64>, digits: usize) -> String {
     let v: Vec<f64> = values.collect();
     let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    if (hi - lo).abs() < 0.5 * 10f64.powi(-(digits as i32)) {
-        format!("{lo:.digits$}")
+    let (lo, hi) = (format!("{lo:.digits$}"), format!("{hi:.digits$}"));
+    if lo == hi {
+        lo
     } else {
-        format!("{lo:.digits$}–{hi:.digits$}")
+        format!("{lo}–{hi}")
     }
 }
 
@@ -729,6 +730,53 @@ mod tests {
                 max_us: 40000,
                 frames: 17999
             })
+        );
+    }
+
+    #[test]
+    fn tables_give_ranges_over_matches_and_the_slowest_frames() {
+        let figures = |median_us: f64, max_frame: i64| Figures {
+            median_us,
+            p99_us: 40.0,
+            max_us: 50_000.0,
+            max_frame,
+            later_max_us: 2_000.0,
+            later_max_frame: 660,
+            mean_us: 6.0,
+            total_ms: 100.0,
+            frames: 18_000,
+        };
+        let game = |median_us: f64, own: Option<OwnCost>| CostMatch {
+            ai: "KAIK 0.13".into(),
+            seed: 1,
+            outcome: Outcome::Victory,
+            game_seconds: 500.0,
+            wall_seconds: 6.0,
+            timed: CostLine {
+                short_name: "KAIK".into(),
+                version: "0.13-timed".into(),
+                team: 0,
+                wall: figures(median_us, 0),
+                cpu: figures(median_us + 0.3, 5),
+            },
+            own,
+        };
+        let own = OwnCost {
+            median_us: 0,
+            p99_us: 30,
+            max_us: 5_000,
+            frames: 18_000,
+        };
+        let matches = [game(0.6, None), game(0.84, Some(own))];
+        let wall = summary_table(&matches, Clock::Wall);
+        assert!(
+            wall.contains("| KAIK 0.13 | 2 | 0.6–0.8 | 40.0 | 50.0 (0), 50.0 (0) | 2.0 (660), 2.0 (660) | 6.0 | 100 | 0 / 30 / 5000 |"),
+            "{wall}"
+        );
+        let cpu = summary_table(&matches, Clock::ThreadCpu);
+        assert!(
+            cpu.contains("| KAIK 0.13 | 2 | 0.9–1.1 | 40.0 | 50.0 (5), 50.0 (5) | 2.0 (660), 2.0 (660) | 6.0 | 100 |\n"),
+            "{cpu}"
         );
     }
 
