@@ -1,6 +1,6 @@
 //! BrAIIn playing a whole simulated game against the scripted opponent through the same `Game`
-//! interface the engine uses: it must build a base with at least four factories and destroy enemy
-//! buildings.
+//! interface the engine uses: it must build a base with at least four factories, destroy enemy
+//! buildings and win (the opponent's commander destroyed).
 
 use braiin_sim::world::{play, PlayerKind, WorldConfig};
 
@@ -24,4 +24,5 @@ fn braiin_builds_labs_and_destroys_enemy_buildings() {
         ours.enemy_buildings_destroyed > 0,
         "no enemy building destroyed:\n{summary}"
     );
+    assert_eq!(summary.winner, Some(0), "BrAIIn did not win:\n{summary}");
 }

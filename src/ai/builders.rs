@@ -16,7 +16,8 @@
 //! - energy is not offered while the energy store is at least 80% full and still filling;
 //! - another factory is not offered while the metal income is less than one and a half times what
 //!   one more factory draws making its best combat unit (the builders need metal too), unless the
-//!   metal store is more than half full; the first factory is always offered;
+//!   metal store is more than half full, and never while the energy store is empty; the first
+//!   factory is always offered;
 //! - a builder offered nothing assists the nearest factory for a while;
 //! - defence towers are not a learned action: once enemies have been seen, an idle builder first
 //!   builds a tower by the factory or extractor with the fewest towers, one for every three of them, and
@@ -727,9 +728,10 @@ impl Builders {
         );
     }
 
-    /// Epsilon-greedy over the valid actions. A state never updated (all values equal) falls back to a
-    /// simple economic rule, so an untrained table still plays sensibly: energy when energy runs
-    /// down, an extractor when metal is short or its income still low, else a factory.
+    /// Epsilon-greedy over the valid actions. In a state where some valid action was never tried,
+    /// the greedy choice is a simple economic rule, so an untrained table still plays sensibly:
+    /// energy when energy runs down or is gone, an extractor when metal is short or its income still low,
+    /// else a factory. Exploration tries the other actions; once all were tried, the values decide.
     fn choose(
         &mut self,
         state: usize,
@@ -741,15 +743,18 @@ impl Builders {
             return valid[self.rng.random_range(0..valid.len())];
         }
         let row = self.learner.table().row(state);
-        let first = row[valid[0]];
-        if valid.iter().all(|&a| row[a] == first) {
-            let wanted = if energy.gain() < 0.0 && fullness(energy) < 0.5 {
-                BuildAction::EnergyBuilding
-            } else if fullness(metal) < 0.3 || metal.income < OPENING_METAL_INCOME {
-                BuildAction::MetalExtractor
-            } else {
-                BuildAction::Factory
-            };
+        // Until every valid action of a state has been tried (a value never updated stays exactly
+        // zero), the rule decides there: the table takes over where it can compare all options.
+        if valid.iter().any(|&a| row[a] == 0.0) {
+            // A store near empty means consumers are starved, whatever the gain reads.
+            let wanted =
+                if fullness(energy) < STARVED || (energy.gain() < 0.0 && fullness(energy) < 0.5) {
+                    BuildAction::EnergyBuilding
+                } else if fullness(metal) < 0.3 || metal.income < OPENING_METAL_INCOME {
+                    BuildAction::MetalExtractor
+                } else {
+                    BuildAction::Factory
+                };
             return if valid.contains(&wanted.index()) {
                 wanted.index()
             } else {
@@ -789,6 +794,9 @@ fn worth_it(
             if factories == 0 || fullness(metal) > 0.5 {
                 return true;
             }
+            if fullness(energy) < STARVED {
+                return false;
+            }
             let draw = world
                 .catalog
                 .best_factory(def)
@@ -798,10 +806,12 @@ fn worth_it(
     }
 }
 
+/// A store below this share of full starves its consumers.
+const STARVED: f64 = 0.05;
 /// Below this metal income (per second) an untrained state prefers extractors.
 const OPENING_METAL_INCOME: f32 = 8.0;
 /// Metal income per metal a factory draws that an extra factory needs (the rest feeds builders).
-const FACTORY_INCOME_MARGIN: f32 = 1.5;
+const FACTORY_INCOME_MARGIN: f32 = 1.25;
 
 /// A builder with nothing worth building assists a factory this long before it decides again.
 const ASSIST_FRAMES: i32 = 30 * 15;

@@ -143,6 +143,8 @@ struct Group {
 
 /// Frames between two military rounds.
 const ROUND: i32 = 60;
+/// More attack groups than this are not formed; new units reinforce the smallest.
+const MAX_GROUPS: usize = 3;
 /// Attack groups never wait for more units than this.
 const MAX_ATTACK_SIZE: usize = 40;
 /// Enemies this close to the base are defended against.
@@ -240,13 +242,19 @@ impl Military {
     fn round(&mut self, game: &mut dyn Game, world: &World, threat: &ThreatMap, frame: i32) {
         self.forming.retain(|u| world.own.contains_key(u));
         self.defend_base(game, world, threat, frame);
-        // A full forming group reinforces an attacking group that has shrunk below full size.
+        // A full forming group reinforces an attacking group that has shrunk below full size, or
+        // the smallest one when there are already enough groups: fewer, bigger groups win fights.
+        let attacking = self
+            .groups
+            .iter()
+            .filter(|g| g.mode == Mode::Attacking && g.target.is_some())
+            .count();
+        let attack_size = self.attack_size;
         let weakest = self
             .groups
             .iter_mut()
-            .filter(|g| {
-                g.mode == Mode::Attacking && g.target.is_some() && g.units.len() < self.attack_size
-            })
+            .filter(|g| g.mode == Mode::Attacking && g.target.is_some())
+            .filter(|g| g.units.len() < attack_size || attacking >= MAX_GROUPS)
             .min_by_key(|g| g.units.len());
         if let (true, Some(g)) = (self.forming.len() >= self.attack_size, weakest) {
             g.units.append(&mut self.forming);

@@ -6,7 +6,8 @@
 //! wiped out, when it retreats, or when the remaining buildings are lost from sight.
 //! When the hierarchy has nothing (no enemy known, or only other buildings), the simple rule
 //! [`NearestValuable`] picks (scouting included). Until an enemy factory or commander has been
-//! seen, every other group scouts for the enemy base instead of attacking what is known.
+//! seen, every other group scouts for the enemy base instead of attacking what is known. Groups of
+//! [`BIG_GROUP`] units or more skip the resource node and go for the base and the army.
 
 use super::attack::{
     choose_target, cluster_buildings, AttackDecision, AttackGroup, AttackLearner, AttackRecord,
@@ -19,6 +20,9 @@ use super::world::World;
 use crate::game::{Event, Game, Pos, UnitId};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+
+/// Groups of at least this many units skip the learned resource node.
+pub const BIG_GROUP: usize = 20;
 
 /// Buildings this close to each other are attacked as one group (elmos).
 pub const LINK_DISTANCE: f32 = 400.0;
@@ -114,6 +118,11 @@ impl LearnedSelector {
         resources.sort_by_key(|t| t.id);
         production.sort_by_key(|t| t.id);
         army.sort_by_key(|t| t.id);
+        // Raiding resources is for small groups: a big one goes for the base (the hierarchy's
+        // production node) and the army.
+        if units.len() >= BIG_GROUP {
+            resources.clear();
+        }
         let groups = cluster_buildings(&resources, LINK_DISTANCE);
         let speed = units
             .iter()
