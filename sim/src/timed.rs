@@ -478,16 +478,31 @@ fn range(values: impl Iterator<Item = f64>, digits: usize) -> String {
     }
 }
 
-/// Each match's value in ms with its frame: `38.9 (0), 41.0 (0)`.
+/// The range of a per-match slowest frame in ms and which frames they were:
+/// `38.6–53.6 (frame 0)`, `3.2–4.1 (frames 5417, 10817)`, `1.2–1.9 (6 different frames)`.
 fn with_frames(figures: &[Figures], pick: impl Fn(&Figures) -> (f64, i64)) -> String {
-    figures
-        .iter()
-        .map(|f| {
-            let (us, frame) = pick(f);
-            format!("{:.1} ({frame})", us / 1000.0)
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
+    let mut frames: Vec<i64> = Vec::new();
+    for f in figures {
+        let frame = pick(f).1;
+        if !frames.contains(&frame) {
+            frames.push(frame);
+        }
+    }
+    let which = match frames.as_slice() {
+        [one] => format!("frame {one}"),
+        few if few.len() <= 3 => format!(
+            "frames {}",
+            few.iter()
+                .map(|f| f.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        many => format!("{} different frames", many.len()),
+    };
+    format!(
+        "{} ({which})",
+        range(figures.iter().map(|f| pick(f).0 / 1000.0), 1)
+    )
 }
 
 /// Which of the wrapper's series a table shows.
@@ -770,12 +785,12 @@ mod tests {
         let matches = [game(0.6, None), game(0.84, Some(own))];
         let wall = summary_table(&matches, Clock::Wall);
         assert!(
-            wall.contains("| KAIK 0.13 | 2 | 0.6–0.8 | 40.0 | 50.0 (0), 50.0 (0) | 2.0 (660), 2.0 (660) | 6.0 | 100 | 0 / 30 / 5000 |"),
+            wall.contains("| KAIK 0.13 | 2 | 0.6–0.8 | 40.0 | 50.0 (frame 0) | 2.0 (frame 660) | 6.0 | 100 | 0 / 30 / 5000 |"),
             "{wall}"
         );
         let cpu = summary_table(&matches, Clock::ThreadCpu);
         assert!(
-            cpu.contains("| KAIK 0.13 | 2 | 0.9–1.1 | 40.0 | 50.0 (5), 50.0 (5) | 2.0 (660), 2.0 (660) | 6.0 | 100 |\n"),
+            cpu.contains("| KAIK 0.13 | 2 | 0.9–1.1 | 40.0 | 50.0 (frame 5) | 2.0 (frame 660) | 6.0 | 100 |\n"),
             "{cpu}"
         );
     }
