@@ -5,7 +5,8 @@
 //! on. A group whose position the threat map shows the enemy superior at retreats to the rally
 //! point and rejoins the forming group. Enemies inside the base are fought by the forming group; the
 //! commander is pulled back when the enemy is superior where it stands (or when it is hurt and
-//! threatened), and helps defend when we are the stronger side there.
+//! threatened) to the best covered tower of the base, the attack groups are called home when the
+//! enemy is superior at the commander, and it helps defend when we are the stronger side there.
 
 use super::attack::AttackLearner;
 use super::catalog::Role;
@@ -160,6 +161,12 @@ pub struct Military {
     commander_held_until: i32,
     pub attacks_started: u32,
     pub retreats: u32,
+    /// Times the attack groups were called home to save the commander, and the last frame.
+    pub recalls: u32,
+    recalled_at: i32,
+    /// Combat units lost: [forming, by units; forming, by buildings; in groups, by units; in
+    /// groups, by buildings].
+    pub losses: [u32; 4],
 }
 
 impl Military {
@@ -172,6 +179,9 @@ impl Military {
             commander_held_until: 0,
             attacks_started: 0,
             retreats: 0,
+            recalls: 0,
+            recalled_at: -RECALL_INTERVAL,
+            losses: [0; 4],
         }
     }
 
@@ -218,7 +228,16 @@ impl Military {
                 self.forming.push(unit);
                 let _ = game.order(unit, Order::Move(Self::rally_point(world)));
             }
-            Event::UnitDestroyed { unit, .. } => {
+            Event::UnitDestroyed { unit, attacker } => {
+                let by_building = attacker
+                    .and_then(|a| world.enemies.get(&a))
+                    .and_then(|e| e.def)
+                    .and_then(|d| world.catalog.def(d))
+                    .is_some_and(|d| !d.can_move);
+                let at_home = self.forming.contains(&unit);
+                if at_home || self.groups.iter().any(|g| g.units.contains(&unit)) {
+                    self.losses[usize::from(!at_home) * 2 + usize::from(by_building)] += 1;
+                }
                 self.forming.retain(|&u| u != unit);
                 for g in &mut self.groups {
                     g.units.retain(|&u| u != unit);
@@ -386,9 +405,26 @@ impl Military {
         let level = threat.compare(me.pos);
         let hurt = me.max_health > 0.0 && me.health < 0.4 * me.max_health;
         if level == ThreatLevel::Inferior || (hurt && level != ThreatLevel::NoEnemyThreat) {
-            // In danger: away from the nearest enemy, through the base, for twenty seconds.
-            let _ = game.order(cmd, Order::Move(flee_point(world, me.pos)));
+            // In danger: to the best defended tower of the base, or else away from the nearest
+            // enemy through the base, for twenty seconds. Kbots outrun a commander, so cover
+            // beats distance.
+            let to = refuge(game, world, threat).unwrap_or_else(|| flee_point(world, me.pos));
+            let _ = game.order(cmd, Order::Move(to));
             self.commander_held_until = frame + 600;
+            if level == ThreatLevel::Inferior && frame >= self.recalled_at + RECALL_INTERVAL {
+                // Losing the commander loses the game: the attack groups come home.
+                self.recalled_at = frame;
+                self.recalls += 1;
+                for g in &mut self.groups {
+                    if g.mode == Mode::Attacking {
+                        g.mode = Mode::Retreating;
+                        g.last_order = 0;
+                        if let Some(t) = g.target.take() {
+                            self.selector.attack_ended(game, &t, false);
+                        }
+                    }
+                }
+            }
         } else if let Some(at) = intruder {
             if level == ThreatLevel::Superior && !hurt && at.distance_2d(me.pos) < 800.0 {
                 let _ = game.order(cmd, Order::Fight(at));
@@ -397,6 +433,33 @@ impl Military {
         }
     }
 }
+
+/// The tower of ours near the base where our threat most exceeds the enemy's (just behind it, on
+/// the base side); `None` without such a tower.
+fn refuge(game: &dyn Game, world: &World, threat: &ThreatMap) -> Option<Pos> {
+    let base = world.base();
+    world
+        .own_positions(game, Role::Defence)
+        .into_iter()
+        .filter(|p| p.distance_2d(base) < BASE_RADIUS)
+        .map(|p| (threat.read(Side::Own, p) - threat.read(Side::Enemy, p), p))
+        .filter(|(margin, _)| *margin > 0.0)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, p)| {
+            let d = p.distance_2d(base);
+            if d < 1.0 {
+                p
+            } else {
+                let t = (REFUGE_BEHIND / d).min(1.0);
+                Pos::new(p.x + (base.x - p.x) * t, p.y, p.z + (base.z - p.z) * t)
+            }
+        })
+}
+
+/// How far behind its refuge tower the commander stands.
+const REFUGE_BEHIND: f32 = 60.0;
+/// Attack groups are called home at most this often (frames).
+const RECALL_INTERVAL: i32 = 30 * 60;
 
 /// Where the commander runs to: 600 elmos from the nearest visible enemy, on the far side of the
 /// base, kept inside the map.

@@ -128,6 +128,7 @@ impl Brain {
     }
 
     fn handle(&mut self, game: &mut dyn Game, event: &Event) {
+        let commander = self.world.commander;
         self.world.handle(game, event);
         self.threat
             .on_event(game, self.world.catalog.defs(), &self.radar_weapons, event);
@@ -135,7 +136,7 @@ impl Brain {
             self.periodic(game, frame);
         }
         if let Event::UnitDestroyed { unit, attacker } = *event {
-            if Some(unit) == self.world.commander {
+            if Some(unit) == commander {
                 let by = attacker
                     .and_then(|a| self.world.enemies.get(&a))
                     .and_then(|e| e.def)
@@ -222,7 +223,7 @@ impl Brain {
                     )
                 });
         log::info!(
-            "status frame {frame}: builders {}, extractors {}, energy {}, factories {}, defences {}, combat {} ({} in groups {}), commander {commander}, enemies known {} ({} near base)",
+            "status frame {frame}: builders {}, extractors {}, energy {}, factories {}, defences {}, combat {} ({} in groups {}), commander {commander}, enemies known {} ({} near base, {} of them buildings)",
             count(Role::MobileBuilder) + count(Role::Commander),
             count(Role::MetalExtractor),
             count(Role::EnergyProducer),
@@ -233,6 +234,16 @@ impl Brain {
             self.military.group_count(),
             self.world.enemies.len(),
             self.enemies_near(self.world.base(), 1200.0),
+            self.world
+                .enemies
+                .values()
+                .filter(|e| e.pos.distance_2d(self.world.base()) < 1200.0)
+                .filter(|e| {
+                    e.def
+                        .and_then(|d| self.world.catalog.def(d))
+                        .is_some_and(|d| !d.can_move)
+                })
+                .count(),
         );
     }
 
@@ -245,7 +256,7 @@ impl Brain {
     fn release(self, game: &mut dyn Game) {
         let built: u32 = self.factories.built.values().sum();
         log::info!(
-            "BrAIIn summary: frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), defences {}, factory assists {}, attacks {}, retreats {}, learning updates {}, attack table episodes {}",
+            "BrAIIn summary: frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), defences {}, factory assists {}, attacks {}, retreats {}, recalls {}, combat losses {:?} (forming: by units, by buildings; groups: by units, by buildings), learning updates {}, attack table episodes {}",
             game.frame(),
             self.builders.factories_finished,
             self.extractors_built,
@@ -255,6 +266,8 @@ impl Brain {
             self.builders.assists,
             self.military.attacks_started,
             self.military.retreats,
+            self.military.recalls,
+            self.military.losses,
             self.builders.learner.update_count(),
             self.military
                 .selector()
