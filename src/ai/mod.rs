@@ -60,6 +60,7 @@ struct Brain {
     /// Games the builders' table learnt from before this one.
     games: u64,
     extractors_built: u32,
+    saver: store::BackgroundSave,
 }
 
 impl Ai {
@@ -124,6 +125,7 @@ impl Brain {
             settings,
             games,
             extractors_built: 0,
+            saver: store::BackgroundSave::default(),
         }
     }
 
@@ -185,17 +187,23 @@ impl Brain {
             }
             _ => {}
         }
+        if frame % 30 == 21 {
+            self.saver.poll();
+        }
         if self.settings.learning
             && frame > store::SAVE_INTERVAL
             && frame % store::SAVE_INTERVAL == 17
         {
-            store::save_table(
+            let started = self.saver.start(
                 game,
                 &self.builders.model,
                 self.builders.table(),
                 self.games,
+                self.military.selector().attack_table(),
             );
-            self.save_attack(game);
+            if !started {
+                log::debug!("tables: the previous save is still running; this one is skipped");
+            }
         }
     }
 
@@ -253,7 +261,8 @@ impl Brain {
         }
     }
 
-    fn release(self, game: &mut dyn Game) {
+    fn release(mut self, game: &mut dyn Game) {
+        self.saver.finish();
         let built: u32 = self.factories.built.values().sum();
         log::info!(
             "BrAIIn summary: frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), defences {}, factory assists {}, attacks {}, retreats {}, recalls {}, combat losses {:?} (forming: by units, by buildings; groups: by units, by buildings), learning updates {}, attack table episodes {}",
@@ -470,6 +479,29 @@ mod tests {
             .filter(|e| e.file_name().to_string_lossy().contains("corrupt"))
             .collect();
         assert_eq!(kept.len(), 1, "the bad file is kept aside");
+    }
+
+    #[test]
+    fn a_background_save_writes_both_tables() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut game = FakeGame::new(catalog::tests::test_defs());
+        game.data_dir = Some(dir.path().to_path_buf());
+        let model = builders::BuilderModel::standard();
+        let mut table = model.empty_table();
+        table.set(7, 1, -3.5);
+        let attack = store::load_attack(&game, &builders::LearningSettings::default());
+        let mut saver = store::BackgroundSave::default();
+        assert!(saver.start(&game, &model, &table, 4, Some(&attack)));
+        // The copy was taken at the start: later changes are not in this save.
+        table.set(7, 1, 99.0);
+        saver.finish();
+        let (loaded, games) = store::load_table(&game, &model);
+        assert_eq!((loaded.get(7, 1), games), (-3.5, 4));
+        assert!(store::attack_table_path(&game).unwrap().exists());
+        // Finished saves make room for the next one.
+        assert!(saver.start(&game, &model, &table, 5, None));
+        saver.finish();
+        assert_eq!(store::load_table(&game, &model), (table, 5));
     }
 
     #[test]

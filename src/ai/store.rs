@@ -137,24 +137,41 @@ fn load_from(
 
 /// Save the table atomically; failures are logged, never fatal.
 pub fn save_table(game: &dyn Game, model: &BuilderModel, table: &QTable, games: u64) {
-    let Some(path) = table_path(game) else {
-        return;
-    };
-    if let Some(dir) = path.parent() {
-        if let Err(e) = std::fs::create_dir_all(dir) {
-            log::warn!("builders table: cannot create {} ({e})", dir.display());
-            return;
-        }
+    if let Some(path) = table_path(game) {
+        let (level, message) = write_table(&path, &saved_table(model, table, games));
+        log::log!(level, "{message}");
     }
+}
+
+fn saved_table(model: &BuilderModel, table: &QTable, games: u64) -> SavedTable {
     let mut saved = SavedTable::new(
         model.description(),
         BuilderModel::hyperparameters(),
         table.clone(),
     );
     saved.episodes = games;
-    match persist::save(&path, &saved) {
-        Ok(()) => log::info!("builders table: saved {}", path.display()),
-        Err(e) => log::warn!("builders table: cannot save {} ({e})", path.display()),
+    saved
+}
+
+/// Write the builders' table atomically; the line to log says how it went.
+fn write_table(path: &Path, saved: &SavedTable) -> (log::Level, String) {
+    if let Some(dir) = path.parent() {
+        if let Err(e) = std::fs::create_dir_all(dir) {
+            return (
+                log::Level::Warn,
+                format!("builders table: cannot create {} ({e})", dir.display()),
+            );
+        }
+    }
+    match persist::save(path, saved) {
+        Ok(()) => (
+            log::Level::Info,
+            format!("builders table: saved {}", path.display()),
+        ),
+        Err(e) => (
+            log::Level::Warn,
+            format!("builders table: cannot save {} ({e})", path.display()),
+        ),
     }
 }
 
@@ -209,17 +226,100 @@ pub fn load_attack(game: &dyn Game, settings: &LearningSettings) -> AttackLearne
 
 /// Save the attack table atomically next to the builders' table; failures are logged.
 pub fn save_attack(game: &dyn Game, learner: &AttackLearner) {
-    let Some(path) = attack_table_path(game) else {
-        return;
-    };
+    if let Some(path) = attack_table_path(game) {
+        let (level, message) = write_attack(&path, learner);
+        log::log!(level, "{message}");
+    }
+}
+
+fn write_attack(path: &Path, learner: &AttackLearner) -> (log::Level, String) {
     if let Some(dir) = path.parent() {
         if let Err(e) = std::fs::create_dir_all(dir) {
-            log::warn!("attack table: cannot create {} ({e})", dir.display());
-            return;
+            return (
+                log::Level::Warn,
+                format!("attack table: cannot create {} ({e})", dir.display()),
+            );
         }
     }
-    match learner.save(&path) {
-        Ok(()) => log::info!("attack table: saved {}", path.display()),
-        Err(e) => log::warn!("attack table: cannot save {} ({e})", path.display()),
+    match learner.save(path) {
+        Ok(()) => (
+            log::Level::Info,
+            format!("attack table: saved {}", path.display()),
+        ),
+        Err(e) => (
+            log::Level::Warn,
+            format!("attack table: cannot save {} ({e})", path.display()),
+        ),
+    }
+}
+
+/// The periodic saves, written on a thread of their own: an atomic save waits for the disk (the
+/// file and its directory are synced), which would stall the engine's frame. Copies of the tables
+/// are taken on the calling thread; the lines to log come back to it (only the engine thread may
+/// write to the engine's log).
+#[derive(Default)]
+pub struct BackgroundSave {
+    running: Option<std::thread::JoinHandle<Vec<(log::Level, String)>>>,
+}
+
+impl BackgroundSave {
+    /// Start saving copies of both tables, unless a save is still running (then false).
+    pub fn start(
+        &mut self,
+        game: &dyn Game,
+        model: &BuilderModel,
+        table: &QTable,
+        games: u64,
+        attack: Option<&AttackLearner>,
+    ) -> bool {
+        self.poll();
+        if self.running.is_some() {
+            return false;
+        }
+        let builders = table_path(game).map(|p| (p, saved_table(model, table, games)));
+        let attack = attack_table_path(game).zip(attack.cloned());
+        let spawned = std::thread::Builder::new()
+            .name("braiin-save".into())
+            .spawn(move || {
+                let mut lines = Vec::new();
+                if let Some((path, saved)) = builders {
+                    lines.push(write_table(&path, &saved));
+                }
+                if let Some((path, learner)) = attack {
+                    lines.push(write_attack(&path, &learner));
+                }
+                lines
+            });
+        match spawned {
+            Ok(handle) => {
+                self.running = Some(handle);
+                true
+            }
+            Err(e) => {
+                log::warn!("tables: cannot start the saving thread ({e})");
+                false
+            }
+        }
+    }
+
+    /// Log the lines of a save that has finished; never waits.
+    pub fn poll(&mut self) {
+        if self.running.as_ref().is_some_and(|h| h.is_finished()) {
+            self.finish();
+        }
+    }
+
+    /// Wait for a running save and log its lines.
+    pub fn finish(&mut self) {
+        if let Some(handle) = self.running.take() {
+            match handle.join() {
+                Ok(lines) => {
+                    for (level, message) in lines {
+                        log::log!(level, "{message}");
+                    }
+                }
+                Err(_) => log::warn!("tables: the saving thread failed"),
+            }
+        }
     }
 }
