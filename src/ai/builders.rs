@@ -32,7 +32,7 @@ use braiin_learn::encode::{EncoderDescription, Intervals, ProductEncoder};
 use braiin_learn::{Agent, Hyperparameters, Learner, QTable, UpdateRule};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 
 /// The builders' actions, in table order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -277,7 +277,7 @@ pub struct Builders {
     pub model: BuilderModel,
     pub learner: Learner,
     settings: LearningSettings,
-    agents: HashMap<UnitId, BuilderAgent>,
+    agents: BTreeMap<UnitId, BuilderAgent>,
     rng: ChaCha8Rng,
     /// Builders another manager holds (e.g. a retreating commander): no decisions for them.
     held: Vec<UnitId>,
@@ -299,7 +299,7 @@ impl Builders {
             model: BuilderModel::standard(),
             learner,
             settings,
-            agents: HashMap::new(),
+            agents: BTreeMap::new(),
             rng: ChaCha8Rng::seed_from_u64(seed),
             held: Vec::new(),
             failed_sites: Vec::new(),

@@ -2,7 +2,7 @@
 //! game whose defs carry the usual flags: the project's test game, Balanced Annihilation and its kin.
 
 use crate::game::{UnitDef, UnitDefId};
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 
 /// What a unit type is for, as far as the AI cares. One role per type; the first match in this
 /// order wins: commander, mobile builder, factory, metal extractor, energy producer, defence, combat.
@@ -51,8 +51,8 @@ pub fn classify(def: &UnitDef) -> Role {
 /// Every unit type of the game, classified once at start.
 #[derive(Clone, Debug, Default)]
 pub struct Catalog {
-    defs: HashMap<UnitDefId, UnitDef>,
-    roles: HashMap<UnitDefId, Role>,
+    defs: BTreeMap<UnitDefId, UnitDef>,
+    roles: BTreeMap<UnitDefId, Role>,
 }
 
 impl Catalog {
@@ -71,7 +71,7 @@ impl Catalog {
     }
 
     /// Every unit type by id.
-    pub fn defs(&self) -> &HashMap<UnitDefId, UnitDef> {
+    pub fn defs(&self) -> &BTreeMap<UnitDefId, UnitDef> {
         &self.defs
     }
 

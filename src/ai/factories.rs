@@ -10,7 +10,7 @@
 use super::catalog::Role;
 use super::world::World;
 use crate::game::{Event, Game, Order, UnitDefId, UnitId};
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 
 /// More mobile builders than this are never produced.
 pub const MAX_BUILDERS: usize = 12;
@@ -37,8 +37,8 @@ enum Production {
 #[derive(Default)]
 pub struct Factories {
     /// Our finished factories and what each was last told to build.
-    busy: HashMap<UnitId, Production>,
-    pub built: HashMap<UnitDefId, u32>,
+    busy: BTreeMap<UnitId, Production>,
+    pub built: BTreeMap<UnitDefId, u32>,
     constructors_built: u32,
     combat_built: u32,
 }

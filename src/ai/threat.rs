@@ -24,7 +24,7 @@
 
 use crate::game::{Event, Game, MapInfo, Pos, UnitDef, UnitDefId, UnitId, UnitInfo, WeaponDef};
 use serde::{Deserialize, Serialize};
-use std::collections::{BinaryHeap, HashMap};
+use std::collections::{BTreeMap, BinaryHeap};
 
 /// Fixed-point scale of the grid: one stored unit is 1/1000 damage per second.
 const FIXED_POINT: f32 = 1000.0;
@@ -284,7 +284,7 @@ pub struct ThreatMap {
     config: ThreatConfig,
     /// Own and enemy layers, row-major, fixed-point.
     layers: [Vec<i64>; 2],
-    units: HashMap<UnitId, Entry>,
+    units: BTreeMap<UnitId, Entry>,
 }
 
 impl ThreatMap {
@@ -315,7 +315,7 @@ impl ThreatMap {
             },
             config,
             layers: [vec![0; cols * rows], vec![0; cols * rows]],
-            units: HashMap::new(),
+            units: BTreeMap::new(),
         })
     }
 
@@ -492,7 +492,7 @@ impl ThreatMap {
             grid: self.grid,
             config: self.config.clone(),
             layers: [vec![0; self.layers[0].len()], vec![0; self.layers[1].len()]],
-            units: HashMap::new(),
+            units: BTreeMap::new(),
         };
         for entry in self.units.values() {
             fresh.apply(entry, 1);
@@ -703,7 +703,7 @@ impl ThreatMap {
     pub fn on_event(
         &mut self,
         game: &dyn Game,
-        defs: &HashMap<UnitDefId, UnitDef>,
+        defs: &BTreeMap<UnitDefId, UnitDef>,
         radar_weapons: &[ThreatWeapon],
         event: &Event,
     ) {
@@ -777,7 +777,7 @@ impl ThreatMap {
         &mut self,
         info: &UnitInfo,
         side: Side,
-        defs: &HashMap<UnitDefId, UnitDef>,
+        defs: &BTreeMap<UnitDefId, UnitDef>,
         radar_weapons: &[ThreatWeapon],
     ) {
         if !info.is_finished() {

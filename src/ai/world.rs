@@ -3,7 +3,7 @@
 
 use super::catalog::{Catalog, Role};
 use crate::game::{Event, Game, MapInfo, Pos, UnitDefId, UnitId};
-use std::collections::HashMap;
+use std::collections::BTreeMap;
 
 /// One of our units.
 #[derive(Clone, Debug, PartialEq)]
@@ -31,8 +31,8 @@ pub struct World {
     pub map: MapInfo,
     pub team: i32,
     pub frame: i32,
-    pub own: HashMap<UnitId, OwnUnit>,
-    pub enemies: HashMap<UnitId, Enemy>,
+    pub own: BTreeMap<UnitId, OwnUnit>,
+    pub enemies: BTreeMap<UnitId, Enemy>,
     pub commander: Option<UnitId>,
     /// Where the enemy base probably is, before it was seen: the point mirrored through the centre.
     pub enemy_start_guess: Pos,
@@ -53,8 +53,8 @@ impl World {
             map,
             team: game.team(),
             frame: game.frame(),
-            own: HashMap::new(),
-            enemies: HashMap::new(),
+            own: BTreeMap::new(),
+            enemies: BTreeMap::new(),
             commander: None,
             enemy_start_guess,
             enemies_seen: 0,
@@ -65,7 +65,7 @@ impl World {
 
     /// Re-read our units from the host (at start, and now and then to catch missed events).
     pub fn refresh_own(&mut self, game: &dyn Game) {
-        let now: HashMap<UnitId, (UnitDefId, bool)> = game
+        let now: BTreeMap<UnitId, (UnitDefId, bool)> = game
             .own_units()
             .into_iter()
             .filter_map(|u| u.def.map(|d| (u.id, (d, u.is_finished()))))
