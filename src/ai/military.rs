@@ -482,7 +482,8 @@ fn flee_point(world: &World, from: Pos) -> Pos {
 }
 
 /// How a group would fare at `pos`: its units' damage per second (from their types, wherever they
-/// stand now) plus what of ours the map shows there, against the enemy threat the map shows there.
+/// stand now) plus what of ours the map shows there, against the enemy threat the map shows there
+/// (known enemy towers in reach counted twice).
 /// Units of the group already near `pos` count twice, which errs on the side of attacking.
 pub fn group_level(world: &World, threat: &ThreatMap, units: &[UnitId], pos: Pos) -> ThreatLevel {
     let group: f32 = units
@@ -492,8 +493,20 @@ pub fn group_level(world: &World, threat: &ThreatMap, units: &[UnitId], pos: Pos
         .map(|d| d.dps())
         .sum();
     let own = group + threat.read(Side::Own, pos);
-    compare_threat(own, threat.read(Side::Enemy, pos), threat.config())
+    // Towers outrange the units of their tier and never have to close in: theirs counts twice.
+    let towers: f32 = world
+        .enemies
+        .values()
+        .filter_map(|e| Some((e.pos, world.catalog.def(e.def?)?)))
+        .filter(|(_, d)| !d.can_move && d.dps() > 0.0)
+        .filter(|(at, d)| at.distance_2d(pos) <= d.max_range() + TOWER_MARGIN)
+        .map(|(_, d)| d.dps())
+        .sum();
+    compare_threat(own, threat.read(Side::Enemy, pos) + towers, threat.config())
 }
+
+/// Elmos beyond a tower's range within which a group counts it.
+const TOWER_MARGIN: f32 = 150.0;
 
 /// The mean position of the units the host still shows.
 fn centroid(game: &dyn Game, units: &[UnitId]) -> Option<Pos> {
