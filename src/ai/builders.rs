@@ -514,12 +514,7 @@ impl Builders {
         let raiders = world
             .enemies
             .values()
-            .filter(|e| e.pos.distance_2d(base) < RAID_DEFENCE_RADIUS)
-            .filter(|e| {
-                e.def
-                    .and_then(|d| world.catalog.def(d))
-                    .map_or(true, |d| d.can_move)
-            })
+            .filter(|e| e.pos.distance_2d(base) < RAID_DEFENCE_RADIUS && world.is_mobile(e))
             .count();
         (world.count_finished(Role::Factory) + world.count_finished(Role::MetalExtractor))
             .div_ceil(3)

@@ -125,11 +125,7 @@ impl Factories {
         let constructor = world.catalog.best_constructor(def);
         let constructors_allowed = FREE_CONSTRUCTORS + self.combat_built / COMBAT_PER_CONSTRUCTOR;
         let raided = world.enemies.values().any(|e| {
-            e.visible
-                && e.pos.distance_2d(world.base()) < RAID_RADIUS
-                && e.def
-                    .and_then(|d| world.catalog.def(d))
-                    .map_or(true, |d| d.can_move)
+            e.visible && e.pos.distance_2d(world.base()) < RAID_RADIUS && world.is_mobile(e)
         });
         if builders < wanted_builders
             && (!raided || builders < MIN_BUILDERS_UNDER_RAID)

@@ -231,9 +231,7 @@ impl Military {
             Event::UnitDestroyed { unit, attacker } => {
                 let by_building = attacker
                     .and_then(|a| world.enemies.get(&a))
-                    .and_then(|e| e.def)
-                    .and_then(|d| world.catalog.def(d))
-                    .is_some_and(|d| !d.can_move);
+                    .is_some_and(|e| world.is_building(e));
                 let at_home = self.forming.contains(&unit);
                 if at_home || self.groups.iter().any(|g| g.units.contains(&unit)) {
                     self.losses[usize::from(!at_home) * 2 + usize::from(by_building)] += 1;
@@ -381,12 +379,7 @@ impl Military {
         let intruder = world
             .enemies
             .values()
-            .filter(|e| e.visible && e.pos.distance_2d(base) < BASE_RADIUS)
-            .filter(|e| {
-                e.def
-                    .and_then(|d| world.catalog.def(d))
-                    .map_or(true, |d| d.can_move)
-            })
+            .filter(|e| e.visible && e.pos.distance_2d(base) < BASE_RADIUS && world.is_mobile(e))
             .min_by(|a, b| a.pos.distance_2d(base).total_cmp(&b.pos.distance_2d(base)))
             .map(|e| e.pos);
         if let Some(at) = intruder {

@@ -245,11 +245,8 @@ impl Brain {
             self.world
                 .enemies
                 .values()
-                .filter(|e| e.pos.distance_2d(self.world.base()) < 1200.0)
                 .filter(|e| {
-                    e.def
-                        .and_then(|d| self.world.catalog.def(d))
-                        .is_some_and(|d| !d.can_move)
+                    e.pos.distance_2d(self.world.base()) < 1200.0 && self.world.is_building(e)
                 })
                 .count(),
         );

@@ -233,6 +233,19 @@ impl World {
             .count()
     }
 
+    /// Whether an enemy can move (one of unknown type, seen on radar only, counts as mobile).
+    pub fn is_mobile(&self, enemy: &Enemy) -> bool {
+        enemy
+            .def
+            .and_then(|d| self.catalog.def(d))
+            .map_or(true, |d| d.can_move)
+    }
+
+    /// Whether an enemy is known to be a building.
+    pub fn is_building(&self, enemy: &Enemy) -> bool {
+        !self.is_mobile(enemy)
+    }
+
     /// Where our finished units of `role` stand now (as far as the host tells).
     pub fn own_positions(&self, game: &dyn Game, role: Role) -> Vec<Pos> {
         self.own
