@@ -9,19 +9,21 @@
 //! unit it started arrives as `UnitCreated` with this builder; the task ends when that unit is
 //! finished or destroyed, when the builder reports idle well after the order, or on a timeout.
 //!
-//! Around the learned choice, a few rules keep a game playable (they narrow what the learner
-//! chooses from, they never choose for it):
+//! Around the learned choice, a few rules keep a game playable. They narrow what the learner
+//! chooses from; only in a state where some offered action was never tried does a rule make the
+//! greedy choice (see `Builders::choose`):
 //! - an action is offered only where it can build: a free metal spot that no superior enemy threat
-//!   covers and where no order failed in the last two minutes; a site for energy or a factory;
+//!   covers and where no order failed in the last two minutes; a site for energy or a factory that
+//!   leaves every factory's exit lane free (and, for a factory, whose own lane is free);
 //! - energy is not offered while the energy store is at least 80% full and still filling;
-//! - another factory is not offered while the metal income is less than one and a half times what
-//!   one more factory draws making its best combat unit (the builders need metal too), unless the
-//!   metal store is more than half full, and never while the energy store is empty; the first
-//!   factory is always offered;
+//! - another factory is not offered while the metal income is less than 1.25 times what one more
+//!   factory draws making its best combat unit (the builders need metal too), unless the metal
+//!   store is more than half full, and never while the energy store is empty; the first factory is
+//!   always offered;
 //! - a builder offered nothing assists the nearest factory for a while;
 //! - defence towers are not a learned action: once enemies have been seen, an idle builder first
-//!   builds a tower by the factory or extractor with the fewest towers, one for every three of them, and
-//!   one more for every three enemy units known near the base (at most six more).
+//!   builds a tower by the factory or extractor with the fewest towers, one for every three of
+//!   them, and one more for every three enemy units known near the base (at most six more).
 
 use super::catalog::{Catalog, Role};
 use super::threat::{ThreatLevel, ThreatMap};
