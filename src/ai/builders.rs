@@ -10,8 +10,8 @@
 //! finished or destroyed, when the builder reports idle well after the order, or on a timeout.
 //!
 //! Around the learned choice, a few rules keep a game playable. They narrow what the learner
-//! chooses from; only in a state where some offered action was never tried does a rule make the
-//! greedy choice (see `Builders::choose`):
+//! chooses from; only in a state where some offered action was started fewer than five times does
+//! a rule make the greedy choice (see `Builders::choose`):
 //! - an action is offered only where it can build: a free metal spot that no superior enemy threat
 //!   covers and where no order failed in the last two minutes; a site for energy or a factory that
 //!   leaves every factory's exit lane free (and, for a factory, whose own lane is free);
@@ -278,6 +278,8 @@ const IDLE_GRACE: i32 = 30;
 pub struct Builders {
     pub model: BuilderModel,
     pub learner: Learner,
+    /// How often each action was started in each state (same layout as the table).
+    pub visits: QTable,
     settings: LearningSettings,
     agents: BTreeMap<UnitId, BuilderAgent>,
     rng: ChaCha8Rng,
@@ -293,13 +295,14 @@ pub struct Builders {
 }
 
 impl Builders {
-    pub fn new(table: QTable, settings: LearningSettings, seed: u64) -> Self {
+    pub fn new(table: QTable, visits: QTable, settings: LearningSettings, seed: u64) -> Self {
         let mut learner = Learner::new(table, BuilderModel::hyperparameters())
             .expect("the builders' hyperparameters are valid");
         learner.set_epsilon(settings.epsilon);
         Builders {
             model: BuilderModel::standard(),
             learner,
+            visits,
             settings,
             agents: BTreeMap::new(),
             rng: ChaCha8Rng::seed_from_u64(seed),
@@ -703,11 +706,16 @@ impl Builders {
         let time = frame as f64 / 30.0;
         let a = self.agents.get_mut(&builder).expect("agent");
         a.agent.abandon_if_pending();
-        if let Err(e) = self
+        match self
             .learner
             .start(&mut a.agent, state, action.index(), time)
         {
-            log::warn!("builder {builder}: cannot start learning step: {e}");
+            Ok(()) if self.settings.learning => {
+                let seen = self.visits.get(state, action.index());
+                self.visits.set(state, action.index(), seen + 1.0);
+            }
+            Ok(()) => {}
+            Err(e) => log::warn!("builder {builder}: cannot start learning step: {e}"),
         }
         a.task = Some(Task {
             kind: TaskKind::Learned(action),
@@ -725,10 +733,11 @@ impl Builders {
         );
     }
 
-    /// Epsilon-greedy over the valid actions. In a state where some valid action was never tried,
-    /// the greedy choice is a simple economic rule, so an untrained table still plays sensibly:
+    /// Epsilon-greedy over the valid actions. In a state where some valid action was started fewer
+    /// than `store::EXPERIENCED` times, the greedy choice is a simple economic rule, so an untrained
+    /// table still plays sensibly:
     /// energy when energy runs down or is gone, an extractor when metal is short or its income still low,
-    /// else a factory. Exploration tries the other actions; once all were tried, the values decide.
+    /// else a factory. Exploration tries the other actions; once all are experienced, the values decide.
     fn choose(
         &mut self,
         state: usize,
@@ -740,9 +749,12 @@ impl Builders {
             return valid[self.rng.random_range(0..valid.len())];
         }
         let row = self.learner.table().row(state);
-        // Until every valid action of a state has been tried (a value never updated stays exactly
-        // zero), the rule decides there: the table takes over where it can compare all options.
-        if valid.iter().any(|&a| row[a] == 0.0) {
+        // Until every valid action of a state was started often enough, the rule decides there:
+        // values from one or two samples are noise, and games carried over with them played worse.
+        if valid
+            .iter()
+            .any(|&a| self.visits.get(state, a) < super::store::EXPERIENCED)
+        {
             // A store near empty means consumers are starved, whatever the gain reads.
             let wanted =
                 if fullness(energy) < STARVED || (energy.gain() < 0.0 && fullness(energy) < 0.5) {

@@ -112,11 +112,12 @@ impl Brain {
         let settings = store::settings_from_options(game);
         let model = builders::BuilderModel::standard();
         let (table, games) = store::load_table(game, &model);
+        let visits = store::load_visits(game, &model, &table);
         let seed = (game.team() as u64) << 32 ^ games;
         let attack = store::load_attack(game, &settings);
         let selector = targeting::LearnedSelector::new(attack, settings.learning, seed ^ 0x5eed);
         Brain {
-            builders: Builders::new(table, settings, seed),
+            builders: Builders::new(table, visits, settings, seed),
             factories: Factories::new(),
             military: Military::new(Box::new(selector)),
             world,
@@ -198,6 +199,7 @@ impl Brain {
                 game,
                 &self.builders.model,
                 self.builders.table(),
+                &self.builders.visits,
                 self.games,
                 self.military.selector().attack_table(),
             );
@@ -285,6 +287,12 @@ impl Brain {
                 game,
                 &self.builders.model,
                 self.builders.table(),
+                self.games + 1,
+            );
+            store::save_visits(
+                game,
+                &self.builders.model,
+                &self.builders.visits,
                 self.games + 1,
             );
             self.save_attack(game);
@@ -488,7 +496,7 @@ mod tests {
         table.set(7, 1, -3.5);
         let attack = store::load_attack(&game, &builders::LearningSettings::default());
         let mut saver = store::BackgroundSave::default();
-        assert!(saver.start(&game, &model, &table, 4, Some(&attack)));
+        assert!(saver.start(&game, &model, &table, &table, 4, Some(&attack)));
         // The copy was taken at the start: later changes are not in this save.
         table.set(7, 1, 99.0);
         saver.finish();
@@ -496,9 +504,79 @@ mod tests {
         assert_eq!((loaded.get(7, 1), games), (-3.5, 4));
         assert!(store::attack_table_path(&game).unwrap().exists());
         // Finished saves make room for the next one.
-        assert!(saver.start(&game, &model, &table, 5, None));
+        assert!(saver.start(&game, &model, &table, &table, 5, None));
         saver.finish();
         assert_eq!(store::load_table(&game, &model), (table, 5));
+    }
+
+    /// The first build order of a commander whose table prefers energy where metal is short, with
+    /// `visits` starts recorded for every action of that state.
+    fn first_order_with_visits(visits: f64) -> UnitDefId {
+        let dir = tempfile::tempdir().unwrap();
+        let mut game = FakeGame::new(catalog::tests::test_defs());
+        game.data_dir = Some(dir.path().to_path_buf());
+        game.options.insert("epsilon".into(), "0".into());
+        game.metal.current = 100.0;
+        game.energy.current = 500.0;
+        let model = builders::BuilderModel::standard();
+        let state = model.encode(&game.metal, &game.energy, [0, 0, 0]);
+        let mut table = model.empty_table();
+        table.set(state, 0, -5.0);
+        table.set(state, 1, 50.0);
+        table.set(state, 2, -5.0);
+        let mut counts = model.empty_table();
+        for action in 0..3 {
+            counts.set(state, action, visits);
+        }
+        store::save_table(&game, &model, &table, 1);
+        store::save_visits(&game, &model, &counts, 1);
+        game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
+        let mut ai = Ai::new();
+        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        game.run_to(&mut ai, 20);
+        game.build_orders()[0].1
+    }
+
+    #[test]
+    fn the_table_decides_only_where_every_offered_action_is_experienced() {
+        // Four starts each: the rule (metal short: an extractor) still decides.
+        assert_eq!(first_order_with_visits(store::EXPERIENCED - 1.0), UnitDefId(4));
+        // Five: the learnt values do (energy).
+        assert_eq!(first_order_with_visits(store::EXPERIENCED), UnitDefId(5));
+    }
+
+    #[test]
+    fn visits_are_counted_saved_and_taken_as_experienced_for_offline_tables() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut game = FakeGame::new(catalog::tests::test_defs());
+        game.data_dir = Some(dir.path().to_path_buf());
+        let model = builders::BuilderModel::standard();
+        // A table without a visits file (as `braiin train` writes one): its learnt values count as
+        // experienced, the rest as never tried.
+        let mut table = model.empty_table();
+        table.set(3, 1, 7.0);
+        let visits = store::load_visits(&game, &model, &table);
+        assert_eq!((visits.get(3, 1), visits.get(3, 0)), (store::EXPERIENCED, 0.0));
+        // A game counts its starts and saves them at release.
+        game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
+        let mut ai = Ai::new();
+        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        game.run_to(&mut ai, 20);
+        assert_eq!(game.build_orders().len(), 1);
+        ai.handle_event(&mut game, &Event::Release { reason: 0 });
+        let (saved, _) = store::load_table(&game, &model);
+        let counted = store::load_visits(&game, &model, &saved);
+        let total: f64 = (0..counted.state_count())
+            .flat_map(|s| (0..3).map(move |a| (s, a)))
+            .map(|(s, a)| counted.get(s, a))
+            .sum();
+        assert_eq!(total, 1.0, "one decision, one start counted");
+        // A bad visits file is kept aside; the counts start from the table again.
+        let path = store::visits_path(&game).unwrap();
+        std::fs::write(&path, b"garbage").unwrap();
+        let again = store::load_visits(&game, &model, &table);
+        assert_eq!(again.get(3, 1), store::EXPERIENCED);
+        assert!(!path.exists(), "the bad file was moved aside");
     }
 
     #[test]

@@ -138,7 +138,59 @@ fn load_from(
 /// Save the table atomically; failures are logged, never fatal.
 pub fn save_table(game: &dyn Game, model: &BuilderModel, table: &QTable, games: u64) {
     if let Some(path) = table_path(game) {
-        let (level, message) = write_table(&path, &saved_table(model, table, games));
+        let (level, message) =
+            write_table(&path, &saved_table(model, table, games), "builders table");
+        log::log!(level, "{message}");
+    }
+}
+
+/// Where this game's visit counts are kept: beside the builders' table, in the same layout.
+pub fn visits_path(game: &dyn Game) -> Option<PathBuf> {
+    table_path(game).map(|p| p.with_file_name("builders_visits.bin"))
+}
+
+/// A state-action counts as experienced from this many starts on (see `Builders::choose`).
+pub const EXPERIENCED: f64 = 5.0;
+
+/// How often each builder action was started in each state, saved with the table. Without a
+/// usable record (a table trained offline, or kept from before counts were saved) every learnt
+/// value of `table` counts as experienced.
+pub fn load_visits(game: &dyn Game, model: &BuilderModel, table: &QTable) -> QTable {
+    if let Some(path) = visits_path(game).filter(|p| p.exists()) {
+        let fresh = || {
+            SavedTable::new(
+                model.description(),
+                BuilderModel::hyperparameters(),
+                model.empty_table(),
+            )
+        };
+        match persist::load_or_fresh(&path, &model.description(), model.action_count(), fresh) {
+            Ok((saved, LoadOutcome::Loaded)) => return saved.table,
+            Ok((_, LoadOutcome::Missing)) => {}
+            Ok((_, LoadOutcome::Replaced { reason, kept_at })) => log::warn!(
+                "builders visits: {} unusable ({reason}); kept aside as {}",
+                path.display(),
+                kept_at.display()
+            ),
+            Err(e) => log::warn!("builders visits: cannot read {} ({e})", path.display()),
+        }
+    }
+    let mut visits = model.empty_table();
+    for state in 0..table.state_count() {
+        for action in 0..table.action_count() {
+            if table.get(state, action) != 0.0 {
+                visits.set(state, action, EXPERIENCED);
+            }
+        }
+    }
+    visits
+}
+
+/// Save the visit counts atomically; failures are logged, never fatal.
+pub fn save_visits(game: &dyn Game, model: &BuilderModel, visits: &QTable, games: u64) {
+    if let Some(path) = visits_path(game) {
+        let (level, message) =
+            write_table(&path, &saved_table(model, visits, games), "builders visits");
         log::log!(level, "{message}");
     }
 }
@@ -153,24 +205,24 @@ fn saved_table(model: &BuilderModel, table: &QTable, games: u64) -> SavedTable {
     saved
 }
 
-/// Write the builders' table atomically; the line to log says how it went.
-fn write_table(path: &Path, saved: &SavedTable) -> (log::Level, String) {
+/// Write a table atomically; the line to log (starting with `what`) says how it went.
+fn write_table(path: &Path, saved: &SavedTable, what: &str) -> (log::Level, String) {
     if let Some(dir) = path.parent() {
         if let Err(e) = std::fs::create_dir_all(dir) {
             return (
                 log::Level::Warn,
-                format!("builders table: cannot create {} ({e})", dir.display()),
+                format!("{what}: cannot create {} ({e})", dir.display()),
             );
         }
     }
     match persist::save(path, saved) {
         Ok(()) => (
             log::Level::Info,
-            format!("builders table: saved {}", path.display()),
+            format!("{what}: saved {}", path.display()),
         ),
         Err(e) => (
             log::Level::Warn,
-            format!("builders table: cannot save {} ({e})", path.display()),
+            format!("{what}: cannot save {} ({e})", path.display()),
         ),
     }
 }
@@ -269,6 +321,7 @@ impl BackgroundSave {
         game: &dyn Game,
         model: &BuilderModel,
         table: &QTable,
+        visits: &QTable,
         games: u64,
         attack: Option<&AttackLearner>,
     ) -> bool {
@@ -277,13 +330,17 @@ impl BackgroundSave {
             return false;
         }
         let builders = table_path(game).map(|p| (p, saved_table(model, table, games)));
+        let visits = visits_path(game).map(|p| (p, saved_table(model, visits, games)));
         let attack = attack_table_path(game).zip(attack.cloned());
         let spawned = std::thread::Builder::new()
             .name("braiin-save".into())
             .spawn(move || {
                 let mut lines = Vec::new();
                 if let Some((path, saved)) = builders {
-                    lines.push(write_table(&path, &saved));
+                    lines.push(write_table(&path, &saved, "builders table"));
+                }
+                if let Some((path, saved)) = visits {
+                    lines.push(write_table(&path, &saved, "builders visits"));
                 }
                 if let Some((path, learner)) = attack {
                     lines.push(write_attack(&path, &learner));
