@@ -610,7 +610,8 @@ fn host_events_keep_the_map_current() {
         id: UnitDefId(3),
         ..UnitDef::default()
     };
-    let defs: std::collections::BTreeMap<_, _> = [(tower.id, tower), (solar.id, solar)].into_iter().collect();
+    let defs: std::collections::BTreeMap<_, _> =
+        [(tower.id, tower), (solar.id, solar)].into_iter().collect();
     let radar_guess = gun(10.0, 3.0);
     let mut host = Host {
         frame: 0,

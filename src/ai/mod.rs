@@ -540,7 +540,10 @@ mod tests {
     #[test]
     fn the_table_decides_only_where_every_offered_action_is_experienced() {
         // Four starts each: the rule (metal short: an extractor) still decides.
-        assert_eq!(first_order_with_visits(store::EXPERIENCED - 1.0), UnitDefId(4));
+        assert_eq!(
+            first_order_with_visits(store::EXPERIENCED - 1.0),
+            UnitDefId(4)
+        );
         // Five: the learnt values do (energy).
         assert_eq!(first_order_with_visits(store::EXPERIENCED), UnitDefId(5));
     }
@@ -556,7 +559,10 @@ mod tests {
         let mut table = model.empty_table();
         table.set(3, 1, 7.0);
         let visits = store::load_visits(&game, &model, &table);
-        assert_eq!((visits.get(3, 1), visits.get(3, 0)), (store::EXPERIENCED, 0.0));
+        assert_eq!(
+            (visits.get(3, 1), visits.get(3, 0)),
+            (store::EXPERIENCED, 0.0)
+        );
         // A game counts its starts and saves them at release.
         game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
         let mut ai = Ai::new();
