@@ -63,7 +63,8 @@ pub struct MatchArgs {
     #[arg(long)]
     pub json: bool,
     /// Play this many matches, seeds `seed`, `seed + 1`, ..., and report the engine's speed
-    /// (wall seconds per game minute) over them.
+    /// (wall seconds per game minute) over them. A failed match is reported (with `--json` as
+    /// `{"seed": S, "error": "..."}`) and the others still play; the command then exits non-zero.
     #[arg(long, default_value_t = 1)]
     pub repeat: u32,
     /// An AI option for the start script, `KEY=VALUE` for every team or `TEAM:KEY=VALUE` for one
@@ -147,10 +148,29 @@ pub fn run_match(args: &MatchArgs) -> anyhow::Result<()> {
         );
     }
     let mut per_minute = Vec::new();
-    for i in 0..args.repeat.max(1) {
+    let mut failed = Vec::new();
+    let repeat = args.repeat.max(1);
+    for i in 0..repeat {
         let mut config = args.to_config();
         config.seed = args.seed + u64::from(i);
-        let summary = play(&config)?;
+        let summary = match play(&config) {
+            Ok(summary) => summary,
+            // One match alone: its failure is the command's. In a series the others still
+            // count (an opponent that crashes now and then must not end it).
+            Err(e) if repeat == 1 => return Err(e.into()),
+            Err(e) => {
+                if args.json {
+                    println!(
+                        "{}",
+                        serde_json::json!({ "seed": config.seed, "error": e.to_string() })
+                    );
+                } else {
+                    println!("seed {}: match failed: {e}", config.seed);
+                }
+                failed.push(config.seed);
+                continue;
+            }
+        };
         if args.json {
             println!("{}", serde_json::to_string(&summary)?);
         } else {
@@ -161,13 +181,19 @@ pub fn run_match(args: &MatchArgs) -> anyhow::Result<()> {
         }
         per_minute.push(summary.wall_seconds_per_game_minute());
     }
-    if args.repeat > 1 {
+    if args.repeat > 1 && !per_minute.is_empty() {
         let mean = per_minute.iter().sum::<f64>() / per_minute.len() as f64;
         let min = per_minute.iter().copied().fold(f64::INFINITY, f64::min);
         let max = per_minute.iter().copied().fold(0.0, f64::max);
         eprintln!(
             "wall seconds per game minute over {} matches: mean {mean:.2}, min {min:.2}, max {max:.2}",
             per_minute.len()
+        );
+    }
+    if !failed.is_empty() {
+        anyhow::bail!(
+            "{} of {repeat} matches failed (seeds {failed:?})",
+            failed.len()
         );
     }
     Ok(())
