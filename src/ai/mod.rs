@@ -426,6 +426,29 @@ mod tests {
     }
 
     #[test]
+    fn a_spot_where_the_order_failed_is_left_alone_for_a_while() {
+        let mut game = FakeGame::new(catalog::tests::test_defs());
+        game.options.insert("epsilon".into(), "0".into());
+        game.metal.current = 100.0;
+        let cmd = game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
+        let mut ai = Ai::new();
+        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        game.run_to(&mut ai, 20);
+        assert_eq!(game.build_orders()[0].2, Pos::new(600.0, 0.0, 500.0));
+        // The order is dropped without a construction (say, an unseen enemy extractor is there).
+        game.run_to(&mut ai, 60);
+        ai.handle_event(&mut game, &Event::UnitIdle { unit: cmd });
+        game.run_to(&mut ai, 200);
+        let orders = game.build_orders();
+        assert_eq!(orders.len(), 2, "{orders:?}");
+        assert_eq!(
+            (orders[1].0, orders[1].1, orders[1].2),
+            (cmd, UnitDefId(4), Pos::new(900.0, 0.0, 900.0)),
+            "the next extractor goes to the other spot in the commander's range"
+        );
+    }
+
+    #[test]
     fn factories_make_constructors_then_combat_units() {
         let mut game = FakeGame::new(catalog::tests::test_defs());
         game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
