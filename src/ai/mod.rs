@@ -449,6 +449,40 @@ mod tests {
     }
 
     #[test]
+    fn a_commander_in_danger_takes_cover_behind_our_tower() {
+        let mut game = FakeGame::new(catalog::tests::test_defs());
+        let cmd = game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
+        // The tower off to one side, so taking cover differs from running away from the enemy.
+        let tower = Pos::new(1100.0, 0.0, 100.0);
+        let tower_id = game.spawn(7, tower, 0);
+        let mut ai = Ai::new();
+        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        ai.handle_event(&mut game, &Event::UnitFinished { unit: tower_id });
+        // Twenty light units next to the commander: far stronger than it is there.
+        for i in 0..20 {
+            let enemy = game.spawn(6, Pos::new(480.0 + (i % 5) as f32 * 10.0, 0.0, 780.0), 1);
+            ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy });
+        }
+        game.run_to(&mut ai, 130);
+        let moves: Vec<Pos> = game
+            .orders
+            .iter()
+            .filter(|(u, _)| *u == cmd)
+            .filter_map(|(_, o)| match o {
+                crate::game::Order::Move(p) => Some(*p),
+                _ => None,
+            })
+            .collect();
+        let last = *moves.last().expect("the commander was moved");
+        // Just behind the tower, on the base side.
+        assert!(last.distance_2d(tower) < 80.0, "{last:?}");
+        assert!(
+            last.distance_2d(Pos::new(500.0, 0.0, 500.0))
+                < tower.distance_2d(Pos::new(500.0, 0.0, 500.0))
+        );
+    }
+
+    #[test]
     fn factories_make_constructors_then_combat_units() {
         let mut game = FakeGame::new(catalog::tests::test_defs());
         game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
