@@ -102,13 +102,20 @@ impl Ai {
 impl Brain {
     fn new(game: &mut dyn Game) -> Self {
         let world = World::new(game);
-        let threat = ThreatMap::for_map(&world.map, cell_size(&world), ThreatConfig::default())
+        let mut threat = ThreatMap::for_map(&world.map, cell_size(&world), ThreatConfig::default())
             .or_else(|_| ThreatMap::new(8192.0, 8192.0, 16, 16, ThreatConfig::default()))
             .expect("a constant threat grid is valid");
         let radar_weapons = military::radar_stand_in(&world)
             .and_then(|d| world.catalog.def(d))
             .map(ThreatWeapon::of_unit)
             .unwrap_or_default();
+        // Units we already have (the commander) are on the map from the start, not only once a
+        // host reports them finished.
+        let present: Vec<_> = world.own.keys().copied().collect();
+        for unit in present {
+            let finished = Event::UnitFinished { unit };
+            threat.on_event(game, world.catalog.defs(), &radar_weapons, &finished);
+        }
         let settings = store::settings_from_options(game);
         let model = builders::BuilderModel::standard();
         let (table, games) = store::load_table(game, &model);
@@ -454,13 +461,13 @@ mod tests {
         let cmd = game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
         // The tower off to one side, so taking cover differs from running away from the enemy.
         let tower = Pos::new(1100.0, 0.0, 100.0);
-        let tower_id = game.spawn(7, tower, 0);
+        game.spawn(7, tower, 0);
         let mut ai = Ai::new();
+        // The tower stands before the game starts: the threat map knows it from init on.
         ai.handle_event(&mut game, &Event::Init { team: 0 });
-        ai.handle_event(&mut game, &Event::UnitFinished { unit: tower_id });
-        // Twenty light units next to the commander: far stronger than it is there.
-        for i in 0..20 {
-            let enemy = game.spawn(6, Pos::new(480.0 + (i % 5) as f32 * 10.0, 0.0, 780.0), 1);
+        // Forty light units next to the commander: far stronger than it is there.
+        for i in 0..40 {
+            let enemy = game.spawn(6, Pos::new(540.0 + (i % 5) as f32 * 10.0, 0.0, 560.0), 1);
             ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy });
         }
         game.run_to(&mut ai, 130);
