@@ -378,6 +378,14 @@ mod tests {
     use crate::game::{Pos, UnitDefId};
     use fake::FakeGame;
 
+    /// A fake game with a data dir of its own (kept while the returned guard lives).
+    fn game_with_data_dir() -> (tempfile::TempDir, FakeGame) {
+        let dir = tempfile::tempdir().unwrap();
+        let mut game = FakeGame::new(catalog::tests::test_defs());
+        game.data_dir = Some(dir.path().to_path_buf());
+        (dir, game)
+    }
+
     #[test]
     fn commander_builds_extractor_on_nearest_spot_then_energy() {
         let mut game = FakeGame::new(catalog::tests::test_defs());
@@ -529,9 +537,7 @@ mod tests {
 
     #[test]
     fn the_table_survives_games_and_a_bad_file_is_kept_aside() {
-        let dir = tempfile::tempdir().unwrap();
-        let mut game = FakeGame::new(catalog::tests::test_defs());
-        game.data_dir = Some(dir.path().to_path_buf());
+        let (_dir, game) = game_with_data_dir();
         let model = builders::BuilderModel::standard();
         let mut table = model.empty_table();
         table.set(5, 2, 42.0);
@@ -552,9 +558,7 @@ mod tests {
 
     #[test]
     fn a_background_save_writes_both_tables() {
-        let dir = tempfile::tempdir().unwrap();
-        let mut game = FakeGame::new(catalog::tests::test_defs());
-        game.data_dir = Some(dir.path().to_path_buf());
+        let (_dir, game) = game_with_data_dir();
         let model = builders::BuilderModel::standard();
         let mut table = model.empty_table();
         table.set(7, 1, -3.5);
@@ -576,9 +580,7 @@ mod tests {
     /// The first build order of a commander whose table prefers energy where metal is short, with
     /// `visits` starts recorded for every action of that state.
     fn first_order_with_visits(visits: f64) -> UnitDefId {
-        let dir = tempfile::tempdir().unwrap();
-        let mut game = FakeGame::new(catalog::tests::test_defs());
-        game.data_dir = Some(dir.path().to_path_buf());
+        let (_dir, mut game) = game_with_data_dir();
         game.options.insert("epsilon".into(), "0".into());
         game.metal.current = 100.0;
         game.energy.current = 500.0;
@@ -614,9 +616,7 @@ mod tests {
 
     #[test]
     fn visits_are_counted_saved_and_taken_as_experienced_for_offline_tables() {
-        let dir = tempfile::tempdir().unwrap();
-        let mut game = FakeGame::new(catalog::tests::test_defs());
-        game.data_dir = Some(dir.path().to_path_buf());
+        let (_dir, mut game) = game_with_data_dir();
         let model = builders::BuilderModel::standard();
         // A table without a visits file (as `braiin train` writes one): its learnt values count as
         // experienced, the rest as never tried.
