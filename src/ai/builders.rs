@@ -479,7 +479,6 @@ impl Builders {
             self.failed_sites
                 .push((task.site, game.frame() + FAILED_SITE_MEMORY));
         }
-        let a = self.agents.get_mut(&builder).expect("agent exists");
         if self.settings.learning && a.agent.pending().is_some() {
             let (metal, energy) = economy(game);
             let others = self.others(builder);
