@@ -63,6 +63,22 @@ pub fn default_lib() -> anyhow::Result<PathBuf> {
     })
 }
 
+/// For tests of the workspace: `$env` if set, else `file` in the release dir of the target dir the
+/// running test binary (`<target>/<profile>/deps/<binary>`) was built in. cargo builds no cdylib
+/// for a package's tests, so the engine tests load the release build (`cargo xtask test` makes it).
+pub fn release_artifact(file: &str, env: &str) -> PathBuf {
+    if let Some(path) = std::env::var_os(env) {
+        return PathBuf::from(path);
+    }
+    let exe = std::env::current_exe().expect("the test binary's path");
+    exe.parent()
+        .and_then(Path::parent)
+        .and_then(Path::parent)
+        .expect("a test binary lives in <target>/<profile>/deps")
+        .join("release")
+        .join(file)
+}
+
 /// Install `lib` as BrAIIn into `data_dir`; returns the AI's directory.
 ///
 /// The library is copied under a temporary name and renamed into place, so an engine that still

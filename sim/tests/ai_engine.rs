@@ -5,44 +5,18 @@
 //! `spring` package); without them the test fails and says what is missing.
 
 use braiin_sim::engine::{play, MatchConfig, Outcome};
-use std::path::{Path, PathBuf};
+use braiin_sim::install::{install_ai, release_artifact, LIB_ENV, LIB_FILE};
+use std::path::Path;
 
-/// The release directory of the target dir these tests were built in.
-fn release_dir() -> PathBuf {
-    let exe = std::env::current_exe().expect("test binary path");
-    // <target>/<profile>/deps/<test binary>
-    let target = exe
-        .parent()
-        .and_then(Path::parent)
-        .and_then(Path::parent)
-        .expect("test binary lives in <target>/<profile>/deps");
-    target.join("release")
-}
-
-/// Installs the release library as `AI/Skirmish/BrAIIn/<version>/` under `data_dir`.
+/// Installs the release library (or $BRAIIN_AI_LIB) as BrAIIn under `data_dir`.
 fn install_braiin(data_dir: &Path) {
-    let lib = release_dir().join("libbraiin.so");
+    let lib = release_artifact(LIB_FILE, LIB_ENV);
     assert!(
         lib.is_file(),
-        "{} is missing: build it with `cargo build --release -p braiin` (cargo xtask test does)",
+        "{} is missing: build it with `cargo build --release -p braiin` (cargo xtask test does) or set {LIB_ENV}",
         lib.display()
     );
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .parent()
-        .expect("workspace root");
-    let dir = data_dir
-        .join("AI/Skirmish")
-        .join(braiin::SHORT_NAME)
-        .join(braiin::VERSION);
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::copy(&lib, dir.join("libSkirmishAI.so")).unwrap();
-    let info = std::fs::read_to_string(root.join("AIInfo.lua")).unwrap();
-    std::fs::write(
-        dir.join("AIInfo.lua"),
-        info.replace("@VERSION@", braiin::VERSION),
-    )
-    .unwrap();
-    std::fs::copy(root.join("AIOptions.lua"), dir.join("AIOptions.lua")).unwrap();
+    install_ai(&lib, data_dir).unwrap_or_else(|e| panic!("cannot install BrAIIn: {e:#}"));
 }
 
 #[test]

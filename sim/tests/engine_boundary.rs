@@ -9,8 +9,8 @@
 //! $BRAIIN_AI_LIB) and spring-headless (Debian's `spring`); without either it fails and says so.
 
 use braiin_sim::engine::{play, MatchConfig};
-use braiin_sim::install::{install_ai, LIB_ENV, LIB_FILE};
-use std::path::{Path, PathBuf};
+use braiin_sim::install::{install_ai, release_artifact, LIB_ENV, LIB_FILE};
+use std::path::PathBuf;
 
 /// Game minutes to play: the commander needs about two to build its first extractor.
 const MINUTES: f64 = 6.0;
@@ -19,19 +19,7 @@ const PANIC_FRAME: i32 = 450;
 
 /// The release library of the target dir this test was built in, or $BRAIIN_AI_LIB.
 fn release_library() -> PathBuf {
-    let lib = match std::env::var_os(LIB_ENV) {
-        Some(lib) => PathBuf::from(lib),
-        None => {
-            let exe = std::env::current_exe().expect("test binary path");
-            // <target>/<profile>/deps/<test binary>
-            let target = exe
-                .parent()
-                .and_then(Path::parent)
-                .and_then(Path::parent)
-                .expect("test binary lives in <target>/<profile>/deps");
-            target.join("release").join(LIB_FILE)
-        }
-    };
+    let lib = release_artifact(LIB_FILE, LIB_ENV);
     assert!(
         lib.is_file(),
         "{} is missing: build it with `cargo build --release -p braiin` (cargo xtask test does) or set {LIB_ENV}",

@@ -5,24 +5,13 @@
 //! cdylib for a package's own tests.
 
 use braiin_sim::engine::{play, AiSpec, MatchConfig, Outcome};
+use braiin_sim::install::release_artifact;
 use braiin_sim::timed::{install_timed, search_dirs, CostLine, TimedAi, WRAPPER_ENV, WRAPPER_FILE};
 use std::path::{Path, PathBuf};
 
 /// The release wrapper of the target dir this test was built in, or $BRAIIN_TIMED_AI_LIB.
 fn release_wrapper() -> PathBuf {
-    let lib = match std::env::var_os(WRAPPER_ENV) {
-        Some(lib) => PathBuf::from(lib),
-        None => {
-            let exe = std::env::current_exe().expect("test binary path");
-            // <target>/<profile>/deps/<test binary>
-            let target = exe
-                .parent()
-                .and_then(Path::parent)
-                .and_then(Path::parent)
-                .expect("test binary lives in <target>/<profile>/deps");
-            target.join("release").join(WRAPPER_FILE)
-        }
-    };
+    let lib = release_artifact(WRAPPER_FILE, WRAPPER_ENV);
     assert!(
         lib.is_file(),
         "{} is missing: build it with `cargo build --release -p braiin-timed-ai` (cargo xtask test does) \
