@@ -386,15 +386,21 @@ mod tests {
         (dir, game)
     }
 
+    /// Starts an AI without exploration in `game`, with a commander at (500, 500).
+    fn start_commander(game: &mut FakeGame) -> (Ai, crate::game::UnitId) {
+        game.options.insert("epsilon".into(), "0".into());
+        let cmd = game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
+        let mut ai = Ai::new();
+        ai.handle_event(game, &Event::Init { team: 0 });
+        (ai, cmd)
+    }
+
     #[test]
     fn commander_builds_extractor_on_nearest_spot_then_energy() {
         let mut game = FakeGame::new(catalog::tests::test_defs());
-        game.options.insert("epsilon".into(), "0".into());
         // Short of metal: an extractor first.
         game.metal.current = 100.0;
-        let cmd = game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
-        let mut ai = Ai::new();
-        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        let (mut ai, cmd) = start_commander(&mut game);
         game.run_to(&mut ai, 20);
         let orders = game.build_orders();
         assert_eq!(orders.len(), 1, "{orders:?}");
@@ -423,10 +429,7 @@ mod tests {
     #[test]
     fn an_early_idle_report_does_not_end_a_build_order() {
         let mut game = FakeGame::new(catalog::tests::test_defs());
-        game.options.insert("epsilon".into(), "0".into());
-        let cmd = game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
-        let mut ai = Ai::new();
-        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        let (mut ai, cmd) = start_commander(&mut game);
         game.run_to(&mut ai, 15);
         assert_eq!(game.build_orders().len(), 1);
         // The queue still looked empty when the host reported it: not a reason to order again.
@@ -443,11 +446,8 @@ mod tests {
     #[test]
     fn a_spot_where_the_order_failed_is_left_alone_for_a_while() {
         let mut game = FakeGame::new(catalog::tests::test_defs());
-        game.options.insert("epsilon".into(), "0".into());
         game.metal.current = 100.0;
-        let cmd = game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
-        let mut ai = Ai::new();
-        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        let (mut ai, cmd) = start_commander(&mut game);
         game.run_to(&mut ai, 20);
         assert_eq!(game.build_orders()[0].2, Pos::new(600.0, 0.0, 500.0));
         // The order is dropped without a construction (say, an unseen enemy extractor is there).
@@ -581,7 +581,6 @@ mod tests {
     /// `visits` starts recorded for every action of that state.
     fn first_order_with_visits(visits: f64) -> UnitDefId {
         let (_dir, mut game) = game_with_data_dir();
-        game.options.insert("epsilon".into(), "0".into());
         game.metal.current = 100.0;
         game.energy.current = 500.0;
         let model = builders::BuilderModel::standard();
@@ -596,9 +595,7 @@ mod tests {
         }
         store::save_table(&game, &model, &table, 1);
         store::save_visits(&game, &model, &counts, 1);
-        game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
-        let mut ai = Ai::new();
-        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        let (mut ai, _) = start_commander(&mut game);
         game.run_to(&mut ai, 20);
         game.build_orders()[0].1
     }
