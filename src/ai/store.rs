@@ -77,16 +77,9 @@ pub fn table_path(game: &dyn Game) -> Option<PathBuf> {
 
 /// The builders' table at start, and how many games it learnt from.
 pub fn load_table(game: &dyn Game, model: &BuilderModel) -> (QTable, u64) {
-    let fresh = || {
-        SavedTable::new(
-            model.description(),
-            BuilderModel::hyperparameters(),
-            model.empty_table(),
-        )
-    };
     let own = table_path(game);
     if let Some(path) = own.as_deref().filter(|p| p.exists()) {
-        if let Some(t) = load_from(path, model, fresh) {
+        if let Some(t) = load_from(path, model, "builders table") {
             return t;
         }
     }
@@ -94,7 +87,7 @@ pub fn load_table(game: &dyn Game, model: &BuilderModel) -> (QTable, u64) {
         .option(OPTION_PRETRAINED)
         .filter(|p| !p.trim().is_empty())
     {
-        if let Some(t) = load_from(Path::new(pre.trim()), model, fresh) {
+        if let Some(t) = load_from(Path::new(pre.trim()), model, "builders table") {
             return t;
         }
     }
@@ -105,15 +98,14 @@ pub fn load_table(game: &dyn Game, model: &BuilderModel) -> (QTable, u64) {
     (model.empty_table(), 0)
 }
 
-fn load_from(
-    path: &Path,
-    model: &BuilderModel,
-    fresh: impl FnOnce() -> SavedTable,
-) -> Option<(QTable, u64)> {
+/// A table of the builders' layout from `path`, and the games it learnt from; `None` (logged,
+/// with a bad file kept aside) if there is none to use. `what` names it in the log.
+fn load_from(path: &Path, model: &BuilderModel, what: &str) -> Option<(QTable, u64)> {
+    let fresh = || saved_table(model, &model.empty_table(), 0);
     match persist::load_or_fresh(path, &model.description(), model.action_count(), fresh) {
         Ok((saved, LoadOutcome::Loaded)) => {
             log::info!(
-                "builders table: loaded {} ({} games learnt)",
+                "{what}: loaded {} ({} games learnt)",
                 path.display(),
                 saved.episodes
             );
@@ -122,14 +114,14 @@ fn load_from(
         Ok((_, LoadOutcome::Missing)) => None,
         Ok((_, LoadOutcome::Replaced { reason, kept_at })) => {
             log::warn!(
-                "builders table: {} unusable ({reason}); kept aside as {}, starting fresh",
+                "{what}: {} unusable ({reason}); kept aside as {}, starting fresh",
                 path.display(),
                 kept_at.display()
             );
             None
         }
         Err(e) => {
-            log::warn!("builders table: cannot read {} ({e})", path.display());
+            log::warn!("{what}: cannot read {} ({e})", path.display());
             None
         }
     }
@@ -137,9 +129,12 @@ fn load_from(
 
 /// Save the table atomically; failures are logged, never fatal.
 pub fn save_table(game: &dyn Game, model: &BuilderModel, table: &QTable, games: u64) {
-    if let Some(path) = table_path(game) {
-        let (level, message) =
-            write_table(&path, &saved_table(model, table, games), "builders table");
+    save_at(table_path(game), model, table, games, "builders table");
+}
+
+fn save_at(path: Option<PathBuf>, model: &BuilderModel, table: &QTable, games: u64, what: &str) {
+    if let Some(path) = path {
+        let (level, message) = write_table(&path, &saved_table(model, table, games), what);
         log::log!(level, "{message}");
     }
 }
@@ -156,24 +151,11 @@ pub const EXPERIENCED: f64 = 5.0;
 /// usable record (a table trained offline, or kept from before counts were saved) every learnt
 /// value of `table` counts as experienced.
 pub fn load_visits(game: &dyn Game, model: &BuilderModel, table: &QTable) -> QTable {
-    if let Some(path) = visits_path(game).filter(|p| p.exists()) {
-        let fresh = || {
-            SavedTable::new(
-                model.description(),
-                BuilderModel::hyperparameters(),
-                model.empty_table(),
-            )
-        };
-        match persist::load_or_fresh(&path, &model.description(), model.action_count(), fresh) {
-            Ok((saved, LoadOutcome::Loaded)) => return saved.table,
-            Ok((_, LoadOutcome::Missing)) => {}
-            Ok((_, LoadOutcome::Replaced { reason, kept_at })) => log::warn!(
-                "builders visits: {} unusable ({reason}); kept aside as {}",
-                path.display(),
-                kept_at.display()
-            ),
-            Err(e) => log::warn!("builders visits: cannot read {} ({e})", path.display()),
-        }
+    let saved = visits_path(game)
+        .filter(|p| p.exists())
+        .and_then(|path| load_from(&path, model, "builders visits"));
+    if let Some((visits, _)) = saved {
+        return visits;
     }
     let mut visits = model.empty_table();
     for state in 0..table.state_count() {
@@ -188,11 +170,7 @@ pub fn load_visits(game: &dyn Game, model: &BuilderModel, table: &QTable) -> QTa
 
 /// Save the visit counts atomically; failures are logged, never fatal.
 pub fn save_visits(game: &dyn Game, model: &BuilderModel, visits: &QTable, games: u64) {
-    if let Some(path) = visits_path(game) {
-        let (level, message) =
-            write_table(&path, &saved_table(model, visits, games), "builders visits");
-        log::log!(level, "{message}");
-    }
+    save_at(visits_path(game), model, visits, games, "builders visits");
 }
 
 fn saved_table(model: &BuilderModel, table: &QTable, games: u64) -> SavedTable {
