@@ -244,6 +244,20 @@ fn version_key(version: &str) -> Vec<(u64, String)> {
         .collect()
 }
 
+/// The newest version, leaving out timed copies (`braiin install-timed`) unless nothing else is
+/// installed: a timed copy is asked for by its full version.
+fn newest_version(versions: &[String]) -> Option<String> {
+    let is_timed = |v: &&String| v.ends_with(crate::timed::TIMED_SUFFIX);
+    let newest = |timed: bool| {
+        versions
+            .iter()
+            .filter(|v| is_timed(v) == timed)
+            .max_by_key(|v| version_key(v))
+            .cloned()
+    };
+    newest(false).or_else(|| newest(true))
+}
+
 fn resolve_ai(spec: &AiSpec, dirs: &[PathBuf]) -> Result<InstalledAi, MatchError> {
     let mut versions: Vec<String> = Vec::new();
     for dir in dirs {
@@ -259,7 +273,7 @@ fn resolve_ai(spec: &AiSpec, dirs: &[PathBuf]) -> Result<InstalledAi, MatchError
     }
     let found = match &spec.version {
         Some(v) => versions.iter().find(|x| *x == v).cloned(),
-        None => versions.iter().max_by_key(|v| version_key(v)).cloned(),
+        None => newest_version(&versions),
     };
     found
         .map(|version| InstalledAi {
@@ -655,6 +669,20 @@ mod tests {
         let mut v = vec!["0.13", "0.9", "1.0", "0.10"];
         v.sort_by_key(|x| version_key(x));
         assert_eq!(v, ["0.9", "0.10", "0.13", "1.0"]);
+    }
+
+    #[test]
+    fn timed_copies_are_chosen_only_by_name() {
+        let versions = |vs: &[&str]| vs.iter().map(|v| v.to_string()).collect::<Vec<_>>();
+        assert_eq!(
+            newest_version(&versions(&["0.1", "0.1-timed", "0.9-timed"])).as_deref(),
+            Some("0.1")
+        );
+        assert_eq!(
+            newest_version(&versions(&["0.1-timed"])).as_deref(),
+            Some("0.1-timed")
+        );
+        assert_eq!(newest_version(&[]), None);
     }
 
     #[test]
