@@ -13,4 +13,5 @@ pub mod qtable;
 pub mod scenario;
 pub mod timed;
 pub mod train;
+pub mod train_world;
 pub mod world;

@@ -25,6 +25,9 @@ enum Command {
     Cost(braiin_sim::timed::CostArgs),
     /// Train the builders' table offline (the AI's pre-trained start), with plots and a policy page.
     Train(braiin_sim::train::TrainArgs),
+    /// Train the whole AI (builders and attack tables) over many games in the frame-stepped
+    /// simulator, with a greedy learning curve on held-out seeds.
+    TrainWorld(braiin_sim::train_world::TrainWorldArgs),
     /// Draw one greedy episode of a builders table as each builder's actions over time (HTML).
     Policy(braiin_sim::policy::PolicyArgs),
     /// Show a saved Q-table: decoded states, action values, greedy actions.
@@ -47,6 +50,7 @@ fn main() -> anyhow::Result<()> {
         Command::Cost(args) => braiin_sim::timed::run_cost(&args),
         Command::Experiment(cmd) => braiin_sim::experiments::run(&cmd),
         Command::Train(args) => braiin_sim::train::run(&args),
+        Command::TrainWorld(args) => braiin_sim::train_world::run(&args),
         Command::Policy(args) => braiin_sim::policy::run(&args),
         Command::Qtable(args) => braiin_sim::qtable::run(&args),
         Command::Bench(args) => braiin_sim::bench::run(&args),

@@ -118,8 +118,7 @@ impl Brain {
         }
         let settings = store::settings_from_options(game);
         let model = builders::BuilderModel::standard();
-        let (table, games) = store::load_table(game, &model);
-        let visits = store::load_visits(game, &model, &table);
+        let (table, visits, games) = store::load_learned(game, &model);
         let seed = (game.team() as u64) << 32 ^ games;
         let attack = store::load_attack(game, &settings);
         let selector = targeting::LearnedSelector::new(attack, settings.learning, seed ^ 0x5eed);
@@ -644,6 +643,31 @@ mod tests {
         let again = store::load_visits(&game, &model, &table);
         assert_eq!(again.get(3, 1), store::EXPERIENCED);
         assert!(!path.exists(), "the bad file was moved aside");
+    }
+
+    #[test]
+    fn a_pretrained_table_brings_its_own_visit_counts() {
+        let model = builders::BuilderModel::standard();
+        // A trained table and its counts in another game's data dir (as `braiin train-world`
+        // leaves them).
+        let (_trained_dir, trained) = game_with_data_dir();
+        let mut table = model.empty_table();
+        table.set(3, 1, 7.0);
+        let mut counts = model.empty_table();
+        counts.set(3, 1, 2.0);
+        store::save_table(&trained, &model, &table, 9);
+        store::save_visits(&trained, &model, &counts, 9);
+        let (_dir, mut game) = game_with_data_dir();
+        let pretrained = store::table_path(&trained).unwrap();
+        game.options
+            .insert("pretrained".into(), pretrained.display().to_string());
+        let (loaded, visits, games) = store::load_learned(&game, &model);
+        assert_eq!((loaded.get(3, 1), games), (7.0, 9));
+        assert_eq!(visits.get(3, 1), 2.0, "the counts saved beside the table");
+        // Without counts beside it, its learnt values count as experienced.
+        std::fs::remove_file(store::visits_path(&trained).unwrap()).unwrap();
+        let (_, visits, _) = store::load_learned(&game, &model);
+        assert_eq!(visits.get(3, 1), store::EXPERIENCED);
     }
 
     #[test]

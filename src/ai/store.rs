@@ -77,25 +77,36 @@ pub fn table_path(game: &dyn Game) -> Option<PathBuf> {
 
 /// The builders' table at start, and how many games it learnt from.
 pub fn load_table(game: &dyn Game, model: &BuilderModel) -> (QTable, u64) {
-    let own = table_path(game);
-    if let Some(path) = own.as_deref().filter(|p| p.exists()) {
-        if let Some(t) = load_from(path, model, "builders table") {
-            return t;
-        }
-    }
-    if let Some(pre) = game
+    let (table, games, _) = load_table_and_source(game, model);
+    (table, games)
+}
+
+/// The builders' table and its visit counts at start, and how many games the table learnt from.
+/// The counts are the ones saved beside whichever table was loaded: this game's own, or the
+/// pre-trained one (`braiin train-world` writes both).
+pub fn load_learned(game: &dyn Game, model: &BuilderModel) -> (QTable, QTable, u64) {
+    let (table, games, source) = load_table_and_source(game, model);
+    let visits = load_visits_at(source.map(|p| p.with_file_name(VISITS_FILE)), model, &table);
+    (table, visits, games)
+}
+
+/// [`load_table`], and the file it came from (`None`: fresh).
+fn load_table_and_source(game: &dyn Game, model: &BuilderModel) -> (QTable, u64, Option<PathBuf>) {
+    let own = table_path(game).filter(|p| p.exists());
+    let pretrained = game
         .option(OPTION_PRETRAINED)
-        .filter(|p| !p.trim().is_empty())
-    {
-        if let Some(t) = load_from(Path::new(pre.trim()), model, "builders table") {
-            return t;
+        .map(|p| PathBuf::from(p.trim()))
+        .filter(|p| !p.as_os_str().is_empty());
+    for path in own.into_iter().chain(pretrained) {
+        if let Some((table, games)) = load_from(&path, model, "builders table") {
+            return (table, games, Some(path));
         }
     }
     log::info!(
         "builders table: starting fresh ({} states)",
         model.state_count()
     );
-    (model.empty_table(), 0)
+    (model.empty_table(), 0, None)
 }
 
 /// A table of the builders' layout from `path`, and the games it learnt from; `None` (logged,
@@ -139,9 +150,12 @@ fn save_at(path: Option<PathBuf>, model: &BuilderModel, table: &QTable, games: u
     }
 }
 
+/// The visit counts' file name, beside the builders' table.
+const VISITS_FILE: &str = "builders_visits.bin";
+
 /// Where this game's visit counts are kept: beside the builders' table, in the same layout.
 pub fn visits_path(game: &dyn Game) -> Option<PathBuf> {
-    table_path(game).map(|p| p.with_file_name("builders_visits.bin"))
+    table_path(game).map(|p| p.with_file_name(VISITS_FILE))
 }
 
 /// A state-action counts as experienced from this many starts on (see `Builders::choose`).
@@ -151,7 +165,12 @@ pub const EXPERIENCED: f64 = 5.0;
 /// usable record (a table trained offline, or kept from before counts were saved) every learnt
 /// value of `table` counts as experienced.
 pub fn load_visits(game: &dyn Game, model: &BuilderModel, table: &QTable) -> QTable {
-    let saved = visits_path(game)
+    load_visits_at(visits_path(game), model, table)
+}
+
+/// [`load_visits`] from `path`.
+fn load_visits_at(path: Option<PathBuf>, model: &BuilderModel, table: &QTable) -> QTable {
+    let saved = path
         .filter(|p| p.exists())
         .and_then(|path| load_from(&path, model, "builders visits"));
     if let Some((visits, _)) = saved {
