@@ -19,6 +19,17 @@ local options = {
 		step = 0.01,
 	},
 	{
+		key  = 'builder_policy',
+		name = 'Builders Follow',
+		desc = 'Who decides what the builders build when they do not explore: the learned table (where its states are experienced) or the built-in rule. With the rule the table still learns from the game.\nkey: builder_policy',
+		type = 'list',
+		def  = 'rule',
+		items = {
+			{ key = 'learned', name = 'Learned Table', desc = 'The learned values, where every offered action was tried five times; the rule elsewhere.' },
+			{ key = 'rule',    name = 'Rule',          desc = 'The built-in rule everywhere.' },
+		},
+	},
+	{
 		key  = 'pretrained',
 		name = 'Start From Table',
 		desc = 'A learned table to start from when this game has none yet (a file written by braiin train), or empty for none.\nkey: pretrained',

@@ -155,7 +155,14 @@ mod tests {
         assert!(!info.contains("@VERSION@"));
         assert!(info.contains("'BrAIIn'"));
         let options = std::fs::read_to_string(dir.join("AIOptions.lua")).unwrap();
-        for key in ["learning", "epsilon", "pretrained", "log_level"] {
+        for key in [
+            "learning",
+            "epsilon",
+            "builder_policy",
+            "pretrained",
+            "pretrained_attack",
+            "log_level",
+        ] {
             assert!(
                 options.contains(&format!("key  = '{key}'")),
                 "option {key} missing"

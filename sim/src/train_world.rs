@@ -4,8 +4,10 @@
 //! Training games are played one after another with learning on; brAIIn keeps its builders' table,
 //! its visit counts and its attack table in `<out>/learned/<game>/`, exactly as it does in a Spring
 //! write dir. Before the first game and every `--eval-every` games, brAIIn plays held-out seeds
-//! greedily (learning off, no exploration) against each opponent; that learning curve is the
-//! measure, since the training games themselves explore.
+//! greedily (learning off, no exploration) against each opponent, twice: with the builders following
+//! the learned table (`builder_policy=learned`) and following the rule (`builder_policy=rule`, so
+//! only the attack table's learning shows). That learning curve is the measure, since the training
+//! games themselves explore.
 //!
 //! Writes `games.csv` (every training game), `eval.csv` (every evaluation),
 //! `eval_win_rate.svg/png`, `eval_win_minutes.svg/png`, and the tables. Start a real-engine game
@@ -46,6 +48,10 @@ pub struct TrainWorldArgs {
     /// Exploration while training (the AI's `epsilon` option).
     #[arg(long, default_value_t = 0.1)]
     pub epsilon: f64,
+    /// Who decides for the builders in the training games (`learned` or `rule`; with the rule the
+    /// builders' table learns off-policy).
+    #[arg(long, default_value = "learned", value_parser = ["learned", "rule"])]
+    pub builder_policy: String,
     /// Output directory; its `learned/` holds the tables.
     #[arg(long, default_value = "out/train-world")]
     pub out: PathBuf,
@@ -91,11 +97,16 @@ impl GameRecord {
     }
 }
 
+/// Who decides for the builders in an evaluation (the AI's `builder_policy` option).
+pub const EVAL_POLICIES: [&str; 2] = ["learned", "rule"];
+
 /// One evaluation against one opponent.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Evaluation {
     pub after_games: u32,
     pub opponent: PlayerKind,
+    /// `learned` or `rule`: the builders' policy.
+    pub builders: &'static str,
     pub games: usize,
     pub wins: usize,
     pub losses: usize,
@@ -105,12 +116,18 @@ pub struct Evaluation {
 }
 
 impl Evaluation {
-    fn of(after_games: u32, opponent: PlayerKind, records: &[GameRecord]) -> Self {
+    fn of(
+        after_games: u32,
+        opponent: PlayerKind,
+        builders: &'static str,
+        records: &[GameRecord],
+    ) -> Self {
         let wins: Vec<&GameRecord> = records.iter().filter(|r| r.won).collect();
         let mean = |xs: &mut dyn Iterator<Item = f64>, n: usize| xs.sum::<f64>() / n as f64;
         Evaluation {
             after_games,
             opponent,
+            builders,
             games: records.len(),
             wins: wins.len(),
             losses: records.iter().filter(|r| r.lost).count(),
@@ -146,8 +163,8 @@ fn config(
     Ok(config)
 }
 
-/// Greedy games on the held-out seeds against each opponent (in parallel: they only read the
-/// tables).
+/// Greedy games on the held-out seeds against each opponent, with each builders' policy (in
+/// parallel: they only read the tables).
 pub fn evaluate(
     out: &Path,
     minutes: f64,
@@ -155,13 +172,14 @@ pub fn evaluate(
     games: u32,
     after_games: u32,
 ) -> Result<Vec<Evaluation>> {
-    let greedy = [
-        ("learning", "off".to_string()),
-        ("epsilon", "0".to_string()),
-    ];
-    opponents
-        .iter()
-        .map(|&opponent| {
+    let mut evaluations = Vec::new();
+    for builders in EVAL_POLICIES {
+        let greedy = [
+            ("learning", "off".to_string()),
+            ("epsilon", "0".to_string()),
+            ("builder_policy", builders.to_string()),
+        ];
+        for &opponent in opponents {
             let records = (0..games as u64)
                 .into_par_iter()
                 .map(|k| {
@@ -170,9 +188,10 @@ pub fn evaluate(
                     Ok(GameRecord::of(&summary, opponent))
                 })
                 .collect::<Result<Vec<_>>>()?;
-            Ok(Evaluation::of(after_games, opponent, &records))
-        })
-        .collect()
+            evaluations.push(Evaluation::of(after_games, opponent, builders, &records));
+        }
+    }
+    Ok(evaluations)
 }
 
 /// Trains and evaluates as `args` says; returns the training games and the evaluations.
@@ -193,7 +212,10 @@ pub fn train_world(args: &TrainWorldArgs) -> Result<(Vec<GameRecord>, Vec<Evalua
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
-    let training = [("epsilon", args.epsilon.to_string())];
+    let training = [
+        ("epsilon", args.epsilon.to_string()),
+        ("builder_policy", args.builder_policy.clone()),
+    ];
     let mut evaluations = evaluate(&args.out, args.minutes, &args.opponents, args.eval_games, 0)?;
     let mut records = Vec::with_capacity(args.games as usize);
     let bar = progress(args.games as u64, "training games");
@@ -255,6 +277,7 @@ fn write_outputs(out: &Path, records: &[GameRecord], evaluations: &[Evaluation])
             vec![
                 e.after_games.to_string(),
                 format!("{:?}", e.opponent).to_lowercase(),
+                e.builders.to_string(),
                 e.games.to_string(),
                 e.wins.to_string(),
                 e.losses.to_string(),
@@ -269,6 +292,7 @@ fn write_outputs(out: &Path, records: &[GameRecord], evaluations: &[Evaluation])
         &[
             "after_games",
             "opponent",
+            "builders",
             "games",
             "wins",
             "losses",
@@ -278,18 +302,20 @@ fn write_outputs(out: &Path, records: &[GameRecord], evaluations: &[Evaluation])
         ],
         &rows,
     )?;
-    let mut opponents: Vec<PlayerKind> = evaluations.iter().map(|e| e.opponent).collect();
-    opponents.dedup();
-    opponents.sort_by_key(|o| format!("{o:?}"));
-    opponents.dedup();
+    let mut kinds: Vec<(PlayerKind, &str)> = evaluations
+        .iter()
+        .map(|e| (e.opponent, e.builders))
+        .collect();
+    kinds.sort_by_key(|(o, b)| (format!("{o:?}"), *b));
+    kinds.dedup();
     let curve = |value: &dyn Fn(&Evaluation) -> f64| -> Vec<Series> {
-        opponents
+        kinds
             .iter()
-            .map(|&o| Series {
-                name: format!("vs {o:?}").to_lowercase(),
+            .map(|&(o, b)| Series {
+                name: format!("vs {o:?}, builders {b}").to_lowercase(),
                 points: evaluations
                     .iter()
-                    .filter(|e| e.opponent == o)
+                    .filter(|e| e.opponent == o && e.builders == b)
                     .map(|e| (e.after_games as f64, value(e)))
                     .collect(),
             })
@@ -329,12 +355,13 @@ pub fn run(args: &TrainWorldArgs) -> Result<()> {
         started.elapsed().as_secs_f64(),
         args.eval_games
     );
-    println!("after_games opponent  wins losses win_minutes metal/min");
+    println!("after_games opponent  builders wins losses win_minutes metal/min");
     for e in &evaluations {
         println!(
-            "{:>11} {:<9} {:>4} {:>6} {:>11.2} {:>9.1}",
+            "{:>11} {:<9} {:<8} {:>4} {:>6} {:>11.2} {:>9.1}",
             e.after_games,
             format!("{:?}", e.opponent).to_lowercase(),
+            e.builders,
             e.wins,
             e.losses,
             e.mean_win_minutes,
@@ -371,6 +398,7 @@ mod tests {
             eval_every: 1,
             eval_games: 2,
             epsilon: 0.1,
+            builder_policy: "learned".into(),
             out: out.to_path_buf(),
             resume: false,
         }
@@ -392,9 +420,12 @@ mod tests {
             (PlayerKind::Scripted, PlayerKind::Attacker),
             "opponents in turn"
         );
-        // Before training, after game 1 and after game 2; each against both opponents.
+        // Before training, after game 1 and after game 2; each against both opponents with both
+        // builders' policies.
         let after: Vec<u32> = evaluations.iter().map(|e| e.after_games).collect();
-        assert_eq!(after, [0, 0, 1, 1, 2, 2]);
+        assert_eq!(after, [0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2]);
+        let policies: Vec<&str> = evaluations[..4].iter().map(|e| e.builders).collect();
+        assert_eq!(policies, ["learned", "learned", "rule", "rule"]);
         assert!(evaluations.iter().all(|e| e.games == 2));
         let dir_of_tables = tables(&out);
         for file in ["builders.bin", "builders_visits.bin", "attack.json"] {
@@ -415,7 +446,7 @@ mod tests {
         let games_csv = std::fs::read_to_string(out.join("games.csv")).unwrap();
         assert_eq!(games_csv.lines().count(), 3, "{games_csv}");
         let eval_csv = std::fs::read_to_string(out.join("eval.csv")).unwrap();
-        assert_eq!(eval_csv.lines().count(), 7, "{eval_csv}");
+        assert_eq!(eval_csv.lines().count(), 13, "{eval_csv}");
         for plot in ["eval_win_rate.png", "eval_win_minutes.svg"] {
             assert!(out.join(plot).is_file(), "{plot}");
         }
@@ -473,6 +504,7 @@ mod tests {
         let e = Evaluation::of(
             3,
             PlayerKind::Scripted,
+            "rule",
             &[
                 record(true, false, 600.0),
                 record(true, false, 720.0),

@@ -9,9 +9,11 @@
 //! unit it started arrives as `UnitCreated` with this builder; the task ends when that unit is
 //! finished or destroyed, when the builder reports idle well after the order, or on a timeout.
 //!
-//! Around the learned choice, a few rules keep a game playable. They narrow what the learner
-//! chooses from; only in a state where some offered action was started fewer than five times does
-//! a rule make the greedy choice (see `Builders::choose`):
+//! The greedy (non-exploring) choice is a rule by default (`BuilderPolicy::Rule`: learnt tables
+//! played worse than it); with `BuilderPolicy::Learned` the table's values make it in states where
+//! every offered action was started five times, the rule elsewhere (see `Builders::choose`). The
+//! table learns from every game either way. Around the choice, a few rules keep a game playable by
+//! narrowing what is offered:
 //! - an action is offered only where it can build: a free metal spot that no superior enemy threat
 //!   covers and where no order failed in the last two minutes; a site for energy or a factory that
 //!   leaves every factory's exit lane free (and, for a factory, whose own lane is free);
@@ -247,6 +249,7 @@ pub enum TaskEnd {
 pub struct LearningSettings {
     pub learning: bool,
     pub epsilon: f64,
+    pub builder_policy: BuilderPolicy,
 }
 
 impl Default for LearningSettings {
@@ -254,8 +257,21 @@ impl Default for LearningSettings {
         LearningSettings {
             learning: true,
             epsilon: BuilderModel::hyperparameters().epsilon,
+            builder_policy: BuilderPolicy::Rule,
         }
     }
+}
+
+/// Who makes the builders' greedy (non-exploring) choice. The rule is the default: tables learnt
+/// with the economy reward played worse than the rule, in the simulator (`braiin train-world`)
+/// and in the engine (README, "Learning whole games in the simulator").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BuilderPolicy {
+    /// The table's values, in states where every offered action is experienced; the rule elsewhere.
+    Learned,
+    /// The rule everywhere. The table still learns from the games (Q-learning is off-policy), so
+    /// it can be judged or used later.
+    Rule,
 }
 
 /// The commander builds extractors at most this far from the start position.
@@ -750,9 +766,10 @@ impl Builders {
         let row = self.learner.table().row(state);
         // Until every valid action of a state was started often enough, the rule decides there:
         // values from one or two samples are noise, and games carried over with them played worse.
-        if valid
-            .iter()
-            .any(|&a| self.visits.get(state, a) < super::store::EXPERIENCED)
+        if self.settings.builder_policy == BuilderPolicy::Rule
+            || valid
+                .iter()
+                .any(|&a| self.visits.get(state, a) < super::store::EXPERIENCED)
         {
             // A store near empty means consumers are starved, whatever the gain reads.
             let wanted =

@@ -578,8 +578,12 @@ mod tests {
 
     /// The first build order of a commander whose table prefers energy where metal is short, with
     /// `visits` starts recorded for every action of that state.
-    fn first_order_with_visits(visits: f64) -> UnitDefId {
+    fn first_order_with_visits(visits: f64, policy: Option<&str>) -> UnitDefId {
         let (_dir, mut game) = game_with_data_dir();
+        if let Some(policy) = policy {
+            game.options
+                .insert(store::OPTION_BUILDER_POLICY.into(), policy.into());
+        }
         game.metal.current = 100.0;
         game.energy.current = 500.0;
         let model = builders::BuilderModel::standard();
@@ -601,13 +605,26 @@ mod tests {
 
     #[test]
     fn the_table_decides_only_where_every_offered_action_is_experienced() {
+        let learned = Some("learned");
         // Four starts each: the rule (metal short: an extractor) still decides.
         assert_eq!(
-            first_order_with_visits(store::EXPERIENCED - 1.0),
+            first_order_with_visits(store::EXPERIENCED - 1.0, learned),
             UnitDefId(4)
         );
         // Five: the learnt values do (energy).
-        assert_eq!(first_order_with_visits(store::EXPERIENCED), UnitDefId(5));
+        assert_eq!(
+            first_order_with_visits(store::EXPERIENCED, learned),
+            UnitDefId(5)
+        );
+        // With the rule policy (the default) the rule decides however experienced the state is;
+        // an unreadable value keeps the default.
+        for policy in [Some("rule"), None, Some("sometimes")] {
+            assert_eq!(
+                first_order_with_visits(store::EXPERIENCED, policy),
+                UnitDefId(4),
+                "{policy:?}"
+            );
+        }
     }
 
     #[test]

@@ -9,7 +9,7 @@
 //! `pretrained_attack` option, and is saved at the same moments.
 
 use super::attack::{AttackLearner, AttackStateConfig, AttackStateSpace};
-use super::builders::{BuilderModel, LearningSettings};
+use super::builders::{BuilderModel, BuilderPolicy, LearningSettings};
 use crate::game::Game;
 use braiin_learn::persist::{self, LoadOutcome, SavedTable};
 use braiin_learn::QTable;
@@ -19,6 +19,7 @@ use std::path::{Path, PathBuf};
 pub const OPTION_LEARNING: &str = "learning";
 pub const OPTION_EPSILON: &str = "epsilon";
 pub const OPTION_PRETRAINED: &str = "pretrained";
+pub const OPTION_BUILDER_POLICY: &str = "builder_policy";
 
 /// Frames between two saves during play (three game minutes).
 pub const SAVE_INTERVAL: i32 = 30 * 60 * 3;
@@ -41,6 +42,16 @@ pub fn settings_from_options(game: &dyn Game) -> LearningSettings {
             _ => log::warn!(
                 "option {OPTION_EPSILON}: '{v}' is not in [0, 1]; keeping {}",
                 s.epsilon
+            ),
+        }
+    }
+    if let Some(v) = game.option(OPTION_BUILDER_POLICY) {
+        match v.trim().to_ascii_lowercase().as_str() {
+            "learned" => s.builder_policy = BuilderPolicy::Learned,
+            "rule" => s.builder_policy = BuilderPolicy::Rule,
+            other => log::warn!(
+                "option {OPTION_BUILDER_POLICY}: '{other}' is not learned or rule; keeping {:?}",
+                s.builder_policy
             ),
         }
     }
