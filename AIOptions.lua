@@ -32,14 +32,14 @@ local options = {
 	{
 		key  = 'pretrained',
 		name = 'Start From Table',
-		desc = 'A learned table to start from when this game has none yet (a file written by braiin train), or empty for none.\nkey: pretrained',
+		desc = 'A learned builders table to start from when this game has none yet (a file written by braiin train or braiin train-world), or empty for none.\nkey: pretrained',
 		type = 'string',
 		def  = '',
 	},
 	{
 		key  = 'pretrained_attack',
 		name = 'Start From Attack Table',
-		desc = 'A learned attack table to start from when this game has none yet (a file written by braiin experiment ch5 --save), or empty for none.\nkey: pretrained_attack',
+		desc = 'A learned attack table to start from when this game has none yet (a file written by braiin experiment ch5 --save or braiin train-world), or empty for none.\nkey: pretrained_attack',
 		type = 'string',
 		def  = '',
 	},
