@@ -1,6 +1,9 @@
 //! `braiin train-world`: the whole AI learns over many games in the frame-stepped world, against
 //! the scripted opponents, with the tables the real-engine AI uses.
 //!
+//! Every game's start positions are moved a little by its seed (the test map has only four start
+//! arrangements, and a simulated game replays exactly).
+//!
 //! Training games are played one after another with learning on; brAIIn keeps its builders' table,
 //! its visit counts and its attack table in `<out>/learned/<game>/`, exactly as it does in a Spring
 //! write dir. Before the first game and every `--eval-every` games, brAIIn plays held-out seeds
@@ -18,6 +21,9 @@ use crate::plot::{line_chart, Chart, Series};
 use crate::world::{try_play, Player, PlayerKind, SimMap, SimSummary, WorldConfig};
 use anyhow::{bail, Context, Result};
 use braiin::ai::store;
+use braiin::game::Pos;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -42,8 +48,8 @@ pub struct TrainWorldArgs {
     /// Evaluate every this many training games (and always before the first and after the last).
     #[arg(long, default_value_t = 25)]
     pub eval_every: u32,
-    /// Held-out games per opponent at each evaluation (seeds from 1000001).
-    #[arg(long, default_value_t = 8)]
+    /// Held-out games per opponent and builders' policy at each evaluation (seeds from 1000001).
+    #[arg(long, default_value_t = 16)]
     pub eval_games: u32,
     /// Exploration while training (the AI's `epsilon` option).
     #[arg(long, default_value_t = 0.1)]
@@ -160,7 +166,27 @@ fn config(
     }
     let mut config = WorldConfig::duel(seed, braiin, opponent).minutes(minutes);
     config.map = SimMap::test_map(crate::world::DEFAULT_MAP_SQUARES, 2, seed)?;
+    jitter_starts(&mut config.map, seed);
     Ok(config)
+}
+
+/// Start positions move by up to this many elmos along each axis, chosen by the seed.
+const START_JITTER: f32 = 96.0;
+
+/// The test map has four start arrangements and a simulated game replays exactly, so without a
+/// change of the starts every fourth seed would play the same game again.
+fn jitter_starts(map: &mut SimMap, seed: u64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0057_a875);
+    let moved: Vec<Pos> = map
+        .start_positions
+        .iter()
+        .map(|p| {
+            let dx = rng.random_range(-START_JITTER..=START_JITTER);
+            let dz = rng.random_range(-START_JITTER..=START_JITTER);
+            map.clamp(Pos::new(p.x + dx, p.y, p.z + dz))
+        })
+        .collect();
+    map.start_positions = moved;
 }
 
 /// Greedy games on the held-out seeds against each opponent, with each builders' policy (in
@@ -473,6 +499,25 @@ mod tests {
         a.resume = false;
         train_world(&a).unwrap();
         assert_eq!(games(), 1, "old tables removed first");
+    }
+
+    #[test]
+    fn every_seed_moves_the_starts_its_own_way() {
+        let starts = |seed| {
+            let mut map = SimMap::test_map(crate::world::DEFAULT_MAP_SQUARES, 2, seed).unwrap();
+            let plain = map.start_positions.clone();
+            jitter_starts(&mut map, seed);
+            (plain, map.start_positions)
+        };
+        let (plain_1, moved_1) = starts(1);
+        let (plain_5, moved_5) = starts(5);
+        // Seeds 1 and 5 share the start arrangement, and no longer the positions.
+        assert_eq!(plain_1, plain_5);
+        assert_ne!(moved_1, moved_5);
+        assert_eq!(starts(1).1, moved_1, "the same seed, the same starts");
+        for (p, q) in plain_1.iter().zip(&moved_1) {
+            assert!((p.x - q.x).abs() <= START_JITTER && (p.z - q.z).abs() <= START_JITTER);
+        }
     }
 
     #[test]
