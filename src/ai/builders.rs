@@ -764,8 +764,9 @@ impl Builders {
             return valid[self.rng.random_range(0..valid.len())];
         }
         let row = self.learner.table().row(state);
-        // Until every valid action of a state was started often enough, the rule decides there:
-        // values from one or two samples are noise, and games carried over with them played worse.
+        // The rule decides unless the learned policy is asked for, and even then until every valid
+        // action of the state was started often enough: values from one or two samples are noise,
+        // and games carried over with them played worse.
         if self.settings.builder_policy == BuilderPolicy::Rule
             || valid
                 .iter()

@@ -101,14 +101,17 @@ pub fn load_learned(game: &dyn Game, model: &BuilderModel) -> (QTable, QTable, u
     (table, visits, games)
 }
 
+/// The file an option names (`None` if unset or empty).
+fn option_path(game: &dyn Game, key: &str) -> Option<PathBuf> {
+    game.option(key)
+        .map(|p| PathBuf::from(p.trim()))
+        .filter(|p| !p.as_os_str().is_empty())
+}
+
 /// [`load_table`], and the file it came from (`None`: fresh).
 fn load_table_and_source(game: &dyn Game, model: &BuilderModel) -> (QTable, u64, Option<PathBuf>) {
     let own = table_path(game).filter(|p| p.exists());
-    let pretrained = game
-        .option(OPTION_PRETRAINED)
-        .map(|p| PathBuf::from(p.trim()))
-        .filter(|p| !p.as_os_str().is_empty());
-    for path in own.into_iter().chain(pretrained) {
+    for path in own.into_iter().chain(option_path(game, OPTION_PRETRAINED)) {
         if let Some((table, games)) = load_from(&path, model, "builders table") {
             return (table, games, Some(path));
         }
@@ -252,10 +255,7 @@ pub fn attack_table_path(game: &dyn Game) -> Option<PathBuf> {
 pub fn load_attack(game: &dyn Game, settings: &LearningSettings) -> AttackLearner {
     let space = || AttackStateSpace::new(AttackStateConfig::default());
     let own = attack_table_path(game);
-    let pre = game
-        .option(OPTION_PRETRAINED_ATTACK)
-        .map(|p| PathBuf::from(p.trim()))
-        .filter(|p| !p.as_os_str().is_empty());
+    let pre = option_path(game, OPTION_PRETRAINED_ATTACK);
     for path in own.iter().chain(pre.iter()) {
         let loaded = space().and_then(|s| {
             AttackLearner::load_or_fresh(path, s, 0.0, ATTACK_ALPHA, settings.epsilon)
