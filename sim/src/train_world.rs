@@ -159,15 +159,15 @@ fn config(
     opponent: PlayerKind,
     out: &Path,
     options: &[(&str, String)],
-) -> Result<WorldConfig> {
+) -> WorldConfig {
     let mut braiin = Player::from(PlayerKind::Braiin).with_data_dir(out);
     for (key, value) in options {
         braiin = braiin.with_option(key, value);
     }
+    // The duel is on the test map with the seed's start arrangement.
     let mut config = WorldConfig::duel(seed, braiin, opponent).minutes(minutes);
-    config.map = SimMap::test_map(crate::world::DEFAULT_MAP_SQUARES, 2, seed)?;
     jitter_starts(&mut config.map, seed);
-    Ok(config)
+    config
 }
 
 /// Start positions move by up to this many elmos along each axis, chosen by the seed.
@@ -210,7 +210,7 @@ pub fn evaluate(
                 .into_par_iter()
                 .map(|k| {
                     let summary =
-                        try_play(config(EVAL_SEED_BASE + k, minutes, opponent, out, &greedy)?)?;
+                        try_play(config(EVAL_SEED_BASE + k, minutes, opponent, out, &greedy))?;
                     Ok(GameRecord::of(&summary, opponent))
                 })
                 .collect::<Result<Vec<_>>>()?;
@@ -248,7 +248,7 @@ pub fn train_world(args: &TrainWorldArgs) -> Result<(Vec<GameRecord>, Vec<Evalua
     for k in 0..args.games {
         let opponent = args.opponents[k as usize % args.opponents.len()];
         let seed = args.seed + k as u64;
-        let summary = try_play(config(seed, args.minutes, opponent, &args.out, &training)?)?;
+        let summary = try_play(config(seed, args.minutes, opponent, &args.out, &training))?;
         records.push(GameRecord::of(&summary, opponent));
         bar.inc(1);
         let played = k + 1;
