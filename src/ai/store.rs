@@ -218,6 +218,15 @@ fn saved_table(model: &BuilderModel, table: &QTable, games: u64) -> SavedTable {
 
 /// Write a table atomically; the line to log (starting with `what`) says how it went.
 fn write_table(path: &Path, saved: &SavedTable, what: &str) -> (log::Level, String) {
+    write_with(path, what, |p| persist::save(p, saved))
+}
+
+/// Create the file's directory and save through `save`; the line to log says how it went.
+fn write_with<E: std::fmt::Display>(
+    path: &Path,
+    what: &str,
+    save: impl FnOnce(&Path) -> Result<(), E>,
+) -> (log::Level, String) {
     if let Some(dir) = path.parent() {
         if let Err(e) = std::fs::create_dir_all(dir) {
             return (
@@ -226,7 +235,7 @@ fn write_table(path: &Path, saved: &SavedTable, what: &str) -> (log::Level, Stri
             );
         }
     }
-    match persist::save(path, saved) {
+    match save(path) {
         Ok(()) => (
             log::Level::Info,
             format!("{what}: saved {}", path.display()),
@@ -293,24 +302,7 @@ pub fn save_attack(game: &dyn Game, learner: &AttackLearner) {
 }
 
 fn write_attack(path: &Path, learner: &AttackLearner) -> (log::Level, String) {
-    if let Some(dir) = path.parent() {
-        if let Err(e) = std::fs::create_dir_all(dir) {
-            return (
-                log::Level::Warn,
-                format!("attack table: cannot create {} ({e})", dir.display()),
-            );
-        }
-    }
-    match learner.save(path) {
-        Ok(()) => (
-            log::Level::Info,
-            format!("attack table: saved {}", path.display()),
-        ),
-        Err(e) => (
-            log::Level::Warn,
-            format!("attack table: cannot save {} ({e})", path.display()),
-        ),
-    }
+    write_with(path, "attack table", |p| learner.save(p))
 }
 
 /// The periodic saves, written on a thread of their own: an atomic save waits for the disk (the
