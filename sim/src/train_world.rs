@@ -128,28 +128,40 @@ impl Evaluation {
         builders: &'static str,
         records: &[GameRecord],
     ) -> Self {
-        let wins: Vec<&GameRecord> = records.iter().filter(|r| r.won).collect();
-        let mean = |xs: &mut dyn Iterator<Item = f64>, n: usize| xs.sum::<f64>() / n as f64;
+        let win_minutes: Vec<f64> = records
+            .iter()
+            .filter(|r| r.won)
+            .map(|r| r.game_seconds / 60.0)
+            .collect();
+        let metal_per_minute: Vec<f64> = records
+            .iter()
+            .map(|r| r.metal_produced / (r.game_seconds / 60.0).max(1e-9))
+            .collect();
         Evaluation {
             after_games,
             opponent,
             builders,
             games: records.len(),
-            wins: wins.len(),
+            wins: win_minutes.len(),
             losses: records.iter().filter(|r| r.lost).count(),
-            mean_win_minutes: mean(&mut wins.iter().map(|r| r.game_seconds / 60.0), wins.len()),
-            mean_metal_per_minute: mean(
-                &mut records
-                    .iter()
-                    .map(|r| r.metal_produced / (r.game_seconds / 60.0).max(1e-9)),
-                records.len(),
-            ),
+            mean_win_minutes: mean(&win_minutes),
+            mean_metal_per_minute: mean(&metal_per_minute),
         }
     }
 
     pub fn win_rate(&self) -> f64 {
         self.wins as f64 / self.games.max(1) as f64
     }
+}
+
+/// The mean (NaN for none).
+fn mean(xs: &[f64]) -> f64 {
+    xs.iter().sum::<f64>() / xs.len() as f64
+}
+
+/// An opponent's name as the command line spells it.
+fn name(kind: PlayerKind) -> String {
+    format!("{kind:?}").to_lowercase()
 }
 
 /// The world of one game: brAIIn with the tables in `out` against `opponent`.
@@ -274,7 +286,7 @@ fn write_outputs(out: &Path, records: &[GameRecord], evaluations: &[Evaluation])
             vec![
                 (k + 1).to_string(),
                 r.seed.to_string(),
-                format!("{:?}", r.opponent).to_lowercase(),
+                name(r.opponent),
                 r.result().into(),
                 format!("{:.1}", r.game_seconds),
                 format!("{:.1}", r.metal_produced),
@@ -302,7 +314,7 @@ fn write_outputs(out: &Path, records: &[GameRecord], evaluations: &[Evaluation])
         .map(|e| {
             vec![
                 e.after_games.to_string(),
-                format!("{:?}", e.opponent).to_lowercase(),
+                name(e.opponent),
                 e.builders.to_string(),
                 e.games.to_string(),
                 e.wins.to_string(),
@@ -332,13 +344,13 @@ fn write_outputs(out: &Path, records: &[GameRecord], evaluations: &[Evaluation])
         .iter()
         .map(|e| (e.opponent, e.builders))
         .collect();
-    kinds.sort_by_key(|(o, b)| (format!("{o:?}"), *b));
+    kinds.sort_by_key(|&(o, b)| (name(o), b));
     kinds.dedup();
     let curve = |value: &dyn Fn(&Evaluation) -> f64| -> Vec<Series> {
         kinds
             .iter()
             .map(|&(o, b)| Series {
-                name: format!("vs {o:?}, builders {b}").to_lowercase(),
+                name: format!("vs {}, builders {b}", name(o)),
                 points: evaluations
                     .iter()
                     .filter(|e| e.opponent == o && e.builders == b)
@@ -386,7 +398,7 @@ pub fn run(args: &TrainWorldArgs) -> Result<()> {
         println!(
             "{:>11} {:<9} {:<8} {:>4} {:>6} {:>11.2} {:>9.1}",
             e.after_games,
-            format!("{:?}", e.opponent).to_lowercase(),
+            name(e.opponent),
             e.builders,
             e.wins,
             e.losses,
