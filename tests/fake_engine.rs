@@ -9,8 +9,8 @@
 //!   keeps playing; bad event data and unknown instances are answered with non-zero too;
 //! - two instances in one process keep apart: each writes to its own log and orders its own units.
 
-use braiin::spring_abi::*;
 use libloading::Library;
+use spring_ai_sys::*;
 use std::collections::BTreeMap;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::path::PathBuf;

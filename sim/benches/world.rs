@@ -4,7 +4,7 @@
 //!
 //! `cargo bench -p braiin-sim --bench world`
 
-use braiin::game::{Game, Order, Pos};
+use braiin_ai::game::{Game, Order, Pos};
 use braiin_sim::world::{play, PlayerKind, World, WorldConfig};
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use std::time::Duration;

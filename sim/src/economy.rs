@@ -18,7 +18,7 @@
 //! walks from event to event inside any `dt`, so a 30 Hz frame loop and an event-driven jump
 //! ([`Economy::next_event`] then `advance`) compute the same trajectory.
 
-use braiin::game::{Resource, ResourceState};
+use braiin_ai::game::{Resource, ResourceState};
 use serde::{Deserialize, Serialize};
 
 /// An amount or a rate of both resources.

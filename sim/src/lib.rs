@@ -1,17 +1,18 @@
-//! brAIIn's simulator and tools: a headless world that stands in for the Spring engine, the thesis'
-//! experiments, and the real-engine match runner behind the `braiin` command.
+//! brAIIn's simulators: hosts that stand in for the Spring engine, so the whole AI and its learners
+//! run, are tested and are trained without it.
+//!
+//! - [`economy`]: the shared metal/energy economy (continuous rates between events).
+//! - [`scenario`]: the numbers of a simulated game (BA-like by default, overridable from a file).
+//! - [`base`]: the event-driven base of the thesis' chapters 3 and 4 (builders choosing actions).
+//! - [`world`]: the frame-stepped world: whole games of the test game through the AI's `Game` seam.
+//! - [`battle`]: chapter 5's attack battles, fought out fast.
+//! - [`testgame`]: the test game's name and map layout, shared with the real-engine harness.
 
-pub mod attack;
-pub mod bench;
+#![forbid(unsafe_code)]
+
+pub mod base;
+pub mod battle;
 pub mod economy;
-pub mod engine;
-pub mod experiments;
-pub mod install;
-pub mod plot;
-pub mod policy;
-pub mod qtable;
 pub mod scenario;
-pub mod timed;
-pub mod train;
-pub mod train_world;
+pub mod testgame;
 pub mod world;

@@ -176,7 +176,7 @@ pub struct EconomyStateSpec {
 }
 
 impl Default for EconomyStateSpec {
-    /// The in-game AI's layout (`braiin::ai::builders::BuilderModel::standard`): 6 intervals each.
+    /// The in-game AI's layout (`braiin_ai::ai::builders::BuilderModel::standard`): 6 intervals each.
     fn default() -> Self {
         EconomyStateSpec {
             metal_stock: Intervals::new(0.0, 1000.0, 6),

@@ -1,10 +1,8 @@
 //! The frame-stepped world behaves like the engine towards an AI: orders and their events, combat
 //! times from damage, reload and health, line of sight, refused orders, game end, determinism.
 
-use braiin::game::{Event, Game, GameError, Order, Pos, UnitDefId, UnitId};
-use braiin_sim::world::{
-    play, Controller, Player, PlayerKind, World, WorldConfig, FRAMES_PER_SECOND,
-};
+use braiin_ai::game::{Event, Game, GameError, Order, Pos, UnitDefId, UnitId};
+use braiin_sim::world::{play, Player, PlayerKind, Seat, World, WorldConfig, FRAMES_PER_SECOND};
 use std::cell::RefCell;
 use std::rc::Rc;
 
@@ -14,7 +12,7 @@ type Log = Rc<RefCell<Vec<(i32, Event)>>>;
 /// Records its events; does nothing else.
 struct Recorder(Log);
 
-impl Controller for Recorder {
+impl Player for Recorder {
     fn name(&self) -> String {
         "recorder".to_string()
     }
@@ -24,9 +22,9 @@ impl Controller for Recorder {
     }
 }
 
-fn recorded() -> (Log, Player) {
+fn recorded() -> (Log, Seat) {
     let log: Log = Rc::default();
-    (log.clone(), Player::new(Box::new(Recorder(log))))
+    (log.clone(), Seat::new(Box::new(Recorder(log))))
 }
 
 /// A duel between two recorders.
@@ -195,7 +193,7 @@ fn build_order_gives_created_finished_command_finished_and_idle() {
     // The extractor's 2 M/s shows in the income (commander 1.5 + extractor 2.0).
     let metal = world
         .view(0)
-        .economy(braiin::game::Resource::Metal)
+        .economy(braiin_ai::game::Resource::Metal)
         .unwrap();
     assert!((metal.income - 3.5).abs() < 0.01, "income {}", metal.income);
 }
@@ -583,7 +581,7 @@ fn construction_slows_to_what_the_team_can_pay() {
     );
     let metal = world
         .view(0)
-        .economy(braiin::game::Resource::Metal)
+        .economy(braiin_ai::game::Resource::Metal)
         .unwrap();
     assert!((metal.income - 3.5).abs() < 0.01);
 }

@@ -4,8 +4,8 @@
 use braiin_sim::world::UnitTable;
 use std::collections::BTreeMap;
 
-const UNITS_LUA: &str = include_str!("../content/game/units/tier1.lua");
-const WEAPONS_LUA: &str = include_str!("../content/game/weapons/tier1.lua");
+const UNITS_LUA: &str = include_str!("../../crates/harness/content/game/units/tier1.lua");
+const WEAPONS_LUA: &str = include_str!("../../crates/harness/content/game/weapons/tier1.lua");
 
 /// One unit of the Lua file: its kind (`mobile` or `building`), size and `key = value` fields.
 struct LuaUnit {

@@ -1,8 +1,8 @@
 //! `cargo xtask <task>`: the project's tasks, runnable on a fresh Debian 12 machine with only the Rust
 //! toolchain. Each task first installs the Debian packages it needs (as root, or through sudo).
 //!
-//! - `setup [--engine]`: libclang (bindgen); with `--engine` also the Spring engine and its source
-//!   package's AI interface headers (for the ABI test).
+//! - `setup [--engine]`: libclang (the ABI tests read C headers with it); with `--engine` also the
+//!   Spring engine and its source package's AI interface headers (for the ABI test).
 //! - `train [ARGS…]`: the main job: offline learning in the simulator (`braiin train ARGS…`).
 //! - `test [ARGS…]`: the whole test suite, real-engine tests included (`cargo test` ARGS…).
 //! - `lint`: `cargo fmt --check` and `cargo clippy -D warnings`.
@@ -12,8 +12,9 @@ use std::env;
 use std::path::{Path, PathBuf};
 use std::process::{exit, Command};
 
-/// Debian packages every build needs (bindgen loads libclang).
-const BUILD_PACKAGES: &[&str] = &["libclang-dev"];
+/// Debian packages the tests need beyond a plain build: libclang, which the ABI test and the
+/// bindings check (bindgen) load at run time. A plain build needs none: the bindings are checked in.
+const TEST_PACKAGES: &[&str] = &["libclang-dev"];
 /// Debian packages the real-engine tests need: the engine, and dpkg-dev for `apt-get source`.
 const ENGINE_PACKAGES: &[&str] = &["spring", "dpkg-dev", "xz-utils"];
 
@@ -23,22 +24,11 @@ fn main() {
     let rest: Vec<String> = args.collect();
     let result = match task.as_str() {
         "setup" => setup(rest.iter().any(|a| a == "--engine")).map(|_| ()),
-        "train" => setup(false).and_then(|_| {
-            cargo(
-                &[
-                    "run",
-                    "--release",
-                    "-p",
-                    "braiin-sim",
-                    "--bin",
-                    "braiin",
-                    "--",
-                    "train",
-                ],
-                &rest,
-                &[],
-            )
-        }),
+        "train" => cargo(
+            &["run", "--release", "-p", "braiin-cli", "--", "train"],
+            &rest,
+            &[],
+        ),
         "test" => setup(true).and_then(|source| {
             let source = source.expect("setup(true) yields the engine source");
             let env = [("SPRING_SOURCE_DIR", source.display().to_string())];
@@ -50,22 +40,33 @@ fn main() {
                     "-p",
                     "braiin",
                     "-p",
-                    "braiin-sim",
+                    "braiin-cli",
                     "-p",
                     "braiin-timed-ai",
                 ],
                 &[],
                 &env,
             )?;
-            cargo(&["test", "--workspace", "--all-targets"], &rest, &env)
+            cargo(
+                &[
+                    "test",
+                    "--workspace",
+                    "--all-targets",
+                    "--features",
+                    "spring-ai-sys/bindgen",
+                ],
+                &rest,
+                &env,
+            )
         }),
-        "lint" => setup(false).and_then(|_| {
-            cargo(&["fmt", "--all", "--", "--check"], &[], &[])?;
+        "lint" => cargo(&["fmt", "--all", "--", "--check"], &[], &[]).and_then(|_| {
             cargo(
                 &[
                     "clippy",
                     "--workspace",
                     "--all-targets",
+                    "--features",
+                    "spring-ai-sys/bindgen",
                     "--",
                     "-D",
                     "warnings",
@@ -74,12 +75,12 @@ fn main() {
                 &[],
             )
         }),
-        "install" => setup(false).and_then(|_| {
-            cargo(
-                &["build", "--release", "-p", "braiin", "-p", "braiin-sim"],
-                &[],
-                &[],
-            )?;
+        "install" => cargo(
+            &["build", "--release", "-p", "braiin", "-p", "braiin-cli"],
+            &[],
+            &[],
+        )
+        .and_then(|_| {
             let braiin = target_dir().join("release").join("braiin");
             run(Command::new(braiin).arg("install").args(&rest))
         }),
@@ -109,7 +110,7 @@ fn target_dir() -> PathBuf {
 
 /// Install what is missing; with `engine`, return the unpacked engine source directory.
 fn setup(engine: bool) -> Result<Option<PathBuf>, String> {
-    let mut wanted: Vec<&str> = BUILD_PACKAGES.to_vec();
+    let mut wanted: Vec<&str> = TEST_PACKAGES.to_vec();
     if engine {
         wanted.extend_from_slice(ENGINE_PACKAGES);
     }

@@ -2,7 +2,7 @@
 //! numbers only the simulator needs (line of sight, build distance). Every number lives here, so the
 //! world reads unit data from one place.
 
-use braiin::game::{UnitDef, UnitDefId, WeaponDef};
+use braiin_ai::game::{UnitDef, UnitDefId, WeaponDef};
 
 /// One unit type: what the AI sees of it and what the simulator needs beside.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,7 +1,7 @@
 //! A uniform bucket grid over the map, so that "who is near" costs the units of a few cells instead of
 //! all units.
 
-use braiin::game::{Pos, UnitId};
+use braiin_ai::game::{Pos, UnitId};
 
 pub const CELL: f32 = 256.0;
 

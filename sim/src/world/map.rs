@@ -1,7 +1,7 @@
 //! The simulated map: its size, metal spots and start positions.
 
-use crate::engine::map::{layout, MapSpec, SPOT_METAL_PER_SECOND, SQUARE_SIZE};
-use braiin::game::Pos;
+use crate::testgame::{layout, MapSpec, SPOT_METAL_PER_SECOND, SQUARE_SIZE};
+use braiin_ai::game::Pos;
 use serde::{Deserialize, Serialize};
 
 /// A metal spot and how rich it is.

@@ -1,11 +1,11 @@
 //! The frame-stepped world: a small Spring that runs whole AIs through the
-//! [`Game`](braiin::game::Game) interface.
+//! [`Game`](braiin_ai::game::Game) interface.
 //!
 //! A [`World`] holds a map, the unit types, each team's economy (the shared model of
-//! [`crate::economy`]) and units, and one [`Controller`] per team. Every frame (30 per game second)
+//! [`crate::economy`]) and units, and one [`Player`] per team. Every frame (30 per game second)
 //! it applies the orders given during the previous frame, moves units, builds (paid through the
 //! economy, slowed by shortage), fires weapons, removes the dead, updates each team's line of sight,
-//! and then delivers the frame's events to each controller the way the engine delivers them to an
+//! and then delivers the frame's events to each player the way the engine delivers them to an
 //! AI: `Init` and the start units first; then each frame `Update`, followed by the unit and enemy
 //! events of that frame in the order they happened. A team
 //! loses when its commander dies or it has no units left; the game ends when one team is left or at
@@ -26,12 +26,12 @@ mod view;
 
 pub use defs::{UnitTable, UnitType};
 pub use map::{MapError, MetalSpot, SimMap};
-pub use opponents::{Controller, IdleOpponent, ScriptedOpponent};
+pub use opponents::{IdleOpponent, Player, ScriptedOpponent};
 pub use state::{command_id, FRAMES_PER_SECOND};
 pub use view::TeamView;
 
 use crate::economy::Res;
-use braiin::game::{Event, GameError, Order, Pos, UnitDefId, UnitId, UnitInfo};
+use braiin_ai::game::{Event, GameError, Order, Pos, UnitDefId, UnitId, UnitInfo};
 use serde::Serialize;
 use state::State;
 use std::collections::BTreeMap;
@@ -59,7 +59,7 @@ pub enum WorldError {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PlayerKind {
-    /// brAIIn itself (`braiin::ai::Ai`).
+    /// brAIIn itself (`braiin_ai::ai::Ai`).
     Braiin,
     /// The scripted opponent: a small defended base.
     Scripted,
@@ -70,9 +70,9 @@ pub enum PlayerKind {
 }
 
 impl PlayerKind {
-    pub fn controller(self) -> Box<dyn Controller> {
+    pub fn player(self) -> Box<dyn Player> {
         match self {
-            PlayerKind::Braiin => Box::new(braiin::ai::Ai::new()),
+            PlayerKind::Braiin => Box::new(braiin_ai::ai::Ai::new()),
             PlayerKind::Scripted => Box::new(ScriptedOpponent::new()),
             PlayerKind::Attacker => Box::new(ScriptedOpponent::attacking(8)),
             PlayerKind::Idle => Box::new(IdleOpponent),
@@ -80,19 +80,19 @@ impl PlayerKind {
     }
 }
 
-/// One team's player: its controller, and what the host offers that AI.
-pub struct Player {
-    pub controller: Box<dyn Controller>,
+/// One team's player: its player, and what the host offers that AI.
+pub struct Seat {
+    pub player: Box<dyn Player>,
     /// What [`Game::data_dir`] answers (where an AI keeps learned tables); `None` by default.
     pub data_dir: Option<PathBuf>,
     /// What [`Game::option`] answers (lobby options).
     pub options: BTreeMap<String, String>,
 }
 
-impl Player {
-    pub fn new(controller: Box<dyn Controller>) -> Self {
-        Player {
-            controller,
+impl Seat {
+    pub fn new(player: Box<dyn Player>) -> Self {
+        Seat {
+            player,
             data_dir: None,
             options: BTreeMap::new(),
         }
@@ -109,9 +109,9 @@ impl Player {
     }
 }
 
-impl From<PlayerKind> for Player {
+impl From<PlayerKind> for Seat {
     fn from(kind: PlayerKind) -> Self {
-        Player::new(kind.controller())
+        Seat::new(kind.player())
     }
 }
 
@@ -131,13 +131,13 @@ pub struct WorldConfig {
     /// Each team's storage before any storage building (the test game sets 1000 of each).
     pub storage: Res,
     /// One per team, team ids in order.
-    pub players: Vec<Player>,
+    pub players: Vec<Seat>,
 }
 
 impl WorldConfig {
     /// A 1v1 on the real-engine test map (256 squares, 2048 elmos) with the test game's units,
     /// 20 game minutes; the seed picks the start positions.
-    pub fn duel(seed: u64, first: impl Into<Player>, second: impl Into<Player>) -> Self {
+    pub fn duel(seed: u64, first: impl Into<Seat>, second: impl Into<Seat>) -> Self {
         WorldConfig {
             seed,
             map: SimMap::test_map(DEFAULT_MAP_SQUARES, 2, seed)
@@ -145,7 +145,7 @@ impl WorldConfig {
             units: UnitTable::test_game(),
             max_frames: 20 * 60 * FRAMES_PER_SECOND,
             // The engine's name of the test game, so an AI keys what it learns here as it does there.
-            game_name: crate::engine::content::game_type(),
+            game_name: crate::testgame::game_type(),
             start: Res::new(1000.0, 1000.0),
             // The test game sets 1000 of each with room for exactly that (LuaRules at GameStart).
             storage: Res::new(1000.0, 1000.0),
@@ -176,7 +176,7 @@ pub enum EndReason {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct TeamSummary {
     pub team: i32,
-    pub controller: String,
+    pub player: String,
     /// Units completed during the game by type name (the start commander not counted).
     pub units_built: BTreeMap<String, u32>,
     /// Finished units alive at the end.
@@ -222,7 +222,7 @@ impl fmt::Display for SimSummary {
         let names: Vec<String> = self
             .teams
             .iter()
-            .map(|t| format!("{} (team {})", t.controller, t.team))
+            .map(|t| format!("{} (team {})", t.player, t.team))
             .collect();
         writeln!(
             f,
@@ -235,7 +235,7 @@ impl fmt::Display for SimSummary {
                 let name = self
                     .teams
                     .get(w as usize)
-                    .map_or("?", |t| t.controller.as_str());
+                    .map_or("?", |t| t.player.as_str());
                 writeln!(f, "winner: team {w} ({name})")?
             }
             (EndReason::Draw, _) => writeln!(f, "draw: every team lost")?,
@@ -257,7 +257,7 @@ impl fmt::Display for SimSummary {
                 .iter()
                 .map(|(k, v)| format!("{k} {v}"))
                 .collect();
-            writeln!(f, "team {} {}:", t.team, t.controller)?;
+            writeln!(f, "team {} {}:", t.team, t.player)?;
             writeln!(
                 f,
                 "  built: {}",
@@ -293,7 +293,7 @@ impl fmt::Display for SimSummary {
 /// A game in progress.
 pub struct World {
     state: State,
-    players: Vec<Player>,
+    players: Vec<Seat>,
     released: Vec<bool>,
     seed: u64,
     max_frames: i32,
@@ -410,8 +410,8 @@ impl World {
         if self.released[team] {
             return;
         }
-        let Player {
-            controller,
+        let Seat {
+            player,
             data_dir,
             options,
         } = &mut self.players[team];
@@ -422,7 +422,7 @@ impl World {
             data_dir: data_dir.as_deref(),
             options,
         };
-        controller.handle_event(&mut view, event);
+        player.handle_event(&mut view, event);
     }
 
     fn release(&mut self, team: usize, reason: i32) {
@@ -533,7 +533,7 @@ impl World {
                 }
                 TeamSummary {
                     team: t.id,
-                    controller: p.controller.name(),
+                    player: p.player.name(),
                     units_built: t.stats.built.clone(),
                     units_alive: alive_by_kind.values().sum(),
                     alive_by_kind,
@@ -625,7 +625,7 @@ pub fn run_simulate(args: &SimulateArgs) -> anyhow::Result<()> {
             .map_err(|e| anyhow::anyhow!("cannot create data dir {}: {e}", dir.display()))?;
     }
     let player = |kind: PlayerKind| {
-        let mut p = Player::from(kind);
+        let mut p = Seat::from(kind);
         if kind == PlayerKind::Braiin {
             p.data_dir = args.data_dir.clone();
             p.options = options.clone();

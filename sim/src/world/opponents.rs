@@ -1,30 +1,14 @@
 //! Who plays a team: brAIIn itself, a scripted opponent, or nobody.
 
-use braiin::game::{Event, Game, Order, Pos, UnitDef, UnitDefId, UnitId};
+use braiin_ai::game::{Event, Game, Order, Pos, UnitDef, UnitDefId, UnitId};
+pub use braiin_ai::Player;
 use std::collections::{BTreeSet, VecDeque};
-
-/// Something that plays one team, seeing the world only through [`Game`] as an engine AI does.
-pub trait Controller {
-    /// A short name for summaries.
-    fn name(&self) -> String;
-    fn handle_event(&mut self, game: &mut dyn Game, event: &Event);
-}
-
-impl Controller for braiin::ai::Ai {
-    fn name(&self) -> String {
-        braiin::SHORT_NAME.to_string()
-    }
-
-    fn handle_event(&mut self, game: &mut dyn Game, event: &Event) {
-        braiin::ai::Ai::handle_event(self, game, event);
-    }
-}
 
 /// Does nothing at all, like the engine's NullAI.
 #[derive(Clone, Debug, Default)]
 pub struct IdleOpponent;
 
-impl Controller for IdleOpponent {
+impl Player for IdleOpponent {
     fn name(&self) -> String {
         "idle".to_string()
     }
@@ -253,7 +237,7 @@ impl ScriptedOpponent {
     }
 }
 
-impl Controller for ScriptedOpponent {
+impl Player for ScriptedOpponent {
     fn name(&self) -> String {
         if self.attack_wave.is_some() {
             "attacker"

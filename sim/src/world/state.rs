@@ -5,7 +5,7 @@ use super::defs::{UnitTable, UnitType};
 use super::grid::{Entry, Grid};
 use super::map::{SimMap, STANDARD_EXTRACTION};
 use crate::economy::{Activity, ActivityId, Economy, Res};
-use braiin::game::{Event, GameError, Order, Pos, UnitDefId, UnitId, UnitInfo};
+use braiin_ai::game::{Event, GameError, Order, Pos, UnitDefId, UnitId, UnitInfo};
 use std::collections::{BTreeMap, VecDeque};
 
 /// Game frames per game second.
@@ -105,7 +105,7 @@ pub struct Team {
     pub id: i32,
     pub start: Pos,
     pub economy: Economy,
-    /// Events waiting to be delivered to the team's controller.
+    /// Events waiting to be delivered to the team's player.
     pub events: Vec<Event>,
     pub commander: Option<UnitId>,
     pub commander_alive: bool,

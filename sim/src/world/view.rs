@@ -1,7 +1,7 @@
 //! One team's window on the world: the [`Game`] interface, exactly what an AI sees in the engine.
 
 use super::state::State;
-use braiin::game::{
+use braiin_ai::game::{
     Game, GameError, MapInfo, Order, Pos, Resource, ResourceState, UnitDef, UnitDefId, UnitId,
     UnitInfo,
 };

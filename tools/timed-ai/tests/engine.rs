@@ -1,12 +1,14 @@
 //! The timing wrapper in the real engine: spring-headless plays bundled AIs behind it (installed
-//! by `braiin_sim::timed::install_timed`), and each must play as without it and leave its report
+//! by `braiin_harness::timed::install_timed`), and each must play as without it and leave its report
 //! in the infolog. Needs spring-headless (Debian's `spring`) and the release build of the wrapper
 //! (`cargo xtask test` builds it first; or name one with $BRAIIN_TIMED_AI_LIB): cargo builds no
 //! cdylib for a package's own tests.
 
-use braiin_sim::engine::{play, AiSpec, MatchConfig, Outcome};
-use braiin_sim::install::release_artifact;
-use braiin_sim::timed::{install_timed, search_dirs, CostLine, TimedAi, WRAPPER_ENV, WRAPPER_FILE};
+use braiin_harness::install::release_artifact;
+use braiin_harness::timed::{
+    install_timed, search_dirs, CostLine, TimedAi, WRAPPER_ENV, WRAPPER_FILE,
+};
+use braiin_harness::{play, AiSpec, MatchConfig, Outcome};
 use std::path::{Path, PathBuf};
 
 /// The release wrapper of the target dir this test was built in, or $BRAIIN_TIMED_AI_LIB.

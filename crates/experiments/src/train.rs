@@ -1,0 +1,428 @@
+//! `braiin train`: learns the builders' table offline, in the event-driven simulator, with exactly the
+//! state space, reward and learning settings the in-game AI uses (`braiin_ai::ai::builders::BuilderModel`),
+//! so the table is the AI's pre-trained start (AI option `pretrained`).
+//!
+//! Writes into the output directory: `builders.bin` (the table, `braiin_learn::persist` format),
+//! `curves.csv`, `train.svg`/`train.png` (team reward per episode, smoothed), `policy.html` (one
+//! greedy episode, each builder's actions over time) and `summary.json`.
+
+use crate::ch4::{
+    ApproachName, BuildModel, EconomyModel, Episode, EpisodeRules, Outcome, Termination,
+};
+use crate::report::plot::{line_chart, Chart, Series};
+use crate::{progress, smooth, thin, write_csv};
+use anyhow::{Context, Result};
+use braiin_ai::ai::builders::{BuilderModel, MAX_COUNTED_BUILDERS};
+use braiin_ai::game::ResourceState;
+use braiin_learn::persist::{self, SavedTable};
+use braiin_learn::{EncoderDescription, Hyperparameters, Learner};
+use braiin_sim::base::BaseSim;
+use braiin_sim::economy::Res;
+use braiin_sim::scenario::{Build, Scenario};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// The in-game AI's model of the builders, seen from the simulator.
+#[derive(Clone, Debug)]
+pub struct AiModel(pub BuilderModel);
+
+impl AiModel {
+    pub fn standard() -> Self {
+        AiModel(BuilderModel::standard())
+    }
+
+    fn resources(sim: &BaseSim, stock: Res, gain: Res) -> (ResourceState, ResourceState) {
+        let rs = |current: f64, gain: f64, storage: f64| ResourceState {
+            current: current as f32,
+            income: gain as f32,
+            usage: 0.0,
+            storage: storage as f32,
+        };
+        (
+            rs(stock.metal, gain.metal, sim.economy.metal.storage),
+            rs(stock.energy, gain.energy, sim.economy.energy.storage),
+        )
+    }
+}
+
+impl BuildModel for AiModel {
+    fn state_count(&self) -> usize {
+        self.0.state_count()
+    }
+
+    fn state(&self, sim: &BaseSim, builder: usize, stock: Res, gain: Res) -> usize {
+        // The AI's action order is the simulator's: 0 extractor, 1 energy, 2 factory.
+        let mut counts = [0usize; 3];
+        for b in (0..sim.builders()).filter(|&b| b != builder) {
+            if let Some(j) = sim.job(b) {
+                counts[j.build().index()] += 1;
+            }
+        }
+        let (m, e) = Self::resources(sim, stock, gain);
+        self.0.encode(&m, &e, counts)
+    }
+
+    fn lab_reward(&self, sim: &BaseSim, stock: Res, gain: Res) -> f64 {
+        let (m, e) = Self::resources(sim, stock, gain);
+        self.0.economy_reward(&m, &e)
+    }
+}
+
+/// A table's model, found from its saved encoder description.
+pub enum TableModel {
+    Ai(Box<AiModel>),
+    Economy(Box<EconomyModel>),
+}
+
+impl TableModel {
+    /// The model that wrote `desc`: the in-game AI's, or a `braiin experiment ch4` one (whose
+    /// description names its approach and builder count).
+    pub fn from_description(
+        desc: &EncoderDescription,
+        scenario: &Scenario,
+    ) -> Result<(TableModel, usize)> {
+        let ai = AiModel::standard();
+        if *desc == ai.0.description() {
+            return Ok((TableModel::Ai(Box::new(ai)), MAX_COUNTED_BUILDERS));
+        }
+        if let Some((approach, builders)) = parse_ch4_name(&desc.name) {
+            let sc = Scenario {
+                builders,
+                ..scenario.clone()
+            };
+            let m = EconomyModel::new(&sc, approach, builders)?;
+            if m.encoder.description() != *desc {
+                anyhow::bail!(
+                    "the table's state space '{}' does not match the scenario's intervals (pass the --scenario it was learnt with)",
+                    desc.name
+                );
+            }
+            return Ok((TableModel::Economy(Box::new(m)), builders));
+        }
+        anyhow::bail!("unknown state space '{}': not a builders table", desc.name)
+    }
+
+    pub fn as_model(&self) -> &dyn BuildModelDyn {
+        match self {
+            TableModel::Ai(m) => m.as_ref(),
+            TableModel::Economy(m) => m.as_ref(),
+        }
+    }
+}
+
+/// Object-safe view of a [`BuildModel`].
+pub trait BuildModelDyn: Sync {
+    fn state_count_dyn(&self) -> usize;
+    fn state_dyn(&self, sim: &BaseSim, builder: usize, stock: Res, gain: Res) -> usize;
+    fn lab_reward_dyn(&self, sim: &BaseSim, stock: Res, gain: Res) -> f64;
+}
+
+impl<T: BuildModel> BuildModelDyn for T {
+    fn state_count_dyn(&self) -> usize {
+        self.state_count()
+    }
+    fn state_dyn(&self, sim: &BaseSim, builder: usize, stock: Res, gain: Res) -> usize {
+        self.state(sim, builder, stock, gain)
+    }
+    fn lab_reward_dyn(&self, sim: &BaseSim, stock: Res, gain: Res) -> f64 {
+        self.lab_reward(sim, stock, gain)
+    }
+}
+
+impl BuildModel for &dyn BuildModelDyn {
+    // Explicit derefs: `self.state_dyn()` would resolve to this very impl again through the blanket
+    // `BuildModelDyn` impl and recurse.
+    fn state_count(&self) -> usize {
+        (**self).state_count_dyn()
+    }
+    fn state(&self, sim: &BaseSim, builder: usize, stock: Res, gain: Res) -> usize {
+        (**self).state_dyn(sim, builder, stock, gain)
+    }
+    fn lab_reward(&self, sim: &BaseSim, stock: Res, gain: Res) -> f64 {
+        (**self).lab_reward_dyn(sim, stock, gain)
+    }
+}
+
+/// The description name `braiin experiment ch4` gives its tables.
+pub fn ch4_name(approach: ApproachName, builders: usize) -> String {
+    format!("ch4 economy x {} ({builders} builders)", approach.key())
+}
+
+fn parse_ch4_name(name: &str) -> Option<(ApproachName, usize)> {
+    let rest = name.strip_prefix("ch4 economy x ")?;
+    let (a, rest) = rest.split_once(" (")?;
+    let approach = ApproachName::ALL.into_iter().find(|x| x.key() == a)?;
+    let n = rest.strip_suffix(" builders)")?.parse().ok()?;
+    Some((approach, n))
+}
+
+#[derive(clap::Args, Debug, Clone)]
+pub struct TrainArgs {
+    /// Output directory.
+    #[arg(long, default_value = "out/train")]
+    pub out: PathBuf,
+    /// Learning episodes (each: the builders build the goal's labs).
+    #[arg(long, default_value_t = 100_000)]
+    pub episodes: usize,
+    /// Builders in the simulated team.
+    #[arg(long, default_value_t = MAX_COUNTED_BUILDERS)]
+    pub builders: usize,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Scenario file (TOML or JSON) overriding the built-in ch. 4 scenario.
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Exponential smoothing factor of the plotted curve.
+    #[arg(long, default_value_t = 0.02)]
+    pub smoothing: f64,
+}
+
+#[derive(Debug, Serialize)]
+pub struct TrainSummary {
+    pub episodes: usize,
+    pub builders: usize,
+    pub states: usize,
+    pub decisions: u64,
+    pub seconds: f64,
+    /// Mean team reward of the first and last 5% of episodes.
+    pub first_reward: f64,
+    pub final_reward: f64,
+    /// The greedy policy at the end: time to the goal-th lab and its team reward.
+    pub greedy_goal_time: f64,
+    pub greedy_reward: f64,
+    pub table: PathBuf,
+}
+
+pub fn run(args: &TrainArgs) -> Result<()> {
+    let summary = train(args, true)?;
+    println!(
+        "trained {} episodes in {:.1} s; team reward {:.1} -> {:.1}; greedy: goal after {:.1} s",
+        summary.episodes,
+        summary.seconds,
+        summary.first_reward,
+        summary.final_reward,
+        summary.greedy_goal_time
+    );
+    println!(
+        "table {}, plots and policy page in {}",
+        summary.table.display(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// Trains and writes everything; `show_progress` draws the progress bar.
+pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainSummary> {
+    if args.episodes == 0 {
+        anyhow::bail!("--episodes must be at least 1");
+    }
+    let base = Scenario::ch4(args.builders);
+    let mut scenario = match &args.scenario {
+        Some(p) => Scenario::load(p, &base)?,
+        None => base,
+    };
+    scenario.builders = args.builders;
+    scenario.validate()?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+    let model = AiModel::standard();
+    // The AI's settings, except that the time penalty (per game second) is paid step by step,
+    // discounted like any SMDP reward: paid as one lump discounted by gamma^tau it would make long,
+    // starved actions look cheaper than short ones (tau * gamma^tau falls beyond 1/ln(1/gamma) s).
+    let ai_hp = BuilderModel::hyperparameters();
+    let hp = Hyperparameters {
+        time_penalty: 0.0,
+        ..ai_hp
+    };
+    let mut learner = Learner::new(model.0.empty_table(), hp)?;
+    let rules = EpisodeRules {
+        termination: Termination::Cont,
+        goal: scenario.goal_labs,
+        time_step: 1.0,
+        time_factor: ai_hp.time_penalty,
+        gamma: hp.gamma,
+        step_penalty: true,
+    };
+    let mut rng = crate::run_rng(args.seed, 0);
+    let mut ep = Episode::new(&scenario);
+    let bar = if show_progress {
+        progress(args.episodes as u64, "train")
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let started = std::time::Instant::now();
+    let mut rewards = Vec::with_capacity(args.episodes);
+    let mut times = Vec::with_capacity(args.episodes);
+    let mut decisions = 0;
+    for i in 0..args.episodes {
+        let o = ep.run(&model, &mut learner, &rules, &mut rng, true, false)?;
+        decisions += o.decisions;
+        rewards.push(o.reward);
+        times.push(o.goal_time);
+        if i % 500 == 499 {
+            bar.inc(500);
+        }
+    }
+    bar.finish_and_clear();
+    let seconds = started.elapsed().as_secs_f64();
+    let greedy = ep.run(&model, &mut learner, &rules, &mut rng, false, true)?;
+    let table_path = args.out.join("builders.bin");
+    let mut saved = SavedTable::new(model.0.description(), hp, learner.table().clone());
+    saved.episodes = args.episodes as u64;
+    persist::save(&table_path, &saved)
+        .with_context(|| format!("saving {}", table_path.display()))?;
+    write_curves(&args.out, &rewards, &times, args.smoothing)?;
+    let title = format!(
+        "{} builders, greedy policy after {} episodes (tau_cont)",
+        args.builders, args.episodes
+    );
+    crate::report::policy::write_page(
+        &args.out.join("policy.html"),
+        &title,
+        &greedy,
+        args.builders,
+        scenario.goal_labs,
+    )?;
+    let tail = (args.episodes / 20).max(1);
+    let mean = |v: &[f64]| {
+        let f: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+        f.iter().sum::<f64>() / f.len().max(1) as f64
+    };
+    let summary = TrainSummary {
+        episodes: args.episodes,
+        builders: args.builders,
+        states: model.0.state_count(),
+        decisions,
+        seconds,
+        first_reward: mean(&rewards[..tail]),
+        final_reward: mean(&rewards[rewards.len() - tail..]),
+        greedy_goal_time: greedy.goal_time,
+        greedy_reward: greedy.reward,
+        table: table_path,
+    };
+    std::fs::write(
+        args.out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?,
+    )?;
+    Ok(summary)
+}
+
+fn write_curves(out: &Path, rewards: &[f64], times: &[f64], smoothing: f64) -> Result<()> {
+    let fill = |v: &[f64]| {
+        let mut last = v.iter().copied().find(|x| x.is_finite()).unwrap_or(0.0);
+        v.iter()
+            .map(|&x| {
+                if x.is_finite() {
+                    last = x
+                }
+                last
+            })
+            .collect::<Vec<f64>>()
+    };
+    let r = smooth(&fill(rewards), smoothing);
+    let t = smooth(&fill(times), smoothing);
+    let rows: Vec<Vec<String>> = (0..rewards.len())
+        .map(|i| {
+            vec![
+                (i + 1).to_string(),
+                format!("{:.3}", rewards[i]),
+                format!("{:.3}", r[i]),
+                format!("{:.3}", times[i]),
+                format!("{:.3}", t[i]),
+            ]
+        })
+        .collect();
+    write_csv(
+        &out.join("curves.csv"),
+        &[
+            "episode",
+            "team_reward",
+            "team_reward_smoothed",
+            "goal_time",
+            "goal_time_smoothed",
+        ],
+        &rows,
+    )?;
+    let series = [Series {
+        name: "team reward (smoothed 0.02)".into(),
+        points: thin(&r, 2000),
+    }];
+    line_chart(
+        &out.join("train"),
+        &Chart {
+            title: "braiin train: builders sharing one table (reward per episode)",
+            x_label: "episode",
+            y_label: "team reward",
+            series: &series,
+            lines: &[],
+        },
+    )?;
+    let series = [Series {
+        name: "seconds to the last lab (smoothed 0.02)".into(),
+        points: thin(&t, 2000),
+    }];
+    line_chart(
+        &out.join("train_time"),
+        &Chart {
+            title: "braiin train: time to finish the labs",
+            x_label: "episode",
+            y_label: "game seconds",
+            series: &series,
+            lines: &[],
+        },
+    )?;
+    Ok(())
+}
+
+/// One greedy episode of a saved builders table.
+pub fn greedy_episode(
+    saved: &SavedTable,
+    scenario: &Scenario,
+    builders: Option<usize>,
+    termination: Termination,
+) -> Result<(Outcome, usize)> {
+    let (model, default_builders) = TableModel::from_description(&saved.encoder, scenario)?;
+    let n = builders.unwrap_or(default_builders);
+    let scenario = Scenario {
+        builders: n,
+        ..scenario.clone()
+    };
+    scenario.validate()?;
+    let m = model.as_model();
+    if m.state_count_dyn() != saved.table.state_count()
+        || saved.table.action_count() != Build::ALL.len()
+    {
+        anyhow::bail!("the table's size does not match its state space");
+    }
+    let mut learner = Learner::new(saved.table.clone(), saved.hyperparameters)?;
+    let rules = EpisodeRules {
+        termination,
+        goal: scenario.goal_labs,
+        time_step: scenario.reward.time_step,
+        time_factor: if saved.hyperparameters.time_penalty > 0.0 {
+            saved.hyperparameters.time_penalty
+        } else {
+            0.2
+        },
+        gamma: saved.hyperparameters.gamma,
+        step_penalty: false,
+    };
+    let mut ep = Episode::new(&scenario);
+    let mut rng = crate::run_rng(0, 0);
+    let o = ep.run(&m, &mut learner, &rules, &mut rng, false, true)?;
+    Ok((o, n))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ch4_names_round_trip() {
+        assert_eq!(
+            parse_ch4_name(&ch4_name(ApproachName::S3, 5)),
+            Some((ApproachName::S3, 5))
+        );
+        assert_eq!(parse_ch4_name("something else"), None);
+    }
+}

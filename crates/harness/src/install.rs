@@ -1,0 +1,195 @@
+//! `braiin install`: put the built AI library into a Spring data dir, where the engine finds it as
+//! the Skirmish AI `BrAIIn`:
+//!
+//! ```text
+//! <data dir>/AI/Skirmish/BrAIIn/<version>/libSkirmishAI.so
+//!                                         AIInfo.lua      (version from Cargo.toml)
+//!                                         AIOptions.lua
+//! ```
+
+use anyhow::{bail, Context};
+use std::path::{Path, PathBuf};
+
+/// The library file cargo builds for the `braiin` package.
+pub const LIB_FILE: &str = "libbraiin.so";
+/// Environment variable naming the library to install instead of the default one.
+pub const LIB_ENV: &str = "BRAIIN_AI_LIB";
+
+/// Arguments of `braiin install`.
+#[derive(clap::Args, Debug)]
+pub struct InstallArgs {
+    /// The Spring data dir to install into (default: ~/.spring).
+    #[arg(long)]
+    pub data_dir: Option<PathBuf>,
+    /// The built AI library (default: $BRAIIN_AI_LIB, else libbraiin.so next to this program).
+    #[arg(long)]
+    pub lib: Option<PathBuf>,
+}
+
+/// Where the AI of this version goes in `data_dir`.
+pub fn ai_dir(data_dir: &Path) -> PathBuf {
+    data_dir
+        .join("AI")
+        .join("Skirmish")
+        .join(braiin_ai::SHORT_NAME)
+        .join(braiin_ai::VERSION)
+}
+
+/// The user's default Spring data dir, ~/.spring.
+pub fn default_data_dir() -> anyhow::Result<PathBuf> {
+    let home =
+        std::env::var_os("HOME").context("HOME is not set; give the data dir with --data-dir")?;
+    Ok(PathBuf::from(home).join(".spring"))
+}
+
+/// The library to install when none is named: $BRAIIN_AI_LIB, else the one cargo built next to
+/// the running program (target/<profile>/, also from a test binary in target/<profile>/deps/).
+pub fn default_lib() -> anyhow::Result<PathBuf> {
+    if let Some(lib) = std::env::var_os(LIB_ENV) {
+        return Ok(PathBuf::from(lib));
+    }
+    let exe = std::env::current_exe().context("cannot tell where this program is")?;
+    let dir = exe.parent().context("the program has no directory")?;
+    let candidates = [
+        dir.join(LIB_FILE),
+        dir.parent().map(|p| p.join(LIB_FILE)).unwrap_or_default(),
+    ];
+    candidates.iter().find(|p| p.is_file()).cloned().with_context(|| {
+        format!(
+            "no built AI library found (looked for {}); build it with `cargo build --release -p braiin` \
+             or name it with --lib or ${LIB_ENV}",
+            candidates.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
+        )
+    })
+}
+
+/// For tests of the workspace: `$env` if set, else `file` in the release dir of the target dir the
+/// running test binary (`<target>/<profile>/deps/<binary>`) was built in. cargo builds no cdylib
+/// for a package's tests, so the engine tests load the release build (`cargo xtask test` makes it).
+pub fn release_artifact(file: &str, env: &str) -> PathBuf {
+    if let Some(path) = std::env::var_os(env) {
+        return PathBuf::from(path);
+    }
+    let exe = std::env::current_exe().expect("the test binary's path");
+    exe.parent()
+        .and_then(Path::parent)
+        .and_then(Path::parent)
+        .expect("a test binary lives in <target>/<profile>/deps")
+        .join("release")
+        .join(file)
+}
+
+/// Install `lib` as BrAIIn into `data_dir`; returns the AI's directory.
+///
+/// The library is copied under a temporary name and renamed into place, so an engine that still
+/// has an older copy loaded keeps a consistent file.
+pub fn install_ai(lib: &Path, data_dir: &Path) -> anyhow::Result<PathBuf> {
+    let bytes = std::fs::read(lib)
+        .with_context(|| format!("cannot read the AI library {}", lib.display()))?;
+    if !bytes.starts_with(b"\x7fELF") {
+        bail!("{} is not a shared library (no ELF header)", lib.display());
+    }
+    let dir = ai_dir(data_dir);
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    write_atomically(&dir.join("libSkirmishAI.so"), &bytes)?;
+    let info = braiin_ai::AI_INFO_LUA.replace("@VERSION@", braiin_ai::VERSION);
+    write_atomically(&dir.join("AIInfo.lua"), info.as_bytes())?;
+    write_atomically(
+        &dir.join("AIOptions.lua"),
+        braiin_ai::AI_OPTIONS_LUA.as_bytes(),
+    )?;
+    Ok(dir)
+}
+
+fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let name = path.file_name().context("a file name")?.to_string_lossy();
+    let partial = path.with_file_name(format!(".{name}.partial"));
+    std::fs::write(&partial, bytes)
+        .with_context(|| format!("cannot write {}", partial.display()))?;
+    std::fs::rename(&partial, path)
+        .with_context(|| format!("cannot move {} into place", path.display()))?;
+    Ok(())
+}
+
+/// `braiin install`.
+pub fn run(args: &InstallArgs) -> anyhow::Result<()> {
+    let lib = match &args.lib {
+        Some(lib) => lib.clone(),
+        None => default_lib()?,
+    };
+    let data_dir = match &args.data_dir {
+        Some(dir) => dir.clone(),
+        None => default_data_dir()?,
+    };
+    let dir = install_ai(&lib, &data_dir)?;
+    println!(
+        "installed {} {} into {}",
+        braiin_ai::SHORT_NAME,
+        braiin_ai::VERSION,
+        dir.display()
+    );
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn installs_the_three_files_with_the_crate_version() {
+        let tmp = tempfile::tempdir().unwrap();
+        let lib = tmp.path().join("libfake.so");
+        std::fs::write(&lib, b"\x7fELF and the rest").unwrap();
+        let data = tmp.path().join("data");
+        let dir = install_ai(&lib, &data).unwrap();
+        assert_eq!(
+            dir,
+            data.join("AI/Skirmish/BrAIIn").join(braiin_ai::VERSION)
+        );
+        assert_eq!(
+            std::fs::read(dir.join("libSkirmishAI.so")).unwrap(),
+            b"\x7fELF and the rest"
+        );
+        let info = std::fs::read_to_string(dir.join("AIInfo.lua")).unwrap();
+        assert!(
+            info.contains(&format!("value = '{}'", braiin_ai::VERSION)),
+            "{info}"
+        );
+        assert!(!info.contains("@VERSION@"));
+        assert!(info.contains("'BrAIIn'"));
+        let options = std::fs::read_to_string(dir.join("AIOptions.lua")).unwrap();
+        for key in [
+            "learning",
+            "epsilon",
+            "builder_policy",
+            "pretrained",
+            "pretrained_attack",
+            "log_level",
+        ] {
+            assert!(
+                options.contains(&format!("key  = '{key}'")),
+                "option {key} missing"
+            );
+        }
+        // Installing again replaces the files in place.
+        std::fs::write(&lib, b"\x7fELF newer").unwrap();
+        install_ai(&lib, &data).unwrap();
+        assert_eq!(
+            std::fs::read(dir.join("libSkirmishAI.so")).unwrap(),
+            b"\x7fELF newer"
+        );
+    }
+
+    #[test]
+    fn refuses_what_is_not_a_library_and_loses_nothing() {
+        let tmp = tempfile::tempdir().unwrap();
+        let lib = tmp.path().join("notes.txt");
+        std::fs::write(&lib, b"hello").unwrap();
+        let data = tmp.path().join("data");
+        let e = install_ai(&lib, &data).unwrap_err();
+        assert!(e.to_string().contains("not a shared library"), "{e}");
+        assert!(!data.exists());
+        let e = install_ai(&tmp.path().join("missing.so"), &data).unwrap_err();
+        assert!(e.to_string().contains("cannot read"), "{e}");
+    }
+}

@@ -1,0 +1,359 @@
+//! The generated test map: a Spring map archive directory (`NAME.sdd`) with `mapinfo.lua`, an SMF
+//! file (height map, type map, minimap, metal map, tile indices) and an SMT tile file, written directly.
+
+use std::fs;
+use std::io;
+use std::path::Path;
+
+use braiin_sim::testgame::{
+    layout, MapLayout, MapSpec, METAL_CELL, SPOT_METAL_PER_SECOND, SQUARE_SIZE,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Metal a square of value 255 yields per extractsmetal unit; with the units' extractsmetal 0.001 a
+/// spot yields about [`SPOT_METAL_PER_SECOND`].
+const MAX_METAL: f32 = 1.0;
+const EXTRACTOR_RADIUS: f32 = 80.0;
+const MIN_HEIGHT: f32 = 20.0;
+const MAX_HEIGHT: f32 = 220.0;
+/// 1024×1024 DXT1 minimap with 9 mip levels, as the SMF format fixes it.
+const MINIMAP_BYTES: usize = 699_048;
+/// One 32×32 DXT1 tile with 4 mip levels.
+const TILE_BYTES: usize = 680;
+
+/// Writes the map archive `<maps_dir>/<name>.sdd` and returns its layout.
+pub fn write_map(maps_dir: &Path, spec: &MapSpec) -> io::Result<MapLayout> {
+    let info = layout(spec)?;
+    let dir = maps_dir.join(format!("{}.sdd", info.name));
+    let inner = dir.join("maps");
+    fs::create_dir_all(&inner)?;
+    let file_stem = info.name.to_lowercase();
+    fs::write(
+        inner.join(format!("{file_stem}.smf")),
+        smf(spec, &info, &format!("{file_stem}.smt")),
+    )?;
+    fs::write(inner.join(format!("{file_stem}.smt")), smt())?;
+    fs::write(dir.join("mapinfo.lua"), mapinfo_lua(&info, &file_stem))?;
+    Ok(info)
+}
+
+/// Height in [0, 1] over the map: a few seeded hills, flattened around start positions and metal
+/// spots so that buildings fit there.
+fn height_field(spec: &MapSpec, info: &MapLayout) -> Vec<f32> {
+    let n = spec.size as usize + 1;
+    let side = info.size_elmos();
+    let mut rng = ChaCha8Rng::seed_from_u64(spec.seed ^ 0x6272_6169_696e);
+    let hills: Vec<(f32, f32, f32, f32)> = (0..12)
+        .map(|_| {
+            (
+                rng.random_range(0.0..side),
+                rng.random_range(0.0..side),
+                rng.random_range(side * 0.08..side * 0.16),
+                rng.random_range(0.12..0.3f32),
+            )
+        })
+        .collect();
+    let flats: Vec<(f32, f32, f32)> = info
+        .start_positions
+        .iter()
+        .map(|&(x, z)| (x, z, 260.0))
+        .chain(info.metal_spots.iter().map(|&(x, z)| (x, z, 60.0)))
+        .collect();
+    let base = 0.3;
+    let mut out = Vec::with_capacity(n * n);
+    for zi in 0..n {
+        for xi in 0..n {
+            let (x, z) = (xi as f32 * SQUARE_SIZE, zi as f32 * SQUARE_SIZE);
+            let relief: f32 = hills
+                .iter()
+                .map(|&(hx, hz, r, a)| {
+                    a * (-((x - hx).powi(2) + (z - hz).powi(2)) / (2.0 * r * r)).exp()
+                })
+                .sum();
+            // 0 within a flat area's radius, rising to 1 over the next FLAT_EDGE elmos
+            let keep = flats
+                .iter()
+                .map(|&(fx, fz, r)| {
+                    let d = ((x - fx).powi(2) + (z - fz).powi(2)).sqrt();
+                    smoothstep(((d - r) / FLAT_EDGE).clamp(0.0, 1.0))
+                })
+                .fold(1.0f32, f32::min);
+            // soft cap where hills overlap, so slopes stay walkable (kbots climb 36 degrees)
+            let capped = 0.35 * (1.0 - (-3.0 * relief).exp());
+            out.push((base + capped * keep).clamp(0.0, 1.0));
+        }
+    }
+    out
+}
+
+/// Width of the slope from a flat area up into the hills, in elmos.
+const FLAT_EDGE: f32 = 250.0;
+
+fn smoothstep(t: f32) -> f32 {
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// Metal map (one byte per 2×2 squares): discs of two cells' radius around each spot, valued so that
+/// one extractor there makes about [`SPOT_METAL_PER_SECOND`].
+fn metal_map(spec: &MapSpec, info: &MapLayout) -> Vec<u8> {
+    let n = spec.size as usize / 2;
+    let mut map = vec![0u8; n * n];
+    let radius = 2.0 * METAL_CELL;
+    for &(sx, sz) in &info.metal_spots {
+        let cells: Vec<usize> = (0..n * n)
+            .filter(|&i| {
+                let (cx, cz) = (
+                    ((i % n) as f32 + 0.5) * METAL_CELL,
+                    ((i / n) as f32 + 0.5) * METAL_CELL,
+                );
+                (cx - sx).powi(2) + (cz - sz).powi(2) <= radius * radius
+            })
+            .collect();
+        // metal per second = extractsmetal (0.001) * sum(value * MAX_METAL)
+        let value = (SPOT_METAL_PER_SECOND / (0.001 * MAX_METAL * cells.len() as f32))
+            .round()
+            .clamp(1.0, 255.0);
+        for i in cells {
+            map[i] = value as u8;
+        }
+    }
+    map
+}
+
+/// One DXT1 block of a single colour.
+fn dxt1_block(rgb565: u16) -> [u8; 8] {
+    let c = rgb565.to_le_bytes();
+    [c[0], c[1], c[0], c[1], 0, 0, 0, 0]
+}
+
+fn rgb565(r: u8, g: u8, b: u8) -> u16 {
+    ((r as u16 >> 3) << 11) | ((g as u16 >> 2) << 5) | (b as u16 >> 3)
+}
+
+/// Colours of the tiles, by height band (low to high).
+const TILE_COLOURS: [(u8, u8, u8); 4] = [
+    (70, 110, 50),
+    (95, 125, 60),
+    (120, 115, 80),
+    (150, 140, 120),
+];
+
+fn smt() -> Vec<u8> {
+    let mut out = Vec::new();
+    out.extend_from_slice(b"spring tilefile\0");
+    for v in [1i32, TILE_COLOURS.len() as i32, 32, 1] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    for &(r, g, b) in &TILE_COLOURS {
+        let block = dxt1_block(rgb565(r, g, b));
+        for _ in 0..TILE_BYTES / 8 {
+            out.extend_from_slice(&block);
+        }
+    }
+    out
+}
+
+fn smf(spec: &MapSpec, info: &MapLayout, smt_name: &str) -> Vec<u8> {
+    let size = spec.size as usize;
+    let heights = height_field(spec, info);
+    let metal = metal_map(spec, info);
+
+    let header_len = 80usize;
+    let heightmap_at = header_len;
+    let typemap_at = heightmap_at + heights.len() * 2;
+    let minimap_at = typemap_at + (size / 2) * (size / 2);
+    let metalmap_at = minimap_at + MINIMAP_BYTES;
+    let tiles_at = metalmap_at + metal.len();
+    let tiles_per_side = size / 4;
+    let tile_section = 8 + 4 + smt_name.len() + 1 + tiles_per_side * tiles_per_side * 4;
+    let features_at = tiles_at + tile_section;
+
+    let mut out = Vec::with_capacity(features_at + 8);
+    out.extend_from_slice(b"spring map file\0");
+    let mut rng = ChaCha8Rng::seed_from_u64(spec.seed.wrapping_add(spec.size as u64));
+    let map_id: i32 = rng.random_range(1..i32::MAX);
+    for v in [1, map_id, size as i32, size as i32, 8, 8, 32] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    out.extend_from_slice(&MIN_HEIGHT.to_le_bytes());
+    out.extend_from_slice(&MAX_HEIGHT.to_le_bytes());
+    for v in [
+        heightmap_at,
+        typemap_at,
+        tiles_at,
+        minimap_at,
+        metalmap_at,
+        features_at,
+        0,
+    ] {
+        out.extend_from_slice(&(v as i32).to_le_bytes());
+    }
+    debug_assert_eq!(out.len(), header_len);
+
+    for h in &heights {
+        out.extend_from_slice(&((h * 65535.0).round() as u16).to_le_bytes());
+    }
+    out.resize(minimap_at, 0); // type map: all terrain type 0
+    let block = dxt1_block(rgb565(
+        TILE_COLOURS[1].0,
+        TILE_COLOURS[1].1,
+        TILE_COLOURS[1].2,
+    ));
+    for _ in 0..MINIMAP_BYTES / 8 {
+        out.extend_from_slice(&block);
+    }
+    out.extend_from_slice(&metal);
+
+    out.extend_from_slice(&1i32.to_le_bytes());
+    out.extend_from_slice(&(TILE_COLOURS.len() as i32).to_le_bytes());
+    out.extend_from_slice(&(TILE_COLOURS.len() as i32).to_le_bytes());
+    out.extend_from_slice(smt_name.as_bytes());
+    out.push(0);
+    let n = size + 1;
+    for tz in 0..tiles_per_side {
+        for tx in 0..tiles_per_side {
+            let h = heights[(tz * 4 + 2) * n + tx * 4 + 2];
+            let band = ((h - 0.3).max(0.0) / 0.7 * TILE_COLOURS.len() as f32) as usize;
+            out.extend_from_slice(&(band.min(TILE_COLOURS.len() - 1) as i32).to_le_bytes());
+        }
+    }
+    debug_assert_eq!(out.len(), features_at);
+    out.extend_from_slice(&0i32.to_le_bytes());
+    out.extend_from_slice(&0i32.to_le_bytes());
+    out
+}
+
+fn mapinfo_lua(info: &MapLayout, file_stem: &str) -> String {
+    let teams: String = info
+        .start_positions
+        .iter()
+        .enumerate()
+        .map(|(i, (x, z))| format!("    [{i}] = {{ startPos = {{ x = {x:.0}, z = {z:.0} }} }},\n"))
+        .collect();
+    format!(
+        r#"-- Generated by brAIIn's map generator.
+return {{
+  name = "{name}",
+  shortname = "{name}",
+  description = "brAIIn test map: {size}x{size} squares, {spots} metal spots, {starts} start positions",
+  author = "brAIIn",
+  version = "",
+  mapfile = "maps/{file_stem}.smf",
+  modtype = 3,
+  depend = {{ "Map Helper v1" }},
+  maphardness = 100,
+  notDeformable = false,
+  gravity = 130,
+  tidalStrength = 0,
+  maxMetal = {max_metal:.3},
+  extractorRadius = {extractor_radius:.0},
+  voidWater = false,
+  autoShowMetal = true,
+  smf = {{ minheight = {min_height:.0}, maxheight = {max_height:.0} }},
+  atmosphere = {{ minWind = 5, maxWind = 20 }},
+  terrainTypes = {{
+    [0] = {{ name = "ground", hardness = 1.0, receiveTracks = false,
+            moveSpeeds = {{ tank = 1.0, kbot = 1.0, hover = 1.0, ship = 1.0 }} }},
+  }},
+  teams = {{
+{teams}  }},
+}}
+"#,
+        name = info.name,
+        size = info.size_squares,
+        spots = info.metal_spots.len(),
+        starts = info.start_positions.len(),
+        max_metal = MAX_METAL,
+        extractor_radius = EXTRACTOR_RADIUS,
+        min_height = MIN_HEIGHT,
+        max_height = MAX_HEIGHT,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn metal_spots_yield_about_two_metal_per_second() {
+        let spec = MapSpec::default();
+        let info = layout(&spec).unwrap();
+        let metal = metal_map(&spec, &info);
+        let n = spec.size as usize / 2;
+        let &(sx, sz) = &info.metal_spots[0];
+        let mut total = 0.0;
+        for (i, &v) in metal.iter().enumerate() {
+            let (cx, cz) = (
+                ((i % n) as f32 + 0.5) * METAL_CELL,
+                ((i / n) as f32 + 0.5) * METAL_CELL,
+            );
+            if (cx - sx).powi(2) + (cz - sz).powi(2) < EXTRACTOR_RADIUS * EXTRACTOR_RADIUS {
+                total += 0.001 * v as f32 * MAX_METAL;
+            }
+        }
+        assert!((total - SPOT_METAL_PER_SECOND).abs() < 0.2, "{total}");
+    }
+
+    /// Slope in degrees of every square, row by row.
+    fn slopes(spec: &MapSpec) -> Vec<f32> {
+        let info = layout(spec).unwrap();
+        let h = height_field(spec, &info);
+        let n = spec.size as usize + 1;
+        let elmos = |v: f32| MIN_HEIGHT + (MAX_HEIGHT - MIN_HEIGHT) * v;
+        let mut out = Vec::new();
+        for z in 0..n - 1 {
+            for x in 0..n - 1 {
+                let a = elmos(h[z * n + x]);
+                let dx = elmos(h[z * n + x + 1]) - a;
+                let dz = elmos(h[(z + 1) * n + x]) - a;
+                out.push((dx.hypot(dz) / SQUARE_SIZE).atan().to_degrees());
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn relief_is_gentle_enough_to_walk_and_build_on() {
+        for seed in 0..4 {
+            let spec = MapSpec { size: 256, seed };
+            let s = slopes(&spec);
+            let max = s.iter().copied().fold(0.0, f32::max);
+            let steep = s.iter().filter(|&&d| d > 15.0).count() as f32 / s.len() as f32;
+            assert!(max < 30.0, "seed {seed}: max slope {max}");
+            assert!(
+                steep < 0.05,
+                "seed {seed}: {steep} of the map steeper than 15 degrees"
+            );
+            assert!(max > 3.0, "seed {seed}: the map has some relief");
+            // flat around the start positions, where bases go
+            let info = layout(&spec).unwrap();
+            let n = spec.size as usize;
+            for &(sx, sz) in &info.start_positions {
+                for (i, d) in s.iter().enumerate() {
+                    let (x, z) = ((i % n) as f32 * SQUARE_SIZE, (i / n) as f32 * SQUARE_SIZE);
+                    if (x - sx).hypot(z - sz) < 240.0 {
+                        assert!(*d < 5.0, "seed {seed}: slope {d} near start {sx},{sz}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn smf_sections_line_up() {
+        let spec = MapSpec::default();
+        let info = layout(&spec).unwrap();
+        let bytes = smf(&spec, &info, "x.smt");
+        let at = |i: usize| {
+            i32::from_le_bytes(bytes[16 + 4 * i..20 + 4 * i].try_into().unwrap()) as usize
+        };
+        // header fields: version, mapid, mapx, mapy, squareSize, texelPerSquare, tilesize, minh, maxh,
+        // heightmapPtr (9), typeMapPtr, tilesPtr, minimapPtr, metalmapPtr, featurePtr (14)
+        assert_eq!(at(2), 256);
+        assert_eq!(at(9), 80);
+        assert_eq!(at(13) + 128 * 128, at(11));
+        assert_eq!(at(14) + 8, bytes.len());
+        assert_eq!(&bytes[at(11) + 12..at(11) + 17], b"x.smt");
+    }
+}
