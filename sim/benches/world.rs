@@ -5,15 +5,15 @@
 //! `cargo bench -p braiin-sim --bench world`
 
 use braiin_ai::game::{Game, Order, Pos};
-use braiin_sim::world::{play, PlayerKind, World, WorldConfig};
+use braiin_sim::world::{play, PlayerKind, Simulation, WorldConfig};
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use std::time::Duration;
 
 /// A world with `per_team` light kbots of each team in loose blocks on their own half, out of reach
 /// of each other, and idle players (so the frame cost is the world's alone).
-fn crowd(per_team: usize) -> World {
+fn crowd(per_team: usize) -> Simulation {
     let mut world =
-        World::new(WorldConfig::duel(1, PlayerKind::Idle, PlayerKind::Idle).minutes(600.0))
+        Simulation::new(WorldConfig::duel(1, PlayerKind::Idle, PlayerKind::Idle).minutes(600.0))
             .expect("valid config");
     let kbot = world.unit_types().by_name("lightkbot").unwrap().def.id;
     let side = world.map().width;
@@ -30,9 +30,9 @@ fn crowd(per_team: usize) -> World {
     world
 }
 
-fn battle(per_team: usize) -> World {
+fn battle(per_team: usize) -> Simulation {
     let mut world =
-        World::new(WorldConfig::duel(1, PlayerKind::Idle, PlayerKind::Idle).minutes(600.0))
+        Simulation::new(WorldConfig::duel(1, PlayerKind::Idle, PlayerKind::Idle).minutes(600.0))
             .expect("valid config");
     let kbot = world.unit_types().by_name("lightkbot").unwrap().def.id;
     let mid = world.map().width / 2.0;
@@ -57,8 +57,8 @@ fn frames(c: &mut Criterion) {
         b.iter(|| assert!(world.step(), "the game must go on while measured"))
     });
     assert_eq!(world.units().len(), 302, "nobody died in the crowd");
-    let fight = |mut world: World| {
-        let alive = |w: &World, t: i32| w.units().iter().filter(|u| u.team == t).count();
+    let fight = |mut world: Simulation| {
+        let alive = |w: &Simulation, t: i32| w.units().iter().filter(|u| u.team == t).count();
         // Both commanders stay out of it; the battle is over when one side's kbots are gone.
         while alive(&world, 0) > 1 && alive(&world, 1) > 1 && world.frame() < 3000 {
             for _ in 0..30 {

@@ -5,7 +5,7 @@
 //! output and, for labs, their unit production), so an episode costs a handful of activities whatever
 //! the number of buildings.
 
-use crate::economy::{Activity, ActivityId, Economy, Flows, Res};
+use crate::economy::{ActivityId, Economy, EconomyActivity, Flows, Res};
 use crate::scenario::{Build, Scenario};
 
 /// What one builder is doing.
@@ -308,7 +308,7 @@ impl<'s> BaseSim<'s> {
         if demand == Res::ZERO && output == Res::ZERO {
             return;
         }
-        let all = Activity::upkeep(demand.scale(n as f64), output.scale(n as f64), n);
+        let all = EconomyActivity::upkeep(demand.scale(n as f64), output.scale(n as f64), n);
         match self.running[b.index()] {
             Some(id) => {
                 if let Some(a) = self.economy.activity_mut(id) {

@@ -4,7 +4,7 @@
 //! resources does so continuously, at rates per game second:
 //!
 //! - unconditional income (the commander's 1.5 M/s and 25 E/s, solar collectors' +20 E/s),
-//! - [`Activity`]s: anything that draws resources while it runs, optionally makes resources in
+//! - [`EconomyActivity`]s: anything that draws resources while it runs, optionally makes resources in
 //!   proportion (a metal extractor drawing energy upkeep), and optionally makes progress towards a
 //!   completion (a construction; a lab producing units, which repeats).
 //!
@@ -72,7 +72,7 @@ impl std::ops::Sub for Res {
 
 /// Something that draws resources continuously while it runs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Activity {
+pub struct EconomyActivity {
     /// Resources drawn per second at full speed (already multiplied by `count`).
     pub demand: Res,
     /// Resources made per second at full speed (already multiplied by `count`), scaled by the speed the
@@ -93,7 +93,7 @@ pub struct Activity {
 }
 
 /// How fast an activity runs under the given shortage ratios.
-fn speed_at(a: &Activity, ratio: Res) -> f64 {
+fn speed_at(a: &EconomyActivity, ratio: Res) -> f64 {
     if a.is_done() {
         return 0.0;
     }
@@ -211,12 +211,12 @@ fn solve_ratio(rows: &[Row], base: Res, r: Resource, ratio: Res) -> f64 {
     rho
 }
 
-impl Activity {
+impl EconomyActivity {
     /// A construction of a unit costing `cost` with `build_time` work units, by builders with
     /// `worker_time` build power in total: draws cost × workertime / buildtime per second.
     pub fn construction(cost: Res, build_time: f64, worker_time: f64) -> Self {
         let rate = worker_time / build_time;
-        Activity {
+        EconomyActivity {
             demand: cost.scale(rate),
             output: Res::ZERO,
             work_rate: rate,
@@ -229,15 +229,15 @@ impl Activity {
 
     /// A factory producing one unit type over and over (its upkeep is what a lab costs the economy).
     pub fn production(unit_cost: Res, unit_build_time: f64, factory_worker_time: f64) -> Self {
-        Activity {
+        EconomyActivity {
             repeat: true,
-            ..Activity::construction(unit_cost, unit_build_time, factory_worker_time)
+            ..EconomyActivity::construction(unit_cost, unit_build_time, factory_worker_time)
         }
     }
 
     /// `count` buildings with a constant upkeep and output (metal extractors with energy upkeep).
     pub fn upkeep(demand: Res, output: Res, count: u32) -> Self {
-        Activity {
+        EconomyActivity {
             demand,
             output,
             work_rate: 0.0,
@@ -313,7 +313,7 @@ pub struct Economy {
     /// Game seconds since start.
     pub time: f64,
     ids: Vec<ActivityId>,
-    activities: Vec<Activity>,
+    activities: Vec<EconomyActivity>,
     next_id: u32,
     /// Resources lost because a stock was full (for diagnostics and tests).
     pub wasted: Res,
@@ -380,7 +380,7 @@ impl Economy {
         self.energy.current = self.energy.current.min(self.energy.storage);
     }
 
-    pub fn add_activity(&mut self, a: Activity) -> ActivityId {
+    pub fn add_activity(&mut self, a: EconomyActivity) -> ActivityId {
         let id = ActivityId(self.next_id);
         self.next_id += 1;
         self.ids.push(id);
@@ -388,20 +388,20 @@ impl Economy {
         id
     }
 
-    pub fn remove_activity(&mut self, id: ActivityId) -> Option<Activity> {
+    pub fn remove_activity(&mut self, id: ActivityId) -> Option<EconomyActivity> {
         let i = self.ids.iter().position(|&x| x == id)?;
         self.ids.swap_remove(i);
         Some(self.activities.swap_remove(i))
     }
 
-    pub fn activity(&self, id: ActivityId) -> Option<&Activity> {
+    pub fn activity(&self, id: ActivityId) -> Option<&EconomyActivity> {
         self.ids
             .iter()
             .position(|&x| x == id)
             .map(|i| &self.activities[i])
     }
 
-    pub fn activity_mut(&mut self, id: ActivityId) -> Option<&mut Activity> {
+    pub fn activity_mut(&mut self, id: ActivityId) -> Option<&mut EconomyActivity> {
         self.ids
             .iter()
             .position(|&x| x == id)
@@ -409,7 +409,7 @@ impl Economy {
     }
 
     /// All activities with their ids.
-    pub fn activities(&self) -> impl Iterator<Item = (ActivityId, &Activity)> {
+    pub fn activities(&self) -> impl Iterator<Item = (ActivityId, &EconomyActivity)> {
         self.ids.iter().copied().zip(self.activities.iter())
     }
 
@@ -628,7 +628,7 @@ mod tests {
             Res::new(1000.0, 1000.0),
             Res::new(0.0, 25.0),
         );
-        let id = e.add_activity(Activity::construction(
+        let id = e.add_activity(EconomyActivity::construction(
             Res::new(650.0, 1200.0),
             6500.0,
             80.0,
@@ -651,8 +651,16 @@ mod tests {
     fn shortage_slows_all_consumers_by_the_same_ratio() {
         // No stock, 2 M/s income, two constructions wanting 8 M/s each: ratio 2/16, both run at 1/8.
         let mut e = Economy::new(Res::ZERO, Res::new(1000.0, 1000.0), Res::new(2.0, 0.0));
-        e.add_activity(Activity::construction(Res::new(650.0, 0.0), 6500.0, 80.0));
-        e.add_activity(Activity::construction(Res::new(650.0, 0.0), 6500.0, 80.0));
+        e.add_activity(EconomyActivity::construction(
+            Res::new(650.0, 0.0),
+            6500.0,
+            80.0,
+        ));
+        e.add_activity(EconomyActivity::construction(
+            Res::new(650.0, 0.0),
+            6500.0,
+            80.0,
+        ));
         let f = e.flows();
         assert!((f.ratio.metal - 0.125).abs() < 1e-12);
         assert_eq!(f.speed, vec![0.125, 0.125]);
@@ -666,7 +674,11 @@ mod tests {
     fn extractor_short_of_energy_makes_less_metal() {
         // Extractor: 2 M/s output, 3 E/s upkeep; energy income 1.5 E/s and empty: half speed.
         let mut e = Economy::new(Res::ZERO, Res::new(100.0, 100.0), Res::new(0.0, 1.5));
-        e.add_activity(Activity::upkeep(Res::new(0.0, 3.0), Res::new(2.0, 0.0), 1));
+        e.add_activity(EconomyActivity::upkeep(
+            Res::new(0.0, 3.0),
+            Res::new(2.0, 0.0),
+            1,
+        ));
         let f = e.flows();
         assert!((f.ratio.energy - 0.5).abs() < 1e-12);
         assert!((f.income.metal - 1.0).abs() < 1e-12);
@@ -699,7 +711,11 @@ mod tests {
             Res::new(1000.0, 1000.0),
             Res::new(2.0, 0.0),
         );
-        e.add_activity(Activity::construction(Res::new(650.0, 0.0), 6500.0, 80.0));
+        e.add_activity(EconomyActivity::construction(
+            Res::new(650.0, 0.0),
+            6500.0,
+            80.0,
+        ));
         let (t, k) = e.next_event().unwrap();
         assert_eq!(k, EventKind::Empty(Resource::Metal));
         assert!((t - 100.0 / 6.0).abs() < 1e-12);
@@ -716,14 +732,26 @@ mod tests {
     #[test]
     fn frames_and_event_jumps_agree() {
         let build = |e: &mut Economy| {
-            e.add_activity(Activity::construction(
+            e.add_activity(EconomyActivity::construction(
                 Res::new(650.0, 1200.0),
                 6500.0,
                 80.0,
             ));
-            e.add_activity(Activity::construction(Res::new(53.0, 560.0), 1800.0, 80.0));
-            e.add_activity(Activity::production(Res::new(47.0, 938.0), 1420.0, 100.0));
-            e.add_activity(Activity::upkeep(Res::new(0.0, 3.0), Res::new(2.0, 0.0), 2));
+            e.add_activity(EconomyActivity::construction(
+                Res::new(53.0, 560.0),
+                1800.0,
+                80.0,
+            ));
+            e.add_activity(EconomyActivity::production(
+                Res::new(47.0, 938.0),
+                1420.0,
+                100.0,
+            ));
+            e.add_activity(EconomyActivity::upkeep(
+                Res::new(0.0, 3.0),
+                Res::new(2.0, 0.0),
+                2,
+            ));
         };
         let mut a = Economy::new(
             Res::new(300.0, 500.0),

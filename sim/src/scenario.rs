@@ -10,7 +10,7 @@
 //! energy_upkeep = 0.0
 //! ```
 
-use crate::economy::{Activity, Economy, Res};
+use crate::economy::{Economy, EconomyActivity, Res};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -114,15 +114,15 @@ impl Default for UnitSpec {
 /// A closed range split into `intervals` equal parts (values outside fall in the end parts).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Intervals {
+pub struct IntervalSpec {
     pub low: f64,
     pub high: f64,
     pub intervals: usize,
 }
 
-impl Intervals {
+impl IntervalSpec {
     pub const fn new(low: f64, high: f64, intervals: usize) -> Self {
-        Intervals {
+        IntervalSpec {
             low,
             high,
             intervals,
@@ -169,20 +169,20 @@ impl Intervals {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EconomyStateSpec {
-    pub metal_stock: Intervals,
-    pub metal_gain: Intervals,
-    pub energy_stock: Intervals,
-    pub energy_gain: Intervals,
+    pub metal_stock: IntervalSpec,
+    pub metal_gain: IntervalSpec,
+    pub energy_stock: IntervalSpec,
+    pub energy_gain: IntervalSpec,
 }
 
 impl Default for EconomyStateSpec {
     /// The in-game AI's layout (`braiin_ai::ai::builders::BuilderModel::standard`): 6 intervals each.
     fn default() -> Self {
         EconomyStateSpec {
-            metal_stock: Intervals::new(0.0, 1000.0, 6),
-            metal_gain: Intervals::new(-10.0, 20.0, 6),
-            energy_stock: Intervals::new(0.0, 1000.0, 6),
-            energy_gain: Intervals::new(-100.0, 200.0, 6),
+            metal_stock: IntervalSpec::new(0.0, 1000.0, 6),
+            metal_gain: IntervalSpec::new(-10.0, 20.0, 6),
+            energy_stock: IntervalSpec::new(0.0, 1000.0, 6),
+            energy_gain: IntervalSpec::new(-100.0, 200.0, 6),
         }
     }
 }
@@ -235,7 +235,7 @@ impl EconomyStateSpec {
         ["metal_stock", "metal_gain", "energy_stock", "energy_gain"]
     }
 
-    pub fn spec(&self, k: usize) -> &Intervals {
+    pub fn spec(&self, k: usize) -> &IntervalSpec {
         match k {
             0 => &self.metal_stock,
             1 => &self.metal_gain,
@@ -250,11 +250,11 @@ impl EconomyStateSpec {
 #[serde(default, deny_unknown_fields)]
 pub struct RewardSpec {
     /// Gain mapped onto [0, 100] (the worse of metal and energy counts).
-    pub metal_gain: Intervals,
-    pub energy_gain: Intervals,
+    pub metal_gain: IntervalSpec,
+    pub energy_gain: IntervalSpec,
     /// Stock mapped onto [0, 100] (the lower of metal and energy counts).
-    pub metal_stock: Intervals,
-    pub energy_stock: Intervals,
+    pub metal_stock: IntervalSpec,
+    pub energy_stock: IntervalSpec,
     /// Game seconds per time step of the time penalty (−1 × time factor per step) and of discounting.
     pub time_step: f64,
 }
@@ -264,10 +264,10 @@ impl Default for RewardSpec {
     /// of a full store of 1000.
     fn default() -> Self {
         RewardSpec {
-            metal_gain: Intervals::new(-10.0, 20.0, 1),
-            energy_gain: Intervals::new(-100.0, 200.0, 1),
-            metal_stock: Intervals::new(0.0, 1000.0, 1),
-            energy_stock: Intervals::new(0.0, 1000.0, 1),
+            metal_gain: IntervalSpec::new(-10.0, 20.0, 1),
+            energy_gain: IntervalSpec::new(-100.0, 200.0, 1),
+            metal_stock: IntervalSpec::new(0.0, 1000.0, 1),
+            energy_stock: IntervalSpec::new(0.0, 1000.0, 1),
             time_step: 1.0,
         }
     }
@@ -552,15 +552,15 @@ impl Scenario {
     }
 
     /// The construction activity of one builder building `b`.
-    pub fn construction(&self, b: Build) -> Activity {
+    pub fn construction(&self, b: Build) -> EconomyActivity {
         let spec = self.building(b);
-        Activity::construction(spec.cost(), spec.build_time, self.builder_worker_time)
+        EconomyActivity::construction(spec.cost(), spec.build_time, self.builder_worker_time)
     }
 
     /// What a finished lab's production draws (per lab).
-    pub fn lab_production(&self) -> Activity {
+    pub fn lab_production(&self) -> EconomyActivity {
         let u = &self.attack_unit;
-        Activity::production(
+        EconomyActivity::production(
             Res::new(u.metal_cost, u.energy_cost),
             u.build_time,
             self.lab.worker_time,
@@ -590,7 +590,7 @@ mod tests {
 
     #[test]
     fn intervals_cover_everything() {
-        let iv = Intervals::new(-10.0, 10.0, 4);
+        let iv = IntervalSpec::new(-10.0, 10.0, 4);
         assert_eq!(iv.index(-100.0), 0);
         assert_eq!(iv.index(-10.0), 0);
         assert_eq!(iv.index(-4.9), 1);

@@ -2,7 +2,9 @@
 //! times from damage, reload and health, line of sight, refused orders, game end, determinism.
 
 use braiin_ai::game::{Event, Game, GameError, Order, Pos, UnitDefId, UnitId};
-use braiin_sim::world::{play, Player, PlayerKind, Seat, World, WorldConfig, FRAMES_PER_SECOND};
+use braiin_sim::world::{
+    play, Player, PlayerKind, Seat, Simulation, WorldConfig, FRAMES_PER_SECOND,
+};
 use std::cell::RefCell;
 use std::rc::Rc;
 
@@ -28,15 +30,15 @@ fn recorded() -> (Log, Seat) {
 }
 
 /// A duel between two recorders.
-fn recorded_world() -> (World, Log, Log) {
+fn recorded_world() -> (Simulation, Log, Log) {
     let (a, pa) = recorded();
     let (b, pb) = recorded();
-    let world = World::new(WorldConfig::duel(1, pa, pb)).expect("valid config");
+    let world = Simulation::new(WorldConfig::duel(1, pa, pb)).expect("valid config");
     (world, a, b)
 }
 
 /// `d` elmos from `p` towards the map's centre (stays on the map from any start position).
-fn toward_centre(world: &World, p: Pos, d: f32) -> Pos {
+fn toward_centre(world: &Simulation, p: Pos, d: f32) -> Pos {
     let (cx, cz) = (world.map().width / 2.0, world.map().height / 2.0);
     let len = ((cx - p.x).powi(2) + (cz - p.z).powi(2)).sqrt();
     Pos::new(p.x + (cx - p.x) / len * d, p.y, p.z + (cz - p.z) / len * d)
@@ -47,7 +49,7 @@ fn shifted(p: Pos, dx: f32, dz: f32) -> Pos {
 }
 
 /// Places a finished building of `team` on a free site near its start.
-fn place_near_start(world: &mut World, team: i32, name: &str) -> UnitId {
+fn place_near_start(world: &mut Simulation, team: i32, name: &str) -> UnitId {
     let def = def(world, name);
     let start = world.map().start_positions[team as usize];
     let site = world
@@ -57,7 +59,7 @@ fn place_near_start(world: &mut World, team: i32, name: &str) -> UnitId {
     world.place_unit(team, def, site).expect(name)
 }
 
-fn def(world: &World, name: &str) -> UnitDefId {
+fn def(world: &Simulation, name: &str) -> UnitDefId {
     world.unit_types().by_name(name).expect(name).def.id
 }
 
@@ -511,7 +513,7 @@ fn the_idle_opponent_builds_and_loses_nothing_against_the_scripted_base() {
 #[test]
 fn the_same_seed_gives_the_same_game() {
     let run = |seed| {
-        let mut world = World::new(
+        let mut world = Simulation::new(
             WorldConfig::duel(seed, PlayerKind::Attacker, PlayerKind::Scripted).minutes(6.0),
         )
         .unwrap();
@@ -539,7 +541,7 @@ fn construction_slows_to_what_the_team_can_pay() {
     let mut config = WorldConfig::duel(1, pa, PlayerKind::Idle);
     // No metal in stock: the extractor (53 M) is paid from the commander's 1.5 M/s alone.
     config.start = braiin_sim::economy::Res::new(0.0, 1000.0);
-    let mut world = World::new(config).unwrap();
+    let mut world = Simulation::new(config).unwrap();
     world.step();
     let commander = world.commander(0).unwrap();
     let mex = def(&world, "mex");

@@ -4,7 +4,7 @@
 use braiin_ai::ai::attack::{
     attack_reward, choose_target, cluster_buildings, damage_ratio, AttackDecision, AttackGroup,
     AttackLearner, AttackRecord, AttackSituation, AttackStateConfig, AttackStateSpace,
-    BuildingGroup, Target,
+    AttackTarget, BuildingGroup,
 };
 use braiin_ai::ai::threat::{Side, ThreatConfig, ThreatLevel, ThreatMap, ThreatWeapon};
 use braiin_ai::game::Pos;
@@ -16,8 +16,8 @@ fn at(x: f32, z: f32) -> Pos {
     Pos::new(x, 0.0, z)
 }
 
-fn t(id: i32, x: f32, z: f32) -> Target {
-    Target { id, pos: at(x, z) }
+fn t(id: i32, x: f32, z: f32) -> AttackTarget {
+    AttackTarget { id, pos: at(x, z) }
 }
 
 fn close(a: f64, b: f64) -> bool {

@@ -7,7 +7,7 @@ use braiin_experiments::ch4::{
 };
 use braiin_experiments::run_rng;
 use braiin_learn::{Learner, QTable};
-use braiin_sim::economy::{Activity, Economy, Res};
+use braiin_sim::economy::{Economy, EconomyActivity, Res};
 use braiin_sim::scenario::Scenario;
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 
@@ -69,13 +69,21 @@ fn economy_jump(c: &mut Criterion) {
         Res::new(1000.0, 1000.0),
         Res::new(1.5, 25.0),
     );
-    e.add_activity(Activity::construction(
+    e.add_activity(EconomyActivity::construction(
         Res::new(650.0, 1200.0),
         6500.0,
         80.0,
     ));
-    e.add_activity(Activity::construction(Res::new(53.0, 560.0), 1800.0, 80.0));
-    e.add_activity(Activity::upkeep(Res::new(0.0, 3.0), Res::new(2.0, 0.0), 4));
+    e.add_activity(EconomyActivity::construction(
+        Res::new(53.0, 560.0),
+        1800.0,
+        80.0,
+    ));
+    e.add_activity(EconomyActivity::upkeep(
+        Res::new(0.0, 3.0),
+        Res::new(2.0, 0.0),
+        4,
+    ));
     c.bench_function("economy: jump to the next event", |b| {
         b.iter_batched(
             || e.clone(),

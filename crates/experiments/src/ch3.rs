@@ -205,7 +205,7 @@ pub fn count_state(enc: &ProductEncoder, built: [u32; 3], goal: usize) -> usize 
 
 /// What one run produced.
 #[derive(Clone, Debug, PartialEq)]
-pub struct RunResult {
+pub struct Ch3Run {
     /// Build time of each learning episode (infinite when cut off).
     pub episode_time: Vec<f64>,
     /// Build time of the greedy policy after each episode (infinite when it never finishes).
@@ -225,7 +225,7 @@ pub fn run_one(
     alg: Algorithm,
     episodes: usize,
     rng: &mut impl Rng,
-) -> Result<RunResult> {
+) -> Result<Ch3Run> {
     run_one_with(scenario, params, alg, episodes, true, rng)
 }
 
@@ -237,7 +237,7 @@ pub fn run_one_with(
     episodes: usize,
     eval_greedy: bool,
     rng: &mut impl Rng,
-) -> Result<RunResult> {
+) -> Result<Ch3Run> {
     let enc = encoder(scenario)?;
     let table = QTable::new(enc.state_count(), Build::ALL.len(), 0.0)?;
     let mut learner = Learner::new(table, params.hyperparameters(alg))?;
@@ -246,7 +246,7 @@ pub fn run_one_with(
     let mut out: Vec<Finished> = Vec::with_capacity(4);
     let step = scenario.reward.time_step;
     let goal = scenario.goal_labs;
-    let mut res = RunResult {
+    let mut res = Ch3Run {
         episode_time: Vec::with_capacity(episodes),
         greedy_time: Vec::with_capacity(episodes),
         decisions: 0,
@@ -400,7 +400,7 @@ pub fn run_all(
     episodes: usize,
     threads: usize,
     bar: Option<&indicatif::ProgressBar>,
-) -> Result<Vec<(Algorithm, u64, RunResult)>> {
+) -> Result<Vec<(Algorithm, u64, Ch3Run)>> {
     let jobs: Vec<(Algorithm, u64)> = algorithms
         .iter()
         .flat_map(|&a| seeds.clone().map(move |s| (a, s)))
@@ -463,14 +463,14 @@ fn summarise(
     scenario: &Scenario,
     args: &Ch3Args,
     opt: &Optimum,
-    runs: &[(Algorithm, u64, RunResult)],
+    runs: &[(Algorithm, u64, Ch3Run)],
 ) -> Ch3Summary {
     let _ = scenario;
     let algorithms = args
         .algorithms
         .iter()
         .map(|&alg| {
-            let mine: Vec<&RunResult> = runs.iter().filter(|r| r.0 == alg).map(|r| &r.2).collect();
+            let mine: Vec<&Ch3Run> = runs.iter().filter(|r| r.0 == alg).map(|r| &r.2).collect();
             let conv: Vec<(Option<usize>, Option<usize>)> = mine
                 .iter()
                 .map(|r| convergence(&r.greedy_time, opt.time))
@@ -513,7 +513,7 @@ fn summarise(
 fn write_outputs(
     args: &Ch3Args,
     opt: &Optimum,
-    runs: &[(Algorithm, u64, RunResult)],
+    runs: &[(Algorithm, u64, Ch3Run)],
     summary: &Ch3Summary,
 ) -> Result<()> {
     // Curves: per algorithm the mean over seeds of the episode reward (−build time), smoothed.

@@ -180,7 +180,8 @@ pub struct EconomyModel {
 impl EconomyModel {
     pub fn new(scenario: &Scenario, approach: ApproachName, builders: usize) -> Result<Self> {
         let st = &scenario.state;
-        let iv = |i: &braiin_sim::scenario::Intervals| Intervals::new(i.low, i.high, i.intervals);
+        let iv =
+            |i: &braiin_sim::scenario::IntervalSpec| Intervals::new(i.low, i.high, i.intervals);
         let intervals = [
             iv(&st.metal_stock)?,
             iv(&st.metal_gain)?,
@@ -260,7 +261,7 @@ pub struct ActionSpan {
 
 /// What an episode gave.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct Outcome {
+pub struct EpisodeOutcome {
     /// Team reward (see the module docs).
     pub reward: f64,
     /// Game seconds until the goal-th lab.
@@ -305,7 +306,7 @@ impl<'s> Episode<'s> {
         rng: &mut R,
         learn: bool,
         record: bool,
-    ) -> Result<Outcome> {
+    ) -> Result<EpisodeOutcome> {
         let n = self.agents.len();
         self.sim.reset();
         for a in &mut self.agents {
@@ -314,7 +315,7 @@ impl<'s> Episode<'s> {
         self.waiting.iter_mut().for_each(|w| *w = None);
         let step = rules.time_step;
         self.time_step = step;
-        let mut out = Outcome::default();
+        let mut out = EpisodeOutcome::default();
         let mut lab_rewards = 0.0;
         let mut lab_in_task = false;
         // Everyone decides at the start, in builder order.
@@ -456,7 +457,7 @@ impl<'s> Episode<'s> {
         rng: &mut R,
         learn: bool,
         complete: bool,
-        out: &mut Outcome,
+        out: &mut EpisodeOutcome,
     ) -> Result<()> {
         let (stock, gain) = self.sim.stock_and_gain();
         let s = model.state(&self.sim, b, stock, gain);
@@ -550,7 +551,7 @@ pub struct Ch4Args {
 }
 
 /// One run's curve and final table.
-pub struct RunResult {
+pub struct Ch4Run {
     pub rewards: Vec<f64>,
     pub goal_times: Vec<f64>,
     pub decisions: u64,
@@ -565,7 +566,7 @@ pub fn run_setting(
     episodes: usize,
     rng: &mut impl Rng,
     mut on_episode: impl FnMut(usize),
-) -> Result<RunResult> {
+) -> Result<Ch4Run> {
     let scenario = Scenario {
         builders: setting.builders,
         ..base.clone()
@@ -592,7 +593,7 @@ pub fn run_setting(
         goal_times.push(o.goal_time);
         on_episode(i);
     }
-    Ok(RunResult {
+    Ok(Ch4Run {
         rewards,
         goal_times,
         decisions,
@@ -729,7 +730,7 @@ pub fn run(args: &Ch4Args) -> Result<()> {
         .flat_map(|(i, _)| (0..args.seeds).map(move |k| (i, k)))
         .collect();
     let bar = progress(runnable.len() as u64 * args.episodes as u64, "ch4");
-    let results: Vec<((usize, u64), RunResult)> = with_threads(args.threads, || {
+    let results: Vec<((usize, u64), Ch4Run)> = with_threads(args.threads, || {
         runnable
             .par_iter()
             .map(|&(i, k)| {
@@ -754,7 +755,7 @@ pub fn run(args: &Ch4Args) -> Result<()> {
     let mut summaries = Vec::new();
     let mut curves: Vec<Option<Vec<f64>>> = vec![None; settings.len()];
     for (i, s) in settings.iter().enumerate() {
-        let mine: Vec<&RunResult> = results
+        let mine: Vec<&Ch4Run> = results
             .iter()
             .filter(|r| r.0 .0 == i)
             .map(|r| &r.1)

@@ -7,7 +7,7 @@
 //! greedy episode, each builder's actions over time) and `summary.json`.
 
 use crate::ch4::{
-    ApproachName, BuildModel, EconomyModel, Episode, EpisodeRules, Outcome, Termination,
+    ApproachName, BuildModel, EconomyModel, Episode, EpisodeOutcome, EpisodeRules, Termination,
 };
 use crate::report::plot::{line_chart, Chart, Series};
 use crate::{progress, smooth, thin, write_csv};
@@ -380,7 +380,7 @@ pub fn greedy_episode(
     scenario: &Scenario,
     builders: Option<usize>,
     termination: Termination,
-) -> Result<(Outcome, usize)> {
+) -> Result<(EpisodeOutcome, usize)> {
     let (model, default_builders) = TableModel::from_description(&saved.encoder, scenario)?;
     let n = builders.unwrap_or(default_builders);
     let scenario = Scenario {

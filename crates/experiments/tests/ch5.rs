@@ -5,7 +5,9 @@ use braiin_ai::ai::threat::ThreatLevel;
 use braiin_ai::game::Pos;
 use braiin_experiments::ch5::{experiment, Ch5Args};
 use braiin_sim::battle::fight::{run_attack, BattleConfig};
-use braiin_sim::battle::layout::{figure_5_7, figure_5_8, random_layout, Layout, Role, Team};
+use braiin_sim::battle::layout::{
+    figure_5_7, figure_5_8, random_layout, BattleRole, BattleSide, Layout,
+};
 use braiin_sim::battle::units::raider;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -17,7 +19,12 @@ fn at(x: f32, z: f32) -> Pos {
 #[test]
 fn a_lone_raider_walks_up_and_shoots_an_unguarded_building_down() {
     let mut l = Layout::new("test", 4096.0, 4096.0, at(100.0, 100.0));
-    l.add(Team::Us, raider(), at(1000.0, 1000.0), Role::Attacker);
+    l.add(
+        BattleSide::Us,
+        raider(),
+        at(1000.0, 1000.0),
+        BattleRole::Attacker,
+    );
     l.add_buildings("target", at(1840.0, 1000.0), 1);
     let group = &l.candidate_groups()[0];
     let mut rng = ChaCha8Rng::seed_from_u64(1);
@@ -38,7 +45,12 @@ fn a_lone_raider_walks_up_and_shoots_an_unguarded_building_down() {
 #[test]
 fn a_tower_kills_a_raider_with_four_shots_a_reload_apart() {
     let mut l = Layout::new("test", 4096.0, 4096.0, at(100.0, 100.0));
-    l.add(Team::Us, raider(), at(1000.0, 2000.0), Role::Attacker);
+    l.add(
+        BattleSide::Us,
+        raider(),
+        at(1000.0, 2000.0),
+        BattleRole::Attacker,
+    );
     l.add_buildings("target", at(2100.0, 2000.0), 1);
     l.add_towers(at(2000.0, 2000.0), 1);
     let group = &l.candidate_groups()[0];

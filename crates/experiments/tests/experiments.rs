@@ -9,7 +9,7 @@ use braiin_experiments::optimum::{optimal_build, sequence_time};
 use braiin_experiments::run_rng;
 use braiin_learn::{Hyperparameters, Learner, QTable, UpdateRule};
 use braiin_sim::base::BaseSim;
-use braiin_sim::economy::{Activity, Economy, Res};
+use braiin_sim::economy::{Economy, EconomyActivity, Res};
 use braiin_sim::scenario::{Build, Scenario};
 
 #[test]
@@ -21,7 +21,7 @@ fn economy_numbers_by_hand() {
         Res::new(1000.0, 5000.0),
         Res::new(2.0, 1000.0),
     );
-    let lab = || Activity::construction(Res::new(650.0, 1200.0), 6500.0, 80.0);
+    let lab = || EconomyActivity::construction(Res::new(650.0, 1200.0), 6500.0, 80.0);
     e.add_activity(lab());
     e.add_activity(lab());
     let f = e.flows();

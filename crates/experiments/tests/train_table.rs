@@ -4,7 +4,7 @@ use braiin_ai::ai::builders::BuilderModel;
 use braiin_ai::ai::store;
 use braiin_ai::ai::Ai;
 use braiin_experiments::train::{train, TrainArgs};
-use braiin_sim::world::{PlayerKind, Seat, World, WorldConfig};
+use braiin_sim::world::{PlayerKind, Seat, Simulation, WorldConfig};
 
 #[test]
 fn the_ai_starts_from_the_table_braiin_train_writes() {
@@ -29,7 +29,7 @@ fn the_ai_starts_from_the_table_braiin_train_writes() {
     let player = Seat::new(Box::new(Ai::new()))
         .with_data_dir(&data_dir)
         .with_option("pretrained", &pretrained);
-    let mut world = World::new(WorldConfig::duel(1, player, PlayerKind::Idle)).unwrap();
+    let mut world = Simulation::new(WorldConfig::duel(1, player, PlayerKind::Idle)).unwrap();
     let game = world.view(0);
     let (table, _games) = store::load_table(&game, &BuilderModel::standard());
     assert_eq!(table.values(), written.table.values());

@@ -7,7 +7,7 @@
 //! can close into sight range within a long step. Units at and near our base stand still and hold
 //! fire: they only shape the start-location state variable.
 
-use super::layout::{Layout, Role, Team};
+use super::layout::{BattleRole, BattleSide, Layout};
 use braiin_ai::ai::attack::{attack_reward, damage_ratio, BuildingGroup};
 use braiin_ai::game::{Pos, UnitId};
 use rand::Rng;
@@ -56,8 +56,8 @@ pub struct AttackOutcome {
 
 /// A unit during the fight.
 struct Fighter<'a> {
-    team: Team,
-    role: &'a Role,
+    team: BattleSide,
+    role: &'a BattleRole,
     pos: Pos,
     health: f32,
     /// Seconds until the weapon can fire again.
@@ -181,11 +181,11 @@ pub fn run_attack<R: Rng + ?Sized>(
                 is_patrol: false,
             };
             match &u.role {
-                Role::Attacker => {
+                BattleRole::Attacker => {
                     f.offset = (u.pos.x - group_pos.x, u.pos.z - group_pos.z);
                     f.waypoints = path.clone();
                 }
-                Role::Patrol { route } if !route.is_empty() => {
+                BattleRole::Patrol { route } if !route.is_empty() => {
                     let phase = match phases.iter().find(|(r, _)| *r == route) {
                         Some(&(_, s)) => s,
                         None => {
@@ -209,7 +209,7 @@ pub fn run_attack<R: Rng + ?Sized>(
         .collect();
 
     let attackers: Vec<usize> = (0..fighters.len())
-        .filter(|&i| matches!(fighters[i].role, Role::Attacker))
+        .filter(|&i| matches!(fighters[i].role, BattleRole::Attacker))
         .collect();
     let health_at_start: f32 = attackers.iter().map(|&i| fighters[i].health).sum();
     let max_speed = fighters.iter().map(|f| f.speed).fold(0.0, f32::max);
@@ -254,7 +254,7 @@ pub fn run_attack<R: Rng + ?Sized>(
             aims[i] = aim;
             let f = &fighters[i];
             goals[i] = match (f.role, aim) {
-                (Role::Guard { home, leash }, Some(e)) => {
+                (BattleRole::Guard { home, leash }, Some(e)) => {
                     // Chase, but stay on the leash.
                     let want = fighters[e].pos;
                     if home.distance_2d(want) <= *leash + f.range {
@@ -263,13 +263,13 @@ pub fn run_attack<R: Rng + ?Sized>(
                         Some((*home, 0.0))
                     }
                 }
-                (Role::Guard { home, .. }, None) => Some((*home, 0.0)),
+                (BattleRole::Guard { home, .. }, None) => Some((*home, 0.0)),
                 (_, Some(e)) => Some((fighters[e].pos, f.range * 0.9)),
-                (Role::Attacker, None) => f
+                (BattleRole::Attacker, None) => f
                     .waypoints
                     .get(f.next)
                     .map(|w| (Pos::new(w.x + f.offset.0, 0.0, w.z + f.offset.1), 0.0)),
-                (Role::Patrol { .. }, None) => f
+                (BattleRole::Patrol { .. }, None) => f
                     .waypoints
                     .get(f.next)
                     .map(|w| (Pos::new(w.x + f.offset.0, 0.0, w.z + f.offset.1), 0.0)),
@@ -283,7 +283,7 @@ pub fn run_attack<R: Rng + ?Sized>(
                 continue;
             };
             let f = &mut fighters[i];
-            let speed = if matches!(f.role, Role::Attacker) && aims[i].is_none() {
+            let speed = if matches!(f.role, BattleRole::Attacker) && aims[i].is_none() {
                 group_speed.min(f.speed)
             } else {
                 f.speed
@@ -299,8 +299,8 @@ pub fn run_attack<R: Rng + ?Sized>(
             f.pos = pos;
             if arrived && aims[i].is_none() && !f.waypoints.is_empty() {
                 match f.role {
-                    Role::Attacker => f.next = (f.next + 1).min(f.waypoints.len() - 1),
-                    Role::Patrol { .. } => f.next = (f.next + 1) % f.waypoints.len(),
+                    BattleRole::Attacker => f.next = (f.next + 1).min(f.waypoints.len() - 1),
+                    BattleRole::Patrol { .. } => f.next = (f.next + 1) % f.waypoints.len(),
                     _ => {}
                 }
             }
@@ -310,7 +310,7 @@ pub fn run_attack<R: Rng + ?Sized>(
         damage.iter_mut().for_each(|d| *d = 0.0);
         for i in 0..fighters.len() {
             let f = &fighters[i];
-            let passive = matches!(f.role, Role::Defender | Role::Besieger);
+            let passive = matches!(f.role, BattleRole::Defender | BattleRole::Besieger);
             if !f.alive() || !f.armed() || passive {
                 continue;
             }
@@ -381,8 +381,8 @@ fn near_anyone(fighters: &[Fighter], attackers: &[usize], closing: f32) -> bool 
             let f = &fighters[a];
             fighters
                 .iter()
-                .filter(|e| e.team == Team::Them && e.alive() && (e.armed() || e.is_target))
-                .filter(|e| !matches!(e.role, Role::Besieger))
+                .filter(|e| e.team == BattleSide::Them && e.alive() && (e.armed() || e.is_target))
+                .filter(|e| !matches!(e.role, BattleRole::Besieger))
                 .any(|e| {
                     let reach = f.sight.max(e.sight).max(e.range).max(f.range);
                     f.pos.distance_2d(e.pos) <= reach + closing
@@ -405,10 +405,10 @@ fn pick_target(fighters: &[Fighter], i: usize) -> Option<usize> {
             .map(|(k, _)| k)
     };
     match f.role {
-        Role::Attacker => nearest(&|e| e.armed()).or_else(|| nearest(&|e| e.is_target)),
+        BattleRole::Attacker => nearest(&|e| e.armed()).or_else(|| nearest(&|e| e.is_target)),
         // Base units only shape the start-location feature; no fight at the base is simulated.
-        Role::Building { .. } | Role::Defender | Role::Besieger => None,
-        Role::Guard { .. } | Role::Patrol { .. } => nearest(&|_| true),
+        BattleRole::Building { .. } | BattleRole::Defender | BattleRole::Besieger => None,
+        BattleRole::Guard { .. } | BattleRole::Patrol { .. } => nearest(&|_| true),
     }
 }
 
@@ -416,7 +416,7 @@ fn pick_target(fighters: &[Fighter], i: usize) -> Option<usize> {
 /// their targets).
 fn in_range(fighters: &[Fighter], i: usize) -> Option<usize> {
     let f = &fighters[i];
-    let attacker = matches!(f.role, Role::Attacker);
+    let attacker = matches!(f.role, BattleRole::Attacker);
     fighters
         .iter()
         .enumerate()

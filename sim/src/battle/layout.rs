@@ -3,7 +3,7 @@
 //! the thesis' two test scenarios.
 
 use super::units::{assault, extractor, raider, tower, Kind};
-use braiin_ai::ai::attack::{cluster_buildings, AttackGroup, BuildingGroup, Target};
+use braiin_ai::ai::attack::{cluster_buildings, AttackGroup, AttackTarget, BuildingGroup};
 use braiin_ai::ai::threat::{Side, ThreatConfig, ThreatMap};
 use braiin_ai::game::{Pos, UnitId};
 use rand::Rng;
@@ -17,14 +17,14 @@ pub const THREAT_CELL: f32 = 256.0;
 
 /// Which side a unit fights for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Team {
+pub enum BattleSide {
     Us,
     Them,
 }
 
 /// What a unit does in a fight.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub enum Role {
+pub enum BattleRole {
     /// Ours: the attack group.
     Attacker,
     /// Ours: stays at the base.
@@ -43,16 +43,16 @@ pub enum Role {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Placed {
     pub id: UnitId,
-    pub team: Team,
+    pub team: BattleSide,
     pub kind: Kind,
     pub pos: Pos,
-    pub role: Role,
+    pub role: BattleRole,
 }
 
 impl Placed {
     /// Known to our threat map: everything but patrols.
     pub fn is_known(&self) -> bool {
-        !matches!(self.role, Role::Patrol { .. })
+        !matches!(self.role, BattleRole::Patrol { .. })
     }
 }
 
@@ -84,7 +84,7 @@ impl Layout {
     }
 
     /// Add one unit (positions are clamped to the map); ids count from 1.
-    pub fn add(&mut self, team: Team, kind: Kind, pos: Pos, role: Role) {
+    pub fn add(&mut self, team: BattleSide, kind: Kind, pos: Pos, role: BattleRole) {
         let pos = Pos::new(
             pos.x.clamp(0.0, self.width),
             0.0,
@@ -112,7 +112,12 @@ impl Layout {
                 let r = 60.0 + 15.0 * count as f32;
                 Pos::new(centre.x + r * a.cos(), 0.0, centre.z + r * a.sin())
             };
-            self.add(Team::Them, extractor(), pos, Role::Building { group });
+            self.add(
+                BattleSide::Them,
+                extractor(),
+                pos,
+                BattleRole::Building { group },
+            );
         }
     }
 
@@ -122,10 +127,10 @@ impl Layout {
             let a = k as f32 / count.max(1) as f32 * std::f32::consts::TAU + 0.4;
             let pos = Pos::new(centre.x + 110.0 * a.cos(), 0.0, centre.z + 110.0 * a.sin());
             self.add(
-                Team::Them,
+                BattleSide::Them,
                 tower(),
                 pos,
-                Role::Guard {
+                BattleRole::Guard {
                     home: pos,
                     leash: 0.0,
                 },
@@ -134,13 +139,13 @@ impl Layout {
     }
 
     /// A squad in a tight spiral around `centre`, all with `role` (guards get their own homes).
-    pub fn add_squad(&mut self, team: Team, kinds: &[Kind], centre: Pos, role: &Role) {
+    pub fn add_squad(&mut self, team: BattleSide, kinds: &[Kind], centre: Pos, role: &BattleRole) {
         for (k, kind) in kinds.iter().enumerate() {
             let a = k as f32 * 2.4;
             let r = 40.0 * (k as f32).sqrt();
             let pos = Pos::new(centre.x + r * a.cos(), 0.0, centre.z + r * a.sin());
             let role = match role {
-                Role::Guard { leash, .. } => Role::Guard {
+                BattleRole::Guard { leash, .. } => BattleRole::Guard {
                     home: pos,
                     leash: *leash,
                 },
@@ -152,7 +157,7 @@ impl Layout {
 
     /// Our attack group's units.
     pub fn attackers(&self) -> impl Iterator<Item = &Placed> {
-        self.units.iter().filter(|u| u.role == Role::Attacker)
+        self.units.iter().filter(|u| u.role == BattleRole::Attacker)
     }
 
     /// The attack group as the decisions see it: ids, centre and the slowest member's speed.
@@ -176,11 +181,11 @@ impl Layout {
 
     /// The enemy resource buildings, grouped by proximity as the AI groups them.
     pub fn candidate_groups(&self) -> Vec<BuildingGroup> {
-        let buildings: Vec<Target> = self
+        let buildings: Vec<AttackTarget> = self
             .units
             .iter()
-            .filter(|u| matches!(u.role, Role::Building { .. }))
-            .map(|u| Target {
+            .filter(|u| matches!(u.role, BattleRole::Building { .. }))
+            .map(|u| AttackTarget {
                 id: u.id,
                 pos: u.pos,
             })
@@ -195,7 +200,7 @@ impl Layout {
             .iter()
             .find(|u| Some(u.id) == first)
             .and_then(|u| match u.role {
-                Role::Building { group } => self.group_names.get(group).cloned(),
+                BattleRole::Building { group } => self.group_names.get(group).cloned(),
                 _ => None,
             })
             .unwrap_or_default()
@@ -209,8 +214,8 @@ impl Layout {
             .expect("layouts have positive sizes");
         for u in self.units.iter().filter(|u| u.is_known()) {
             let side = match u.team {
-                Team::Us => Side::Own,
-                Team::Them => Side::Enemy,
+                BattleSide::Us => Side::Own,
+                BattleSide::Them => Side::Enemy,
             };
             map.set_unit(u.id, side, u.pos, &u.kind.threat_weapons())
                 .expect("layout positions and weapons are finite");
@@ -236,7 +241,7 @@ fn at(x: f32, z: f32) -> Pos {
 /// Six raiders around `centre`.
 fn raider_group(layout: &mut Layout, centre: Pos) {
     let kinds = vec![raider(); 6];
-    layout.add_squad(Team::Us, &kinds, centre, &Role::Attacker);
+    layout.add_squad(BattleSide::Us, &kinds, centre, &BattleRole::Attacker);
 }
 
 /// One patrol of three raiders walking a loop through the map's middle band.
@@ -249,10 +254,10 @@ fn standard_patrol(layout: &mut Layout) {
     ];
     let kinds = vec![raider(); 3];
     layout.add_squad(
-        Team::Them,
+        BattleSide::Them,
         &kinds,
         route[0],
-        &Role::Patrol {
+        &BattleRole::Patrol {
             route: route.clone(),
         },
     );
@@ -320,13 +325,13 @@ pub fn random_layout<R: Rng + ?Sized>(rng: &mut R) -> Layout {
             k
         }
     };
-    l.add_squad(Team::Us, &kinds, group_at, &Role::Attacker);
+    l.add_squad(BattleSide::Us, &kinds, group_at, &BattleRole::Attacker);
 
     if rng.random_bool(0.5) {
         let towers = rng.random_range(1..=2);
         for k in 0..towers {
             let pos = at(start.x + 150.0 * k as f32, start.z);
-            l.add(Team::Us, tower(), pos, Role::Defender);
+            l.add(BattleSide::Us, tower(), pos, BattleRole::Defender);
         }
     }
     if rng.random_bool(0.2) {
@@ -335,7 +340,7 @@ pub fn random_layout<R: Rng + ?Sized>(rng: &mut R) -> Layout {
             start.x + rng.random_range(-200.0..200.0),
             start.z + rng.random_range(-200.0..200.0),
         );
-        l.add_squad(Team::Them, &kinds, near, &Role::Besieger);
+        l.add_squad(BattleSide::Them, &kinds, near, &BattleRole::Besieger);
     }
 
     let groups = rng.random_range(2..=5);
@@ -368,11 +373,11 @@ pub fn random_layout<R: Rng + ?Sized>(rng: &mut R) -> Layout {
                 } else {
                     vec![assault(); rng.random_range(1..=3)]
                 };
-                let role = Role::Guard {
+                let role = BattleRole::Guard {
                     home: c,
                     leash: 600.0,
                 };
-                l.add_squad(Team::Them, &kinds, at(c.x + 150.0, c.z), &role);
+                l.add_squad(BattleSide::Them, &kinds, at(c.x + 150.0, c.z), &role);
             }
         }
     }
@@ -388,10 +393,10 @@ pub fn random_layout<R: Rng + ?Sized>(rng: &mut R) -> Layout {
             .collect();
         let kinds = vec![raider(); rng.random_range(2..=4)];
         l.add_squad(
-            Team::Them,
+            BattleSide::Them,
             &kinds,
             route[0],
-            &Role::Patrol {
+            &BattleRole::Patrol {
                 route: route.clone(),
             },
         );

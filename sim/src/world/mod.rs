@@ -1,7 +1,7 @@
 //! The frame-stepped world: a small Spring that runs whole AIs through the
 //! [`Game`](braiin_ai::game::Game) interface.
 //!
-//! A [`World`] holds a map, the unit types, each team's economy (the shared model of
+//! A [`Simulation`] holds a map, the unit types, each team's economy (the shared model of
 //! [`crate::economy`]) and units, and one [`Player`] per team. Every frame (30 per game second)
 //! it applies the orders given during the previous frame, moves units, builds (paid through the
 //! economy, slowed by shortage), fires weapons, removes the dead, updates each team's line of sight,
@@ -174,7 +174,7 @@ pub enum EndReason {
 
 /// One team's part of a [`SimSummary`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct TeamSummary {
+pub struct SimTeamSummary {
     pub team: i32,
     pub player: String,
     /// Units completed during the game by type name (the start commander not counted).
@@ -198,7 +198,7 @@ pub struct TeamSummary {
     pub commander_alive: bool,
 }
 
-impl TeamSummary {
+impl SimTeamSummary {
     /// How many units of the named type were built.
     pub fn built(&self, name: &str) -> u32 {
         self.units_built.get(name).copied().unwrap_or(0)
@@ -209,7 +209,7 @@ impl TeamSummary {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SimSummary {
     pub seed: u64,
-    pub teams: Vec<TeamSummary>,
+    pub teams: Vec<SimTeamSummary>,
     pub winner: Option<i32>,
     pub end: EndReason,
     pub frames: i32,
@@ -291,7 +291,7 @@ impl fmt::Display for SimSummary {
 }
 
 /// A game in progress.
-pub struct World {
+pub struct Simulation {
     state: State,
     players: Vec<Seat>,
     released: Vec<bool>,
@@ -303,7 +303,7 @@ pub struct World {
     wall: Duration,
 }
 
-impl World {
+impl Simulation {
     /// Sets up the map, the unit types and one commander per player on its start position.
     pub fn new(config: WorldConfig) -> Result<Self, WorldError> {
         let players = config.players.len();
@@ -328,7 +328,7 @@ impl World {
             team.events.clear();
         }
         let released = vec![false; config.players.len()];
-        Ok(World {
+        Ok(Simulation {
             state,
             players: config.players,
             released,
@@ -531,7 +531,7 @@ impl World {
                         *alive_by_kind.entry(name).or_insert(0u32) += 1;
                     }
                 }
-                TeamSummary {
+                SimTeamSummary {
                     team: t.id,
                     player: p.player.name(),
                     units_built: t.stats.built.clone(),
@@ -564,7 +564,7 @@ impl World {
 
 /// Plays a whole game and summarises it.
 pub fn try_play(config: WorldConfig) -> Result<SimSummary, WorldError> {
-    let mut world = World::new(config)?;
+    let mut world = Simulation::new(config)?;
     world.run();
     Ok(world.summary())
 }
@@ -572,7 +572,7 @@ pub fn try_play(config: WorldConfig) -> Result<SimSummary, WorldError> {
 /// [`try_play`] for configurations known to be valid ([`WorldConfig::duel`] and its builders).
 ///
 /// # Panics
-/// If the configuration is invalid (see [`World::new`]).
+/// If the configuration is invalid (see [`Simulation::new`]).
 pub fn play(config: WorldConfig) -> SimSummary {
     try_play(config).unwrap_or_else(|e| panic!("invalid world configuration: {e}"))
 }

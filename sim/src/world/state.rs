@@ -4,7 +4,7 @@
 use super::defs::{UnitTable, UnitType};
 use super::grid::{Entry, Grid};
 use super::map::{SimMap, STANDARD_EXTRACTION};
-use crate::economy::{Activity, ActivityId, Economy, Res};
+use crate::economy::{ActivityId, Economy, EconomyActivity, Res};
 use braiin_ai::game::{Event, GameError, Order, Pos, UnitDefId, UnitId, UnitInfo};
 use std::collections::{BTreeMap, VecDeque};
 
@@ -934,7 +934,7 @@ impl State {
                         Some(a)
                     }
                     (None, true) => {
-                        let mut act = Activity::construction(cost, build_time, work as f64);
+                        let mut act = EconomyActivity::construction(cost, build_time, work as f64);
                         act.progress = progress as f64;
                         Some(economy.add_activity(act))
                     }
@@ -1013,7 +1013,7 @@ impl State {
             ));
             let activity = if upkeep.metal > 0.0 || upkeep.energy > 0.0 {
                 // Output that needs upkeep runs at the speed the team can pay for.
-                Some(economy.add_activity(Activity::upkeep(upkeep, output, 1)))
+                Some(economy.add_activity(EconomyActivity::upkeep(upkeep, output, 1)))
             } else {
                 economy.add_income(output);
                 None

@@ -43,7 +43,7 @@ pub enum AttackError {
 
 /// An enemy building (or unit) the attack code may target: its id and where it is.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Target {
+pub struct AttackTarget {
     pub id: UnitId,
     pub pos: Pos,
 }
@@ -51,13 +51,13 @@ pub struct Target {
 /// Enemy resource buildings close enough together to be attacked in one go.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BuildingGroup {
-    pub members: Vec<Target>,
+    pub members: Vec<AttackTarget>,
     /// The mean position of the members.
     pub centre: Pos,
 }
 
 impl BuildingGroup {
-    pub fn new(members: Vec<Target>) -> Self {
+    pub fn new(members: Vec<AttackTarget>) -> Self {
         let n = members.len().max(1) as f32;
         let (x, z) = members
             .iter()
@@ -84,7 +84,7 @@ impl BuildingGroup {
 /// Groups buildings by proximity: two buildings within `link_distance` elmos of each other are in
 /// the same group, and so is everything linked through a chain of such neighbours. Groups come in
 /// the order of their first member in `buildings`, members in input order.
-pub fn cluster_buildings(buildings: &[Target], link_distance: f32) -> Vec<BuildingGroup> {
+pub fn cluster_buildings(buildings: &[AttackTarget], link_distance: f32) -> Vec<BuildingGroup> {
     let n = buildings.len();
     let mut parent: Vec<usize> = (0..n).collect();
     fn root(parent: &mut [usize], mut i: usize) -> usize {
@@ -104,7 +104,7 @@ pub fn cluster_buildings(buildings: &[Target], link_distance: f32) -> Vec<Buildi
         }
     }
     let mut order: Vec<usize> = Vec::new();
-    let mut members: Vec<Vec<Target>> = Vec::new();
+    let mut members: Vec<Vec<AttackTarget>> = Vec::new();
     for (i, building) in buildings.iter().enumerate() {
         let r = root(&mut parent, i);
         match order.iter().position(|&o| o == r) {
@@ -499,11 +499,11 @@ pub struct AttackSituation<'a> {
     /// Enemy resource buildings, grouped ([`cluster_buildings`]).
     pub resource_groups: &'a [BuildingGroup],
     /// Enemy unit-production buildings.
-    pub production: &'a [Target],
+    pub production: &'a [AttackTarget],
     /// The enemy commander, if known.
-    pub commander: Option<Target>,
+    pub commander: Option<AttackTarget>,
     /// Enemy armed units known.
-    pub army: &'a [Target],
+    pub army: &'a [AttackTarget],
 }
 
 /// The decision of the hierarchy.
@@ -511,9 +511,9 @@ pub struct AttackSituation<'a> {
 pub enum AttackDecision {
     /// Attack a group of resource buildings (the learned node).
     Resources(AttackChoice),
-    Commander(Target),
-    Production(Target),
-    Army(Target),
+    Commander(AttackTarget),
+    Production(AttackTarget),
+    Army(AttackTarget),
 }
 
 /// The attack hierarchy of section 5.5.1: resource buildings / enemy units / commander / unit
@@ -553,19 +553,20 @@ pub fn choose_target<R: Rng + ?Sized>(
     {
         return Ok(Some(AttackDecision::Resources(choice)));
     }
-    let nearest_not_inferior = |targets: &[Target]| -> Result<Option<Target>, ThreatError> {
-        let mut best: Option<(f32, Target)> = None;
-        for t in targets {
-            if level_at(t.pos)? == ThreatLevel::Inferior {
-                continue;
+    let nearest_not_inferior =
+        |targets: &[AttackTarget]| -> Result<Option<AttackTarget>, ThreatError> {
+            let mut best: Option<(f32, AttackTarget)> = None;
+            for t in targets {
+                if level_at(t.pos)? == ThreatLevel::Inferior {
+                    continue;
+                }
+                let d = group.pos.distance_2d(t.pos);
+                if best.map_or(true, |(bd, _)| d < bd) {
+                    best = Some((d, *t));
+                }
             }
-            let d = group.pos.distance_2d(t.pos);
-            if best.map_or(true, |(bd, _)| d < bd) {
-                best = Some((d, *t));
-            }
-        }
-        Ok(best.map(|(_, t)| t))
-    };
+            Ok(best.map(|(_, t)| t))
+        };
     if let Some(t) = nearest_not_inferior(situation.production)? {
         return Ok(Some(AttackDecision::Production(t)));
     }

@@ -11,7 +11,7 @@
 
 use super::attack::{
     choose_target, cluster_buildings, AttackDecision, AttackGroup, AttackLearner, AttackRecord,
-    AttackSituation, BuildingGroup, Target as AttackTarget,
+    AttackSituation, AttackTarget, BuildingGroup,
 };
 use super::catalog::Role;
 use super::military::{NearestValuable, Target, TargetSelector};

@@ -2,7 +2,7 @@
 //! time (Fig. 4.12-4.18): a row per builder, a block per action whose width is its duration, labelled
 //! S (solar), M (metal extractor) or L (lab); gaps are idle time. An HTML page with inline SVG.
 
-use crate::ch4::{Outcome, Termination};
+use crate::ch4::{EpisodeOutcome, Termination};
 use anyhow::{Context, Result};
 use braiin_learn::persist;
 use braiin_sim::scenario::{Build, Scenario};
@@ -69,7 +69,7 @@ fn color(b: Build) -> &'static str {
 }
 
 /// The SVG of an episode's actions.
-pub fn svg(outcome: &Outcome, builders: usize) -> String {
+pub fn svg(outcome: &EpisodeOutcome, builders: usize) -> String {
     let end = outcome
         .actions
         .iter()
@@ -174,7 +174,7 @@ fn nice_tick(end: f64) -> f64 {
 pub fn write_page(
     path: &Path,
     title: &str,
-    outcome: &Outcome,
+    outcome: &EpisodeOutcome,
     builders: usize,
     goal: usize,
 ) -> Result<()> {
@@ -220,7 +220,7 @@ mod tests {
 
     #[test]
     fn blocks_have_widths_of_their_durations() {
-        let o = Outcome {
+        let o = EpisodeOutcome {
             reward: 1.0,
             goal_time: 100.0,
             labs: 1,
