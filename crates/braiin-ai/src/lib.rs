@@ -9,6 +9,7 @@
 
 pub mod ai;
 pub mod game;
+pub mod log_lines;
 mod player;
 
 pub use player::Player;

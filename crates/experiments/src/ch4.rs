@@ -196,7 +196,7 @@ impl EconomyModel {
             .map(|(i, n)| i.variable(n))
             .collect();
         vars.push(concurrency.variable(format!("others ({})", approach.key())));
-        let encoder = ProductEncoder::new(crate::train::ch4_name(approach, builders), vars)?;
+        let encoder = ProductEncoder::new(ch4_name(approach, builders), vars)?;
         Ok(EconomyModel {
             scenario: scenario.clone(),
             intervals,
@@ -1026,9 +1026,31 @@ fn write_outputs(
     Ok(())
 }
 
+/// The description name `braiin experiment ch4` gives its tables.
+pub fn ch4_name(approach: ApproachName, builders: usize) -> String {
+    format!("ch4 economy x {} ({builders} builders)", approach.key())
+}
+
+pub fn parse_ch4_name(name: &str) -> Option<(ApproachName, usize)> {
+    let rest = name.strip_prefix("ch4 economy x ")?;
+    let (a, rest) = rest.split_once(" (")?;
+    let approach = ApproachName::ALL.into_iter().find(|x| x.key() == a)?;
+    let n = rest.strip_suffix(" builders)")?.parse().ok()?;
+    Some((approach, n))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn ch4_names_round_trip() {
+        assert_eq!(
+            parse_ch4_name(&ch4_name(ApproachName::S3, 5)),
+            Some((ApproachName::S3, 5))
+        );
+        assert_eq!(parse_ch4_name("something else"), None);
+    }
 
     #[test]
     fn convergence_is_where_the_curve_settles() {

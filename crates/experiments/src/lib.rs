@@ -17,6 +17,7 @@ pub mod ch4;
 pub mod ch5;
 pub mod optimum;
 pub mod report;
+pub mod tables;
 pub mod train;
 pub mod train_world;
 

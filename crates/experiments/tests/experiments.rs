@@ -305,7 +305,7 @@ fn train_writes_table_plots_and_policy() {
     assert_eq!(saved.encoder, model.description());
     assert_eq!(saved.episodes, 300);
     // `braiin policy`'s path: a greedy episode of the saved table through its model.
-    let (o, n) = braiin_experiments::train::greedy_episode(
+    let (o, n) = braiin_experiments::tables::greedy_episode(
         &saved,
         &Scenario::ch4(3),
         Some(3),

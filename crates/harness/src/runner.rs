@@ -24,6 +24,9 @@ pub const SYSTEM_DATA_DIRS: [&str; 2] = ["/usr/lib/spring", "/usr/share/games/sp
 /// Exit code of spring-headless when a Skirmish AI crashed it.
 pub const AI_CRASH_EXIT_CODE: i32 = 21;
 
+/// The version suffix of an AI installed behind the timing wrapper (`braiin install-timed`).
+pub const TIMED_SUFFIX: &str = "-timed";
+
 /// An AI to play a team: `ShortName` or `ShortName:version` on the command line.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AiSpec {
@@ -247,7 +250,7 @@ fn version_key(version: &str) -> Vec<(u64, String)> {
 /// The newest version, leaving out timed copies (`braiin install-timed`) unless nothing else is
 /// installed: a timed copy is asked for by its full version.
 fn newest_version(versions: &[String]) -> Option<String> {
-    let is_timed = |v: &&String| v.ends_with(crate::timed::TIMED_SUFFIX);
+    let is_timed = |v: &&String| v.ends_with(TIMED_SUFFIX);
     let newest = |timed: bool| {
         versions
             .iter()

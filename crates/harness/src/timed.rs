@@ -17,10 +17,14 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use serde::Serialize;
 
-use crate::{play, AiSpec, MatchConfig, Outcome, SYSTEM_DATA_DIRS};
+use crate::runner::{play, AiSpec, MatchConfig, SYSTEM_DATA_DIRS, TIMED_SUFFIX};
+use crate::summary::Outcome;
+use braiin_ai::log_lines::FRAME_COST_TAG;
 
-/// Appended to the wrapped AI's version.
-pub const TIMED_SUFFIX: &str = "-timed";
+/// The timing wrapper's report format, the same file the wrapper writes it with.
+#[path = "../../../tools/timed-ai/src/report_format.rs"]
+mod report;
+
 /// The wrapper library cargo builds for braiin-timed-ai.
 pub const WRAPPER_FILE: &str = "libbraiin_timed_ai.so";
 /// Environment variable naming the wrapper library to install.
@@ -313,11 +317,11 @@ impl CostLine {
     }
 
     pub fn parse(line: &str) -> Option<CostLine> {
-        let at = line.find("timed-ai ")?;
-        let line = &line[at + "timed-ai ".len()..];
-        let (who, figures) = line.split_once(": handleEvent time per frame:")?;
-        let (wall, rest) = figures.split_once("; thread CPU time per frame:")?;
-        let (cpu, _) = rest.split_once("; init call")?;
+        let at = line.find(report::LINE_TAG)?;
+        let line = &line[at + report::LINE_TAG.len()..];
+        let (who, figures) = line.split_once(&format!(": {}", report::WALL_MARKER))?;
+        let (wall, rest) = figures.split_once(&format!("; {}", report::CPU_MARKER))?;
+        let (cpu, _) = rest.split_once(&format!("; {}", report::INIT_MARKER))?;
         let mut who = who.split(' ');
         let short_name = who.next()?.to_string();
         let version = who.next()?.to_string();
@@ -345,7 +349,7 @@ impl OwnCost {
     pub fn find(infolog: &str) -> Option<OwnCost> {
         let line = infolog
             .lines()
-            .find(|l| l.contains("handle_event time per frame: median"))?;
+            .find(|l| l.contains(&format!("{FRAME_COST_TAG}median")))?;
         Some(OwnCost {
             median_us: number_after(line, "median ")?,
             p99_us: number_after(line, "p99 ")?,

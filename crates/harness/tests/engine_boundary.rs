@@ -8,6 +8,7 @@
 //! Needs the release library (`cargo xtask test` builds it first; or name one with
 //! $BRAIIN_AI_LIB) and spring-headless (Debian's `spring`); without either it fails and says so.
 
+use braiin_ai::log_lines::{ECONOMY_TAG, INIT_TAG};
 use braiin_harness::install::{install_ai, release_artifact, LIB_ENV, LIB_FILE};
 use braiin_harness::{play, MatchConfig};
 use std::path::PathBuf;
@@ -58,7 +59,7 @@ fn spring_headless_loads_braiin_and_it_plays_and_releases_cleanly() {
 
     let init = lines
         .iter()
-        .find_map(|l| l.strip_prefix("[info] BrAIIn init: "))
+        .find_map(|l| l.strip_prefix(&format!("[info] {INIT_TAG}")))
         .unwrap_or_else(|| panic!("no init line; {}", report()));
     assert!(init.starts_with("team 0, game '"), "init line: {init}");
     let defs: u32 = init
@@ -70,7 +71,7 @@ fn spring_headless_loads_braiin_and_it_plays_and_releases_cleanly() {
 
     let economy = lines
         .iter()
-        .filter(|l| l.starts_with("[info] economy frame "))
+        .filter(|l| l.starts_with(&format!("[info] {ECONOMY_TAG}")))
         .count();
     let expected = (MINUTES * 60.0 * 30.0 / 300.0) as usize;
     assert!(
@@ -119,7 +120,7 @@ fn spring_headless_loads_braiin_and_it_plays_and_releases_cleanly() {
     let after = lines
         .iter()
         .skip_while(|l| !l.starts_with(&injected))
-        .filter(|l| l.starts_with("[info] economy frame "))
+        .filter(|l| l.starts_with(&format!("[info] {ECONOMY_TAG}")))
         .count();
     assert!(
         after >= 3,

@@ -2,8 +2,8 @@
 
 use std::time::Duration;
 
-/// The report line's fixed part; `braiin cost` finds the line by it.
-pub const REPORT_MARKER: &str = "handleEvent time per frame:";
+pub use crate::report_format::{CPU_MARKER, WALL_MARKER as REPORT_MARKER};
+use crate::report_format::{INIT_MARKER, LINE_TAG};
 
 /// Accumulates the time of each call into the frame it happened in.
 #[derive(Debug, Default)]
@@ -106,11 +106,9 @@ impl Report {
     }
 }
 
-/// The fixed part before the thread CPU time figures.
-pub const CPU_MARKER: &str = "thread CPU time per frame:";
-
 /// The infolog line: wall-clock and thread CPU time per frame, then the init call and the RELEASE
-/// event. `braiin cost` (crate braiin-sim, `timed::CostLine`) parses it: keep the two in step.
+/// event. `braiin cost` (crate braiin-harness, `timed::CostLine`) parses it with the markers of
+/// [`crate::report_format`].
 pub fn report_line(
     short_name: &str,
     version: &str,
@@ -121,8 +119,8 @@ pub fn report_line(
     release_event: Duration,
 ) -> String {
     format!(
-        "timed-ai {short_name} {version} team {team}: {REPORT_MARKER} {}; {CPU_MARKER} {}; \
-         init call {:.1} us, release event {:.1} us",
+        "{LINE_TAG}{short_name} {version} team {team}: {REPORT_MARKER} {}; {CPU_MARKER} {}; \
+         {INIT_MARKER} {:.1} us, release event {:.1} us",
         wall.figures(),
         cpu.figures(),
         init_call.as_secs_f64() * 1e6,

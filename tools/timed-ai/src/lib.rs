@@ -34,3 +34,4 @@
 
 mod ffi;
 pub mod frames;
+pub mod report_format;

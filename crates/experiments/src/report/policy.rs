@@ -40,7 +40,7 @@ pub fn run(args: &PolicyArgs) -> Result<()> {
         None => base,
     };
     let (outcome, n) =
-        crate::train::greedy_episode(&saved, &scenario, args.builders, args.termination)?;
+        crate::tables::greedy_episode(&saved, &scenario, args.builders, args.termination)?;
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }

@@ -1,7 +1,7 @@
 //! `braiin qtable`: shows a saved Q-table: each state's decoded variables, the action values and the
 //! greedy action, with filters, as text or JSON.
 
-use crate::train::TableModel;
+use crate::tables::TableModel;
 use anyhow::{Context, Result};
 use braiin_learn::persist;
 use braiin_learn::{ConcurrencyEncoder, ConcurrencyState, Intervals, ProductEncoder};
