@@ -1,0 +1,326 @@
+//! One frame of each unit's own work: moving, fighting, building, reclaiming as ordered.
+
+use super::*;
+
+impl State {
+    /// One frame of the world.
+    pub fn step(&mut self) {
+        self.frame += 1;
+        for (team, id, order) in std::mem::take(&mut self.pending) {
+            if self.unit(id).is_some_and(|u| u.team == team) {
+                self.apply_order(id, order);
+            }
+        }
+        for i in 0..self.live.len() {
+            let id = self.live[i];
+            self.act(id);
+        }
+        self.construct();
+        self.combat();
+        self.remove_dead();
+        self.heal();
+        self.rebuild_grid();
+        self.update_los(true);
+        self.report_idle();
+    }
+
+    pub(super) fn rebuild_grid(&mut self) {
+        for grid in &mut self.grids {
+            grid.clear();
+        }
+        for &id in &self.live {
+            if let Some(u) = self.units[id as usize].as_ref() {
+                self.grids[u.team as usize].insert(Entry { id, pos: u.pos });
+            }
+        }
+    }
+
+    /// Moves `id` towards `goal` at its speed, stopping `keep` elmos short; true once there.
+    pub(super) fn move_towards(&mut self, id: UnitId, goal: Pos, keep: f32) -> bool {
+        let speed = self
+            .unit(id)
+            .map_or(0.0, |u| self.unit_type(u.def).def.speed);
+        let map = (self.map.width, self.map.height);
+        let Some(u) = self.unit_mut(id) else {
+            return false;
+        };
+        let d = u.pos.distance_2d(goal);
+        let left = d - keep;
+        if left <= 0.0 {
+            return true;
+        }
+        let step = speed * DT;
+        if step <= 0.0 {
+            return false;
+        }
+        let k = step.min(left) / d;
+        u.pos.x = (u.pos.x + (goal.x - u.pos.x) * k).clamp(0.0, map.0);
+        u.pos.z = (u.pos.z + (goal.z - u.pos.z) * k).clamp(0.0, map.1);
+        step >= left
+    }
+
+    /// The nearest enemy `id`'s team sees within `radius`.
+    pub(super) fn nearest_enemy(&self, id: UnitId, radius: f32) -> Option<(UnitId, f32)> {
+        let u = self.unit(id)?;
+        let mask = bit(u.team);
+        let mut best: Option<(UnitId, f32)> = None;
+        for (team, grid) in self.grids.iter().enumerate() {
+            if team as i32 == u.team {
+                continue;
+            }
+            grid.for_each_within(u.pos, radius + 8.0, |e, _| {
+                if let Some(v) = self.unit(e.id) {
+                    let d = v.pos.distance_2d(u.pos);
+                    if v.health > 0.0
+                        && v.seen_by & mask != 0
+                        && d <= radius
+                        && best.map_or(true, |(bid, bd)| d < bd || (d == bd && e.id < bid))
+                    {
+                        best = Some((e.id, d));
+                    }
+                }
+            });
+        }
+        best
+    }
+
+    /// Ends `id`'s current command and reports it.
+    pub(super) fn finish_command(&mut self, id: UnitId, command_id: i32) {
+        let team = match self.unit_mut(id) {
+            Some(u) => {
+                u.queue.pop_front();
+                u.working_on = None;
+                u.idle_due = u.queue.is_empty();
+                u.team
+            }
+            None => return,
+        };
+        self.push_event(
+            team,
+            Event::CommandFinished {
+                unit: id,
+                command_id,
+            },
+        );
+    }
+
+    /// One unit's behaviour for this frame.
+    pub(super) fn act(&mut self, id: UnitId) {
+        let Some(u) = self.unit(id) else { return };
+        if !u.is_finished() {
+            return;
+        }
+        let ty = self.unit_type(u.def);
+        let range = ty.def.max_range();
+        let mobile = ty.def.can_move && ty.def.speed > 0.0;
+        let build_reach = ty.build_distance;
+        let is_factory = ty.is_factory();
+        let is_builder = ty.def.is_builder;
+        let pos = u.pos;
+        let team = u.team;
+        let working_on = u.working_on;
+        let front = u.queue.front().cloned();
+        let patrol = matches!(front, Some(Order::Patrol(_)));
+        match front {
+            None => {
+                // Idle armed units engage what comes near, but stay close to where they stopped
+                // (the engine's default "manoeuvre" move state).
+                if mobile && range > 0.0 {
+                    let anchor = u.anchor.unwrap_or(pos);
+                    if u.anchor.is_none() {
+                        if let Some(me) = self.unit_mut(id) {
+                            me.anchor = Some(pos);
+                        }
+                    }
+                    let chase = self
+                        .nearest_enemy(id, range + ENGAGE_MARGIN)
+                        .filter(|_| pos.distance_2d(anchor) < LEASH);
+                    match chase {
+                        Some((enemy, d)) if d > range * 0.9 => {
+                            let goal = self.unit(enemy).map_or(pos, |e| e.pos);
+                            self.move_towards(id, goal, range * 0.9);
+                        }
+                        Some(_) => {}
+                        None if self.nearest_enemy(id, range).is_none() => {
+                            self.move_towards(id, anchor, 0.0);
+                        }
+                        None => {}
+                    }
+                }
+            }
+            Some(Order::Stop) => self.finish_command(id, command_id::STOP),
+            Some(Order::Move(goal)) => {
+                if self.move_towards(id, goal, 0.0) {
+                    self.finish_command(id, command_id::MOVE);
+                }
+            }
+            Some(Order::Fight(goal)) | Some(Order::Patrol(goal)) => {
+                if range > 0.0 {
+                    if let Some((enemy, d)) = self.nearest_enemy(id, range + ENGAGE_MARGIN) {
+                        if d > range * 0.9 {
+                            let goal = self.unit(enemy).map_or(pos, |e| e.pos);
+                            self.move_towards(id, goal, range * 0.9);
+                        }
+                        return;
+                    }
+                }
+                if self.move_towards(id, goal, 0.0) {
+                    if patrol {
+                        let back = self.unit(id).and_then(|u| u.patrol_from).unwrap_or(goal);
+                        if let Some(u) = self.unit_mut(id) {
+                            u.patrol_from = Some(goal);
+                            if let Some(front) = u.queue.front_mut() {
+                                *front = Order::Patrol(back);
+                            }
+                        }
+                    } else {
+                        self.finish_command(id, command_id::FIGHT);
+                    }
+                }
+            }
+            Some(Order::Attack(target)) => match self.unit(target) {
+                Some(t) if t.health > 0.0 => {
+                    let goal = t.pos;
+                    if mobile {
+                        self.move_towards(id, goal, range * 0.9);
+                    }
+                }
+                _ => self.finish_command(id, command_id::ATTACK),
+            },
+            Some(Order::Guard(target)) => match self.unit(target) {
+                Some(t) => {
+                    let goal = t.pos;
+                    let assist = t.working_on;
+                    let target_extent = self.unit_type(t.def).half_extent().0;
+                    if is_builder {
+                        if let Some(frame) = assist {
+                            self.work_on(id, frame, build_reach);
+                            return;
+                        }
+                    }
+                    self.move_towards(id, goal, GUARD_DISTANCE + target_extent);
+                }
+                None => self.finish_command(id, command_id::GUARD),
+            },
+            Some(Order::Repair(target)) => {
+                let done = match self.unit(target) {
+                    None => true,
+                    Some(t) => t.is_finished() && t.health >= self.unit_type(t.def).def.max_health,
+                };
+                if done {
+                    self.finish_command(id, command_id::REPAIR);
+                } else {
+                    self.work_on(id, target, build_reach);
+                }
+            }
+            Some(Order::Build {
+                def,
+                pos: site,
+                facing: _,
+            }) => {
+                let cmd = -def.0;
+                if let Some(frame) = working_on {
+                    match self.unit(frame) {
+                        Some(f) if !f.is_finished() => {
+                            self.work_on(id, frame, build_reach);
+                        }
+                        // Finished frames complete their builders' orders; a vanished one ends it.
+                        _ => self.finish_command(id, cmd),
+                    }
+                    return;
+                }
+                if is_factory {
+                    let frame = self.spawn(team, def, pos, 0.0);
+                    if let Some(me) = self.unit_mut(id) {
+                        me.working_on = Some(frame);
+                    }
+                    self.push_event(
+                        team,
+                        Event::UnitCreated {
+                            unit: frame,
+                            builder: Some(id),
+                        },
+                    );
+                    self.work_on(id, frame, 0.0);
+                    return;
+                }
+                let target_ty = self.unit_type(def);
+                let target_is_building = target_ty.is_building();
+                let extent = target_ty.half_extent().0.max(target_ty.half_extent().1);
+                if pos.distance_2d(site) > build_reach + extent {
+                    self.move_towards(id, site, build_reach + extent - 1.0);
+                    return;
+                }
+                let place = if target_is_building {
+                    match self.check_site(def, site, 0.0) {
+                        Ok(p) => Ok(p),
+                        Err(SiteProblem::Occupied(other))
+                            if self.unit(other).is_some_and(|o| {
+                                o.def == def && !o.is_finished() && o.team == team
+                            }) =>
+                        {
+                            Err(Some(other))
+                        }
+                        Err(_) => Err(None),
+                    }
+                } else {
+                    Ok(self.map.clamp(site))
+                };
+                match place {
+                    Ok(p) => {
+                        let frame = self.spawn(team, def, p, 0.0);
+                        if let Some(me) = self.unit_mut(id) {
+                            me.working_on = Some(frame);
+                        }
+                        self.push_event(
+                            team,
+                            Event::UnitCreated {
+                                unit: frame,
+                                builder: Some(id),
+                            },
+                        );
+                        self.work_on(id, frame, build_reach);
+                    }
+                    Err(Some(existing)) => {
+                        if let Some(me) = self.unit_mut(id) {
+                            me.working_on = Some(existing);
+                        }
+                        self.work_on(id, existing, build_reach);
+                    }
+                    // The site was taken meanwhile: the engine drops the command.
+                    Err(None) => self.finish_command(id, cmd),
+                }
+            }
+        }
+    }
+
+    /// Builder `id` works on `target` (a nanoframe to build on, or a damaged unit to repair) once in
+    /// reach, walking there first.
+    pub(super) fn work_on(&mut self, id: UnitId, target: UnitId, reach: f32) {
+        let Some(t) = self.unit(target) else { return };
+        let goal = t.pos;
+        let extent = {
+            let (x, z) = self.unit_type(t.def).half_extent();
+            x.max(z)
+        };
+        let finished = t.is_finished();
+        let Some(me) = self.unit(id) else { return };
+        let worker_time = self.unit_type(me.def).def.worker_time;
+        let factory = self.unit_type(me.def).is_factory();
+        if !factory && me.pos.distance_2d(goal) > reach + extent {
+            self.move_towards(id, goal, reach + extent - 1.0);
+            return;
+        }
+        if finished {
+            // Repairs cost nothing here; they restore health at the unit's build speed.
+            let ty = self.unit_type(self.unit(target).map_or(UnitDefId(1), |t| t.def));
+            let heal = ty.def.max_health * worker_time / ty.def.build_time.max(1.0) * DT;
+            let max = ty.def.max_health;
+            if let Some(t) = self.unit_mut(target) {
+                t.health = (t.health + heal).min(max);
+            }
+        } else if let Some(t) = self.unit_mut(target) {
+            t.work_this_frame += worker_time;
+        }
+    }
+}

@@ -1,0 +1,131 @@
+//! Build sites: what stands where, and where a building may go.
+
+use super::*;
+
+impl State {
+    /// The metal spot whose centre is within snapping distance of `pos`.
+    pub(super) fn spot_at(&self, pos: Pos) -> Option<usize> {
+        self.map
+            .metal_spots
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.pos.distance_2d(pos) <= SPOT_SNAP)
+            .min_by(|a, b| {
+                a.1.pos
+                    .distance_2d(pos)
+                    .total_cmp(&b.1.pos.distance_2d(pos))
+            })
+            .map(|(i, _)| i)
+    }
+
+    /// Where a building of type `def` near `pos` would stand (extractors snap to their spot), or why
+    /// it cannot; `gap` is extra free space demanded around it.
+    pub fn check_site(&self, def: UnitDefId, pos: Pos, gap: f32) -> Result<Pos, SiteProblem> {
+        let ty = self.unit_type(def);
+        let mut pos = pos;
+        if ty.def.extracts_metal > 0.0 {
+            let spot = self.spot_at(pos).ok_or(SiteProblem::NoFreeSpot)?;
+            if let Some(owner) = self.spot_owner[spot] {
+                return Err(SiteProblem::Occupied(owner));
+            }
+            pos = self.map.metal_spots[spot].pos;
+        }
+        let (hx, hz) = ty.half_extent();
+        if !(pos.x.is_finite() && pos.z.is_finite())
+            || pos.x - hx < 0.0
+            || pos.z - hz < 0.0
+            || pos.x + hx > self.map.width
+            || pos.z + hz > self.map.height
+        {
+            return Err(SiteProblem::OutsideMap);
+        }
+        let mut blocker = None;
+        // Buildings whose centres lie within this reach can overlap; the check below is exact.
+        let reach = hx.max(hz) + gap + self.largest_half_extent;
+        self.buildings.for_each_within(pos, reach * 1.5, |e, _| {
+            if blocker.is_some() {
+                return;
+            }
+            if let Some(other) = self.unit(e.id) {
+                let (ox, oz) = self.unit_type(other.def).half_extent();
+                if (other.pos.x - pos.x).abs() < hx + ox + gap
+                    && (other.pos.z - pos.z).abs() < hz + oz + gap
+                {
+                    blocker = Some(e.id);
+                }
+            }
+        });
+        if let Some(b) = blocker {
+            return Err(SiteProblem::Occupied(b));
+        }
+        if ty.def.extracts_metal <= 0.0 {
+            let room = self.extractor_half_extent;
+            let covers = self.map.metal_spots.iter().any(|s| {
+                (s.pos.x - pos.x).abs() < hx + room && (s.pos.z - pos.z).abs() < hz + room
+            });
+            if covers {
+                return Err(SiteProblem::CoversMetalSpot);
+            }
+        }
+        Ok(pos)
+    }
+
+    /// The engine's build-site search: the closest site to `near` within `radius` where `def` fits
+    /// with a little room around it; extractors: the closest free metal spot.
+    pub fn find_build_site(&self, def: UnitDefId, near: Pos, radius: f32) -> Option<Pos> {
+        let ty = self.types.get(def)?;
+        if !(near.x.is_finite() && near.z.is_finite() && radius.is_finite()) || radius < 0.0 {
+            return None;
+        }
+        // Nothing lies farther than the map's diagonal.
+        let radius = radius.min(self.map.width.hypot(self.map.height));
+        if ty.def.extracts_metal > 0.0 {
+            let mut spots: Vec<&crate::world::map::MetalSpot> = self
+                .map
+                .metal_spots
+                .iter()
+                .filter(|s| s.pos.distance_2d(near) <= radius)
+                .collect();
+            spots.sort_by(|a, b| a.pos.distance_2d(near).total_cmp(&b.pos.distance_2d(near)));
+            return spots
+                .into_iter()
+                .find_map(|s| self.check_site(def, s.pos, 0.0).ok());
+        }
+        let snap = |v: f32| (v / SITE_STEP).round() * SITE_STEP;
+        let centre = Pos::new(snap(near.x), near.y, snap(near.z));
+        let rings = (radius / SITE_STEP).ceil() as i32;
+        let mut best: Option<(f32, Pos)> = None;
+        for ring in 0..=rings {
+            if let Some((d, _)) = best {
+                if ring as f32 * SITE_STEP > d {
+                    break;
+                }
+            }
+            let mut consider = |dx: i32, dz: i32| {
+                let p = Pos::new(
+                    centre.x + dx as f32 * SITE_STEP,
+                    near.y,
+                    centre.z + dz as f32 * SITE_STEP,
+                );
+                let d = p.distance_2d(near);
+                if d > radius || best.is_some_and(|(b, _)| d >= b) {
+                    return;
+                }
+                if self.check_site(def, p, SITE_GAP).is_ok() {
+                    best = Some((d, p));
+                }
+            };
+            if ring == 0 {
+                consider(0, 0);
+                continue;
+            }
+            for k in -ring..ring {
+                consider(k, -ring);
+                consider(ring, k);
+                consider(-k, ring);
+                consider(-ring, -k);
+            }
+        }
+        best.map(|(_, p)| p)
+    }
+}
