@@ -8,6 +8,8 @@
 //! - `lint`: `cargo fmt --check` and `cargo clippy -D warnings`.
 //! - `install [--data-dir DIR]`: build the release library and install it as a Spring Skirmish AI.
 
+#![forbid(unsafe_code)]
+
 use std::env;
 use std::path::{Path, PathBuf};
 use std::process::{exit, Command};

@@ -1,5 +1,7 @@
 //! `braiin`: train and inspect brAIIn's learners, run the thesis' experiments, play real-engine matches.
 
+#![forbid(unsafe_code)]
+
 use clap::{Parser, Subcommand};
 
 #[derive(Parser, Debug)]

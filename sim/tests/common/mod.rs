@@ -1,0 +1,73 @@
+//! Helpers shared by the world tests: a recording player and unit placement.
+
+#![allow(dead_code, unused_imports)]
+
+pub use braiin_ai::game::{Event, Game, GameError, Order, Pos, UnitDefId, UnitId};
+pub use braiin_sim::world::{
+    play, Player, PlayerKind, Seat, Simulation, WorldConfig, FRAMES_PER_SECOND,
+};
+pub use std::cell::RefCell;
+pub use std::rc::Rc;
+
+/// Every event a team received, with the frame it came in.
+pub type Log = Rc<RefCell<Vec<(i32, Event)>>>;
+
+/// Records its events; does nothing else.
+pub struct Recorder(Log);
+
+impl Player for Recorder {
+    fn name(&self) -> String {
+        "recorder".to_string()
+    }
+
+    fn handle_event(&mut self, game: &mut dyn Game, event: &Event) {
+        self.0.borrow_mut().push((game.frame(), event.clone()));
+    }
+}
+
+pub fn recorded() -> (Log, Seat) {
+    let log: Log = Rc::default();
+    (log.clone(), Seat::new(Box::new(Recorder(log))))
+}
+
+/// A duel between two recorders.
+pub fn recorded_world() -> (Simulation, Log, Log) {
+    let (a, pa) = recorded();
+    let (b, pb) = recorded();
+    let world = Simulation::new(WorldConfig::duel(1, pa, pb)).expect("valid config");
+    (world, a, b)
+}
+
+/// `d` elmos from `p` towards the map's centre (stays on the map from any start position).
+pub fn toward_centre(world: &Simulation, p: Pos, d: f32) -> Pos {
+    let (cx, cz) = (world.map().width / 2.0, world.map().height / 2.0);
+    let len = ((cx - p.x).powi(2) + (cz - p.z).powi(2)).sqrt();
+    Pos::new(p.x + (cx - p.x) / len * d, p.y, p.z + (cz - p.z) / len * d)
+}
+
+pub fn shifted(p: Pos, dx: f32, dz: f32) -> Pos {
+    Pos::new(p.x + dx, p.y, p.z + dz)
+}
+
+/// Places a finished building of `team` on a free site near its start.
+pub fn place_near_start(world: &mut Simulation, team: i32, name: &str) -> UnitId {
+    let def = def(world, name);
+    let start = world.map().start_positions[team as usize];
+    let site = world
+        .view(team)
+        .find_build_site(def, start, 800.0)
+        .expect(name);
+    world.place_unit(team, def, site).expect(name)
+}
+
+pub fn def(world: &Simulation, name: &str) -> UnitDefId {
+    world.unit_types().by_name(name).expect(name).def.id
+}
+
+pub fn frame_of(log: &Log, wanted: &Event) -> Option<i32> {
+    log.borrow()
+        .iter()
+        .find(|(_, e)| e == wanted)
+        .map(|(f, _)| *f)
+}
+
