@@ -2,7 +2,7 @@
 //! and the wrapped library's. The only module with `unsafe`: calling the engine's callbacks and
 //! the wrapped library's functions, reading event payloads.
 
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ffi::{c_int, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 use std::sync::{Mutex, OnceLock};
@@ -11,34 +11,15 @@ use std::time::{Duration, Instant};
 use libloading::Library;
 
 use crate::frames::{report_line, FrameTimes};
+use spring_ai_sys::SSkirmishAICallback;
 
 /// The wrapped AI's library, beside ours in the timed AI's directory.
 pub const WRAPPED_LIB: &str = "wrapped-libSkirmishAI.so";
 
-const EVENT_RELEASE: c_int = 2;
-const EVENT_UPDATE: c_int = 3;
-
-type Unused = Option<unsafe extern "C" fn()>;
-
-/// The first 28 entries of the engine's `SSkirmishAICallback` (a struct of function pointers,
-/// read by offset): the ones used here and placeholders for those before them. Positions as in
-/// spring-headers/ai_callback.h (checked against the engine's header by tests/abi.rs; the test
-/// below checks these positions against that file).
-#[repr(C)]
-struct CallbackHead {
-    /// Engine_handleCommand .. SkirmishAIs_getMax (0-16)
-    _engine_and_teams: [Unused; 17],
-    /// SkirmishAI_getTeamId (17)
-    team_id: Option<unsafe extern "C" fn(ai: c_int) -> c_int>,
-    /// SkirmishAI_Info_getSize .. SkirmishAI_Info_getDescription (18-21)
-    _info: [Unused; 4],
-    /// SkirmishAI_Info_getValueByKey (22)
-    info_value_by_key: Option<unsafe extern "C" fn(ai: c_int, key: *const c_char) -> *const c_char>,
-    /// SkirmishAI_OptionValues_* (23-26)
-    _options: [Unused; 4],
-    /// Log_log (27)
-    log: Option<unsafe extern "C" fn(ai: c_int, text: *const c_char)>,
-}
+/// Event topics as the engine numbers them (`spring_ai_sys` declares them unsigned; the entry
+/// point receives a C int).
+const EVENT_RELEASE: c_int = spring_ai_sys::EVENT_RELEASE as c_int;
+const EVENT_UPDATE: c_int = spring_ai_sys::EVENT_UPDATE as c_int;
 
 type InitFn = unsafe extern "C" fn(ai: c_int, callback: *const c_void) -> c_int;
 type ReleaseFn = unsafe extern "C" fn(ai: c_int) -> c_int;
@@ -99,14 +80,14 @@ fn with_instance(id: c_int, f: impl FnOnce(&mut Instance)) {
     }
 }
 
-fn callback_head(callback: usize) -> Option<&'static CallbackHead> {
-    // SAFETY: the engine's callback table outlives the AI instance it was given to; only the
-    // prefix declared above is read.
-    unsafe { (callback as *const CallbackHead).as_ref() }
+fn callback_head(callback: usize) -> Option<&'static SSkirmishAICallback> {
+    // SAFETY: the engine's callback table outlives the AI instance it was given to, and has the
+    // layout spring_ai_sys declares (checked against the engine's header by tests/abi.rs).
+    unsafe { (callback as *const SSkirmishAICallback).as_ref() }
 }
 
 fn info_value(callback: usize, id: c_int, key: &str) -> Option<String> {
-    let get = callback_head(callback)?.info_value_by_key?;
+    let get = callback_head(callback)?.SkirmishAI_Info_getValueByKey?;
     let key = CString::new(key).ok()?;
     // SAFETY: the engine returns a NUL-terminated string it owns, or null.
     let value = unsafe { get(id, key.as_ptr()) };
@@ -122,7 +103,7 @@ fn info_value(callback: usize, id: c_int, key: &str) -> Option<String> {
 }
 
 fn team_of(callback: usize, id: c_int) -> i32 {
-    match callback_head(callback).and_then(|h| h.team_id) {
+    match callback_head(callback).and_then(|h| h.SkirmishAI_getTeamId) {
         // SAFETY: the engine's function for this AI's id.
         Some(team_id) => unsafe { team_id(id) },
         None => -1,
@@ -131,7 +112,7 @@ fn team_of(callback: usize, id: c_int) -> i32 {
 
 /// A line into the engine's infolog (stderr when the engine gave no log function).
 fn log(callback: usize, id: c_int, text: &str) {
-    let log = callback_head(callback).and_then(|h| h.log);
+    let log = callback_head(callback).and_then(|h| h.Log_log);
     match (log, CString::new(text.replace('\0', " "))) {
         // SAFETY: the engine copies the NUL-terminated text during the call.
         (Some(log), Ok(text)) => unsafe { log(id, text.as_ptr()) },
@@ -270,37 +251,4 @@ pub unsafe extern "C" fn handleEvent(id: c_int, topic: c_int, data: *const c_voi
         })
     }));
     result
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The callback entries used here sit where the project's ABI declaration puts them.
-    #[test]
-    fn callback_positions_match_the_abi_declaration() {
-        let header = include_str!("../../../spring-headers/ai_callback.h");
-        let names: Vec<&str> = header
-            .lines()
-            .map(str::trim)
-            .filter_map(|l| l.strip_prefix("BRAIIN_CB("))
-            .filter_map(|l| l.split([',', ')']).nth(1))
-            .map(str::trim)
-            .collect();
-        assert!(names.len() > 500, "{} entries parsed", names.len());
-        let position = |name: &str| names.iter().position(|n| *n == name);
-        let word = std::mem::size_of::<usize>();
-        assert_eq!(
-            position("SkirmishAI_getTeamId"),
-            Some(std::mem::offset_of!(CallbackHead, team_id) / word)
-        );
-        assert_eq!(
-            position("SkirmishAI_Info_getValueByKey"),
-            Some(std::mem::offset_of!(CallbackHead, info_value_by_key) / word)
-        );
-        assert_eq!(
-            position("Log_log"),
-            Some(std::mem::offset_of!(CallbackHead, log) / word)
-        );
-    }
 }

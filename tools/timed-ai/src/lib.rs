@@ -32,6 +32,8 @@
 //! costs a little: the CPU-time figures of NullAI, which does nothing, show that floor (about
 //! 0.3 µs per event); the wall-clock window lies inside the CPU-time one and holds no system call.
 
+#![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]
+
 mod ffi;
 pub mod frames;
 pub mod report_format;
