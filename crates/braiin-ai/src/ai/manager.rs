@@ -132,7 +132,7 @@ mod tests {
     #[test]
     fn dispatch_calls_the_method_of_the_event_kind_after_on_any() {
         let mut game = super::super::fake::FakeGame::new(super::super::catalog::tests::test_defs());
-        let world = World::new(&mut game);
+        let world = World::new(&game);
         let threat = ThreatMap::new(2048.0, 2048.0, 8, 8, Default::default()).unwrap();
         let mut ctx = Context {
             game: &mut game,
