@@ -8,8 +8,9 @@
 //! near the base, factories make combat units only (unless fewer than three builders are left).
 
 use super::catalog::Role;
+use super::manager::{every, Context, Every, Manager};
 use super::world::World;
-use crate::game::{Event, Game, Order, UnitDefId, UnitId};
+use crate::game::{Game, Order, UnitDefId, UnitId};
 use std::collections::BTreeMap;
 
 /// More mobile builders than this are never produced.
@@ -50,71 +51,6 @@ impl Factories {
 
     pub fn count(&self) -> usize {
         self.busy.len()
-    }
-
-    pub fn handle(&mut self, game: &mut dyn Game, world: &World, event: &Event) {
-        match *event {
-            Event::UnitFinished { unit } if world.role_of(unit) == Some(Role::Factory) => {
-                self.busy.insert(unit, Production::Idle);
-                self.produce(game, world, unit);
-            }
-            Event::UnitIdle { unit } if self.busy.contains_key(&unit) => {
-                let waiting = match self.busy[&unit] {
-                    Production::Ordered { sent_frame } => game.frame() - sent_frame < 15,
-                    Production::Building { unit: u } => world.own.contains_key(&u),
-                    Production::Idle => false,
-                };
-                if !waiting {
-                    self.produce(game, world, unit);
-                }
-            }
-            Event::UnitCreated {
-                unit,
-                builder: Some(factory),
-            } if self.busy.contains_key(&factory) => {
-                if let Some(def) = world.own.get(&unit).map(|u| u.def) {
-                    *self.built.entry(def).or_default() += 1;
-                    match world.catalog.role(def) {
-                        Role::MobileBuilder => self.constructors_built += 1,
-                        Role::Combat => self.combat_built += 1,
-                        _ => {}
-                    }
-                }
-                self.busy.insert(factory, Production::Building { unit });
-            }
-            Event::UnitFinished { unit } => {
-                // A unit of ours came out of a factory: that factory is free for the next one.
-                let from = world.own.get(&unit).and_then(|u| u.builder);
-                if let Some(f) = from {
-                    if self.busy.get(&f) == Some(&Production::Building { unit }) {
-                        self.busy.insert(f, Production::Idle);
-                        self.produce(game, world, f);
-                    }
-                }
-            }
-            Event::UnitDestroyed { unit, .. } => {
-                self.busy.remove(&unit);
-            }
-            Event::Update { frame } if frame % 30 == 20 => {
-                let stuck: Vec<UnitId> = self
-                    .busy
-                    .iter()
-                    .filter(|(_, p)| match **p {
-                        Production::Idle => true,
-                        Production::Ordered { sent_frame } => frame - sent_frame > ORDER_TIMEOUT,
-                        // Finished (its event missed) or gone: the factory is free.
-                        Production::Building { unit } => {
-                            world.own.get(&unit).map_or(true, |u| u.finished)
-                        }
-                    })
-                    .map(|(&f, _)| f)
-                    .collect();
-                for f in stuck {
-                    self.produce(game, world, f);
-                }
-            }
-            _ => {}
-        }
     }
 
     /// What a factory should build next, by the rule in the module docs.
@@ -162,6 +98,84 @@ impl Factories {
                 );
             }
             Err(e) => log::warn!("factory {factory}: production order refused: {e}"),
+        }
+    }
+}
+
+/// Factories whose production may have stalled are checked once a second, on frame 20.
+const STALL_CHECK: Every = every(30, 20);
+
+impl Manager for Factories {
+    fn on_unit_finished(&mut self, ctx: &mut Context, unit: UnitId) {
+        let (game, world) = (&mut *ctx.game, ctx.world);
+        if world.role_of(unit) == Some(Role::Factory) {
+            self.busy.insert(unit, Production::Idle);
+            self.produce(game, world, unit);
+            return;
+        }
+        // A unit of ours came out of a factory: that factory is free for the next one.
+        let from = world.own.get(&unit).and_then(|u| u.builder);
+        if let Some(f) = from {
+            if self.busy.get(&f) == Some(&Production::Building { unit }) {
+                self.busy.insert(f, Production::Idle);
+                self.produce(game, world, f);
+            }
+        }
+    }
+
+    fn on_unit_idle(&mut self, ctx: &mut Context, unit: UnitId) {
+        let (game, world) = (&mut *ctx.game, ctx.world);
+        let Some(&production) = self.busy.get(&unit) else {
+            return;
+        };
+        let waiting = match production {
+            Production::Ordered { sent_frame } => game.frame() - sent_frame < 15,
+            Production::Building { unit: u } => world.own.contains_key(&u),
+            Production::Idle => false,
+        };
+        if !waiting {
+            self.produce(game, world, unit);
+        }
+    }
+
+    fn on_unit_created(&mut self, ctx: &mut Context, unit: UnitId, builder: Option<UnitId>) {
+        let Some(factory) = builder.filter(|f| self.busy.contains_key(f)) else {
+            return;
+        };
+        let world = ctx.world;
+        if let Some(def) = world.own.get(&unit).map(|u| u.def) {
+            *self.built.entry(def).or_default() += 1;
+            match world.catalog.role(def) {
+                Role::MobileBuilder => self.constructors_built += 1,
+                Role::Combat => self.combat_built += 1,
+                _ => {}
+            }
+        }
+        self.busy.insert(factory, Production::Building { unit });
+    }
+
+    fn on_unit_destroyed(&mut self, _ctx: &mut Context, unit: UnitId, _attacker: Option<UnitId>) {
+        self.busy.remove(&unit);
+    }
+
+    fn on_update(&mut self, ctx: &mut Context, frame: i32) {
+        if !STALL_CHECK.due(frame) {
+            return;
+        }
+        let (game, world) = (&mut *ctx.game, ctx.world);
+        let stuck: Vec<UnitId> = self
+            .busy
+            .iter()
+            .filter(|(_, p)| match **p {
+                Production::Idle => true,
+                Production::Ordered { sent_frame } => frame - sent_frame > ORDER_TIMEOUT,
+                // Finished (its event missed) or gone: the factory is free.
+                Production::Building { unit } => world.own.get(&unit).map_or(true, |u| u.finished),
+            })
+            .map(|(&f, _)| f)
+            .collect();
+        for f in stuck {
+            self.produce(game, world, f);
         }
     }
 }

@@ -10,6 +10,7 @@
 
 use super::attack::AttackLearner;
 use super::catalog::Role;
+use super::manager::{every, Context, Every, Manager};
 use super::threat::{compare_threat, Side, ThreatLevel, ThreatMap};
 use super::world::World;
 use crate::game::{Event, Game, Order, Pos, UnitDefId, UnitId};
@@ -143,7 +144,8 @@ struct Group {
 }
 
 /// Frames between two military rounds.
-const ROUND: i32 = 60;
+/// The military decides once a round, on frame 10 of it.
+const ROUND: Every = every(60, 10);
 /// More attack groups than this are not formed; new units reinforce the smallest.
 const MAX_GROUPS: usize = 3;
 /// Attack groups never wait for more units than this.
@@ -213,47 +215,6 @@ impl Military {
     /// Whether the commander is held by the military this frame (the builders leave it alone).
     pub fn holds_commander(&self, frame: i32) -> bool {
         frame < self.commander_held_until
-    }
-
-    pub fn handle(
-        &mut self,
-        game: &mut dyn Game,
-        world: &World,
-        threat: &ThreatMap,
-        event: &Event,
-    ) {
-        self.selector.on_event(game, event);
-        match *event {
-            Event::UnitFinished { unit } if world.role_of(unit) == Some(Role::Combat) => {
-                self.forming.push(unit);
-                let _ = game.order(unit, Order::Move(Self::rally_point(world)));
-            }
-            Event::UnitDestroyed { unit, attacker } => {
-                let by_building = attacker
-                    .and_then(|a| world.enemies.get(&a))
-                    .is_some_and(|e| world.is_building(e));
-                let at_home = self.forming.contains(&unit);
-                if at_home || self.groups.iter().any(|g| g.units.contains(&unit)) {
-                    self.losses[usize::from(!at_home) * 2 + usize::from(by_building)] += 1;
-                }
-                self.forming.retain(|&u| u != unit);
-                for g in &mut self.groups {
-                    g.units.retain(|&u| u != unit);
-                }
-            }
-            Event::EnemyDestroyed { enemy, .. } => {
-                for g in &mut self.groups {
-                    if let Some(t) = g.target.filter(|t| t.unit == Some(enemy)) {
-                        self.selector.attack_ended(game, &t, true);
-                        g.target = None;
-                    }
-                }
-            }
-            Event::Update { frame } if frame % ROUND == 10 => {
-                self.round(game, world, threat, frame)
-            }
-            _ => {}
-        }
     }
 
     fn round(&mut self, game: &mut dyn Game, world: &World, threat: &ThreatMap, frame: i32) {
@@ -527,4 +488,49 @@ pub fn radar_stand_in(world: &World) -> Option<UnitDefId> {
         .filter(|d| world.catalog.role(d.id) == Role::Combat)
         .min_by(|a, b| super::catalog::cost(a).total_cmp(&super::catalog::cost(b)))
         .map(|d| d.id)
+}
+
+impl Manager for Military {
+    fn on_any(&mut self, ctx: &mut Context, event: &Event) {
+        self.selector.on_event(ctx.game, event);
+    }
+
+    fn on_unit_finished(&mut self, ctx: &mut Context, unit: UnitId) {
+        if ctx.world.role_of(unit) == Some(Role::Combat) {
+            self.forming.push(unit);
+            let _ = ctx
+                .game
+                .order(unit, Order::Move(Self::rally_point(ctx.world)));
+        }
+    }
+
+    fn on_unit_destroyed(&mut self, ctx: &mut Context, unit: UnitId, attacker: Option<UnitId>) {
+        let world = ctx.world;
+        let by_building = attacker
+            .and_then(|a| world.enemies.get(&a))
+            .is_some_and(|e| world.is_building(e));
+        let at_home = self.forming.contains(&unit);
+        if at_home || self.groups.iter().any(|g| g.units.contains(&unit)) {
+            self.losses[usize::from(!at_home) * 2 + usize::from(by_building)] += 1;
+        }
+        self.forming.retain(|&u| u != unit);
+        for g in &mut self.groups {
+            g.units.retain(|&u| u != unit);
+        }
+    }
+
+    fn on_enemy_destroyed(&mut self, ctx: &mut Context, enemy: UnitId, _attacker: Option<UnitId>) {
+        for g in &mut self.groups {
+            if let Some(t) = g.target.filter(|t| t.unit == Some(enemy)) {
+                self.selector.attack_ended(ctx.game, &t, true);
+                g.target = None;
+            }
+        }
+    }
+
+    fn on_update(&mut self, ctx: &mut Context, frame: i32) {
+        if ROUND.due(frame) {
+            self.round(ctx.game, ctx.world, ctx.threat, frame);
+        }
+    }
 }

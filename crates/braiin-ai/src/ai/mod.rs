@@ -171,8 +171,13 @@ impl Brain {
             }
         }
         self.builders.handle(game, &self.world, &self.threat, event);
-        self.factories.handle(game, &self.world, event);
-        self.military.handle(game, &self.world, &self.threat, event);
+        let mut ctx = manager::Context {
+            game,
+            world: &self.world,
+            threat: &self.threat,
+        };
+        manager::dispatch(&mut self.factories, &mut ctx, event);
+        manager::dispatch(&mut self.military, &mut ctx, event);
     }
 
     /// Work that runs every so many frames, each kind on its own frame of the cycle.
