@@ -49,6 +49,28 @@ fn close(a: f32, b: f32) -> bool {
 }
 
 #[test]
+fn huge_damage_per_second_cannot_overflow_the_sums() {
+    // A weapon of f32::MAX dps (a host's garbled reload time gives such values): before the cap a
+    // single one saturated to i64::MAX and the second stamp on the cell overflowed.
+    let mut map = map8();
+    for unit in 0..1000 {
+        map.set_unit(unit, Side::Enemy, at(350.0, 350.0), &gun(150.0, f32::MAX))
+            .unwrap();
+    }
+    let read = map.read(Side::Enemy, at(350.0, 350.0));
+    assert!(read.is_finite() && read > 0.0, "{read}");
+    let one = braiin::ai::threat::MAX_WEAPON_DPS;
+    let value = map.cell_value(Side::Enemy, cell(3, 3));
+    assert!((value / (1000.0 * one) - 1.0).abs() < 1e-5, "{value}");
+    // Removing them all leaves the map exactly empty again.
+    for unit in 0..1000 {
+        assert!(map.remove_unit(unit));
+    }
+    assert_eq!(map.cell_value(Side::Enemy, cell(3, 3)), 0.0);
+    assert_eq!(map, map.recomputed());
+}
+
+#[test]
 fn range_100_reaches_the_four_side_neighbours_but_not_the_diagonals() {
     let mut map = map8();
     // At the centre of cell (1,1): side neighbours' centres are 100 away, diagonals 141.4.

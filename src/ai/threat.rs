@@ -264,9 +264,15 @@ impl Grid {
     }
 }
 
+/// The most damage per second one weapon counts for on the map. Amounts are capped here so that
+/// the map's sums cannot overflow: one weapon is at most 10^10 in fixed point, so even 10^8 weapons
+/// over one cell stay below `i64::MAX` (about 9.2 * 10^18).
+pub const MAX_WEAPON_DPS: f32 = 1.0e7;
+
 /// A weapon's damage per second at a strength (in eighths), as a fixed-point amount.
 fn fixed(dps: f32, strength: u8) -> i64 {
-    (dps * FIXED_POINT * f32::from(strength) / f32::from(FADE_STEPS)).round() as i64
+    (dps.min(MAX_WEAPON_DPS) * FIXED_POINT * f32::from(strength) / f32::from(FADE_STEPS)).round()
+        as i64
 }
 
 fn check_pos(pos: Pos) -> Result<(), ThreatError> {

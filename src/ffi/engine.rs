@@ -5,9 +5,13 @@
 //!   the engine's thread (the AI is only ever run from those entry points);
 //! - a unit def id is passed to the engine only if the engine listed it (ids start at 1; the
 //!   engine dereferences whatever it is given), a weapon def id only if below the engine's count;
-//! - a missing callback or a refused order is an error value, never a panic.
+//! - a missing callback or a refused order is an error value, never a panic;
+//! - every number the engine gives is made safe for the AI's arithmetic here: floats are finite
+//!   and within generous bounds ([`num`]), frames within `0..=MAX_FRAME`, counts (weapon mounts,
+//!   salvo sizes, footprints, map sizes, list lengths) capped.
 
 use super::bindings::*;
+use super::events::{clamp_float, clamp_frame};
 use crate::game::{
     Game, GameError, MapInfo, Order, Pos, Resource, ResourceState, UnitDef, UnitDefId, UnitId,
     UnitInfo, WeaponDef,
@@ -23,6 +27,31 @@ const FALLBACK_MAX_UNITS: usize = 32_000;
 /// Longest list we make room for, whatever count the engine announces (a garbled count must not
 /// turn into a huge allocation).
 const MAX_LIST: usize = 1 << 20;
+
+/// The largest coordinate (in elmos) the AI is given: maps are at most 2^16 squares wide.
+const MAX_COORD: f32 = 1.0e6;
+/// The largest amount (cost, health, storage, rate...) the AI is given.
+const MAX_AMOUNT: f32 = 1.0e9;
+/// The most weapon mounts per unit type read.
+const MAX_MOUNTS: c_int = 64;
+/// The largest salvo size or projectiles per shot taken.
+const MAX_SALVO: c_int = 1000;
+/// The largest footprint side, in squares.
+const MAX_FOOTPRINT: c_int = 256;
+/// The largest map side, in squares.
+const MAX_MAP_SQUARES: c_int = 1 << 16;
+
+/// A float from the engine within `-MAX_AMOUNT..=MAX_AMOUNT` (or `0..` if `signed` is false);
+/// NaN reads as 0.
+fn num(value: f32, signed: bool) -> f32 {
+    clamp_float(value, if signed { -MAX_AMOUNT } else { 0.0 }, MAX_AMOUNT)
+}
+
+/// A position from the engine with finite coordinates within `MAX_COORD`.
+fn safe_pos(x: f32, y: f32, z: f32) -> Pos {
+    let c = |v| clamp_float(v, -MAX_COORD, MAX_COORD);
+    Pos::new(c(x), c(y), c(z))
+}
 
 /// Room for a list of `count` entries the engine announced.
 fn room(count: c_int) -> usize {
@@ -215,7 +244,7 @@ impl EngineGame {
             // SAFETY: `out` holds the three floats the engine writes.
             unsafe { f(self.cb.id, id, out.as_mut_ptr()) };
         }
-        Pos::new(out[0], out[1], out[2])
+        safe_pos(out[0], out[1], out[2])
     }
 
     fn read_unit_def(&self, def: c_int) -> UnitDef {
@@ -235,19 +264,22 @@ impl EngineGame {
             id: UnitDefId(def),
             name: self.str_by_id(t.UnitDef_getName, def),
             human_name: self.str_by_id(t.UnitDef_getHumanName, def),
-            metal_cost: self.by_id_res(t.UnitDef_getCost, def, metal),
-            energy_cost: self.by_id_res(t.UnitDef_getCost, def, energy),
-            build_time: self.by_id(t.UnitDef_getBuildTime, def),
-            worker_time: self.by_id(t.UnitDef_getBuildSpeed, def),
-            max_health: self.by_id(t.UnitDef_getHealth, def),
-            speed: self.by_id(t.UnitDef_getSpeed, def),
-            extracts_metal: self.by_id_res(t.UnitDef_getExtractsResource, def, metal),
-            metal_make: self.by_id_res(t.UnitDef_getResourceMake, def, metal),
-            energy_make: self.by_id_res(t.UnitDef_getResourceMake, def, energy),
-            metal_upkeep: self.by_id_res(t.UnitDef_getUpkeep, def, metal),
-            energy_upkeep: self.by_id_res(t.UnitDef_getUpkeep, def, energy),
-            metal_storage: self.by_id_res(t.UnitDef_getStorage, def, metal),
-            energy_storage: self.by_id_res(t.UnitDef_getStorage, def, energy),
+            metal_cost: num(self.by_id_res(t.UnitDef_getCost, def, metal), false),
+            energy_cost: num(self.by_id_res(t.UnitDef_getCost, def, energy), false),
+            build_time: num(self.by_id(t.UnitDef_getBuildTime, def), false),
+            worker_time: num(self.by_id(t.UnitDef_getBuildSpeed, def), false),
+            max_health: num(self.by_id(t.UnitDef_getHealth, def), false),
+            speed: num(self.by_id(t.UnitDef_getSpeed, def), false),
+            extracts_metal: num(
+                self.by_id_res(t.UnitDef_getExtractsResource, def, metal),
+                false,
+            ),
+            metal_make: num(self.by_id_res(t.UnitDef_getResourceMake, def, metal), true),
+            energy_make: num(self.by_id_res(t.UnitDef_getResourceMake, def, energy), true),
+            metal_upkeep: num(self.by_id_res(t.UnitDef_getUpkeep, def, metal), true),
+            energy_upkeep: num(self.by_id_res(t.UnitDef_getUpkeep, def, energy), true),
+            metal_storage: num(self.by_id_res(t.UnitDef_getStorage, def, metal), false),
+            energy_storage: num(self.by_id_res(t.UnitDef_getStorage, def, energy), false),
             is_builder: self.by_id(t.UnitDef_isBuilder, def),
             can_move: self.by_id(t.UnitDef_isAbleToMove, def),
             // The engine has no commander flag; games mark commanders by a custom parameter
@@ -260,8 +292,10 @@ impl EngineGame {
             build_options,
             weapons: self.weapons(def),
             footprint: (
-                self.by_id(t.UnitDef_getXSize, def),
-                self.by_id(t.UnitDef_getZSize, def),
+                self.by_id::<c_int>(t.UnitDef_getXSize, def)
+                    .clamp(0, MAX_FOOTPRINT),
+                self.by_id::<c_int>(t.UnitDef_getZSize, def)
+                    .clamp(0, MAX_FOOTPRINT),
             ),
         }
     }
@@ -309,7 +343,7 @@ impl EngineGame {
         let t = self.cb.table();
         let mounts: c_int = self.by_id(t.UnitDef_getWeaponMounts, def);
         let mut weapons = Vec::new();
-        for mount in 0..mounts.max(0) {
+        for mount in 0..mounts.clamp(0, MAX_MOUNTS) {
             let Ok(wdef) = call!(self.cb, UnitDef_WeaponMount_getWeaponDef(def, mount)) else {
                 break;
             };
@@ -317,15 +351,17 @@ impl EngineGame {
                 log::warn!("unit def {def} mounts an unknown weapon def {wdef}; skipped");
                 continue;
             }
-            let salvo = self.by_id::<c_int>(t.WeaponDef_getSalvoSize, wdef).max(1) as f32;
+            let salvo = self
+                .by_id::<c_int>(t.WeaponDef_getSalvoSize, wdef)
+                .clamp(1, MAX_SALVO) as f32;
             let projectiles = self
                 .by_id::<c_int>(t.WeaponDef_getProjectilesPerShot, wdef)
-                .max(1) as f32;
+                .clamp(1, MAX_SALVO) as f32;
             weapons.push(WeaponDef {
                 name: self.str_by_id(t.WeaponDef_getName, wdef),
-                range: self.by_id(t.WeaponDef_getRange, wdef),
-                damage: self.default_damage(wdef) * salvo * projectiles,
-                reload_time: self.by_id(t.WeaponDef_getReload, wdef),
+                range: clamp_float(self.by_id(t.WeaponDef_getRange, wdef), 0.0, MAX_COORD),
+                damage: num(self.default_damage(wdef) * salvo * projectiles, false),
+                reload_time: num(self.by_id(t.WeaponDef_getReload, wdef), false),
             });
         }
         weapons
@@ -364,13 +400,13 @@ impl EngineGame {
         if team != self.team && (t.Unit_getPos.is_none() || pos == Pos::default()) {
             return None;
         }
-        let progress: f32 = self.by_id(t.Unit_getBuildProgress, unit);
+        let progress = clamp_float(self.by_id(t.Unit_getBuildProgress, unit), -1.0, 1.0);
         Some(UnitInfo {
             id: unit,
             def,
             pos,
-            health: self.by_id(t.Unit_getHealth, unit),
-            max_health: self.by_id(t.Unit_getMaxHealth, unit),
+            health: num(self.by_id(t.Unit_getHealth, unit), false),
+            max_health: num(self.by_id(t.Unit_getMaxHealth, unit), false),
             // The engine answers -1 for units it does not let us inspect (radar blips).
             build_progress: if progress < 0.0 {
                 1.0
@@ -484,7 +520,7 @@ impl EngineGame {
 
 impl Game for EngineGame {
     fn frame(&self) -> i32 {
-        call!(self.cb, Game_getCurrentFrame()).unwrap_or(0)
+        clamp_frame(call!(self.cb, Game_getCurrentFrame()).unwrap_or(0))
     }
 
     fn team(&self) -> i32 {
@@ -504,10 +540,10 @@ impl Game for EngineGame {
             GameError::CallFailed(format!("the game has no resource {resource:?}"))
         })?;
         Ok(ResourceState {
-            current: call!(self.cb, Economy_getCurrent(res))?,
-            income: call!(self.cb, Economy_getIncome(res))?,
-            usage: call!(self.cb, Economy_getUsage(res))?,
-            storage: call!(self.cb, Economy_getStorage(res))?,
+            current: num(call!(self.cb, Economy_getCurrent(res))?, false),
+            income: num(call!(self.cb, Economy_getIncome(res))?, false),
+            usage: num(call!(self.cb, Economy_getUsage(res))?, false),
+            storage: num(call!(self.cb, Economy_getStorage(res))?, false),
         })
     }
 
@@ -535,17 +571,18 @@ impl Game for EngineGame {
             buffer.truncate(usize::try_from(got).unwrap_or(0).min(n));
             metal_spots = buffer
                 .chunks_exact(3)
-                .map(|s| Pos::new(s[0], s[1], s[2]))
+                .map(|s| safe_pos(s[0], s[1], s[2]))
                 .collect();
         }
         let mut start = [0.0f32; 3];
         // SAFETY: `start` holds the three floats the engine writes.
         let _ = call!(self.cb, Map_getStartPos(start.as_mut_ptr()));
+        let side = |n: Result<c_int, GameError>| n.unwrap_or(0).clamp(0, MAX_MAP_SQUARES) as f32;
         MapInfo {
-            width: call!(self.cb, Map_getWidth()).unwrap_or(0) as f32 * SQUARE,
-            height: call!(self.cb, Map_getHeight()).unwrap_or(0) as f32 * SQUARE,
+            width: side(call!(self.cb, Map_getWidth())) * SQUARE,
+            height: side(call!(self.cb, Map_getHeight())) * SQUARE,
             metal_spots,
-            start_pos: Pos::new(start[0], start[1], start[2]),
+            start_pos: safe_pos(start[0], start[1], start[2]),
         }
     }
 
@@ -592,7 +629,7 @@ impl Game for EngineGame {
             return None;
         }
         // The engine answers x = -1 when there is no site.
-        (out[0] >= 0.0).then(|| Pos::new(out[0], out[1], out[2]))
+        (out[0] >= 0.0).then(|| safe_pos(out[0], out[1], out[2]))
     }
 
     fn order(&mut self, unit: UnitId, order: Order) -> Result<(), GameError> {
