@@ -8,7 +8,12 @@
 //!
 //! Loading recognises the form by its first bytes, whatever the file's name. Saving writes a
 //! temporary file in the same directory, syncs it, renames it over the old one and syncs the
-//! directory, so a crash at any point leaves either the old or the new file.
+//! directory, so a crash at any point leaves either the old or the new file. The temporary file is
+//! created new (never an existing file truncated or followed through a link).
+//!
+//! Loading reads only regular files, and at most [`MAX_FILE_BYTES`] of them ([`load_bounded`]
+//! takes a smaller bound): a path naming a FIFO, a device such as `/dev/zero` or a huge file is an
+//! error, never a hang or an exhausted memory.
 
 use std::fs::{self, File};
 use std::io::{self, Write};
@@ -26,6 +31,8 @@ const JSON_FORMAT: &str = "braiin-q-table";
 /// Magic, version, body length.
 const HEADER_LEN: usize = 8 + 4 + 8;
 const CHECKSUM_LEN: usize = 8;
+/// The largest table file [`load`] and [`load_unchecked`] read.
+pub const MAX_FILE_BYTES: u64 = 1 << 30;
 
 /// Everything a table file holds.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -338,7 +345,10 @@ pub fn write_atomically(
         std::process::id()
     ));
     let result = (|| {
-        let mut file = File::create(&temp)?;
+        let mut file = fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&temp)?;
         write(&mut file, bytes)?;
         file.sync_all()?;
         drop(file);
@@ -361,9 +371,54 @@ fn sync_dir(_dir: &Path) -> io::Result<()> {
     Ok(())
 }
 
+/// Reads the regular file at `path`, at most `max` bytes of it: anything else (a directory, a FIFO,
+/// a device, a socket) or a longer file is an error. The file is opened without blocking (a FIFO
+/// opens at once) and checked through the open handle, so it cannot be swapped in between.
+pub fn read_bounded(path: &Path, max: u64) -> io::Result<Vec<u8>> {
+    use std::io::Read;
+    let mut options = fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let file = options.open(path)?;
+    let meta = file.metadata()?;
+    if !meta.is_file() {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "not a regular file",
+        ));
+    }
+    if meta.len() > max {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!(
+                "{} bytes, more than the {max} a table file may have",
+                meta.len()
+            ),
+        ));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    // The file may grow while we read it: never more than `max` bytes.
+    file.take(max.saturating_add(1)).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > max {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!("more than the {max} bytes a table file may have"),
+        ));
+    }
+    Ok(bytes)
+}
+
 /// Loads a table file without checking what it was learnt for (e.g. for a viewer).
 pub fn load_unchecked(path: &Path) -> Result<SavedTable, PersistError> {
-    let bytes = fs::read(path).map_err(|e| PersistError::io(path, e))?;
+    load_unchecked_bounded(path, MAX_FILE_BYTES)
+}
+
+fn load_unchecked_bounded(path: &Path, max: u64) -> Result<SavedTable, PersistError> {
+    let bytes = read_bounded(path, max).map_err(|e| PersistError::io(path, e))?;
     from_bytes(&bytes, path)
 }
 
@@ -373,7 +428,29 @@ pub fn load(
     encoder: &EncoderDescription,
     actions: usize,
 ) -> Result<SavedTable, PersistError> {
-    let saved = load_unchecked(path)?;
+    load_bounded(path, encoder, actions, MAX_FILE_BYTES)
+}
+
+/// [`load`] of a file of at most `max` bytes.
+pub fn load_bounded(
+    path: &Path,
+    encoder: &EncoderDescription,
+    actions: usize,
+    max: u64,
+) -> Result<SavedTable, PersistError> {
+    let saved = load_unchecked_bounded(path, max)?;
+    check_fits(&saved, path, encoder, actions)?;
+    Ok(saved)
+}
+
+/// Checks a loaded table was learnt with `encoder` and `actions` actions (`path` names it in the
+/// error).
+pub fn check_fits(
+    saved: &SavedTable,
+    path: &Path,
+    encoder: &EncoderDescription,
+    actions: usize,
+) -> Result<(), PersistError> {
     let mismatch = |reason: String| PersistError::Mismatch {
         path: path.to_owned(),
         reason,
@@ -387,7 +464,7 @@ pub fn load(
             saved.table.action_count()
         )));
     }
-    Ok(saved)
+    Ok(())
 }
 
 fn describe_difference(found: &EncoderDescription, expected: &EncoderDescription) -> String {
@@ -478,6 +555,11 @@ fn move_aside(path: &Path) -> io::Result<PathBuf> {
         }
     }
     unreachable!("ran out of names")
+}
+
+/// The checksum table files carry (64-bit FNV-1a), for callers that check other files with it.
+pub fn checksum(bytes: &[u8]) -> u64 {
+    fnv1a(bytes)
 }
 
 /// 64-bit FNV-1a: enough to catch flipped or torn bytes (not meant against tampering).

@@ -300,3 +300,35 @@ fn non_finite_values_are_not_saved() {
     );
     assert!(persist::load(&path, &encoder(), 3).unwrap() == saved(11));
 }
+
+#[test]
+fn only_regular_files_of_bounded_size_are_read() {
+    let dir = tempfile::tempdir().unwrap();
+    // A device that never ends and one that is empty: refused, not read.
+    for device in ["/dev/zero", "/dev/null"] {
+        let e = persist::read_bounded(Path::new(device), 1 << 20).unwrap_err();
+        assert_eq!(e.kind(), io::ErrorKind::InvalidInput, "{device}: {e}");
+        assert!(matches!(
+            persist::load_unchecked(Path::new(device)),
+            Err(PersistError::Io { .. })
+        ));
+    }
+    // A directory.
+    assert!(persist::read_bounded(dir.path(), 1 << 20).is_err());
+    // A FIFO nobody writes to: refused at once instead of waiting for a writer.
+    let fifo = dir.path().join("pipe");
+    if std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success())
+    {
+        let started = std::time::Instant::now();
+        assert!(persist::read_bounded(&fifo, 1 << 20).is_err());
+        assert!(started.elapsed().as_secs() < 5);
+    }
+    // A file over the bound.
+    let big = dir.path().join("big.bin");
+    fs::write(&big, vec![7u8; 5000]).unwrap();
+    assert!(persist::read_bounded(&big, 4999).is_err());
+    assert_eq!(persist::read_bounded(&big, 5000).unwrap().len(), 5000);
+}
