@@ -180,6 +180,11 @@ pub const ATTACK_VARIABLES: [&str; 5] = [
 ];
 
 impl AttackStateSpace {
+    /// The description of its state encoder, as table files record it.
+    pub fn description(&self) -> braiin_learn::EncoderDescription {
+        self.encoder.description()
+    }
+
     pub fn new(config: AttackStateConfig) -> Result<Self, AttackError> {
         for (name, edges) in [
             ("distance", &config.distance_edges),
@@ -414,6 +419,27 @@ impl AttackLearner {
     /// Save atomically (JSON for a `.json` name, postcard otherwise).
     pub fn save(&self, path: &Path) -> Result<(), AttackError> {
         Ok(persist::save(path, &self.to_saved())?)
+    }
+
+    /// A learner from a table file's content, which must have been learnt for `space` (checked).
+    pub fn from_saved(
+        space: AttackStateSpace,
+        saved: SavedTable,
+        alpha: f64,
+        epsilon: f64,
+    ) -> Result<Self, AttackError> {
+        persist::check_fits(
+            &saved,
+            Path::new("(table)"),
+            &space.encoder.description(),
+            1,
+        )?;
+        let selector = StateSelector::from_table(saved.table, alpha, epsilon)?;
+        Ok(AttackLearner {
+            space,
+            selector,
+            episodes: saved.episodes,
+        })
     }
 
     /// Load the table at `path` learnt for `space`, or start fresh (values `initial`) when there is

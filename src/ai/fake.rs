@@ -18,6 +18,8 @@ pub struct FakeGame {
     pub energy: ResourceState,
     pub data_dir: Option<std::path::PathBuf>,
     pub options: BTreeMap<String, String>,
+    /// The game's name as the host reports it.
+    pub name: String,
     next_id: UnitId,
 }
 
@@ -49,6 +51,7 @@ impl FakeGame {
             energy: full,
             data_dir: None,
             options: BTreeMap::new(),
+            name: "Fake Game".into(),
             next_id: 1,
         }
     }
@@ -103,7 +106,7 @@ impl Game for FakeGame {
         0
     }
     fn game_name(&self) -> String {
-        "Fake Game".into()
+        self.name.clone()
     }
     fn economy(&self, resource: Resource) -> Result<ResourceState, GameError> {
         Ok(match resource {

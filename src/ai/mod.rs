@@ -60,7 +60,8 @@ struct Brain {
     /// Games the builders' table learnt from before this one.
     games: u64,
     extractors_built: u32,
-    saver: store::BackgroundSave,
+    /// The learnt tables on disk (saves, the merge base).
+    tables: store::TableStore,
 }
 
 impl Ai {
@@ -73,6 +74,10 @@ impl Ai {
         let started = Instant::now();
         match event {
             Event::Init { team } => {
+                if let Some(old) = self.brain.take() {
+                    log::warn!("a second EVENT_INIT: the game so far ends (and is saved) first");
+                    old.release(game);
+                }
                 let brain = Brain::new(game);
                 log::info!(
                     "BrAIIn init: team {}, game '{}', {} unit defs",
@@ -97,6 +102,20 @@ impl Ai {
         }
         self.cost.add(game.frame(), started.elapsed());
     }
+
+    /// The instance ends without EVENT_RELEASE (the host released it, or replaced it by a second
+    /// init): what it learnt is saved as at EVENT_RELEASE. Nothing happens if it already ended.
+    pub fn end(&mut self, game: &mut dyn Game) {
+        if let Some(brain) = self.brain.take() {
+            log::warn!("the instance ends without EVENT_RELEASE; saving what it learnt");
+            brain.release(game);
+        }
+    }
+
+    /// Whether the game started (EVENT_INIT) and has not ended.
+    pub fn is_playing(&self) -> bool {
+        self.brain.is_some()
+    }
 }
 
 impl Brain {
@@ -118,9 +137,10 @@ impl Brain {
         }
         let settings = store::settings_from_options(game);
         let model = builders::BuilderModel::standard();
-        let (table, visits, games) = store::load_learned(game, &model);
+        let (table, visits, games, attack) = store::load_game(game, &model, &settings);
+        let loaded = store::Snapshot::of(&table, &visits, games, Some(&attack));
+        let tables = store::TableStore::new(game, &model, loaded);
         let seed = (game.team() as u64) << 32 ^ games;
-        let attack = store::load_attack(game, &settings);
         let selector = targeting::LearnedSelector::new(attack, settings.learning, seed ^ 0x5eed);
         Brain {
             builders: Builders::new(table, visits, settings, seed),
@@ -132,7 +152,7 @@ impl Brain {
             settings,
             games,
             extractors_built: 0,
-            saver: store::BackgroundSave::default(),
+            tables,
         }
     }
 
@@ -195,20 +215,13 @@ impl Brain {
             _ => {}
         }
         if frame % 30 == 21 {
-            self.saver.poll();
+            self.tables.poll();
         }
         if self.settings.learning
             && frame > store::SAVE_INTERVAL
             && frame % store::SAVE_INTERVAL == 17
         {
-            let started = self.saver.start(
-                game,
-                &self.builders.model,
-                self.builders.table(),
-                &self.builders.visits,
-                self.games,
-                self.military.selector().attack_table(),
-            );
+            let started = self.tables.start(self.snapshot(self.games));
             if !started {
                 log::debug!("tables: the previous save is still running; this one is skipped");
             }
@@ -260,14 +273,18 @@ impl Brain {
         );
     }
 
-    fn save_attack(&self, game: &dyn Game) {
-        if let Some(learner) = self.military.selector().attack_table() {
-            store::save_attack(game, learner);
-        }
+    /// What this instance has learnt, counted as `games` games.
+    fn snapshot(&self, games: u64) -> store::Snapshot {
+        store::Snapshot::of(
+            self.builders.table(),
+            &self.builders.visits,
+            games,
+            self.military.selector().attack_table(),
+        )
     }
 
     fn release(mut self, game: &mut dyn Game) {
-        self.saver.finish();
+        self.tables.finish();
         let built: u32 = self.factories.built.values().sum();
         log::info!(
             "BrAIIn summary: frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), defences {}, factory assists {}, attacks {}, retreats {}, recalls {}, combat losses {:?} (forming: by units, by buildings; groups: by units, by buildings), learning updates {}, attack table episodes {}",
@@ -289,19 +306,8 @@ impl Brain {
                 .map_or(0, |l| l.episodes),
         );
         if self.settings.learning {
-            store::save_table(
-                game,
-                &self.builders.model,
-                self.builders.table(),
-                self.games + 1,
-            );
-            store::save_visits(
-                game,
-                &self.builders.model,
-                &self.builders.visits,
-                self.games + 1,
-            );
-            self.save_attack(game);
+            let mine = self.snapshot(self.games + 1);
+            self.tables.save_now(mine);
         }
     }
 }
@@ -560,10 +566,11 @@ mod tests {
         let (_dir, game) = game_with_data_dir();
         let model = builders::BuilderModel::standard();
         let mut table = model.empty_table();
-        table.set(7, 1, -3.5);
         let attack = store::load_attack(&game, &builders::LearningSettings::default());
-        let mut saver = store::BackgroundSave::default();
-        assert!(saver.start(&game, &model, &table, &table, 4, Some(&attack)));
+        let loaded = store::Snapshot::of(&table, &table, 3, Some(&attack));
+        let mut saver = store::TableStore::new(&game, &model, loaded);
+        table.set(7, 1, -3.5);
+        assert!(saver.start(store::Snapshot::of(&table, &table, 4, Some(&attack))));
         // The copy was taken at the start: later changes are not in this save.
         table.set(7, 1, 99.0);
         saver.finish();
@@ -571,9 +578,42 @@ mod tests {
         assert_eq!((loaded.get(7, 1), games), (-3.5, 4));
         assert!(store::attack_table_path(&game).unwrap().exists());
         // Finished saves make room for the next one.
-        assert!(saver.start(&game, &model, &table, &table, 5, None));
+        assert!(saver.start(store::Snapshot::of(&table, &table, 5, None)));
         saver.finish();
         assert_eq!(store::load_table(&game, &model), (table, 5));
+    }
+
+    #[test]
+    fn every_way_an_instance_ends_saves_what_it_learnt() {
+        let (_dir, mut game) = game_with_data_dir();
+        game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
+        let model = builders::BuilderModel::standard();
+        let games_on_disk = |game: &FakeGame| store::load_table(game, &model).1;
+        // The host releases the instance without EVENT_RELEASE.
+        let mut ai = Ai::new();
+        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        game.run_to(&mut ai, 20);
+        assert!(ai.is_playing());
+        ai.end(&mut game);
+        assert!(!ai.is_playing());
+        assert_eq!(games_on_disk(&game), 1, "saved at the end");
+        ai.end(&mut game);
+        assert_eq!(games_on_disk(&game), 1, "ending twice counts once");
+        // A second EVENT_INIT ends the game so far (saved) and starts a new one from it.
+        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        game.run_to(&mut ai, 40);
+        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        assert_eq!(games_on_disk(&game), 2);
+        // And the ordinary end.
+        game.run_to(&mut ai, 60);
+        ai.handle_event(&mut game, &Event::Release { reason: 0 });
+        assert_eq!(games_on_disk(&game), 3);
+        let visits = store::load_visits(&game, &model, &model.empty_table());
+        let decisions: f64 = visits.values().iter().sum();
+        assert!(
+            decisions >= 3.0,
+            "each game's decisions are kept ({decisions})"
+        );
     }
 
     /// The first build order of a commander whose table prefers energy where metal is short, with
