@@ -18,6 +18,7 @@ use std::cell::RefCell;
 use std::collections::{BTreeMap, VecDeque};
 use std::ffi::{c_char, c_int, c_void};
 use std::panic::{self, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, Once, PoisonError, TryLockError};
 
 /// Answers of the entry points (0: success).
@@ -42,6 +43,11 @@ struct Instance {
 }
 
 impl Instance {
+    /// The instance ends without (or after) EVENT_RELEASE: save what it learnt, wait for its saves.
+    fn end(&mut self) {
+        self.ai.end(&mut self.game);
+    }
+
     fn handle(&mut self, event: &Event) {
         if let (Event::Update { frame }, Some(at)) = (event, self.panic_frame) {
             if *frame == at {
@@ -60,6 +66,24 @@ struct Slot {
     /// Events that arrived while the instance was busy: the engine can deliver an event from
     /// inside a call we make (e.g. a unit created by an order), and the AI is not re-entrant.
     pending: Mutex<VecDeque<Event>>,
+    /// Set when the instance was released (or replaced by a second init) while it was busy
+    /// further up this thread's stack: whoever holds it ends it once its events are done.
+    ended: AtomicBool,
+}
+
+impl Slot {
+    /// End the instance (its final save) unless it is busy further up the stack; then it ends as
+    /// soon as the event it is handling (and any queued behind it) is done.
+    fn end(&self) {
+        self.ended.store(true, Ordering::SeqCst);
+        match self.instance.try_lock() {
+            Ok(mut instance) => instance.end(),
+            Err(TryLockError::Poisoned(poisoned)) => poisoned.into_inner().end(),
+            Err(TryLockError::WouldBlock) => {
+                log::debug!("instance busy; it ends when its current event is done")
+            }
+        }
+    }
 }
 
 static INSTANCES: Mutex<BTreeMap<c_int, Arc<Slot>>> = Mutex::new(BTreeMap::new());
@@ -78,22 +102,30 @@ thread_local! {
     static LAST_PANIC: RefCell<Option<String>> = const { RefCell::new(None) };
 }
 
-/// Replace the default panic output (stderr) by a note we log through the engine.
+/// The text of a panic payload (`&str` or `String`; anything else has no message).
+pub(crate) fn payload_text(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "(no message)".into())
+}
+
+/// Keep each panic's message and location for [`guarded`] to log through the engine, then hand
+/// the panic to the hook that was installed before ours (the host's, or the default one), so a
+/// host's own hook keeps working for its panics and ours.
 fn install_panic_hook() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
-        panic::set_hook(Box::new(|info| {
-            let message = info
-                .payload()
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| info.payload().downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "(no message)".into());
+        let previous = panic::take_hook();
+        panic::set_hook(Box::new(move |info| {
+            let message = payload_text(info.payload());
             let at = info
                 .location()
                 .map(|l| format!(" at {}:{}", l.file(), l.line()))
                 .unwrap_or_default();
             LAST_PANIC.with(|p| *p.borrow_mut() = Some(format!("{message}{at}")));
+            previous(info);
         }));
     });
 }
@@ -105,13 +137,7 @@ fn guarded(callback: Callback, what: &str, f: impl FnOnce() -> c_int) -> c_int {
         Err(payload) => {
             let message = LAST_PANIC
                 .with(|p| p.borrow_mut().take())
-                .unwrap_or_else(|| {
-                    payload
-                        .downcast_ref::<&str>()
-                        .map(|s| s.to_string())
-                        .or_else(|| payload.downcast_ref::<String>().cloned())
-                        .unwrap_or_else(|| "(no message)".into())
-                });
+                .unwrap_or_else(|| payload_text(payload.as_ref()));
             // Straight to the engine, whatever the log level: this must be seen.
             callback.log(&format!("[error] panic in {what}: {message}"));
             ERR_PANIC
@@ -179,16 +205,21 @@ pub extern "C" fn init(ai: c_int, callback: *const SSkirmishAICallback) -> c_int
                 panic_frame,
             }),
             pending: Mutex::new(VecDeque::new()),
+            ended: AtomicBool::new(false),
         });
-        if instances().insert(ai, slot).is_some() {
-            log::warn!("instance {ai} was initialised twice; the old one is dropped");
+        let old = instances().insert(ai, slot);
+        if let Some(old) = old {
+            log::warn!("instance {ai} was initialised twice; the old one ends (and saves) first");
+            let _old_scope = logger::enter(old.callback, old.level);
+            old.end();
         }
         log::debug!("instance {ai} set up (version {})", crate::VERSION);
         OK
     })
 }
 
-/// The instance is unloaded (after its EVENT_RELEASE): drop its state.
+/// The instance is unloaded (normally after its EVENT_RELEASE): it ends, saving what it learnt if
+/// EVENT_RELEASE did not already, and its state is dropped.
 #[no_mangle]
 pub extern "C" fn release(ai: c_int) -> c_int {
     let Some(slot) = instances().remove(&ai) else {
@@ -201,6 +232,7 @@ pub extern "C" fn release(ai: c_int) -> c_int {
     let _scope = logger::enter(slot.callback, slot.level);
     guarded(slot.callback, "release", || {
         log::debug!("instance {ai} released");
+        slot.end();
         drop(slot);
         OK
     })
@@ -254,6 +286,10 @@ fn deliver(slot: &Slot, event: Event) {
             return;
         }
     };
+    if slot.ended.load(Ordering::SeqCst) {
+        log::debug!("event after the instance ended ignored");
+        return;
+    }
     instance.handle(&event);
     loop {
         let next = slot
@@ -263,5 +299,60 @@ fn deliver(slot: &Slot, event: Event) {
             .pop_front();
         let Some(next) = next else { break };
         instance.handle(&next);
+    }
+    // Released (or replaced) from inside one of our calls into the engine: end it now.
+    if slot.ended.load(Ordering::SeqCst) {
+        instance.end();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::ffi::CStr;
+    use std::sync::atomic::AtomicUsize;
+
+    static HOST_HOOK_SAW: AtomicUsize = AtomicUsize::new(0);
+    static LOGGED: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+    unsafe extern "C" fn log_line(_ai: c_int, text: *const c_char) {
+        // SAFETY: `Callback::log` passes a NUL-terminated string.
+        let text = unsafe { CStr::from_ptr(text) }
+            .to_string_lossy()
+            .into_owned();
+        LOGGED.lock().unwrap().push(text);
+    }
+
+    #[test]
+    fn our_panic_hook_keeps_the_message_and_chains_to_the_hook_before_it() {
+        // The host's hook, installed before the library's first init.
+        let default = panic::take_hook();
+        panic::set_hook(Box::new(move |info| {
+            if payload_text(info.payload()).contains("chain marker") {
+                HOST_HOOK_SAW.fetch_add(1, Ordering::SeqCst);
+            } else {
+                default(info);
+            }
+        }));
+        install_panic_hook();
+        // SAFETY: the table is plain data, all of it optional function pointers (None when zero).
+        let mut table: SSkirmishAICallback = unsafe { std::mem::zeroed() };
+        table.Log_log = Some(log_line);
+        let callback = Callback::new(3, &table).unwrap();
+        let answer = guarded(callback, "a test", || panic!("chain marker {}", 1));
+        assert_eq!(answer, ERR_PANIC);
+        assert_eq!(
+            HOST_HOOK_SAW.load(Ordering::SeqCst),
+            1,
+            "the host's hook ran"
+        );
+        let logged = LOGGED.lock().unwrap().clone();
+        assert!(
+            logged.iter().any(
+                |l| l.starts_with("[error] panic in a test: chain marker 1 at ")
+                    && l.contains("exports.rs")
+            ),
+            "{logged:?}"
+        );
     }
 }
