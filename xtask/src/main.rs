@@ -7,6 +7,9 @@
 //! - `test [ARGS…]`: the whole test suite, real-engine tests included (`cargo test` ARGS…).
 //! - `lint`: `cargo fmt --check` and `cargo clippy -D warnings`.
 //! - `install [--data-dir DIR]`: build the release library and install it as a Spring Skirmish AI.
+//! - `fuzz [--events N] [--seed S] [--chunk C] [--release-only]`: the boundary fuzzer
+//!   (`tools/fuzz-boundary`) against the release library, then against the debug library
+//!   (overflow checks and debug assertions on) with the same events.
 
 use std::env;
 use std::path::{Path, PathBuf};
@@ -83,8 +86,9 @@ fn main() {
             let braiin = target_dir().join("release").join("braiin");
             run(Command::new(braiin).arg("install").args(&rest))
         }),
+        "fuzz" => setup(false).and_then(|_| fuzz(&rest)),
         _ => {
-            eprintln!("usage: cargo xtask <setup [--engine] | train [ARGS…] | test [ARGS…] | lint | install [--data-dir DIR]>");
+            eprintln!("usage: cargo xtask <setup [--engine] | train [ARGS…] | test [ARGS…] | lint | install [--data-dir DIR] | fuzz [--events N] [--seed S] [--chunk C] [--release-only]>");
             exit(2)
         }
     };
@@ -92,6 +96,41 @@ fn main() {
         eprintln!("xtask {task}: {message}");
         exit(1);
     }
+}
+
+/// Build the fuzzer and both libraries, run the fuzzer against the release one and (unless
+/// `--release-only`) the debug one; any other argument goes to the fuzzer.
+fn fuzz(args: &[String]) -> Result<(), String> {
+    let release_only = args.iter().any(|a| a == "--release-only");
+    let pass: Vec<String> = args
+        .iter()
+        .filter(|a| *a != "--release-only")
+        .cloned()
+        .collect();
+    cargo(
+        &[
+            "build",
+            "--release",
+            "-p",
+            "braiin",
+            "-p",
+            "braiin-fuzz-boundary",
+        ],
+        &[],
+        &[],
+    )?;
+    let fuzzer = target_dir().join("release").join("braiin-fuzz-boundary");
+    let mut profiles = vec!["release"];
+    if !release_only {
+        cargo(&["build", "-p", "braiin"], &[], &[])?;
+        profiles.push("debug");
+    }
+    for profile in profiles {
+        let lib = target_dir().join(profile).join("libbraiin.so");
+        eprintln!("xtask fuzz: the {profile} library {}", lib.display());
+        run(Command::new(&fuzzer).args(&pass).arg("--lib").arg(&lib))?;
+    }
+    Ok(())
 }
 
 fn workspace_root() -> PathBuf {
