@@ -1,24 +1,27 @@
 //! `braiin-fuzz-boundary`: run the boundary fuzzer against a built `libbraiin.so`.
 //!
 //! ```text
-//! braiin-fuzz-boundary [--events N] [--seed S] [--lib PATH] [--chunk C] [--json]
+//! braiin-fuzz-boundary [--events N] [--seed S] [--lib PATH] [--chunk C] [--timeout SECS] [--json]
 //! ```
 //!
 //! The events are sent in chunks of `C` (default 200,000), each in a child process of its own
 //! with seed `S + k`, so an abort or a crash of the library is counted (and its seed printed)
-//! instead of ending the run. Exit status 0 only for a clean run: no abort, no panic, no call the
+//! instead of ending the run; a chunk that takes longer than `--timeout` seconds (default 1800) is
+//! killed and counted as a hang. Exit status 0 only for a clean run: no abort, no panic, no call the
 //! engine would crash on, no game lost from the shared table, no user file touched.
 
 use braiin_fuzz_boundary::{default_library, load, run, Config, Report};
+use std::io::Read;
 use std::path::PathBuf;
-use std::process::{Command, ExitCode};
-use std::time::Instant;
+use std::process::{Command, ExitCode, Stdio};
+use std::time::{Duration, Instant};
 
 struct Args {
     events: u64,
     seed: u64,
     lib: PathBuf,
     chunk: u64,
+    timeout: u64,
     json: bool,
     worker: bool,
 }
@@ -29,6 +32,7 @@ fn parse() -> Result<Args, String> {
         seed: 1,
         lib: default_library(),
         chunk: 200_000,
+        timeout: 1800,
         json: false,
         worker: false,
     };
@@ -48,11 +52,12 @@ fn parse() -> Result<Args, String> {
             "--seed" => args.seed = number(value("--seed")?, "--seed")?,
             "--chunk" => args.chunk = number(value("--chunk")?, "--chunk")?.max(1),
             "--lib" => args.lib = PathBuf::from(value("--lib")?),
+            "--timeout" => args.timeout = number(value("--timeout")?, "--timeout")?.max(1),
             "--json" => args.json = true,
             "--worker" => args.worker = true,
             "--help" | "-h" => {
                 println!(
-                    "braiin-fuzz-boundary [--events N] [--seed S] [--lib PATH] [--chunk C] [--json]"
+                    "braiin-fuzz-boundary [--events N] [--seed S] [--lib PATH] [--chunk C] [--timeout SECS] [--json]"
                 );
                 std::process::exit(0);
             }
@@ -60,6 +65,55 @@ fn parse() -> Result<Args, String> {
         }
     }
     Ok(args)
+}
+
+/// Run one chunk in a child process, killed after `args.timeout` seconds.
+fn run_chunk(
+    exe: &std::path::Path,
+    args: &Args,
+    events: u64,
+    seed: u64,
+) -> std::io::Result<std::process::Output> {
+    let mut child = Command::new(exe)
+        .args(["--worker", "--events", &events.to_string()])
+        .args(["--seed", &seed.to_string(), "--lib"])
+        .arg(&args.lib)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()?;
+    // The pipes are drained on threads of their own, so a chatty child cannot block on them.
+    let mut stdout = child.stdout.take().expect("piped");
+    let mut stderr = child.stderr.take().expect("piped");
+    let out = std::thread::spawn(move || {
+        let mut buf = Vec::new();
+        let _ = stdout.read_to_end(&mut buf);
+        buf
+    });
+    let err = std::thread::spawn(move || {
+        let mut buf = Vec::new();
+        let _ = stderr.read_to_end(&mut buf);
+        buf
+    });
+    let deadline = Instant::now() + Duration::from_secs(args.timeout);
+    let status = loop {
+        if let Some(status) = child.try_wait()? {
+            break status;
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::TimedOut,
+                format!("hang: killed after {} s", args.timeout),
+            ));
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    Ok(std::process::Output {
+        status,
+        stdout: out.join().unwrap_or_default(),
+        stderr: err.join().unwrap_or_default(),
+    })
 }
 
 fn main() -> ExitCode {
@@ -98,11 +152,7 @@ fn main() -> ExitCode {
     while left > 0 {
         let events = left.min(args.chunk);
         let seed = args.seed.wrapping_add(k);
-        let output = Command::new(&exe)
-            .args(["--worker", "--events", &events.to_string()])
-            .args(["--seed", &seed.to_string(), "--lib"])
-            .arg(&args.lib)
-            .output();
+        let output = run_chunk(&exe, &args, events, seed);
         let report = output.as_ref().ok().and_then(|o| {
             let text = String::from_utf8_lossy(&o.stdout);
             let line = text.lines().last()?.to_string();
