@@ -5,6 +5,8 @@
 //! table as a safe `braiin_ai::game::Game` and catches every panic before it could reach the engine.
 //! It is the one crate of the AI with `unsafe` code, besides the raw declarations in `spring-ai-sys`.
 
+#![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]
+
 mod ffi;
 
 // The AI's modules under the paths the boundary code names them by.
