@@ -29,6 +29,7 @@ pub mod threat;
 pub mod world;
 
 use crate::game::{Event, Game, Pos, Resource, ResourceState};
+use crate::log_lines;
 use builders::Builders;
 use catalog::Role;
 use factories::Factories;
@@ -41,6 +42,22 @@ use world::World;
 pub const ECONOMY_LOG_INTERVAL: i32 = 300;
 /// Frames between two status lines.
 pub const STATUS_LOG_INTERVAL: i32 = 1800;
+
+/// When the periodic work of [`Brain`] runs: each kind on its own frame of its cycle, so no single
+/// frame carries it all.
+mod schedule {
+    use super::manager::{every, Every};
+    use super::{store, ECONOMY_LOG_INTERVAL, STATUS_LOG_INTERVAL};
+
+    pub const ECONOMY_LOG: Every = every(ECONOMY_LOG_INTERVAL, 0);
+    pub const STATUS_LOG: Every = every(STATUS_LOG_INTERVAL, 0);
+    pub const THREAT_REFRESH: Every = every(30, 3);
+    pub const ENEMY_REFRESH: Every = every(30, 7);
+    pub const OWN_REFRESH: Every = every(300, 13);
+    pub const COMMANDER_HOLD: Every = every(30, 14);
+    pub const SAVE_POLL: Every = every(30, 21);
+    pub const SAVE: Every = every(store::SAVE_INTERVAL, 17);
+}
 
 /// One AI instance, playing one team.
 #[derive(Default)]
@@ -81,7 +98,8 @@ impl Ai {
                 }
                 let brain = Brain::new(game);
                 log::info!(
-                    "BrAIIn init: team {}, game '{}', {} unit defs",
+                    "{}team {}, game '{}', {} unit defs",
+                    log_lines::INIT_TAG,
                     team,
                     game.game_name(),
                     brain.world.catalog.len()
@@ -93,7 +111,7 @@ impl Ai {
                     brain.release(game);
                 }
                 log::info!("{}", self.cost.summary());
-                log::info!("BrAIIn release: reason {reason}");
+                log::info!("{}reason {reason}", log_lines::RELEASE_TAG);
             }
             _ => {
                 if let Some(brain) = self.brain.as_mut() {
@@ -202,31 +220,31 @@ impl Brain {
 
     /// Work that runs every so many frames, each kind on its own frame of the cycle.
     fn periodic(&mut self, game: &mut dyn Game, frame: i32) {
-        if frame > 0 && frame % ECONOMY_LOG_INTERVAL == 0 {
+        if schedule::ECONOMY_LOG.due_after_start(frame) {
             log_economy(game, frame);
         }
-        if frame > 0 && frame % STATUS_LOG_INTERVAL == 0 {
+        if schedule::STATUS_LOG.due_after_start(frame) {
             self.log_status(game, frame);
         }
-        match frame % 30 {
-            3 => self.threat.refresh(game, 32.0),
-            7 => self.world.refresh_enemies(game),
-            13 if frame % 300 == 13 => self.world.refresh_own(game),
-            14 => {
-                if let Some(cmd) = self.world.commander {
-                    let held = self.military.holds_commander(frame);
-                    self.builders.hold(game, &self.world, cmd, held);
-                }
-            }
-            _ => {}
+        if schedule::THREAT_REFRESH.due(frame) {
+            self.threat.refresh(game, 32.0);
         }
-        if frame % 30 == 21 {
+        if schedule::ENEMY_REFRESH.due(frame) {
+            self.world.refresh_enemies(game);
+        }
+        if schedule::OWN_REFRESH.due(frame) {
+            self.world.refresh_own(game);
+        }
+        if schedule::COMMANDER_HOLD.due(frame) {
+            if let Some(cmd) = self.world.commander {
+                let held = self.military.holds_commander(frame);
+                self.builders.hold(game, &self.world, cmd, held);
+            }
+        }
+        if schedule::SAVE_POLL.due(frame) {
             self.tables.poll();
         }
-        if self.settings.learning
-            && frame > store::SAVE_INTERVAL
-            && frame % store::SAVE_INTERVAL == 17
-        {
+        if self.settings.learning && schedule::SAVE.due(frame) && frame > store::SAVE_INTERVAL {
             let started = self.tables.start(self.snapshot(self.games));
             if !started {
                 log::debug!("tables: the previous save is still running; this one is skipped");
@@ -258,7 +276,8 @@ impl Brain {
                     )
                 });
         log::info!(
-            "status frame {frame}: builders {}, extractors {}, energy {}, factories {}, defences {}, combat {} ({} in groups {}), commander {commander}, enemies known {} ({} near base, {} of them buildings)",
+            "{}{frame}: builders {}, extractors {}, energy {}, factories {}, defences {}, combat {} ({} in groups {}), commander {commander}, enemies known {} ({} near base, {} of them buildings)",
+            log_lines::STATUS_TAG,
             count(Role::MobileBuilder) + count(Role::Commander),
             count(Role::MetalExtractor),
             count(Role::EnergyProducer),
@@ -293,7 +312,8 @@ impl Brain {
         self.tables.finish();
         let built: u32 = self.factories.built.values().sum();
         log::info!(
-            "BrAIIn summary: frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), defences {}, factory assists {}, attacks {}, retreats {}, recalls {}, combat losses {:?} (forming: by units, by buildings; groups: by units, by buildings), learning updates {}, attack table episodes {}",
+            "{}frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), defences {}, factory assists {}, attacks {}, retreats {}, recalls {}, combat losses {:?} (forming: by units, by buildings; groups: by units, by buildings), learning updates {}, attack table episodes {}",
+            log_lines::SUMMARY_TAG,
             game.frame(),
             self.builders.factories_finished,
             self.extractors_built,
@@ -334,7 +354,8 @@ fn log_economy(game: &dyn Game, frame: i32) {
         Err(e) => format!("unknown ({e})"),
     };
     log::info!(
-        "economy frame {frame}: metal {}, energy {}",
+        "{}{frame}: metal {}, energy {}",
+        log_lines::ECONOMY_TAG,
         part(Resource::Metal),
         part(Resource::Energy)
     );
@@ -376,9 +397,10 @@ impl FrameCost {
     pub fn summary(&self) -> String {
         match self.stats() {
             Some((median, p99, max, n)) => format!(
-                "handle_event time per frame: median {median} us, p99 {p99} us, max {max} us over {n} frames"
+                "{}median {median} us, p99 {p99} us, max {max} us over {n} frames",
+                log_lines::FRAME_COST_TAG
             ),
-            None => "handle_event time per frame: no frames".into(),
+            None => format!("{}no frames", log_lines::FRAME_COST_TAG),
         }
     }
 }
