@@ -14,12 +14,153 @@ use super::attack::{
     AttackSituation, AttackTarget, BuildingGroup,
 };
 use super::catalog::Role;
-use super::military::{NearestValuable, Target, TargetSelector};
-use super::threat::ThreatMap;
+use super::threat::{compare_threat, Side, ThreatLevel, ThreatMap};
 use super::world::World;
 use crate::game::{Event, Game, Pos, UnitId};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+
+/// Elmos beyond a tower's range within which a group counts it.
+const TOWER_MARGIN: f32 = 150.0;
+
+/// How a group would fare at `pos`: its units' damage per second (from their types, wherever they
+/// stand now) plus what of ours the map shows there, against the enemy threat the map shows there
+/// (known enemy towers in reach counted twice).
+/// Units of the group already near `pos` count twice, which errs on the side of attacking.
+pub fn group_level(world: &World, threat: &ThreatMap, units: &[UnitId], pos: Pos) -> ThreatLevel {
+    let group: f32 = units
+        .iter()
+        .filter_map(|u| world.own.get(u))
+        .filter_map(|u| world.catalog.def(u.def))
+        .map(|d| d.dps())
+        .sum();
+    let own = group + threat.read(Side::Own, pos);
+    // Towers outrange the units of their tier and never have to close in: theirs counts twice.
+    let towers: f32 = world
+        .enemies
+        .values()
+        .filter_map(|e| Some((e.pos, world.catalog.def(e.def?)?)))
+        .filter(|(_, d)| !d.can_move && d.dps() > 0.0)
+        .filter(|(at, d)| at.distance_2d(pos) <= d.max_range() + TOWER_MARGIN)
+        .map(|(_, d)| d.dps())
+        .sum();
+    compare_threat(own, threat.read(Side::Enemy, pos) + towers, threat.config())
+}
+
+/// What an attack group goes for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Target {
+    /// The enemy unit, if the target is one (else a place to scout).
+    pub unit: Option<UnitId>,
+    pub pos: Pos,
+}
+
+/// Picks a target for a group at `at` made of `units`.
+pub trait TargetSelector: Send {
+    fn select(
+        &mut self,
+        game: &dyn Game,
+        world: &World,
+        threat: &ThreatMap,
+        units: &[UnitId],
+        at: Pos,
+    ) -> Option<Target>;
+    /// Every event, before the army handles it (learned selectors credit kills here).
+    fn on_event(&mut self, _game: &dyn Game, _event: &Event) {}
+    /// An attack on `target` ended (`success`: the target died; else the group retreated or was
+    /// wiped out). Learned selectors learn from it, reading the group's health from `game`.
+    fn attack_ended(&mut self, _game: &dyn Game, _target: &Target, _success: bool) {}
+    /// The learned attack table, if the selector has one (saved with the builders' table).
+    fn attack_table(&self) -> Option<&AttackLearner> {
+        None
+    }
+}
+
+/// The simple rule: the most valuable known enemy per distance (commander > factory > economy >
+/// other buildings > units), skipping targets where the group would be inferior (if all known
+/// enemies are too strong: none); with nothing known, scout the probable enemy start, then the
+/// metal spots farthest from our base.
+#[derive(Default)]
+pub struct NearestValuable {
+    scouted: Vec<Pos>,
+}
+
+impl TargetSelector for NearestValuable {
+    fn select(
+        &mut self,
+        _game: &dyn Game,
+        world: &World,
+        threat: &ThreatMap,
+        units: &[UnitId],
+        at: Pos,
+    ) -> Option<Target> {
+        // What-if queries need units the map knows (armed and finished).
+        let units: Vec<UnitId> = units
+            .iter()
+            .copied()
+            .filter(|&u| threat.contains(u))
+            .collect();
+        let best = world
+            .enemies
+            .iter()
+            .filter_map(|(&id, e)| {
+                let value = match e.def.map(|d| (world.catalog.role(d), world.catalog.def(d))) {
+                    Some((Role::Commander, _)) => 8.0,
+                    Some((Role::Factory, _)) => 5.0,
+                    Some((Role::MetalExtractor | Role::EnergyProducer, _)) => 4.0,
+                    Some((Role::Defence, _)) => 2.0,
+                    Some((_, Some(d))) if !d.can_move => 3.0,
+                    _ => 1.0,
+                };
+                let level = group_level(world, threat, &units, e.pos);
+                if level == ThreatLevel::Inferior {
+                    return None;
+                }
+                let score = value / (1.0 + at.distance_2d(e.pos) / 1000.0);
+                Some((
+                    score,
+                    Target {
+                        unit: Some(id),
+                        pos: e.pos,
+                    },
+                ))
+            })
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(_, t)| t);
+        if best.is_some() || !world.enemies.is_empty() {
+            return best;
+        }
+        Some(self.scout(world))
+    }
+}
+
+impl NearestValuable {
+    /// The next place to look for the enemy: the probable enemy start first, then the metal spots
+    /// farthest from our base, each once, then all over again.
+    pub fn scout(&mut self, world: &World) -> Target {
+        let base = world.base();
+        let mut places = vec![world.enemy_start_guess];
+        let mut spots = world.map.metal_spots.clone();
+        spots.sort_by(|a, b| b.distance_2d(base).total_cmp(&a.distance_2d(base)));
+        places.extend(spots);
+        let next = places
+            .into_iter()
+            .find(|p| self.scouted.iter().all(|s| s.distance_2d(*p) > 300.0));
+        match next {
+            Some(p) => {
+                self.scouted.push(p);
+                Target { unit: None, pos: p }
+            }
+            None => {
+                self.scouted.clear();
+                Target {
+                    unit: None,
+                    pos: world.enemy_start_guess,
+                }
+            }
+        }
+    }
+}
 
 /// Groups of at least this many units skip the learned resource node.
 pub const BIG_GROUP: usize = 20;
