@@ -28,6 +28,8 @@
 //!   them, and one more for every three enemy units known near the base (at most six more).
 
 use super::catalog::{Catalog, Role};
+pub use super::learning::{BuilderPolicy, LearningSettings};
+use super::learning::{DEFAULT_EPSILON, EXPERIENCED};
 use super::threat::{ThreatLevel, ThreatMap};
 use super::world::World;
 use crate::game::{Event, Game, Order, Pos, Resource, ResourceState, UnitDefId, UnitId};
@@ -183,7 +185,7 @@ impl BuilderModel {
             rule: UpdateRule::Smdpq,
             alpha: 0.1,
             gamma: 0.99,
-            epsilon: 0.1,
+            epsilon: DEFAULT_EPSILON,
             time_penalty: 0.2,
             ..Hyperparameters::default()
         }
@@ -242,36 +244,6 @@ struct BuilderAgent {
 pub enum TaskEnd {
     Finished,
     Failed,
-}
-
-/// Learning switches, from the AI options.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LearningSettings {
-    pub learning: bool,
-    pub epsilon: f64,
-    pub builder_policy: BuilderPolicy,
-}
-
-impl Default for LearningSettings {
-    fn default() -> Self {
-        LearningSettings {
-            learning: true,
-            epsilon: BuilderModel::hyperparameters().epsilon,
-            builder_policy: BuilderPolicy::Rule,
-        }
-    }
-}
-
-/// Who makes the builders' greedy (non-exploring) choice. The rule is the default: tables learnt
-/// with the economy reward played worse than the rule, in the simulator (`braiin train-world`)
-/// and in the engine (README, "Learning whole games in the simulator").
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BuilderPolicy {
-    /// The table's values, in states where every offered action is experienced; the rule elsewhere.
-    Learned,
-    /// The rule everywhere. The table still learns from the games (Q-learning is off-policy), so
-    /// it can be judged or used later.
-    Rule,
 }
 
 /// The commander builds extractors at most this far from the start position.
@@ -749,7 +721,7 @@ impl Builders {
     }
 
     /// Epsilon-greedy over the valid actions. In a state where some valid action was started fewer
-    /// than `store::EXPERIENCED` times, the greedy choice is a simple economic rule, so an untrained
+    /// than `EXPERIENCED` times, the greedy choice is a simple economic rule, so an untrained
     /// table still plays sensibly:
     /// energy when energy runs down or is gone, an extractor when metal is short or its income still low,
     /// else a factory. Exploration tries the other actions; once all are experienced, the values decide.
@@ -770,7 +742,7 @@ impl Builders {
         if self.settings.builder_policy == BuilderPolicy::Rule
             || valid
                 .iter()
-                .any(|&a| self.visits.get(state, a) < super::store::EXPERIENCED)
+                .any(|&a| self.visits.get(state, a) < EXPERIENCED)
         {
             // A store near empty means consumers are starved, whatever the gain reads.
             let wanted =

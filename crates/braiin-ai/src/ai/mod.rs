@@ -21,6 +21,7 @@ pub mod catalog;
 pub mod factories;
 #[cfg(test)]
 mod fake;
+pub mod learning;
 pub mod manager;
 pub mod military;
 pub mod store;

@@ -23,7 +23,8 @@
 //! mixed: each file is whole, and the load says which one is from another save).
 
 use super::attack::{AttackLearner, AttackStateConfig, AttackStateSpace};
-use super::builders::{BuilderModel, BuilderPolicy, LearningSettings};
+use super::builders::BuilderModel;
+use super::learning::{BuilderPolicy, LearningSettings};
 use crate::game::Game;
 use braiin_learn::persist::{self, LoadOutcome, SavedTable};
 use braiin_learn::QTable;
@@ -273,8 +274,7 @@ pub fn visits_path(game: &dyn Game) -> Option<PathBuf> {
     learned_dir(game).map(|d| d.join(VISITS_FILE))
 }
 
-/// A state-action counts as experienced from this many starts on (see `Builders::choose`).
-pub const EXPERIENCED: f64 = 5.0;
+pub use super::learning::EXPERIENCED;
 
 /// How often each builder action was started in each state, saved with the table. Without a
 /// usable record (a table trained offline, or kept from before counts were saved) every learnt

@@ -1,0 +1,40 @@
+//! How the AI learns across games, as the lobby options set it: whether it learns, how much it
+//! explores, and who makes the builders' greedy choice. The builders and the table store both read
+//! these; neither owns them.
+
+/// Share of random exploratory choices unless the `epsilon` option says otherwise (the thesis' 0.1).
+pub const DEFAULT_EPSILON: f64 = 0.1;
+
+/// Learning switches, from the AI options.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LearningSettings {
+    pub learning: bool,
+    pub epsilon: f64,
+    pub builder_policy: BuilderPolicy,
+}
+
+impl Default for LearningSettings {
+    fn default() -> Self {
+        LearningSettings {
+            learning: true,
+            epsilon: DEFAULT_EPSILON,
+            builder_policy: BuilderPolicy::Rule,
+        }
+    }
+}
+
+/// Who makes the builders' greedy (non-exploring) choice. The rule is the default: tables learnt
+/// with the economy reward played worse than the rule, in the simulator (`braiin train-world`)
+/// and in the engine (README, "Learning whole games in the simulator").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BuilderPolicy {
+    /// The table's values, in states where every offered action is experienced; the rule elsewhere.
+    Learned,
+    /// The rule everywhere. The table still learns from the games (Q-learning is off-policy), so
+    /// it can be judged or used later.
+    Rule,
+}
+
+/// A state-action counts as experienced from this many starts on (see `Builders::choose`): with
+/// [`BuilderPolicy::Learned`] the learnt values decide only where every offered action is.
+pub const EXPERIENCED: f64 = 5.0;
