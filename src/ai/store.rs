@@ -229,8 +229,9 @@ fn load_from(
     }
 }
 
-/// Save the table atomically (merged with what is on disk, see the module notes); failures are
-/// logged, never fatal. `games` is the game count this instance has for it.
+/// Save the table atomically as it is, replacing what is on disk (under the directory's lock; for
+/// tools and tests: the AI itself saves through [`TableStore`], which merges); failures are
+/// logged, never fatal.
 pub fn save_table(game: &dyn Game, model: &BuilderModel, table: &QTable, games: u64) {
     save_single(game, BUILDERS_FILE, model, table, games, "builders table");
 }
