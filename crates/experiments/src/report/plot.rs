@@ -24,6 +24,14 @@ pub struct RefLine {
     pub y: f64,
 }
 
+/// A shaded range around series `series` (its index in [`Chart::series`]): (x, low, high) points in
+/// x order, e.g. a confidence interval.
+#[derive(Clone, Debug)]
+pub struct Band {
+    pub series: usize,
+    pub points: Vec<(f64, f64, f64)>,
+}
+
 /// What to draw.
 #[derive(Clone, Debug)]
 pub struct Chart<'a> {
@@ -47,18 +55,23 @@ fn register_font() {
 
 /// Writes `<stem>.svg` and `<stem>.png`; returns both paths.
 pub fn line_chart(stem: &Path, chart: &Chart) -> Result<[PathBuf; 2]> {
+    line_chart_with_bands(stem, chart, &[])
+}
+
+/// [`line_chart`] with a shaded band and vertical bars at its points in the colour of its series for each of `bands`.
+pub fn line_chart_with_bands(stem: &Path, chart: &Chart, bands: &[Band]) -> Result<[PathBuf; 2]> {
     register_font();
     let svg = stem.with_extension("svg");
     let png = stem.with_extension("png");
     {
         let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
-        draw(&root, chart).with_context(|| format!("drawing {}", svg.display()))?;
+        draw(&root, chart, bands).with_context(|| format!("drawing {}", svg.display()))?;
         root.present()
             .map_err(|e| anyhow::anyhow!("writing {}: {e}", svg.display()))?;
     }
     {
         let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
-        draw(&root, chart).with_context(|| format!("drawing {}", png.display()))?;
+        draw(&root, chart, bands).with_context(|| format!("drawing {}", png.display()))?;
         root.present()
             .map_err(|e| anyhow::anyhow!("writing {}: {e}", png.display()))?;
     }
@@ -79,7 +92,11 @@ fn palette(i: usize) -> RGBColor {
     C[i % C.len()]
 }
 
-fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, chart: &Chart) -> Result<()>
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &Chart,
+    bands: &[Band],
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
@@ -99,6 +116,14 @@ where
             y0 = y0.min(y);
             y1 = y1.max(y);
         }
+    }
+    let band_ends = bands
+        .iter()
+        .flat_map(|b| b.points.iter())
+        .flat_map(|&(_, lo, hi)| [lo, hi]);
+    for y in band_ends.filter(|y| y.is_finite()) {
+        y0 = y0.min(y);
+        y1 = y1.max(y);
     }
     for l in chart.lines {
         if l.y.is_finite() {
@@ -129,6 +154,31 @@ where
         .axis_desc_style((FONT, 16))
         .draw()
         .map_err(err)?;
+    for band in bands {
+        let color = palette(band.series);
+        let points: Vec<(f64, f64, f64)> = band
+            .points
+            .iter()
+            .copied()
+            .filter(|(x, lo, hi)| x.is_finite() && lo.is_finite() && hi.is_finite())
+            .collect();
+        let outline: Vec<(f64, f64)> = points
+            .iter()
+            .map(|&(x, _, hi)| (x, hi))
+            .chain(points.iter().rev().map(|&(x, lo, _)| (x, lo)))
+            .collect();
+        ctx.draw_series(std::iter::once(Polygon::new(
+            outline,
+            color.mix(0.12).filled(),
+        )))
+        .map_err(err)?;
+        ctx.draw_series(
+            points
+                .iter()
+                .map(|&(x, lo, hi)| PathElement::new(vec![(x, lo), (x, hi)], color.mix(0.6))),
+        )
+        .map_err(err)?;
+    }
     for (i, s) in chart.series.iter().enumerate() {
         let color = palette(i);
         ctx.draw_series(LineSeries::new(
@@ -193,5 +243,41 @@ mod tests {
         assert!(text.contains("<svg") && text.contains("optimum"));
         let bytes = std::fs::read(png).unwrap();
         assert_eq!(&bytes[1..4], b"PNG");
+    }
+
+    #[test]
+    fn bands_are_drawn_and_widen_the_range() {
+        let dir = tempfile::tempdir().unwrap();
+        let series = [Series {
+            name: "a".into(),
+            points: vec![(0.0, 0.5), (10.0, 0.6)],
+        }];
+        let bands = [Band {
+            series: 0,
+            points: vec![(0.0, 0.2, 0.8), (10.0, 0.3, 0.9)],
+        }];
+        let chart = Chart {
+            title: "Bands",
+            x_label: "x",
+            y_label: "y",
+            series: &series,
+            lines: &[],
+        };
+        let [plain, _] = line_chart(&dir.path().join("plain"), &chart).unwrap();
+        let [banded, png] =
+            line_chart_with_bands(&dir.path().join("band"), &chart, &bands).unwrap();
+        let (plain, banded) = (
+            std::fs::read_to_string(plain).unwrap(),
+            std::fs::read_to_string(banded).unwrap(),
+        );
+        assert!(!plain.contains("<polygon") && banded.contains("<polygon"));
+        // The y axis reaches the band's ends: a tick from 0.2 is labelled only with the band.
+        let labelled = |svg: &str, label: &str| svg.lines().any(|l| l.trim() == label);
+        assert!(labelled(&banded, "0.2") && !labelled(&plain, "0.2"));
+        assert!(
+            labelled(&plain, "0.55"),
+            "the plain chart's ticks are found the same way"
+        );
+        assert!(std::fs::read(png).unwrap().starts_with(b"\x89PNG"));
     }
 }

@@ -1,0 +1,254 @@
+//! Merging what the games of one batch learnt back into the shared tables.
+//!
+//! Every game of a batch starts from the same snapshot of a table and ends with its own copy. For
+//! every entry (state, action) the merged value is
+//!
+//! - [`MergeRule::MeanChange`] (values): the snapshot plus the mean, over the games that changed
+//!   the entry, of (the game's value − the snapshot's); entries no game changed keep the snapshot.
+//!   The result is a convex combination of the games' values, so it never overshoots what any
+//!   game learnt, and an entry only one game reached takes that game's value;
+//! - [`MergeRule::SumChange`] (visit counts): the snapshot plus the sum of the games' changes.
+//!
+//! The changes of an entry are sorted before they are added, so the merged table does not depend
+//! on the order of the games, bit for bit. The games counted (`episodes`) are the snapshot's plus
+//! what each game added to the count its own copy started from.
+
+use braiin_learn::persist::SavedTable;
+use braiin_learn::QTable;
+
+/// How the games' changes of one entry are combined.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MergeRule {
+    /// The snapshot plus the mean change over the games that changed the entry.
+    MeanChange,
+    /// The snapshot plus the sum of the changes.
+    SumChange,
+}
+
+/// The merged values of one table: `snapshot` and each game's values, entry for entry (all the
+/// same length).
+///
+/// # Panics
+/// If a game's values are not as many as the snapshot's.
+pub fn merge_values(snapshot: &[f64], games: &[&[f64]], rule: MergeRule) -> Vec<f64> {
+    for g in games {
+        assert_eq!(g.len(), snapshot.len(), "a game's table has another size");
+    }
+    let mut changes = Vec::with_capacity(games.len());
+    snapshot
+        .iter()
+        .enumerate()
+        .map(|(i, &base)| {
+            changes.clear();
+            changes.extend(games.iter().map(|g| g[i] - base).filter(|&d| d != 0.0));
+            if changes.is_empty() {
+                return base;
+            }
+            changes.sort_by(f64::total_cmp);
+            let sum: f64 = changes.iter().sum();
+            match rule {
+                MergeRule::MeanChange => base + sum / changes.len() as f64,
+                MergeRule::SumChange => base + sum,
+            }
+        })
+        .collect()
+}
+
+/// One game's copy of a table: the games count it started from and the table it ended with.
+#[derive(Clone, Copy, Debug)]
+pub struct GameTable<'a> {
+    pub start_episodes: u64,
+    pub table: &'a SavedTable,
+}
+
+/// The merged table: the snapshot's description and hyperparameters (the first game's without a
+/// snapshot, when every value started at 0, as the AI's fresh tables do), values by `rule`, and the
+/// games counted. `None` if there is neither a snapshot nor a game's table.
+pub fn merge_tables(
+    snapshot: Option<&SavedTable>,
+    games: &[GameTable],
+    rule: MergeRule,
+) -> Result<Option<SavedTable>, String> {
+    let Some(base) = snapshot.or(games.first().map(|g| g.table)) else {
+        return Ok(None);
+    };
+    let (states, actions) = (base.table.state_count(), base.table.action_count());
+    for g in games {
+        if g.table.encoder != base.encoder {
+            return Err(format!(
+                "a game's table was learnt for `{}`, the snapshot for `{}`",
+                g.table.encoder.name, base.encoder.name
+            ));
+        }
+        if (g.table.table.state_count(), g.table.table.action_count()) != (states, actions) {
+            return Err("a game's table has another size than the snapshot".into());
+        }
+    }
+    let zeros;
+    let start: &[f64] = match snapshot {
+        Some(s) => s.table.values(),
+        None => {
+            zeros = vec![0.0; states * actions];
+            &zeros
+        }
+    };
+    let values: Vec<&[f64]> = games.iter().map(|g| g.table.table.values()).collect();
+    let merged = merge_values(start, &values, rule);
+    let table = QTable::from_values(states, actions, merged).map_err(|e| e.to_string())?;
+    let added: u64 = games
+        .iter()
+        .map(|g| g.table.episodes.saturating_sub(g.start_episodes))
+        .sum();
+    let mut out = SavedTable::new(base.encoder.clone(), base.hyperparameters, table);
+    out.episodes = snapshot.map_or(0, |s| s.episodes) + added;
+    Ok(Some(out))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use braiin_learn::{EncoderDescription, Hyperparameters};
+    use proptest::prelude::*;
+
+    fn saved(values: Vec<f64>, episodes: u64) -> SavedTable {
+        let states = values.len() / 2;
+        let encoder = EncoderDescription {
+            name: "test".into(),
+            variables: vec![braiin_learn::Variable::new("x", states)],
+        };
+        let mut s = SavedTable::new(
+            encoder,
+            Hyperparameters::default(),
+            QTable::from_values(states, 2, values).unwrap(),
+        );
+        s.episodes = episodes;
+        s
+    }
+
+    #[test]
+    fn values_move_by_the_mean_change_of_the_games_that_changed_them() {
+        let snapshot = [1.0, 2.0, 3.0, 4.0];
+        let a = [3.0, 2.0, 3.0, 0.0];
+        let b = [2.0, 2.0, 5.0, 4.0];
+        let merged = merge_values(&snapshot, &[&a, &b], MergeRule::MeanChange);
+        // Entry 0: both changed it, by +2 and +1; entry 1: none; entry 2 and 3: one game each.
+        assert_eq!(merged, [2.5, 2.0, 5.0, 0.0]);
+        let counts = merge_values(&snapshot, &[&a, &b], MergeRule::SumChange);
+        assert_eq!(counts, [4.0, 2.0, 5.0, 0.0]);
+    }
+
+    #[test]
+    fn no_games_or_unchanged_games_keep_the_snapshot() {
+        let snapshot = [0.5, -1.0];
+        assert_eq!(
+            merge_values(&snapshot, &[], MergeRule::MeanChange),
+            snapshot
+        );
+        let same = snapshot;
+        for rule in [MergeRule::MeanChange, MergeRule::SumChange] {
+            assert_eq!(merge_values(&snapshot, &[&same, &same], rule), snapshot);
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn the_order_of_the_games_does_not_matter(
+            snapshot in proptest::collection::vec(-100.0f64..100.0, 6),
+            games in proptest::collection::vec(proptest::collection::vec(
+                prop_oneof![Just(None), (-1e3f64..1e3).prop_map(Some)], 6), 1..6),
+            rotate in 0usize..6,
+        ) {
+            // A game leaves an entry at the snapshot's value (None) or changes it.
+            let games: Vec<Vec<f64>> = games
+                .iter()
+                .map(|g| g.iter().zip(&snapshot).map(|(v, s)| v.unwrap_or(*s)).collect())
+                .collect();
+            let mut shuffled = games.clone();
+            shuffled.reverse();
+            let by = rotate % shuffled.len();
+            shuffled.rotate_left(by);
+            let a: Vec<&[f64]> = games.iter().map(|g| g.as_slice()).collect();
+            let b: Vec<&[f64]> = shuffled.iter().map(|g| g.as_slice()).collect();
+            for rule in [MergeRule::MeanChange, MergeRule::SumChange] {
+                let x = merge_values(&snapshot, &a, rule);
+                prop_assert_eq!(&x, &merge_values(&snapshot, &b, rule));
+                prop_assert_eq!(&x, &merge_values(&snapshot, &a, rule), "deterministic");
+            }
+            // The mean stays within the games' values wherever a game changed the entry.
+            let mean = merge_values(&snapshot, &a, MergeRule::MeanChange);
+            for (i, m) in mean.iter().enumerate() {
+                let changed: Vec<f64> =
+                    a.iter().map(|g| g[i]).filter(|&v| v != snapshot[i]).collect();
+                if changed.is_empty() {
+                    prop_assert_eq!(*m, snapshot[i]);
+                } else {
+                    let lo = changed.iter().cloned().fold(f64::INFINITY, f64::min);
+                    let hi = changed.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+                    prop_assert!(*m >= lo - 1e-9 && *m <= hi + 1e-9, "{} not in [{}, {}]", m, lo, hi);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn tables_merge_values_and_count_the_games_each_added() {
+        let snapshot = saved(vec![0.0, 1.0, 2.0, 3.0], 10);
+        // Two games whose copies started from counts 10 and 11 (their place in the batch).
+        let a = saved(vec![1.0, 1.0, 2.0, 3.0], 11);
+        let b = saved(vec![3.0, 1.0, 2.0, 5.0], 12);
+        let games = [
+            GameTable {
+                start_episodes: 10,
+                table: &a,
+            },
+            GameTable {
+                start_episodes: 11,
+                table: &b,
+            },
+        ];
+        let merged = merge_tables(Some(&snapshot), &games, MergeRule::MeanChange)
+            .unwrap()
+            .unwrap();
+        assert_eq!(merged.table.values(), &[2.0, 1.0, 2.0, 5.0]);
+        assert_eq!(merged.episodes, 12);
+        assert_eq!(merged.encoder, snapshot.encoder);
+        let reversed = [games[1], games[0]];
+        assert_eq!(
+            merge_tables(Some(&snapshot), &reversed, MergeRule::MeanChange).unwrap(),
+            Some(merged)
+        );
+    }
+
+    #[test]
+    fn without_a_snapshot_the_games_started_from_zeros() {
+        let a = saved(vec![0.0, 4.0, 0.0, 0.0], 1);
+        let b = saved(vec![0.0, 2.0, 0.0, 1.0], 1);
+        let games = [
+            GameTable {
+                start_episodes: 0,
+                table: &a,
+            },
+            GameTable {
+                start_episodes: 0,
+                table: &b,
+            },
+        ];
+        let merged = merge_tables(None, &games, MergeRule::SumChange)
+            .unwrap()
+            .unwrap();
+        assert_eq!(merged.table.values(), &[0.0, 6.0, 0.0, 1.0]);
+        assert_eq!(merged.episodes, 2);
+        assert_eq!(merge_tables(None, &[], MergeRule::SumChange).unwrap(), None);
+    }
+
+    #[test]
+    fn tables_of_another_layout_are_refused() {
+        let snapshot = saved(vec![0.0; 4], 0);
+        let other = saved(vec![0.0; 6], 1);
+        let games = [GameTable {
+            start_episodes: 0,
+            table: &other,
+        }];
+        assert!(merge_tables(Some(&snapshot), &games, MergeRule::MeanChange).is_err());
+    }
+}
