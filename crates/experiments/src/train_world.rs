@@ -990,6 +990,62 @@ mod tests {
         assert_eq!(attack.table.action_count(), 1);
     }
 
+    /// Wins and games of the evaluations after `after` games with builders `builders`, over all
+    /// opponents.
+    fn pooled(evaluations: &[Evaluation], after: u32, builders: &str) -> (usize, usize) {
+        evaluations
+            .iter()
+            .filter(|e| e.after_games == after && e.builders == builders)
+            .fold((0, 0), |(w, n), e| (w + e.wins, n + e.games))
+    }
+
+    /// The greedy win rate on held-out seeds after training, against both scripted opponents and
+    /// with the builders following the rule (the AI's default), is at least the untrained one. Set
+    /// `BRAIIN_TW_GAMES` for another number of training games.
+    #[test]
+    #[ignore = "minutes of CPU: cargo test --release -p braiin-experiments --lib -- --ignored greedy_win_rate"]
+    fn greedy_win_rate_after_training_is_at_least_before() {
+        let dir = tempfile::tempdir().unwrap();
+        let games = std::env::var("BRAIIN_TW_GAMES")
+            .ok()
+            .and_then(|g| g.parse().ok())
+            .unwrap_or(64);
+        let mut a = args(&dir.path().join("tw"), games);
+        a.minutes = 20.0;
+        a.eval_every = 0;
+        a.eval_games = 16;
+        a.builder_policy = "rule".into();
+        a.snapshot_every = 32;
+        let started = std::time::Instant::now();
+        let (records, evaluations) = train_world(&a).unwrap();
+        println!(
+            "{} training games and {} evaluation games in {:.1} s",
+            records.len(),
+            evaluations.iter().map(|e| e.games).sum::<usize>(),
+            started.elapsed().as_secs_f64()
+        );
+        for e in &evaluations {
+            let (low, high) = e.win_rate_interval();
+            println!(
+                "after {:>4} games vs {:<8} builders {:<7}: {:>2}/{} won, {:.2} [{low:.2}, {high:.2}]",
+                e.after_games,
+                name(e.opponent),
+                e.builders,
+                e.wins,
+                e.games,
+                e.win_rate()
+            );
+        }
+        let before = pooled(&evaluations, 0, "rule");
+        let after = pooled(&evaluations, games, "rule");
+        println!("builders rule: {before:?} won before, {after:?} after");
+        assert_eq!(before.1, after.1);
+        assert!(
+            after.0 >= before.0,
+            "{after:?} won after training, {before:?} before"
+        );
+    }
+
     #[test]
     fn batches_end_at_evaluations_snapshots_and_the_last_game() {
         assert_eq!(batch_end(0, 192, 32, 32, 64), 32);
