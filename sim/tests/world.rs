@@ -281,4 +281,3 @@ fn refused_orders_are_errors_and_change_nothing() {
     assert!(world.unit_orders(extractor).is_empty());
     assert!(world.unit_orders(theirs).is_empty());
 }
-

@@ -345,4 +345,3 @@ impl State {
         id
     }
 }
-

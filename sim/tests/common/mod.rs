@@ -70,4 +70,3 @@ pub fn frame_of(log: &Log, wanted: &Event) -> Option<i32> {
         .find(|(_, e)| e == wanted)
         .map(|(f, _)| *f)
 }
-
