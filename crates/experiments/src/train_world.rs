@@ -1003,7 +1003,7 @@ mod tests {
     /// with the builders following the rule (the AI's default), is at least the untrained one. Set
     /// `BRAIIN_TW_GAMES` for another number of training games.
     #[test]
-    #[ignore = "minutes of CPU: cargo test --release -p braiin-experiments --lib -- --ignored greedy_win_rate"]
+    #[ignore = "about 100 s of CPU in release: cargo test --release -p braiin-experiments --lib -- --ignored greedy_win_rate"]
     fn greedy_win_rate_after_training_is_at_least_before() {
         let dir = tempfile::tempdir().unwrap();
         let games = std::env::var("BRAIIN_TW_GAMES")
