@@ -17,7 +17,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 use serde::Serialize;
 
-use crate::engine::{play, AiSpec, MatchConfig, Outcome, SYSTEM_DATA_DIRS};
+use crate::engine::{
+    game, generated_map, play, AiSpec, MapKind, MatchConfig, Outcome, SideOption, SYSTEM_DATA_DIRS,
+};
 
 /// Appended to the wrapped AI's version.
 pub const TIMED_SUFFIX: &str = "-timed";
@@ -424,12 +426,26 @@ pub struct CostArgs {
     /// Print one JSON object per match instead of the tables.
     #[arg(long)]
     pub json: bool,
+    /// The game, as for `braiin match --game` (`test` by default, `ba`, a name or an .sdz path).
+    #[arg(long)]
+    pub game: Option<String>,
+    /// A team's side, as for `braiin match --side` (team 0 is the measured AI, 1 the opponent).
+    #[arg(long = "side")]
+    pub sides: Vec<SideOption>,
+    /// The kind of generated map, as for `braiin match --map-kind`.
+    #[arg(long)]
+    pub map_kind: Option<MapKind>,
+    /// Side length of the generated map in squares, as for `braiin match --map-size`.
+    #[arg(long)]
+    pub map_size: Option<u32>,
 }
 
 /// One measured match.
 #[derive(Debug, Clone, Serialize)]
 pub struct CostMatch {
     pub ai: String,
+    pub game: String,
+    pub map: String,
     pub seed: u64,
     pub outcome: Outcome,
     pub game_seconds: f64,
@@ -439,17 +455,16 @@ pub struct CostMatch {
     pub own: Option<OwnCost>,
 }
 
-/// Plays one match of `timed` against `opponent` and reads the wrapper's report for team 0.
+/// Plays one match of `timed` against `opponent` (`base` gives the rest: game, map, time limit,
+/// seed, sides, data dirs) and reads the wrapper's report for team 0.
 pub fn measure(
     timed: &TimedAi,
     opponent: &AiSpec,
-    minutes: f64,
-    seed: u64,
-    data_dirs: &[PathBuf],
+    base: &MatchConfig,
 ) -> anyhow::Result<CostMatch> {
-    let mut config = MatchConfig::new(&[], minutes, seed);
+    let mut config = base.clone();
     config.ais = vec![timed.spec(), opponent.clone()];
-    config.data_dirs = data_dirs.to_vec();
+    let seed = config.seed;
     let summary = play(&config)?;
     let timed_line = CostLine::all_in(&summary.infolog)
         .into_iter()
@@ -457,6 +472,8 @@ pub fn measure(
         .context("the match's infolog has no timed-ai report for team 0")?;
     Ok(CostMatch {
         ai: format!("{} {}", timed.short_name, timed.wrapped_version),
+        game: summary.game.clone(),
+        map: summary.map.clone(),
         seed,
         outcome: summary.outcome,
         game_seconds: summary.game_seconds,
@@ -588,6 +605,14 @@ pub fn run_cost(args: &CostArgs) -> anyhow::Result<()> {
         ),
     };
     let dirs = search_dirs(&args.data_dirs);
+    let game = match &args.game {
+        Some(name) => game::resolve_game(name).map_err(anyhow::Error::msg)?,
+        None => game::GameChoice::Test,
+    };
+    let mut base = MatchConfig::new(&[], args.minutes, args.seed);
+    base.map = generated_map(&game, args.map_kind, args.map_size, 0);
+    base.sides = game::sides_for(&args.sides, 2);
+    base.game = game;
     let result = (|| {
         // the match runner would pick a timed install of the opponent as its highest version
         let opponent = match &args.opponent.version {
@@ -602,13 +627,17 @@ pub fn run_cost(args: &CostArgs) -> anyhow::Result<()> {
             .iter()
             .map(|ai| install_timed(ai, &dirs, &wrapper, &timed_dir))
             .collect::<anyhow::Result<_>>()?;
-        let mut data_dirs = vec![timed_dir.clone()];
-        data_dirs.extend(args.data_dirs.iter().cloned());
+        base.data_dirs = vec![timed_dir.clone()];
+        base.data_dirs.extend(args.data_dirs.iter().cloned());
         let mut matches = Vec::new();
         let mut failures = Vec::new();
         for ai in &timed {
             for seed in args.seed..args.seed + u64::from(args.repeat.max(1)) {
-                match measure(ai, &opponent, args.minutes, seed, &data_dirs) {
+                let config = MatchConfig {
+                    seed,
+                    ..base.clone()
+                };
+                match measure(ai, &opponent, &config) {
                     Ok(m) => {
                         if args.json {
                             println!("{}", serde_json::to_string(&m)?);
@@ -645,9 +674,12 @@ pub fn run_cost(args: &CostArgs) -> anyhow::Result<()> {
                 (Clock::ThreadCpu, "thread CPU"),
             ] {
                 println!(
-                    "\nTime in handleEvent per game frame ({title}), {} game minutes against {}, seeds {}-{last} \
-                     (ranges over the matches):\n",
-                    args.minutes, opponent.short_name, args.seed,
+                    "\nTime in handleEvent per game frame ({title}), {} game minutes against {} in {}, seeds \
+                     {}-{last} (ranges over the matches):\n",
+                    args.minutes,
+                    opponent.short_name,
+                    base.game.game_type(),
+                    args.seed,
                 );
                 print!("{}", summary_table(&matches, clock));
             }
@@ -763,6 +795,8 @@ mod tests {
         };
         let game = |median_us: f64, own: Option<OwnCost>| CostMatch {
             ai: "KAIK 0.13".into(),
+            game: "BraiinBA 1".into(),
+            map: "BraiinMap_256".into(),
             seed: 1,
             outcome: Outcome::Victory,
             game_seconds: 500.0,

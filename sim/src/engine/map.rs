@@ -1,5 +1,12 @@
-//! The generated test map: a Spring map archive directory (`NAME.sdd`) with `mapinfo.lua`, an SMF
-//! file (height map, type map, minimap, metal map, tile indices) and an SMT tile file, written directly.
+//! Generated maps: a Spring map archive directory (`NAME.sdd`) with `mapinfo.lua`, an SMF file
+//! (height map, type map, minimap, metal map, tile indices, features) and an SMT tile file, written
+//! directly.
+//!
+//! [`MapKind::Plain`] is the test game's map ([`write_map`]); the other kinds suit Balanced
+//! Annihilation ([`write_terrain`]): the same relief and metal spots with geothermal vents (map
+//! features named `geovent`, which the engine turns into geothermal features when the game
+//! defines none), wind and tidal strength in `mapinfo.lua`, and water where the ground is below 0
+//! (lakes on land, or islands in a sea), deep enough for shipyards (BA's need 30 elmos).
 
 use std::fs;
 use std::io;
@@ -25,6 +32,117 @@ const MAX_HEIGHT: f32 = 220.0;
 const MINIMAP_BYTES: usize = 699_048;
 /// One 32×32 DXT1 tile with 4 mip levels.
 const TILE_BYTES: usize = 680;
+
+/// Elmos of water over a lake's floor and over the open sea.
+pub const LAKE_DEPTH: f32 = 60.0;
+pub const SEA_DEPTH: f32 = 100.0;
+/// Width of an island's shore, from the open sea up to its land, in elmos.
+const SHORE: f32 = 150.0;
+/// Radius of the flat ground around a geothermal vent, in elmos.
+const VENT_FLAT: f32 = 60.0;
+
+/// What kind of map to generate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MapKind {
+    /// The test game's map: hills, no water, no geothermal vents.
+    #[default]
+    Plain,
+    /// The same relief with a geothermal vent at each start and one in the centre; windy.
+    Land,
+    /// Land with four lakes between neighbouring corners (ships fit), vents as on land; wind and
+    /// tidal power.
+    Lakes,
+    /// An island at each corner and one in the centre in a deep sea; vents on the islands.
+    Island,
+}
+
+impl MapKind {
+    pub const ALL: [MapKind; 4] = [
+        MapKind::Plain,
+        MapKind::Land,
+        MapKind::Lakes,
+        MapKind::Island,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            MapKind::Plain => "plain",
+            MapKind::Land => "land",
+            MapKind::Lakes => "lakes",
+            MapKind::Island => "island",
+        }
+    }
+
+    /// The SMF height range (elmos of 0 and 0xffff in the height map).
+    fn height_range(self) -> (f32, f32) {
+        match self {
+            MapKind::Plain | MapKind::Land => (MIN_HEIGHT, MAX_HEIGHT),
+            MapKind::Lakes => (-LAKE_DEPTH - 20.0, MAX_HEIGHT),
+            MapKind::Island => (-SEA_DEPTH - 20.0, MAX_HEIGHT),
+        }
+    }
+
+    /// Wind (min, max) and tidal strength of the map's mapinfo.
+    fn weather(self) -> ((f32, f32), f32) {
+        match self {
+            MapKind::Plain => ((5.0, 20.0), 0.0),
+            MapKind::Land => ((8.0, 22.0), 0.0),
+            MapKind::Lakes => ((5.0, 15.0), 18.0),
+            MapKind::Island => ((12.0, 25.0), 20.0),
+        }
+    }
+}
+
+impl std::fmt::Display for MapKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for MapKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        MapKind::ALL
+            .into_iter()
+            .find(|k| k.as_str().eq_ignore_ascii_case(s))
+            .ok_or_else(|| format!("{s:?} is not a map kind (plain, land, lakes, island)"))
+    }
+}
+
+/// A map of any kind to generate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TerrainSpec {
+    pub kind: MapKind,
+    /// Side length in map squares (a multiple of 128).
+    pub size: u32,
+    /// Seed of the relief.
+    pub seed: u64,
+}
+
+impl TerrainSpec {
+    fn base(&self) -> MapSpec {
+        MapSpec {
+            size: self.size,
+            seed: self.seed,
+        }
+    }
+
+    /// The map's name: the plain kind's is [`MapSpec::name`], the others `BraiinLakes_512` etc.
+    pub fn name(&self) -> String {
+        let prefix = match self.kind {
+            MapKind::Plain => return self.base().name(),
+            MapKind::Land => "BraiinLand",
+            MapKind::Lakes => "BraiinLakes",
+            MapKind::Island => "BraiinIsland",
+        };
+        if self.seed == 0 {
+            format!("{prefix}_{}", self.size)
+        } else {
+            format!("{prefix}_{}_{}", self.size, self.seed)
+        }
+    }
+}
 
 /// What to generate.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -59,6 +177,26 @@ pub struct MapInfo {
     pub size_squares: u32,
     pub start_positions: Vec<(f32, f32)>,
     pub metal_spots: Vec<(f32, f32)>,
+    #[serde(default)]
+    pub kind: MapKind,
+    /// Geothermal vents (map features `geovent`).
+    #[serde(default)]
+    pub geovents: Vec<(f32, f32)>,
+    /// Lakes: centre (x, z) and radius in elmos; water where the ground is below 0.
+    #[serde(default)]
+    pub lakes: Vec<(f32, f32, f32)>,
+    /// Islands: centre (x, z) and radius in elmos (the sea around them).
+    #[serde(default)]
+    pub islands: Vec<(f32, f32, f32)>,
+    /// Wind strength range (min, max) and tidal strength, as mapinfo.lua gives them.
+    #[serde(default = "default_wind")]
+    pub wind: (f32, f32),
+    #[serde(default)]
+    pub tidal: f32,
+}
+
+fn default_wind() -> (f32, f32) {
+    MapKind::Plain.weather().0
 }
 
 impl MapInfo {
@@ -106,7 +244,75 @@ pub fn layout(spec: &MapSpec) -> Result<MapInfo, io::Error> {
         size_squares: spec.size,
         start_positions: starts,
         metal_spots: spots,
+        kind: MapKind::Plain,
+        geovents: Vec::new(),
+        lakes: Vec::new(),
+        islands: Vec::new(),
+        wind: MapKind::Plain.weather().0,
+        tidal: MapKind::Plain.weather().1,
     })
+}
+
+/// The layout of a map of any kind: the plain map's starts and spots (on an island map the centre
+/// spots closer in, to fit the centre island), a geothermal vent beside each start and one in the
+/// centre, and the kind's lakes or islands.
+pub fn terrain_layout(spec: &TerrainSpec) -> Result<MapInfo, io::Error> {
+    let mut info = layout(&spec.base())?;
+    if spec.kind == MapKind::Plain {
+        return Ok(info);
+    }
+    if spec.kind == MapKind::Island && spec.size < 256 {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "an island map needs a size of at least 256 squares (its bases would not fit)",
+        ));
+    }
+    info.name = spec.name();
+    info.kind = spec.kind;
+    (info.wind, info.tidal) = spec.kind.weather();
+    let side = info.size_elmos();
+    let centre = side / 2.0;
+    if spec.kind == MapKind::Island {
+        // the last four spots are the contested ones around the centre
+        let n = info.metal_spots.len();
+        let mid = side * 0.12;
+        for (spot, (ox, oz)) in info.metal_spots[n - 4..].iter_mut().zip([
+            (-mid, 0.0),
+            (mid, 0.0),
+            (0.0, -mid),
+            (0.0, mid),
+        ]) {
+            *spot = snap_to_metal_cells(centre + ox, centre + oz);
+        }
+        info.islands = info
+            .start_positions
+            .iter()
+            .map(|&(x, z)| (x, z, side * 0.2))
+            .chain([(centre, centre, side * 0.17)])
+            .collect();
+    }
+    if spec.kind == MapKind::Lakes {
+        let (near, far) = (side * 0.16, side * 0.84);
+        let r = side * 0.1;
+        info.lakes = vec![
+            (centre, near, r),
+            (centre, far, r),
+            (near, centre, r),
+            (far, centre, r),
+        ];
+    }
+    // behind each start (away from the centre), inside its flat area; one in the centre
+    info.geovents = info
+        .start_positions
+        .iter()
+        .map(|&(x, z)| {
+            let dx = if x < centre { 1.0 } else { -1.0 };
+            let dz = if z < centre { 1.0 } else { -1.0 };
+            snap_to_metal_cells(x - 150.0 * dx, z + 90.0 * dz)
+        })
+        .chain([(centre, centre)])
+        .collect();
+    Ok(info)
 }
 
 fn snap_to_metal_cells(x: f32, z: f32) -> (f32, f32) {
@@ -116,20 +322,71 @@ fn snap_to_metal_cells(x: f32, z: f32) -> (f32, f32) {
     )
 }
 
-/// Writes the map archive `<maps_dir>/<name>.sdd` and returns its layout.
+/// Writes the test map archive `<maps_dir>/<name>.sdd` and returns its layout.
 pub fn write_map(maps_dir: &Path, spec: &MapSpec) -> io::Result<MapInfo> {
-    let info = layout(spec)?;
+    write_terrain(
+        maps_dir,
+        &TerrainSpec {
+            kind: MapKind::Plain,
+            size: spec.size,
+            seed: spec.seed,
+        },
+    )
+}
+
+/// Writes a map archive of any kind, `<maps_dir>/<name>.sdd`, and returns its layout.
+pub fn write_terrain(maps_dir: &Path, spec: &TerrainSpec) -> io::Result<MapInfo> {
+    let info = terrain_layout(spec)?;
     let dir = maps_dir.join(format!("{}.sdd", info.name));
     let inner = dir.join("maps");
     fs::create_dir_all(&inner)?;
     let file_stem = info.name.to_lowercase();
     fs::write(
         inner.join(format!("{file_stem}.smf")),
-        smf(spec, &info, &format!("{file_stem}.smt")),
+        smf(&spec.base(), &info, &format!("{file_stem}.smt")),
     )?;
     fs::write(inner.join(format!("{file_stem}.smt")), smt())?;
     fs::write(dir.join("mapinfo.lua"), mapinfo_lua(&info, &file_stem))?;
     Ok(info)
+}
+
+/// Ground height in elmos over the map, (size + 1)² vertices row by row: the relief of
+/// [`height_field`], cut by the kind's lakes or sunk into its sea around the islands.
+fn terrain_elmos(spec: &MapSpec, info: &MapInfo) -> Vec<f32> {
+    let n = spec.size as usize + 1;
+    let relief = height_field(spec, info);
+    let land = |h: f32| MIN_HEIGHT + (MAX_HEIGHT - MIN_HEIGHT) * h;
+    (0..n * n)
+        .map(|i| {
+            let (x, z) = ((i % n) as f32 * SQUARE_SIZE, (i / n) as f32 * SQUARE_SIZE);
+            let mut h = land(relief[i]);
+            for &(lx, lz, r) in &info.lakes {
+                // flat floor within 55% of the radius, rising to the land at the rim
+                let d = (x - lx).hypot(z - lz);
+                let t = smoothstep(((d - 0.55 * r) / (0.45 * r)).clamp(0.0, 1.0));
+                h = h.min(-LAKE_DEPTH + (h + LAKE_DEPTH) * t);
+            }
+            if !info.islands.is_empty() {
+                let on_land = info
+                    .islands
+                    .iter()
+                    .map(|&(ix, iz, r)| {
+                        smoothstep(((r - (x - ix).hypot(z - iz)) / SHORE).clamp(0.0, 1.0))
+                    })
+                    .fold(0.0f32, f32::max);
+                h = -SEA_DEPTH + (h + SEA_DEPTH) * on_land;
+            }
+            h
+        })
+        .collect()
+}
+
+/// Ground height in elmos at (x, z), from the vertex grid of [`terrain_elmos`].
+fn height_at(heights: &[f32], size: u32, x: f32, z: f32) -> f32 {
+    let n = size as usize + 1;
+    let xi = ((x / SQUARE_SIZE).round() as usize).min(n - 1);
+    let zi = ((z / SQUARE_SIZE).round() as usize).min(n - 1);
+    heights[zi * n + xi]
 }
 
 /// Height in [0, 1] over the map: a few seeded hills, flattened around start positions and metal
@@ -153,6 +410,7 @@ fn height_field(spec: &MapSpec, info: &MapInfo) -> Vec<f32> {
         .iter()
         .map(|&(x, z)| (x, z, 260.0))
         .chain(info.metal_spots.iter().map(|&(x, z)| (x, z, 60.0)))
+        .chain(info.geovents.iter().map(|&(x, z)| (x, z, VENT_FLAT)))
         .collect();
     let base = 0.3;
     let mut out = Vec::with_capacity(n * n);
@@ -250,7 +508,18 @@ fn smt() -> Vec<u8> {
 
 fn smf(spec: &MapSpec, info: &MapInfo, smt_name: &str) -> Vec<u8> {
     let size = spec.size as usize;
-    let heights = height_field(spec, info);
+    let (min_height, max_height) = info.kind.height_range();
+    // the plain map's heights straight from the relief, as it always was
+    let (heights, elmos): (Vec<f32>, Vec<f32>) = if info.kind == MapKind::Plain {
+        (height_field(spec, info), Vec::new())
+    } else {
+        let elmos = terrain_elmos(spec, info);
+        let heights = elmos
+            .iter()
+            .map(|h| ((h - min_height) / (max_height - min_height)).clamp(0.0, 1.0))
+            .collect();
+        (heights, elmos)
+    };
     let metal = metal_map(spec, info);
 
     let header_len = 80usize;
@@ -270,8 +539,8 @@ fn smf(spec: &MapSpec, info: &MapInfo, smt_name: &str) -> Vec<u8> {
     for v in [1, map_id, size as i32, size as i32, 8, 8, 32] {
         out.extend_from_slice(&v.to_le_bytes());
     }
-    out.extend_from_slice(&MIN_HEIGHT.to_le_bytes());
-    out.extend_from_slice(&MAX_HEIGHT.to_le_bytes());
+    out.extend_from_slice(&min_height.to_le_bytes());
+    out.extend_from_slice(&max_height.to_le_bytes());
     for v in [
         heightmap_at,
         typemap_at,
@@ -313,8 +582,24 @@ fn smf(spec: &MapSpec, info: &MapInfo, smt_name: &str) -> Vec<u8> {
         }
     }
     debug_assert_eq!(out.len(), features_at);
-    out.extend_from_slice(&0i32.to_le_bytes());
-    out.extend_from_slice(&0i32.to_le_bytes());
+    // features: the types' names, then each feature's type, position, rotation and scale
+    let types: &[&str] = if info.geovents.is_empty() {
+        &[]
+    } else {
+        &["geovent"]
+    };
+    out.extend_from_slice(&(types.len() as i32).to_le_bytes());
+    out.extend_from_slice(&(info.geovents.len() as i32).to_le_bytes());
+    for name in types {
+        out.extend_from_slice(name.as_bytes());
+        out.push(0);
+    }
+    for &(x, z) in &info.geovents {
+        out.extend_from_slice(&0i32.to_le_bytes());
+        for v in [x, height_at(&elmos, spec.size, x, z), z, 0.0, 1.0] {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+    }
     out
 }
 
@@ -325,12 +610,29 @@ fn mapinfo_lua(info: &MapInfo, file_stem: &str) -> String {
         .enumerate()
         .map(|(i, (x, z))| format!("    [{i}] = {{ startPos = {{ x = {x:.0}, z = {z:.0} }} }},\n"))
         .collect();
+    let description = match info.kind {
+        MapKind::Plain => format!(
+            "brAIIn test map: {size}x{size} squares, {spots} metal spots, {starts} start positions",
+            size = info.size_squares,
+            spots = info.metal_spots.len(),
+            starts = info.start_positions.len(),
+        ),
+        kind => format!(
+            "brAIIn {kind} map: {size}x{size} squares, {spots} metal spots, {vents} geothermal vents, \
+             {starts} start positions",
+            size = info.size_squares,
+            spots = info.metal_spots.len(),
+            vents = info.geovents.len(),
+            starts = info.start_positions.len(),
+        ),
+    };
+    let (min_height, max_height) = info.kind.height_range();
     format!(
         r#"-- Generated by brAIIn's map generator.
 return {{
   name = "{name}",
   shortname = "{name}",
-  description = "brAIIn test map: {size}x{size} squares, {spots} metal spots, {starts} start positions",
+  description = "{description}",
   author = "brAIIn",
   version = "",
   mapfile = "maps/{file_stem}.smf",
@@ -339,13 +641,13 @@ return {{
   maphardness = 100,
   notDeformable = false,
   gravity = 130,
-  tidalStrength = 0,
+  tidalStrength = {tidal:.0},
   maxMetal = {max_metal:.3},
   extractorRadius = {extractor_radius:.0},
   voidWater = false,
   autoShowMetal = true,
   smf = {{ minheight = {min_height:.0}, maxheight = {max_height:.0} }},
-  atmosphere = {{ minWind = 5, maxWind = 20 }},
+  atmosphere = {{ minWind = {min_wind:.0}, maxWind = {max_wind:.0} }},
   terrainTypes = {{
     [0] = {{ name = "ground", hardness = 1.0, receiveTracks = false,
             moveSpeeds = {{ tank = 1.0, kbot = 1.0, hover = 1.0, ship = 1.0 }} }},
@@ -355,13 +657,11 @@ return {{
 }}
 "#,
         name = info.name,
-        size = info.size_squares,
-        spots = info.metal_spots.len(),
-        starts = info.start_positions.len(),
         max_metal = MAX_METAL,
         extractor_radius = EXTRACTOR_RADIUS,
-        min_height = MIN_HEIGHT,
-        max_height = MAX_HEIGHT,
+        tidal = info.tidal,
+        min_wind = info.wind.0,
+        max_wind = info.wind.1,
     )
 }
 

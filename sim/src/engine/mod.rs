@@ -8,6 +8,7 @@
 //! ```
 
 pub mod content;
+pub mod game;
 pub mod map;
 mod runner;
 mod s3o;
@@ -18,12 +19,13 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 pub use content::{generate_content, generate_content_with_map, Content, GAME_NAME, UNIT_NAMES};
-pub use map::{MapInfo, MapSpec};
+pub use game::{GameArchive, GameChoice, Side, SideOption};
+pub use map::{MapInfo, MapKind, MapSpec, TerrainSpec};
 pub use runner::{
     play, relevant_lines, AiSpec, MapChoice, MatchConfig, MatchError, DEFAULT_ENGINE,
     SYSTEM_DATA_DIRS,
 };
-pub use summary::{MatchSummary, Outcome, TeamSummary};
+pub use summary::{MatchSummary, Outcome, Progress, TeamProgress, TeamSummary};
 
 /// Arguments of `braiin match`.
 #[derive(clap::Args, Debug)]
@@ -41,9 +43,30 @@ pub struct MatchArgs {
     /// Play on this installed map instead of the generated one.
     #[arg(long)]
     pub map: Option<String>,
-    /// Side length of the generated map in squares (a multiple of 128).
-    #[arg(long, default_value_t = 256)]
-    pub map_size: u32,
+    /// Side length of the generated map in squares of 8 elmos (a multiple of 128; default 256 for
+    /// the test game, 512 for other games).
+    #[arg(long)]
+    pub map_size: Option<u32>,
+    /// The game: `test` (our generated test game, the default), `ba` (Balanced Annihilation from
+    /// $BRAIIN_GAMES_DIR or a `shared/games` dir beside the repository), a game's name, or the path
+    /// of an .sdz archive.
+    #[arg(long)]
+    pub game: Option<String>,
+    /// A team's side (faction) in games that have several: `CORE` for every team or `TEAM:CORE`
+    /// for one (repeatable; default ARM).
+    #[arg(long = "side")]
+    pub sides: Vec<SideOption>,
+    /// In a series (--repeat), every second match flips every team's side (ARM <-> CORE).
+    #[arg(long)]
+    pub swap_sides: bool,
+    /// The kind of generated map: plain (the test game's, its default), land (hills, geothermal
+    /// vents; the default for other games), lakes (land with lakes deep enough for ships) or island
+    /// (islands in a sea).
+    #[arg(long)]
+    pub map_kind: Option<MapKind>,
+    /// Seed of the generated map's relief.
+    #[arg(long, default_value_t = 0)]
+    pub map_seed: u64,
     /// Wall-clock limit in seconds (default: 60 plus 30 per game minute).
     #[arg(long)]
     pub timeout: Option<f64>,
@@ -104,8 +127,56 @@ fn parse_ai_option(text: &str) -> Result<AiOption, String> {
     })
 }
 
+/// The generated map's default side length for a game, in squares.
+pub fn default_map_size(game: &GameChoice) -> u32 {
+    if game.is_test() {
+        256
+    } else {
+        512
+    }
+}
+
+/// The generated map's default kind for a game: plain for the test game, land for others.
+pub fn default_map_kind(game: &GameChoice) -> MapKind {
+    if game.is_test() {
+        MapKind::Plain
+    } else {
+        MapKind::Land
+    }
+}
+
+/// The generated map for `game`: of `kind` and `size` when given, else the game's defaults.
+pub fn generated_map(
+    game: &GameChoice,
+    kind: Option<MapKind>,
+    size: Option<u32>,
+    seed: u64,
+) -> MapChoice {
+    let size = size.unwrap_or_else(|| default_map_size(game));
+    match kind.unwrap_or_else(|| default_map_kind(game)) {
+        // the test map, exactly as it always was
+        MapKind::Plain => MapChoice::Generated(MapSpec { size, seed }),
+        kind => MapChoice::Terrain(TerrainSpec { kind, size, seed }),
+    }
+}
+
 impl MatchArgs {
+    /// The game `--game` names (the test game without one).
+    pub fn game(&self) -> Result<GameChoice, String> {
+        match &self.game {
+            Some(name) => game::resolve_game(name),
+            None => Ok(GameChoice::Test),
+        }
+    }
+
+    /// The match config of the series' first match; the game is [`GameChoice::Test`] (see
+    /// [`MatchArgs::to_config_for`]).
     pub fn to_config(&self) -> MatchConfig {
+        self.to_config_for(&GameChoice::Test, 0)
+    }
+
+    /// The match config of match `index` (0-based) of the series, playing `game`.
+    pub fn to_config_for(&self, game: &GameChoice, index: u32) -> MatchConfig {
         let mut ais = self.ais.clone();
         for option in &self.ai_options {
             for (team, ai) in ais.iter_mut().enumerate() {
@@ -114,22 +185,25 @@ impl MatchArgs {
                 }
             }
         }
+        let mut sides = game::sides_for(&self.sides, ais.len());
+        if self.swap_sides && index % 2 == 1 {
+            sides = sides.into_iter().map(Side::other).collect();
+        }
         MatchConfig {
             ais,
             minutes: self.minutes,
-            seed: self.seed,
+            seed: self.seed + u64::from(index),
             map: match &self.map {
                 Some(name) => MapChoice::Installed(name.clone()),
-                None => MapChoice::Generated(MapSpec {
-                    size: self.map_size,
-                    seed: 0,
-                }),
+                None => generated_map(game, self.map_kind, self.map_size, self.map_seed),
             },
             timeout: self.timeout.map(Duration::from_secs_f64),
             write_dir: self.write_dir.clone(),
             keep_write_dir: self.keep,
             data_dirs: self.data_dirs.clone(),
             engine: self.engine.clone(),
+            game: game.clone(),
+            sides,
         }
     }
 }
@@ -147,12 +221,23 @@ pub fn run_match(args: &MatchArgs) -> anyhow::Result<()> {
             args.ais.len() - 1
         );
     }
+    if let Some(bad) = args
+        .sides
+        .iter()
+        .find(|o| o.team.is_some_and(|t| t >= args.ais.len()))
+    {
+        anyhow::bail!(
+            "--side {:?}: there are only teams 0 to {}",
+            bad,
+            args.ais.len() - 1
+        );
+    }
+    let game = args.game().map_err(anyhow::Error::msg)?;
     let mut per_minute = Vec::new();
     let mut failed = Vec::new();
     let repeat = args.repeat.max(1);
     for i in 0..repeat {
-        let mut config = args.to_config();
-        config.seed = args.seed + u64::from(i);
+        let config = args.to_config_for(&game, i);
         let summary = match play(&config) {
             Ok(summary) => summary,
             // One match alone: its failure is the command's. In a series the others still

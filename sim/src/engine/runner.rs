@@ -12,10 +12,11 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::content::{self, Content};
-use super::map::MapSpec;
+use super::content;
+use super::game::{self, GameChoice, Side};
+use super::map::{self, MapSpec, TerrainSpec};
 use super::script::{ScriptTeam, StartScript};
-use super::summary::{parse_result, MatchSummary, RESULT_TAG};
+use super::summary::{parse_progress, parse_result, MatchSummary, RESULT_TAG};
 
 /// Where Debian's `spring` package puts the headless engine.
 pub const DEFAULT_ENGINE: &str = "/usr/games/spring-headless";
@@ -73,6 +74,8 @@ impl FromStr for AiSpec {
 pub enum MapChoice {
     /// The generated test map.
     Generated(MapSpec),
+    /// A generated map of any kind (land, lakes, island, or the test map's plain kind).
+    Terrain(TerrainSpec),
     /// A map installed in a data dir, by name; start positions are the map's own.
     Installed(String),
 }
@@ -97,6 +100,10 @@ pub struct MatchConfig {
     pub data_dirs: Vec<PathBuf>,
     /// The spring-headless binary; `None`: $BRAIIN_SPRING_HEADLESS or [`DEFAULT_ENGINE`].
     pub engine: Option<PathBuf>,
+    /// The game: our test game (default) or an installed archive such as Balanced Annihilation.
+    pub game: GameChoice,
+    /// Each team's side (faction), by team; teams without one play ARM. The test game has one side.
+    pub sides: Vec<Side>,
 }
 
 impl MatchConfig {
@@ -112,7 +119,14 @@ impl MatchConfig {
             keep_write_dir: false,
             data_dirs: Vec::new(),
             engine: None,
+            game: GameChoice::Test,
+            sides: Vec::new(),
         }
+    }
+
+    /// The side of team `team`.
+    pub fn side(&self, team: usize) -> Side {
+        self.sides.get(team).copied().unwrap_or_default()
     }
 
     fn timeout(&self) -> Duration {
@@ -412,12 +426,19 @@ fn ai_failures(infolog: &str) -> Vec<&str> {
         .collect()
 }
 
-/// Writes content, AI configs and the start script into `write_dir`; returns the script's path.
+/// What [`prepare`] wrote: the start script, the map's name and the engine config (archive games).
+struct Prepared {
+    script: PathBuf,
+    map_name: String,
+    engine_config: Option<PathBuf>,
+}
+
+/// Writes content, AI configs and the start script into `write_dir`.
 fn prepare(
     write_dir: &Path,
     config: &MatchConfig,
     ais: &[InstalledAi],
-) -> Result<(PathBuf, String), MatchError> {
+) -> Result<Prepared, MatchError> {
     fs::create_dir_all(write_dir).map_err(io_err(write_dir))?;
     // a non-empty certificate file stops the engine's online check at every start
     let dot_spring = write_dir.join(".spring");
@@ -428,25 +449,52 @@ fn prepare(
     )
     .map_err(io_err(write_dir))?;
 
-    let (map_name, starts) = match &config.map {
-        MapChoice::Generated(spec) => {
-            let Content { map, .. } =
-                content::generate_content_with_map(write_dir, spec).map_err(io_err(write_dir))?;
+    let archive = match &config.game {
+        GameChoice::Test => {
+            if let Some(team) = (0..ais.len()).find(|&t| config.side(t) != Side::Arm) {
+                return Err(MatchError::Config(format!(
+                    "team {team}: the test game has one side ({})",
+                    content::SIDE
+                )));
+            }
+            None
+        }
+        GameChoice::Archive(archive) => Some(archive),
+    };
+    let maps_dir = write_dir.join("maps");
+    // Ok: the map written here; Err: an installed map's name
+    let written = match &config.map {
+        MapChoice::Generated(spec) => Ok(map::write_map(&maps_dir, spec)),
+        MapChoice::Terrain(spec) => Ok(map::write_terrain(&maps_dir, spec)),
+        MapChoice::Installed(name) => Err(name.clone()),
+    };
+    let (map_name, starts) = match written {
+        Ok(map) => {
+            let map = map.map_err(io_err(write_dir))?;
             (
                 map.name.clone(),
                 Some(choose_starts(&map.start_positions, ais.len(), config.seed)?),
             )
         }
-        MapChoice::Installed(name) => {
-            content::write_game(&write_dir.join("games")).map_err(io_err(write_dir))?;
-            (name.clone(), None)
+        Err(name) => (name, None),
+    };
+    if archive.is_none() {
+        content::write_game(&write_dir.join("games")).map_err(io_err(write_dir))?;
+    }
+    let engine_config = match archive {
+        Some(archive) => {
+            Some(game::prepare_write_dir(write_dir, archive).map_err(io_err(write_dir))?)
+        }
+        // AAI brings its own configs for real games; ours is for the test game
+        None => {
+            for ai in ais.iter().filter(|a| a.short_name == "AAI") {
+                content::write_aai_config(write_dir, &ai.version).map_err(io_err(write_dir))?;
+            }
+            None
         }
     };
-    for ai in ais.iter().filter(|a| a.short_name == "AAI") {
-        content::write_aai_config(write_dir, &ai.version).map_err(io_err(write_dir))?;
-    }
     let script = StartScript {
-        game_type: content::game_type(),
+        game_type: config.game.game_type(),
         map_name: map_name.clone(),
         teams: ais
             .iter()
@@ -457,14 +505,26 @@ fn prepare(
                 ai_version: ai.version.clone(),
                 start: starts.as_ref().map(|s| s[i]),
                 options: spec.options.clone(),
+                side: match archive {
+                    None => content::SIDE.to_string(),
+                    Some(_) => config.side(i).ba_name().to_string(),
+                },
             })
             .collect(),
         max_game_seconds: (config.minutes * 60.0).round() as u32,
         seed: config.seed,
+        modoptions: match archive {
+            None => Vec::new(),
+            Some(_) => game::modoptions(),
+        },
     };
     let path = write_dir.join("script.txt");
     fs::write(&path, script.render()).map_err(io_err(write_dir))?;
-    Ok((path, map_name))
+    Ok(Prepared {
+        script: path,
+        map_name,
+        engine_config,
+    })
 }
 
 /// Plays the match and summarises it.
@@ -495,7 +555,11 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
         .iter()
         .map(|a| resolve_ai(a, &search))
         .collect::<Result<_, _>>()?;
-    let (script, map_name) = prepare(&write_dir, config, &ais)?;
+    let Prepared {
+        script,
+        map_name,
+        engine_config,
+    } = prepare(&write_dir, config, &ais)?;
 
     let infolog_path = write_dir.join("infolog.txt");
     let stdout = fs::File::create(write_dir.join("stdout.txt")).map_err(io_err(&write_dir))?;
@@ -505,7 +569,11 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
         .map(|d| d.display().to_string())
         .collect();
     let started = Instant::now();
-    let mut child = Command::new(&engine)
+    let mut command = Command::new(&engine);
+    if let Some(engine_config) = &engine_config {
+        command.arg("--config").arg(engine_config);
+    }
+    let mut child = command
         .arg("--write-dir")
         .arg(&write_dir)
         .arg(&script)
@@ -541,7 +609,10 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
         }
     };
     let wall_seconds = started.elapsed().as_secs_f64();
-    let infolog = fs::read_to_string(&infolog_path).unwrap_or_default();
+    // the engine logs game text as it is, not always UTF-8 (BA's does not)
+    let infolog = fs::read(&infolog_path)
+        .map(|bytes| String::from_utf8_lossy(&bytes).into_owned())
+        .unwrap_or_default();
     let lines = || relevant_lines(&infolog);
 
     let Some(status) = status else {
@@ -577,7 +648,7 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
             lines: rules_failures.join("\n"),
         });
     }
-    let result = match parse_result(&infolog, &names) {
+    let mut result = match parse_result(&infolog, &names) {
         Ok(Some(r)) => r,
         Ok(None) => {
             return Err(MatchError::NoResult {
@@ -592,12 +663,21 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
             })
         }
     };
+    if !config.game.is_test() {
+        for team in &mut result.teams {
+            team.side = config.side(team.team as usize).ba_name().to_string();
+        }
+    }
+    let progress = parse_progress(&infolog).map_err(|e| MatchError::NoResult {
+        infolog: infolog_path.clone(),
+        lines: e,
+    })?;
     let keep = config.keep_write_dir || chosen_dir;
     if !keep {
         let _ = fs::remove_dir_all(&write_dir);
     }
     Ok(MatchSummary {
-        game: content::game_type(),
+        game: config.game.game_type(),
         map: map_name,
         seed: config.seed,
         minutes_limit: config.minutes,
@@ -606,6 +686,7 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
         teams: result.teams,
         game_seconds: result.game_seconds,
         wall_seconds,
+        progress,
         write_dir: keep.then_some(write_dir),
         infolog,
     })

@@ -11,6 +11,8 @@ pub struct ScriptTeam {
     pub start: Option<(f32, f32)>,
     /// AI options ([AIn] [Options] section), key = value.
     pub options: Vec<(String, String)>,
+    /// The team's side (faction) as the game's side data names it.
+    pub side: String,
 }
 
 /// Everything the start script says.
@@ -21,6 +23,8 @@ pub struct StartScript {
     pub teams: Vec<ScriptTeam>,
     pub max_game_seconds: u32,
     pub seed: u64,
+    /// More modoptions, key = value (the game's own rules settings).
+    pub modoptions: Vec<(String, String)>,
 }
 
 const COLOURS: [&str; 4] = ["0.9 0.1 0.1", "0.1 0.3 0.9", "0.1 0.8 0.2", "0.9 0.8 0.1"];
@@ -59,6 +63,9 @@ impl StartScript {
         let _ = writeln!(s, "\t\tMinSpeed=1000;\n\t\tMaxSpeed=1000;");
         let _ = writeln!(s, "\t\tmaxgameseconds={};", self.max_game_seconds);
         let _ = writeln!(s, "\t\tbraiin_seed={};", self.seed);
+        for (k, v) in &self.modoptions {
+            let _ = writeln!(s, "\t\t{k}={v};");
+        }
         let _ = writeln!(s, "\t}}");
         let _ = writeln!(s, "\t[PLAYER0]\n\t{{\n\t\tName=Host;\n\t\tSpectator=1;\n\t\tTeam=0;\n\t\tIsFromDemo=0;\n\t}}");
         for (i, team) in self.teams.iter().enumerate() {
@@ -78,7 +85,8 @@ impl StartScript {
             let _ = writeln!(s, "\t[TEAM{i}]\n\t{{");
             let _ = writeln!(
                 s,
-                "\t\tTeamLeader=0;\n\t\tAllyTeam={i};\n\t\tSide=Arm;\n\t\tHandicap=0;"
+                "\t\tTeamLeader=0;\n\t\tAllyTeam={i};\n\t\tSide={};\n\t\tHandicap=0;",
+                team.side
             );
             let _ = writeln!(s, "\t\tRGBColor={};", COLOURS[i % COLOURS.len()]);
             if let (true, Some((x, z))) = (chosen, team.start) {
@@ -109,16 +117,19 @@ mod tests {
                     ai_version: "0.1".into(),
                     start: Some((300.0, 300.0)),
                     options: vec![],
+                    side: "Arm".into(),
                 },
                 ScriptTeam {
                     ai_short_name: "KAIK".into(),
                     ai_version: "0.13".into(),
                     start: Some((1700.0, 1700.0)),
                     options: vec![("difficulty".into(), "3".into())],
+                    side: "CORE".into(),
                 },
             ],
             max_game_seconds: 120,
             seed: 7,
+            modoptions: vec![("deathmode".into(), "com".into())],
         };
         let text = script.render();
         for needle in [
@@ -131,6 +142,9 @@ mod tests {
             "maxgameseconds=120;",
             "difficulty=3;",
             "[ALLYTEAM1]",
+            "Side=Arm;",
+            "Side=CORE;",
+            "deathmode=com;",
         ] {
             assert!(text.contains(needle), "missing {needle} in\n{text}");
         }

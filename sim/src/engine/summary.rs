@@ -1,5 +1,7 @@
-//! What a match produced: the per-team statistics the game's LuaRules write to the infolog
-//! (`BRAIIN_MATCH_RESULT {json}`), turned into a [`MatchSummary`].
+//! What a match produced: the per-team statistics the game's LuaRules (our test game) or our stats
+//! widget (other games, see [`super::game`]) write to the infolog (`BRAIIN_MATCH_RESULT {json}` at
+//! the end, `BRAIIN_MATCH_PROGRESS {json}` every game minute from the widget), turned into a
+//! [`MatchSummary`].
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -9,6 +11,8 @@ use serde::{Deserialize, Serialize};
 
 /// The marker of the result line in infolog.txt.
 pub const RESULT_TAG: &str = "BRAIIN_MATCH_RESULT ";
+/// The marker of a progress line in infolog.txt (running totals of every team).
+pub const PROGRESS_TAG: &str = "BRAIIN_MATCH_PROGRESS ";
 
 /// How the match ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -28,6 +32,9 @@ pub struct TeamSummary {
     pub team: u32,
     /// The AI's short name (and version) that played the team.
     pub ai: String,
+    /// The team's side (faction) in games that have several; empty in the test game.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub side: String,
     /// Start position (x, z) in elmos.
     pub start: (f32, f32),
     /// Finished units by unit def name (the start commander not included).
@@ -73,6 +80,9 @@ pub struct MatchSummary {
     pub teams: Vec<TeamSummary>,
     pub game_seconds: f64,
     pub wall_seconds: f64,
+    /// Each team's running totals every game minute (games other than the test game).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub progress: Vec<Progress>,
     /// The match's write dir, when it was kept.
     pub write_dir: Option<PathBuf>,
     /// The full infolog.txt of the match.
@@ -80,7 +90,52 @@ pub struct MatchSummary {
     pub infolog: String,
 }
 
+/// Every team's running totals at one moment of the game.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Progress {
+    pub game_seconds: f64,
+    pub teams: Vec<TeamProgress>,
+}
+
+/// One team's running totals (from the engine's team statistics).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TeamProgress {
+    pub team: u32,
+    pub metal_produced: f64,
+    pub energy_produced: f64,
+    /// Units finished so far (the engine's count: the start commander included).
+    pub units_produced: u32,
+    pub units_killed: u32,
+    pub units_died: u32,
+    /// Finished units alive.
+    pub alive_total: u32,
+    pub commander_alive: bool,
+}
+
+/// The progress lines of `infolog`, in game order.
+pub fn parse_progress(infolog: &str) -> Result<Vec<Progress>, String> {
+    infolog
+        .lines()
+        .filter_map(|l| {
+            l.find(PROGRESS_TAG)
+                .map(|at| (l, &l[at + PROGRESS_TAG.len()..]))
+        })
+        .map(|(line, json)| {
+            serde_json::from_str(json.trim())
+                .map_err(|e| format!("bad progress line ({e}): {line}"))
+        })
+        .collect()
+}
+
 impl MatchSummary {
+    /// The last progress sample at or before `game_seconds` (the engine's totals then).
+    pub fn progress_at(&self, game_seconds: f64) -> Option<&Progress> {
+        self.progress
+            .iter()
+            .rev()
+            .find(|p| p.game_seconds <= game_seconds + 0.5)
+    }
+
     /// Wall-clock seconds per simulated game minute.
     pub fn wall_seconds_per_game_minute(&self) -> f64 {
         if self.game_seconds > 0.0 {
@@ -165,6 +220,7 @@ pub fn parse_result(infolog: &str, ais: &[String]) -> Result<Option<GameResult>,
                 .get(t.team as usize)
                 .cloned()
                 .unwrap_or_else(|| "?".into()),
+            side: String::new(),
             start: (t.start_x, t.start_z),
             built: t.built.clone(),
             alive: t.alive.clone(),
@@ -264,6 +320,23 @@ mod tests {
         assert_eq!(r.teams[0].alive_total(), 3);
         assert!(!r.teams[1].commander_alive);
         assert_eq!(r.game_seconds, 120.0);
+    }
+
+    #[test]
+    fn progress_lines_parse_in_order() {
+        let log = format!(
+            "[f=0001800] {PROGRESS_TAG}{{\"frame\":1800,\"game_seconds\":60,\"teams\":[{{\"team\":0,\
+             \"metal_produced\":120.5,\"energy_produced\":900,\"units_produced\":2,\"units_killed\":0,\
+             \"units_died\":0,\"alive_total\":3,\"commander_alive\":true}}]}}\n\
+             [f=0003600] {PROGRESS_TAG}{{\"game_seconds\":120,\"teams\":[]}}\n{LINE}\n"
+        );
+        let progress = parse_progress(&log).unwrap();
+        assert_eq!(progress.len(), 2);
+        assert_eq!(progress[0].teams[0].units_produced, 2);
+        assert_eq!(progress[1].game_seconds, 120.0);
+        assert!(parse_progress(&format!("{PROGRESS_TAG}{{")).is_err());
+        // the result line is not a progress line
+        assert!(parse_progress(LINE).unwrap().is_empty());
     }
 
     #[test]
