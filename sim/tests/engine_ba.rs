@@ -93,6 +93,11 @@ fn null_ais_play_ba_to_the_time_limit_with_both_factions() {
         assert!(team.metal_at_end > 990.0, "{summary:?}");
     }
     assert_ne!(summary.teams[0].start, summary.teams[1].start);
+    // the engine loaded our land map: dry, windy, five geothermal vents
+    let map = summary.map_facts.as_ref().expect("the widget's map line");
+    assert_eq!((map.size_x, map.geovents), (2048.0, 5), "{map:?}");
+    assert!(map.min_height > 0.0, "{map:?}");
+    assert_eq!((map.wind_min, map.wind_max), (8.0, 22.0), "{map:?}");
     // a progress line every game minute
     let seconds: Vec<f64> = summary.progress.iter().map(|p| p.game_seconds).collect();
     assert!(
@@ -123,12 +128,16 @@ fn kaik_builds_an_economy_and_an_army_in_ba_against_nullai() {
 }
 
 #[test]
-fn every_map_kind_plays_in_ba() {
+fn the_water_maps_load_in_ba_with_their_water_vents_and_tides() {
     let Some(game) = ba() else { return };
-    for kind in [MapKind::Lakes, MapKind::Island] {
+    // (kind, deepest ground at least, tidal strength)
+    for (kind, depth, tidal) in [(MapKind::Lakes, 55.0, 18.0), (MapKind::Island, 95.0, 20.0)] {
         let config = ba_match(&game, &["NullAI", "NullAI"], 1.0, 3, kind, 256);
         let summary = play(&config).unwrap_or_else(|e| panic!("{kind}: the match failed: {e}"));
         assert_eq!(summary.outcome, Outcome::TimeLimit, "{kind}: {summary}");
+        let map = summary.map_facts.as_ref().expect("the widget's map line");
+        assert!(map.min_height <= -depth, "{kind}: {map:?}");
+        assert_eq!((map.geovents, map.tidal), (5, tidal), "{kind}: {map:?}");
         for team in &summary.teams {
             // the commander stands on its start's land (it would drown in the sea)
             assert!(team.commander_alive, "{kind}: {summary}");

@@ -19,7 +19,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use super::summary::{PROGRESS_TAG, RESULT_TAG};
+use super::summary::{MAP_TAG, PROGRESS_TAG, RESULT_TAG};
 
 /// Environment variable naming the directory that holds game archives.
 pub const GAMES_DIR_ENV: &str = "BRAIIN_GAMES_DIR";
@@ -405,6 +405,7 @@ pub fn widget_source() -> String {
     WIDGET_TEMPLATE
         .replace("@RESULT_TAG@", RESULT_TAG.trim_end())
         .replace("@PROGRESS_TAG@", PROGRESS_TAG.trim_end())
+        .replace("@MAP_TAG@", MAP_TAG.trim_end())
         .replace("@PROGRESS_SECONDS@", &PROGRESS_SECONDS.to_string())
         .replace("@WIDGET_NAME@", WIDGET_NAME)
 }
@@ -607,6 +608,7 @@ mod tests {
         assert!(!source.contains('@'), "a field was not filled in");
         assert!(source.contains(&format!("\"{}\"", RESULT_TAG.trim_end())));
         assert!(source.contains(&format!("\"{}\"", PROGRESS_TAG.trim_end())));
+        assert!(source.contains(&format!("\"{}\"", MAP_TAG.trim_end())));
         assert!(source.contains(&format!("name = \"{WIDGET_NAME}\"")));
     }
 

@@ -754,6 +754,140 @@ mod tests {
         }
     }
 
+    fn terrain(kind: MapKind, size: u32) -> (TerrainSpec, MapInfo, Vec<f32>) {
+        let spec = TerrainSpec {
+            kind,
+            size,
+            seed: 0,
+        };
+        let info = terrain_layout(&spec).unwrap();
+        let heights = terrain_elmos(&spec.base(), &info);
+        (spec, info, heights)
+    }
+
+    #[test]
+    fn kinds_parse_and_the_plain_kind_is_the_test_map() {
+        for kind in MapKind::ALL {
+            assert_eq!(kind.to_string().parse::<MapKind>(), Ok(kind));
+        }
+        assert!("swamp".parse::<MapKind>().is_err());
+        let plain = TerrainSpec {
+            kind: MapKind::Plain,
+            size: 256,
+            seed: 0,
+        };
+        assert_eq!(
+            terrain_layout(&plain).unwrap(),
+            layout(&MapSpec::default()).unwrap()
+        );
+        assert_eq!(plain.name(), "BraiinMap_256");
+        let lakes = TerrainSpec {
+            kind: MapKind::Lakes,
+            size: 512,
+            seed: 3,
+        };
+        assert_eq!(lakes.name(), "BraiinLakes_512_3");
+    }
+
+    #[test]
+    fn bases_spots_and_vents_stand_on_dry_flat_land_on_every_kind() {
+        for kind in [MapKind::Land, MapKind::Lakes, MapKind::Island] {
+            for size in [256, 512] {
+                let (spec, info, h) = terrain(kind, size);
+                assert_eq!(info.geovents.len(), 5, "{kind}");
+                for &(x, z) in info
+                    .start_positions
+                    .iter()
+                    .chain(&info.metal_spots)
+                    .chain(&info.geovents)
+                {
+                    let here = height_at(&h, spec.size, x, z);
+                    assert!(here >= MIN_HEIGHT - 0.5, "{kind} {size}: {here} at {x},{z}");
+                    // level within 24 elmos (a building's footprint)
+                    for (dx, dz) in [(-24.0, 0.0), (24.0, 0.0), (0.0, -24.0), (0.0, 24.0)] {
+                        let there = height_at(&h, spec.size, x + dx, z + dz);
+                        assert!(
+                            (there - here).abs() < 4.0,
+                            "{kind} {size}: slope at {x},{z}"
+                        );
+                    }
+                }
+                // every vent is its own place, apart from the metal spots
+                for &(vx, vz) in &info.geovents {
+                    for &(sx, sz) in &info.metal_spots {
+                        assert!((vx - sx).hypot(vz - sz) > 100.0, "{kind}: vent on a spot");
+                    }
+                }
+            }
+        }
+    }
+
+    /// Whether a square of `side` elmos centred at (x, z) is all at least `depth` under water.
+    fn deep_square(h: &[f32], size: u32, x: f32, z: f32, side: f32, depth: f32) -> bool {
+        let steps = (side / SQUARE_SIZE) as i32;
+        (0..=steps).all(|i| {
+            (0..=steps).all(|j| {
+                let (px, pz) = (
+                    x - side / 2.0 + i as f32 * SQUARE_SIZE,
+                    z - side / 2.0 + j as f32 * SQUARE_SIZE,
+                );
+                height_at(h, size, px, pz) <= -depth
+            })
+        })
+    }
+
+    #[test]
+    fn water_is_deep_enough_for_shipyards_where_there_is_water() {
+        // BA's shipyards need 30 elmos of water under their footprint (about 96 elmos across)
+        let (_, info, h) = terrain(MapKind::Lakes, 256);
+        assert_eq!(info.lakes.len(), 4);
+        for &(x, z, _) in &info.lakes {
+            assert!(deep_square(&h, 256, x, z, 96.0, 30.0), "lake at {x},{z}");
+        }
+        let (_, info, h) = terrain(MapKind::Island, 256);
+        let side = info.size_elmos();
+        // the strait between a corner island and the centre one
+        let (sx, sz) = info.start_positions[0];
+        let t = 0.53;
+        let strait = (sx + t * (side / 2.0 - sx), sz + t * (side / 2.0 - sz));
+        assert!(
+            deep_square(&h, 256, strait.0, strait.1, 48.0, 30.0),
+            "{strait:?}"
+        );
+        // the open sea along the edges between the corners
+        assert!(deep_square(
+            &h,
+            256,
+            side / 2.0,
+            100.0,
+            96.0,
+            SEA_DEPTH - 1.0
+        ));
+        let (_, info, h) = terrain(MapKind::Land, 256);
+        assert!(info.lakes.is_empty() && info.islands.is_empty());
+        assert!(h.iter().all(|&v| v >= MIN_HEIGHT - 0.5));
+    }
+
+    #[test]
+    fn mapinfo_gives_the_kinds_weather_and_the_smf_its_vents() {
+        let (spec, info, _) = terrain(MapKind::Island, 256);
+        let text = mapinfo_lua(&info, "x");
+        assert!(text.contains("tidalStrength = 20,"), "{text}");
+        assert!(text.contains("minWind = 12, maxWind = 25"), "{text}");
+        assert!(text.contains("minheight = -120"), "{text}");
+        let bytes = smf(&spec.base(), &info, "x.smt");
+        let features_at = i32::from_le_bytes(bytes[72..76].try_into().unwrap()) as usize;
+        let at = |i: usize| i32::from_le_bytes(bytes[i..i + 4].try_into().unwrap());
+        assert_eq!((at(features_at), at(features_at + 4)), (1, 5));
+        assert_eq!(&bytes[features_at + 8..features_at + 16], b"geovent\0");
+        // 5 features of 24 bytes after the name
+        assert_eq!(bytes.len(), features_at + 16 + 5 * 24);
+        let plain = mapinfo_lua(&layout(&MapSpec::default()).unwrap(), "x");
+        assert!(
+            plain.contains("tidalStrength = 0,") && plain.contains("minWind = 5, maxWind = 20")
+        );
+    }
+
     #[test]
     fn smf_sections_line_up() {
         let spec = MapSpec::default();

@@ -3,6 +3,8 @@
 -- the Rust side (sim/src/engine/game.rs), and enables it in the game's widget config.
 --  * every @PROGRESS_SECONDS@ game seconds: one line "@PROGRESS_TAG@ {json}" with each team's
 --    running totals (the engine's team statistics, Spring.GetTeamResourceStats);
+--  * at the first game frame: one line "@MAP_TAG@ {json}" with what the engine made of the map
+--    (geothermal features, ground height range, wind and tidal strength);
 --  * at the game's end (GameOver) or at the time limit (modoption maxgameseconds): one line
 --    "@RESULT_TAG@ {json}" in the format of the test game's result line, then the engine quits.
 -- The host is a spectator with full view, so it sees every team's units and statistics.
@@ -21,6 +23,7 @@ end
 
 local RESULT_TAG = "@RESULT_TAG@"
 local PROGRESS_TAG = "@PROGRESS_TAG@"
+local MAP_TAG = "@MAP_TAG@"
 local PROGRESS_SECONDS = @PROGRESS_SECONDS@
 local FRAMES_PER_SECOND = 30
 -- units finished this early are the start units the game spawns, not built ones
@@ -107,8 +110,10 @@ end
 local function aliveUnits(teamID)
   local alive, total, commander = {}, 0, false
   for _, unitID in ipairs(Spring.GetTeamUnits(teamID) or {}) do
-    local progress = select(5, Spring.GetUnitHealth(unitID))
-    if progress == nil or progress >= 1 then
+    -- at GameOver the unit whose death ended the game may still be listed, dying
+    local health, _, _, _, progress = Spring.GetUnitHealth(unitID)
+    local dying = Spring.GetUnitIsDead(unitID) or (health ~= nil and health <= 0)
+    if not dying and (progress == nil or progress >= 1) then
       local unitDefID = Spring.GetUnitDefID(unitID)
       local ud = unitDefID and UnitDefs[unitDefID]
       if ud then
@@ -242,6 +247,26 @@ local function finish(reason)
   Spring.SendCommands("quitforce")
 end
 
+local function writeMap()
+  local vents = 0
+  for _, featureID in ipairs(Spring.GetAllFeatures() or {}) do
+    local fd = FeatureDefs[Spring.GetFeatureDefID(featureID)]
+    if fd ~= nil and fd.geoThermal then vents = vents + 1 end
+  end
+  local minHeight, maxHeight = Spring.GetGroundExtremes()
+  Spring.Echo(MAP_TAG .. " " .. toJson({
+    name = Game.mapName,
+    size_x = Game.mapSizeX,
+    size_z = Game.mapSizeZ,
+    geovents = vents,
+    min_height = minHeight or 0,
+    max_height = maxHeight or 0,
+    wind_min = Game.windMin or -1,
+    wind_max = Game.windMax or -1,
+    tidal = Game.tidal or -1,
+  }))
+end
+
 function widget:Initialize()
   Spring.Echo("@WIDGET_NAME@: time limit " .. limitSeconds .. " game seconds")
 end
@@ -257,6 +282,10 @@ end
 
 function widget:GameFrame(frame)
   if done then return end
+  if frame == 1 then
+    local ok, err = pcall(writeMap)
+    if not ok then Spring.Echo("@WIDGET_NAME@: error: " .. tostring(err)) end
+  end
   if limitSeconds > 0 and frame >= limitSeconds * FRAMES_PER_SECOND then
     finish("time_limit")
     return

@@ -25,7 +25,7 @@ pub use runner::{
     play, relevant_lines, AiSpec, MapChoice, MatchConfig, MatchError, DEFAULT_ENGINE,
     SYSTEM_DATA_DIRS,
 };
-pub use summary::{MatchSummary, Outcome, Progress, TeamProgress, TeamSummary};
+pub use summary::{MapFacts, MatchSummary, Outcome, Progress, TeamProgress, TeamSummary};
 
 /// Arguments of `braiin match`.
 #[derive(clap::Args, Debug)]

@@ -16,7 +16,7 @@ use super::content;
 use super::game::{self, GameChoice, Side};
 use super::map::{self, MapSpec, TerrainSpec};
 use super::script::{ScriptTeam, StartScript};
-use super::summary::{parse_progress, parse_result, MatchSummary, RESULT_TAG};
+use super::summary::{parse_map_facts, parse_progress, parse_result, MatchSummary, RESULT_TAG};
 
 /// Where Debian's `spring` package puts the headless engine.
 pub const DEFAULT_ENGINE: &str = "/usr/games/spring-headless";
@@ -668,10 +668,15 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
             team.side = config.side(team.team as usize).ba_name().to_string();
         }
     }
-    let progress = parse_progress(&infolog).map_err(|e| MatchError::NoResult {
-        infolog: infolog_path.clone(),
-        lines: e,
-    })?;
+    let (progress, map_facts) = match (parse_progress(&infolog), parse_map_facts(&infolog)) {
+        (Ok(p), Ok(m)) => (p, m),
+        (Err(e), _) | (_, Err(e)) => {
+            return Err(MatchError::NoResult {
+                infolog: infolog_path,
+                lines: e,
+            })
+        }
+    };
     let keep = config.keep_write_dir || chosen_dir;
     if !keep {
         let _ = fs::remove_dir_all(&write_dir);
@@ -687,6 +692,7 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
         game_seconds: result.game_seconds,
         wall_seconds,
         progress,
+        map_facts,
         write_dir: keep.then_some(write_dir),
         infolog,
     })

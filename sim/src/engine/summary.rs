@@ -13,6 +13,8 @@ use serde::{Deserialize, Serialize};
 pub const RESULT_TAG: &str = "BRAIIN_MATCH_RESULT ";
 /// The marker of a progress line in infolog.txt (running totals of every team).
 pub const PROGRESS_TAG: &str = "BRAIIN_MATCH_PROGRESS ";
+/// The marker of the line saying what the engine made of the map.
+pub const MAP_TAG: &str = "BRAIIN_MATCH_MAP ";
 
 /// How the match ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -83,6 +85,9 @@ pub struct MatchSummary {
     /// Each team's running totals every game minute (games other than the test game).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub progress: Vec<Progress>,
+    /// The map as the engine loaded it (games other than the test game).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub map_facts: Option<MapFacts>,
     /// The match's write dir, when it was kept.
     pub write_dir: Option<PathBuf>,
     /// The full infolog.txt of the match.
@@ -110,6 +115,33 @@ pub struct TeamProgress {
     /// Finished units alive.
     pub alive_total: u32,
     pub commander_alive: bool,
+}
+
+/// The map as the engine loaded it, from the stats widget.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MapFacts {
+    /// Size in elmos.
+    pub size_x: f64,
+    pub size_z: f64,
+    /// Geothermal features (vents).
+    pub geovents: u32,
+    /// Ground height range in elmos (water where below 0).
+    pub min_height: f64,
+    pub max_height: f64,
+    pub wind_min: f64,
+    pub wind_max: f64,
+    pub tidal: f64,
+}
+
+/// The map line of `infolog`, if there is one.
+pub fn parse_map_facts(infolog: &str) -> Result<Option<MapFacts>, String> {
+    let Some(line) = infolog.lines().find(|l| l.contains(MAP_TAG)) else {
+        return Ok(None);
+    };
+    let json = &line[line.find(MAP_TAG).unwrap_or(0) + MAP_TAG.len()..];
+    serde_json::from_str(json.trim())
+        .map(Some)
+        .map_err(|e| format!("bad map line ({e}): {line}"))
 }
 
 /// The progress lines of `infolog`, in game order.
@@ -337,6 +369,18 @@ mod tests {
         assert!(parse_progress(&format!("{PROGRESS_TAG}{{")).is_err());
         // the result line is not a progress line
         assert!(parse_progress(LINE).unwrap().is_empty());
+    }
+
+    #[test]
+    fn the_map_line_parses() {
+        let log = format!(
+            "[f=0000001] {MAP_TAG}{{\"geovents\":5,\"max_height\":220,\"min_height\":-100.5,\"name\":\"M\",\
+             \"size_x\":4096,\"size_z\":4096,\"tidal\":20,\"wind_max\":25,\"wind_min\":12}}\n"
+        );
+        let facts = parse_map_facts(&log).unwrap().unwrap();
+        assert_eq!(facts.geovents, 5);
+        assert_eq!(facts.min_height, -100.5);
+        assert_eq!(parse_map_facts(LINE).unwrap(), None);
     }
 
     #[test]
