@@ -475,7 +475,9 @@ pub fn prepare_write_dir(write_dir: &Path, game: &GameArchive) -> io::Result<Pat
     let config = write_dir.join(ENGINE_CONFIG);
     fs::write(
         &config,
-        "Water = 0\nReflectiveWater = 0\nbawater = 0\nAdvMapShading = 0\nAdvUnitShading = 0\n",
+        // HangTimeout: on a loaded machine a frame can stall for more than the default 10 s; the
+        // watchdog's report then names whatever AI code was running as a crashed AI
+        "Water = 0\nReflectiveWater = 0\nbawater = 0\nAdvMapShading = 0\nAdvUnitShading = 0\nHangTimeout = 60\n",
     )?;
     Ok(config)
 }

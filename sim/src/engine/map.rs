@@ -275,7 +275,8 @@ pub fn terrain_layout(spec: &TerrainSpec) -> Result<MapInfo, io::Error> {
     if spec.kind == MapKind::Island {
         // the last four spots are the contested ones around the centre
         let n = info.metal_spots.len();
-        let mid = side * 0.12;
+        // inside the centre island's level middle (its shore starts SHORE within its radius)
+        let mid = side * 0.08;
         for (spot, (ox, oz)) in info.metal_spots[n - 4..].iter_mut().zip([
             (-mid, 0.0),
             (mid, 0.0),

@@ -1,5 +1,5 @@
 -- brAIIn's match statistics for games that are not our own (Balanced Annihilation and the like).
--- `braiin match` writes this widget into the run's write dir, with the @...@ fields filled in from
+-- `braiin match` writes this widget into the run's write dir, with the tags and names filled in from
 -- the Rust side (sim/src/engine/game.rs), and enables it in the game's widget config.
 --  * every @PROGRESS_SECONDS@ game seconds: one line "@PROGRESS_TAG@ {json}" with each team's
 --    running totals (the engine's team statistics, Spring.GetTeamResourceStats);

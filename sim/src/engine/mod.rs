@@ -67,7 +67,8 @@ pub struct MatchArgs {
     /// Seed of the generated map's relief.
     #[arg(long, default_value_t = 0)]
     pub map_seed: u64,
-    /// Wall-clock limit in seconds (default: 60 plus 30 per game minute).
+    /// Wall-clock limit in seconds (default: 60, or 120 for a game other than the test game, plus
+    /// 30 per game minute).
     #[arg(long)]
     pub timeout: Option<f64>,
     /// Write dir for the engine (kept afterwards); default: a temporary one.

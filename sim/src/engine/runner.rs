@@ -90,7 +90,7 @@ pub struct MatchConfig {
     /// Chooses the start positions; recorded in the summary and the start script.
     pub seed: u64,
     pub map: MapChoice,
-    /// Wall-clock limit; `None`: 60 s plus 30 s per game minute.
+    /// Wall-clock limit; `None`: 60 s (120 s for an archive game) plus 30 s per game minute.
     pub timeout: Option<Duration>,
     /// The write dir to use (created); `None`: a fresh directory under the system temp dir.
     pub write_dir: Option<PathBuf>,
@@ -130,8 +130,10 @@ impl MatchConfig {
     }
 
     fn timeout(&self) -> Duration {
+        // an archive game such as BA takes longer to load than the test game
+        let start = if self.game.is_test() { 60.0 } else { 120.0 };
         self.timeout
-            .unwrap_or_else(|| Duration::from_secs_f64(60.0 + 30.0 * self.minutes))
+            .unwrap_or_else(|| Duration::from_secs_f64(start + 30.0 * self.minutes))
     }
 
     fn engine(&self) -> PathBuf {
