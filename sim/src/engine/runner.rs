@@ -420,9 +420,13 @@ fn rules_errors(infolog: &str) -> Vec<&str> {
         .collect()
 }
 
-/// The infolog lines saying an AI failed (empty: none did).
+/// The infolog lines saying an AI failed before the game's result (empty: none did). After the
+/// result the game is over: BA then removes the losing team, and its AI with it.
 fn ai_failures(infolog: &str) -> Vec<&str> {
-    infolog
+    let played = infolog
+        .find(RESULT_TAG)
+        .map_or(infolog, |at| &infolog[..at]);
+    played
         .lines()
         .filter(|l| AI_FAILURE_MARKERS.iter().any(|m| l.contains(m)))
         .collect()
@@ -749,6 +753,10 @@ mod tests {
         assert!(relevant_lines(log).contains("being removed"));
         let crash = "[f=0012961] [CrashHandler] Error: This stacktrace indicates a problem with a skirmish AI.";
         assert_eq!(ai_failures(crash).len(), 1);
+        let after_the_end = format!(
+            "[f=0021813] {RESULT_TAG}{{}}\n[f=0021815] [Game::ClientReadNet] local skirmish AI \"AAI_1\" (ID: 1) being removed from team 1\n"
+        );
+        assert!(ai_failures(&after_the_end).is_empty());
         let long = format!("[f=1] Error: {}", "x".repeat(1000));
         assert!(relevant_lines(&long).len() < 300);
     }
