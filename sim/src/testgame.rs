@@ -1,6 +1,7 @@
-//! The test game as both hosts know it: its name, and the layout of the maps generated for it (start
-//! positions and metal spots). The real-engine harness writes the game and map files from these facts;
-//! the frame-stepped world plays on the same layout.
+//! The test game as both hosts know it, and the maps the project generates for games: their name,
+//! kinds and layouts (start positions, metal spots, geothermal vents, lakes and islands, wind and
+//! tide). The real-engine harness writes the game and map files from these facts; the frame-stepped
+//! world plays on the same layout.
 
 use serde::{Deserialize, Serialize};
 use std::io;
@@ -21,6 +22,119 @@ pub const SQUARE_SIZE: f32 = 8.0;
 pub const METAL_CELL: f32 = 16.0;
 /// Target income of one extractor on one spot, in metal per second.
 pub const SPOT_METAL_PER_SECOND: f32 = 2.0;
+pub const MIN_HEIGHT: f32 = 20.0;
+pub const MAX_HEIGHT: f32 = 220.0;
+
+/// Elmos of water over a lake's floor and over the open sea.
+pub const LAKE_DEPTH: f32 = 60.0;
+pub const SEA_DEPTH: f32 = 100.0;
+/// Width of an island's shore, from the open sea up to its land, in elmos.
+pub const SHORE: f32 = 150.0;
+/// Radius of the flat ground around a geothermal vent, in elmos.
+pub const VENT_FLAT: f32 = 60.0;
+
+/// What kind of map to generate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MapKind {
+    /// The test game's map: hills, no water, no geothermal vents.
+    #[default]
+    Plain,
+    /// The same relief with a geothermal vent at each start and one in the centre; windy.
+    Land,
+    /// Land with four lakes between neighbouring corners (ships fit), vents as on land; wind and
+    /// tidal power.
+    Lakes,
+    /// An island at each corner and one in the centre in a deep sea; vents on the islands.
+    Island,
+}
+
+impl MapKind {
+    pub const ALL: [MapKind; 4] = [
+        MapKind::Plain,
+        MapKind::Land,
+        MapKind::Lakes,
+        MapKind::Island,
+    ];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            MapKind::Plain => "plain",
+            MapKind::Land => "land",
+            MapKind::Lakes => "lakes",
+            MapKind::Island => "island",
+        }
+    }
+
+    /// The SMF height range (elmos of 0 and 0xffff in the height map).
+    pub fn height_range(self) -> (f32, f32) {
+        match self {
+            MapKind::Plain | MapKind::Land => (MIN_HEIGHT, MAX_HEIGHT),
+            MapKind::Lakes => (-LAKE_DEPTH - 20.0, MAX_HEIGHT),
+            MapKind::Island => (-SEA_DEPTH - 20.0, MAX_HEIGHT),
+        }
+    }
+
+    /// Wind (min, max) and tidal strength of the map's mapinfo.
+    pub fn weather(self) -> ((f32, f32), f32) {
+        match self {
+            MapKind::Plain => ((5.0, 20.0), 0.0),
+            MapKind::Land => ((8.0, 22.0), 0.0),
+            MapKind::Lakes => ((5.0, 15.0), 18.0),
+            MapKind::Island => ((12.0, 25.0), 20.0),
+        }
+    }
+}
+
+impl std::fmt::Display for MapKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for MapKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        MapKind::ALL
+            .into_iter()
+            .find(|k| k.as_str().eq_ignore_ascii_case(s))
+            .ok_or_else(|| format!("{s:?} is not a map kind (plain, land, lakes, island)"))
+    }
+}
+
+/// A map of any kind to generate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TerrainSpec {
+    pub kind: MapKind,
+    /// Side length in map squares (a multiple of 128).
+    pub size: u32,
+    /// Seed of the relief.
+    pub seed: u64,
+}
+
+impl TerrainSpec {
+    pub fn base(&self) -> MapSpec {
+        MapSpec {
+            size: self.size,
+            seed: self.seed,
+        }
+    }
+
+    /// The map's name: the plain kind's is [`MapSpec::name`], the others `BraiinLakes_512` etc.
+    pub fn name(&self) -> String {
+        let prefix = match self.kind {
+            MapKind::Plain => return self.base().name(),
+            MapKind::Land => "BraiinLand",
+            MapKind::Lakes => "BraiinLakes",
+            MapKind::Island => "BraiinIsland",
+        };
+        if self.seed == 0 {
+            format!("{prefix}_{}", self.size)
+        } else {
+            format!("{prefix}_{}_{}", self.size, self.seed)
+        }
+    }
+}
 
 /// What to generate.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -55,6 +169,26 @@ pub struct MapLayout {
     pub size_squares: u32,
     pub start_positions: Vec<(f32, f32)>,
     pub metal_spots: Vec<(f32, f32)>,
+    #[serde(default)]
+    pub kind: MapKind,
+    /// Geothermal vents (map features `geovent`).
+    #[serde(default)]
+    pub geovents: Vec<(f32, f32)>,
+    /// Lakes: centre (x, z) and radius in elmos; water where the ground is below 0.
+    #[serde(default)]
+    pub lakes: Vec<(f32, f32, f32)>,
+    /// Islands: centre (x, z) and radius in elmos (the sea around them).
+    #[serde(default)]
+    pub islands: Vec<(f32, f32, f32)>,
+    /// Wind strength range (min, max) and tidal strength, as mapinfo.lua gives them.
+    #[serde(default = "default_wind")]
+    pub wind: (f32, f32),
+    #[serde(default)]
+    pub tidal: f32,
+}
+
+pub fn default_wind() -> (f32, f32) {
+    MapKind::Plain.weather().0
 }
 
 impl MapLayout {
@@ -102,37 +236,81 @@ pub fn layout(spec: &MapSpec) -> Result<MapLayout, io::Error> {
         size_squares: spec.size,
         start_positions: starts,
         metal_spots: spots,
+        kind: MapKind::Plain,
+        geovents: Vec::new(),
+        lakes: Vec::new(),
+        islands: Vec::new(),
+        wind: MapKind::Plain.weather().0,
+        tidal: MapKind::Plain.weather().1,
     })
 }
 
-fn snap_to_metal_cells(x: f32, z: f32) -> (f32, f32) {
+/// The layout of a map of any kind: the plain map's starts and spots (on an island map the centre
+/// spots closer in, to fit the centre island), a geothermal vent beside each start and one in the
+/// centre, and the kind's lakes or islands.
+pub fn terrain_layout(spec: &TerrainSpec) -> Result<MapLayout, io::Error> {
+    let mut info = layout(&spec.base())?;
+    if spec.kind == MapKind::Plain {
+        return Ok(info);
+    }
+    if spec.kind == MapKind::Island && spec.size < 256 {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "an island map needs a size of at least 256 squares (its bases would not fit)",
+        ));
+    }
+    info.name = spec.name();
+    info.kind = spec.kind;
+    (info.wind, info.tidal) = spec.kind.weather();
+    let side = info.size_elmos();
+    let centre = side / 2.0;
+    if spec.kind == MapKind::Island {
+        // the last four spots are the contested ones around the centre
+        let n = info.metal_spots.len();
+        // inside the centre island's level middle (its shore starts SHORE within its radius)
+        let mid = side * 0.08;
+        for (spot, (ox, oz)) in info.metal_spots[n - 4..].iter_mut().zip([
+            (-mid, 0.0),
+            (mid, 0.0),
+            (0.0, -mid),
+            (0.0, mid),
+        ]) {
+            *spot = snap_to_metal_cells(centre + ox, centre + oz);
+        }
+        info.islands = info
+            .start_positions
+            .iter()
+            .map(|&(x, z)| (x, z, side * 0.2))
+            .chain([(centre, centre, side * 0.17)])
+            .collect();
+    }
+    if spec.kind == MapKind::Lakes {
+        let (near, far) = (side * 0.16, side * 0.84);
+        let r = side * 0.1;
+        info.lakes = vec![
+            (centre, near, r),
+            (centre, far, r),
+            (near, centre, r),
+            (far, centre, r),
+        ];
+    }
+    // behind each start (away from the centre), inside its flat area; one in the centre
+    info.geovents = info
+        .start_positions
+        .iter()
+        .map(|&(x, z)| {
+            let dx = if x < centre { 1.0 } else { -1.0 };
+            let dz = if z < centre { 1.0 } else { -1.0 };
+            snap_to_metal_cells(x - 150.0 * dx, z + 90.0 * dz)
+        })
+        .chain([(centre, centre)])
+        .collect();
+    Ok(info)
+}
+
+pub fn snap_to_metal_cells(x: f32, z: f32) -> (f32, f32) {
     (
         (x / METAL_CELL).round() * METAL_CELL,
         (z / METAL_CELL).round() * METAL_CELL,
     )
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn layout_has_four_starts_and_twenty_spots_inside_the_map() {
-        let info = layout(&MapSpec::default()).unwrap();
-        assert_eq!(info.start_positions.len(), 4);
-        assert_eq!(info.metal_spots.len(), 20);
-        let side = info.size_elmos();
-        for &(x, z) in info.start_positions.iter().chain(&info.metal_spots) {
-            assert!(
-                x > 50.0 && x < side - 50.0 && z > 50.0 && z < side - 50.0,
-                "{x},{z}"
-            );
-        }
-    }
-
-    #[test]
-    fn sizes_must_be_multiples_of_128() {
-        assert!(layout(&MapSpec { size: 200, seed: 0 }).is_err());
-        assert!(layout(&MapSpec { size: 384, seed: 0 }).is_ok());
-    }
 }

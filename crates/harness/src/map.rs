@@ -1,13 +1,20 @@
-//! The generated test map: a Spring map archive directory (`NAME.sdd`) with `mapinfo.lua`, an SMF
-//! file (height map, type map, minimap, metal map, tile indices) and an SMT tile file, written directly.
+//! Generated maps written for the engine: a Spring map archive directory (`NAME.sdd`) with `mapinfo.lua`, an SMF file
+//! (height map, type map, minimap, metal map, tile indices, features) and an SMT tile file, written
+//! directly.
+//!
+//! [`MapKind::Plain`] is the test game's map ([`write_map`]); the other kinds suit Balanced
+//! Annihilation ([`write_terrain`]): the same relief and metal spots with geothermal vents (map
+//! features named `geovent`, which the engine turns into geothermal features when the game
+//! defines none), wind and tidal strength in `mapinfo.lua`, and water where the ground is below 0
+//! (lakes on land, or islands in a sea), deep enough for shipyards (BA's need 30 elmos).
+//!
+//! Their layouts (kinds, starts, spots, vents, water) are `braiin_sim::testgame`'s.
 
 use std::fs;
 use std::io;
 use std::path::Path;
 
-use braiin_sim::testgame::{
-    layout, MapLayout, MapSpec, METAL_CELL, SPOT_METAL_PER_SECOND, SQUARE_SIZE,
-};
+use braiin_sim::testgame::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -15,27 +22,76 @@ use rand_chacha::ChaCha8Rng;
 /// spot yields about [`SPOT_METAL_PER_SECOND`].
 const MAX_METAL: f32 = 1.0;
 const EXTRACTOR_RADIUS: f32 = 80.0;
-const MIN_HEIGHT: f32 = 20.0;
-const MAX_HEIGHT: f32 = 220.0;
 /// 1024×1024 DXT1 minimap with 9 mip levels, as the SMF format fixes it.
 const MINIMAP_BYTES: usize = 699_048;
 /// One 32×32 DXT1 tile with 4 mip levels.
 const TILE_BYTES: usize = 680;
 
-/// Writes the map archive `<maps_dir>/<name>.sdd` and returns its layout.
+/// Writes the test map archive `<maps_dir>/<name>.sdd` and returns its layout.
 pub fn write_map(maps_dir: &Path, spec: &MapSpec) -> io::Result<MapLayout> {
-    let info = layout(spec)?;
+    write_terrain(
+        maps_dir,
+        &TerrainSpec {
+            kind: MapKind::Plain,
+            size: spec.size,
+            seed: spec.seed,
+        },
+    )
+}
+
+/// Writes a map archive of any kind, `<maps_dir>/<name>.sdd`, and returns its layout.
+pub fn write_terrain(maps_dir: &Path, spec: &TerrainSpec) -> io::Result<MapLayout> {
+    let info = terrain_layout(spec)?;
     let dir = maps_dir.join(format!("{}.sdd", info.name));
     let inner = dir.join("maps");
     fs::create_dir_all(&inner)?;
     let file_stem = info.name.to_lowercase();
     fs::write(
         inner.join(format!("{file_stem}.smf")),
-        smf(spec, &info, &format!("{file_stem}.smt")),
+        smf(&spec.base(), &info, &format!("{file_stem}.smt")),
     )?;
     fs::write(inner.join(format!("{file_stem}.smt")), smt())?;
     fs::write(dir.join("mapinfo.lua"), mapinfo_lua(&info, &file_stem))?;
     Ok(info)
+}
+
+/// Ground height in elmos over the map, (size + 1)² vertices row by row: the relief of
+/// [`height_field`], cut by the kind's lakes or sunk into its sea around the islands.
+fn terrain_elmos(spec: &MapSpec, info: &MapLayout) -> Vec<f32> {
+    let n = spec.size as usize + 1;
+    let relief = height_field(spec, info);
+    let land = |h: f32| MIN_HEIGHT + (MAX_HEIGHT - MIN_HEIGHT) * h;
+    (0..n * n)
+        .map(|i| {
+            let (x, z) = ((i % n) as f32 * SQUARE_SIZE, (i / n) as f32 * SQUARE_SIZE);
+            let mut h = land(relief[i]);
+            for &(lx, lz, r) in &info.lakes {
+                // flat floor within 55% of the radius, rising to the land at the rim
+                let d = (x - lx).hypot(z - lz);
+                let t = smoothstep(((d - 0.55 * r) / (0.45 * r)).clamp(0.0, 1.0));
+                h = h.min(-LAKE_DEPTH + (h + LAKE_DEPTH) * t);
+            }
+            if !info.islands.is_empty() {
+                let on_land = info
+                    .islands
+                    .iter()
+                    .map(|&(ix, iz, r)| {
+                        smoothstep(((r - (x - ix).hypot(z - iz)) / SHORE).clamp(0.0, 1.0))
+                    })
+                    .fold(0.0f32, f32::max);
+                h = -SEA_DEPTH + (h + SEA_DEPTH) * on_land;
+            }
+            h
+        })
+        .collect()
+}
+
+/// Ground height in elmos at (x, z), from the vertex grid of [`terrain_elmos`].
+fn height_at(heights: &[f32], size: u32, x: f32, z: f32) -> f32 {
+    let n = size as usize + 1;
+    let xi = ((x / SQUARE_SIZE).round() as usize).min(n - 1);
+    let zi = ((z / SQUARE_SIZE).round() as usize).min(n - 1);
+    heights[zi * n + xi]
 }
 
 /// Height in [0, 1] over the map: a few seeded hills, flattened around start positions and metal
@@ -59,6 +115,7 @@ fn height_field(spec: &MapSpec, info: &MapLayout) -> Vec<f32> {
         .iter()
         .map(|&(x, z)| (x, z, 260.0))
         .chain(info.metal_spots.iter().map(|&(x, z)| (x, z, 60.0)))
+        .chain(info.geovents.iter().map(|&(x, z)| (x, z, VENT_FLAT)))
         .collect();
     let base = 0.3;
     let mut out = Vec::with_capacity(n * n);
@@ -156,7 +213,18 @@ fn smt() -> Vec<u8> {
 
 fn smf(spec: &MapSpec, info: &MapLayout, smt_name: &str) -> Vec<u8> {
     let size = spec.size as usize;
-    let heights = height_field(spec, info);
+    let (min_height, max_height) = info.kind.height_range();
+    // the plain map's heights straight from the relief, as it always was
+    let (heights, elmos): (Vec<f32>, Vec<f32>) = if info.kind == MapKind::Plain {
+        (height_field(spec, info), Vec::new())
+    } else {
+        let elmos = terrain_elmos(spec, info);
+        let heights = elmos
+            .iter()
+            .map(|h| ((h - min_height) / (max_height - min_height)).clamp(0.0, 1.0))
+            .collect();
+        (heights, elmos)
+    };
     let metal = metal_map(spec, info);
 
     let header_len = 80usize;
@@ -176,8 +244,8 @@ fn smf(spec: &MapSpec, info: &MapLayout, smt_name: &str) -> Vec<u8> {
     for v in [1, map_id, size as i32, size as i32, 8, 8, 32] {
         out.extend_from_slice(&v.to_le_bytes());
     }
-    out.extend_from_slice(&MIN_HEIGHT.to_le_bytes());
-    out.extend_from_slice(&MAX_HEIGHT.to_le_bytes());
+    out.extend_from_slice(&min_height.to_le_bytes());
+    out.extend_from_slice(&max_height.to_le_bytes());
     for v in [
         heightmap_at,
         typemap_at,
@@ -219,8 +287,24 @@ fn smf(spec: &MapSpec, info: &MapLayout, smt_name: &str) -> Vec<u8> {
         }
     }
     debug_assert_eq!(out.len(), features_at);
-    out.extend_from_slice(&0i32.to_le_bytes());
-    out.extend_from_slice(&0i32.to_le_bytes());
+    // features: the types' names, then each feature's type, position, rotation and scale
+    let types: &[&str] = if info.geovents.is_empty() {
+        &[]
+    } else {
+        &["geovent"]
+    };
+    out.extend_from_slice(&(types.len() as i32).to_le_bytes());
+    out.extend_from_slice(&(info.geovents.len() as i32).to_le_bytes());
+    for name in types {
+        out.extend_from_slice(name.as_bytes());
+        out.push(0);
+    }
+    for &(x, z) in &info.geovents {
+        out.extend_from_slice(&0i32.to_le_bytes());
+        for v in [x, height_at(&elmos, spec.size, x, z), z, 0.0, 1.0] {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+    }
     out
 }
 
@@ -231,12 +315,29 @@ fn mapinfo_lua(info: &MapLayout, file_stem: &str) -> String {
         .enumerate()
         .map(|(i, (x, z))| format!("    [{i}] = {{ startPos = {{ x = {x:.0}, z = {z:.0} }} }},\n"))
         .collect();
+    let description = match info.kind {
+        MapKind::Plain => format!(
+            "brAIIn test map: {size}x{size} squares, {spots} metal spots, {starts} start positions",
+            size = info.size_squares,
+            spots = info.metal_spots.len(),
+            starts = info.start_positions.len(),
+        ),
+        kind => format!(
+            "brAIIn {kind} map: {size}x{size} squares, {spots} metal spots, {vents} geothermal vents, \
+             {starts} start positions",
+            size = info.size_squares,
+            spots = info.metal_spots.len(),
+            vents = info.geovents.len(),
+            starts = info.start_positions.len(),
+        ),
+    };
+    let (min_height, max_height) = info.kind.height_range();
     format!(
         r#"-- Generated by brAIIn's map generator.
 return {{
   name = "{name}",
   shortname = "{name}",
-  description = "brAIIn test map: {size}x{size} squares, {spots} metal spots, {starts} start positions",
+  description = "{description}",
   author = "brAIIn",
   version = "",
   mapfile = "maps/{file_stem}.smf",
@@ -245,13 +346,13 @@ return {{
   maphardness = 100,
   notDeformable = false,
   gravity = 130,
-  tidalStrength = 0,
+  tidalStrength = {tidal:.0},
   maxMetal = {max_metal:.3},
   extractorRadius = {extractor_radius:.0},
   voidWater = false,
   autoShowMetal = true,
   smf = {{ minheight = {min_height:.0}, maxheight = {max_height:.0} }},
-  atmosphere = {{ minWind = 5, maxWind = 20 }},
+  atmosphere = {{ minWind = {min_wind:.0}, maxWind = {max_wind:.0} }},
   terrainTypes = {{
     [0] = {{ name = "ground", hardness = 1.0, receiveTracks = false,
             moveSpeeds = {{ tank = 1.0, kbot = 1.0, hover = 1.0, ship = 1.0 }} }},
@@ -261,19 +362,37 @@ return {{
 }}
 "#,
         name = info.name,
-        size = info.size_squares,
-        spots = info.metal_spots.len(),
-        starts = info.start_positions.len(),
         max_metal = MAX_METAL,
         extractor_radius = EXTRACTOR_RADIUS,
-        min_height = MIN_HEIGHT,
-        max_height = MAX_HEIGHT,
+        tidal = info.tidal,
+        min_wind = info.wind.0,
+        max_wind = info.wind.1,
     )
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn layout_has_four_starts_and_twenty_spots_inside_the_map() {
+        let info = layout(&MapSpec::default()).unwrap();
+        assert_eq!(info.start_positions.len(), 4);
+        assert_eq!(info.metal_spots.len(), 20);
+        let side = info.size_elmos();
+        for &(x, z) in info.start_positions.iter().chain(&info.metal_spots) {
+            assert!(
+                x > 50.0 && x < side - 50.0 && z > 50.0 && z < side - 50.0,
+                "{x},{z}"
+            );
+        }
+    }
+
+    #[test]
+    fn sizes_must_be_multiples_of_128() {
+        assert!(layout(&MapSpec { size: 200, seed: 0 }).is_err());
+        assert!(layout(&MapSpec { size: 384, seed: 0 }).is_ok());
+    }
 
     #[test]
     fn metal_spots_yield_about_two_metal_per_second() {
@@ -338,6 +457,140 @@ mod tests {
                 }
             }
         }
+    }
+
+    fn terrain(kind: MapKind, size: u32) -> (TerrainSpec, MapLayout, Vec<f32>) {
+        let spec = TerrainSpec {
+            kind,
+            size,
+            seed: 0,
+        };
+        let info = terrain_layout(&spec).unwrap();
+        let heights = terrain_elmos(&spec.base(), &info);
+        (spec, info, heights)
+    }
+
+    #[test]
+    fn kinds_parse_and_the_plain_kind_is_the_test_map() {
+        for kind in MapKind::ALL {
+            assert_eq!(kind.to_string().parse::<MapKind>(), Ok(kind));
+        }
+        assert!("swamp".parse::<MapKind>().is_err());
+        let plain = TerrainSpec {
+            kind: MapKind::Plain,
+            size: 256,
+            seed: 0,
+        };
+        assert_eq!(
+            terrain_layout(&plain).unwrap(),
+            layout(&MapSpec::default()).unwrap()
+        );
+        assert_eq!(plain.name(), "BraiinMap_256");
+        let lakes = TerrainSpec {
+            kind: MapKind::Lakes,
+            size: 512,
+            seed: 3,
+        };
+        assert_eq!(lakes.name(), "BraiinLakes_512_3");
+    }
+
+    #[test]
+    fn bases_spots_and_vents_stand_on_dry_flat_land_on_every_kind() {
+        for kind in [MapKind::Land, MapKind::Lakes, MapKind::Island] {
+            for size in [256, 512] {
+                let (spec, info, h) = terrain(kind, size);
+                assert_eq!(info.geovents.len(), 5, "{kind}");
+                for &(x, z) in info
+                    .start_positions
+                    .iter()
+                    .chain(&info.metal_spots)
+                    .chain(&info.geovents)
+                {
+                    let here = height_at(&h, spec.size, x, z);
+                    assert!(here >= MIN_HEIGHT - 0.5, "{kind} {size}: {here} at {x},{z}");
+                    // level within 24 elmos (a building's footprint)
+                    for (dx, dz) in [(-24.0, 0.0), (24.0, 0.0), (0.0, -24.0), (0.0, 24.0)] {
+                        let there = height_at(&h, spec.size, x + dx, z + dz);
+                        assert!(
+                            (there - here).abs() < 4.0,
+                            "{kind} {size}: slope at {x},{z}"
+                        );
+                    }
+                }
+                // every vent is its own place, apart from the metal spots
+                for &(vx, vz) in &info.geovents {
+                    for &(sx, sz) in &info.metal_spots {
+                        assert!((vx - sx).hypot(vz - sz) > 100.0, "{kind}: vent on a spot");
+                    }
+                }
+            }
+        }
+    }
+
+    /// Whether a square of `side` elmos centred at (x, z) is all at least `depth` under water.
+    fn deep_square(h: &[f32], size: u32, x: f32, z: f32, side: f32, depth: f32) -> bool {
+        let steps = (side / SQUARE_SIZE) as i32;
+        (0..=steps).all(|i| {
+            (0..=steps).all(|j| {
+                let (px, pz) = (
+                    x - side / 2.0 + i as f32 * SQUARE_SIZE,
+                    z - side / 2.0 + j as f32 * SQUARE_SIZE,
+                );
+                height_at(h, size, px, pz) <= -depth
+            })
+        })
+    }
+
+    #[test]
+    fn water_is_deep_enough_for_shipyards_where_there_is_water() {
+        // BA's shipyards need 30 elmos of water under their footprint (about 96 elmos across)
+        let (_, info, h) = terrain(MapKind::Lakes, 256);
+        assert_eq!(info.lakes.len(), 4);
+        for &(x, z, _) in &info.lakes {
+            assert!(deep_square(&h, 256, x, z, 96.0, 30.0), "lake at {x},{z}");
+        }
+        let (_, info, h) = terrain(MapKind::Island, 256);
+        let side = info.size_elmos();
+        // the strait between a corner island and the centre one
+        let (sx, sz) = info.start_positions[0];
+        let t = 0.53;
+        let strait = (sx + t * (side / 2.0 - sx), sz + t * (side / 2.0 - sz));
+        assert!(
+            deep_square(&h, 256, strait.0, strait.1, 48.0, 30.0),
+            "{strait:?}"
+        );
+        // the open sea along the edges between the corners
+        assert!(deep_square(
+            &h,
+            256,
+            side / 2.0,
+            100.0,
+            96.0,
+            SEA_DEPTH - 1.0
+        ));
+        let (_, info, h) = terrain(MapKind::Land, 256);
+        assert!(info.lakes.is_empty() && info.islands.is_empty());
+        assert!(h.iter().all(|&v| v >= MIN_HEIGHT - 0.5));
+    }
+
+    #[test]
+    fn mapinfo_gives_the_kinds_weather_and_the_smf_its_vents() {
+        let (spec, info, _) = terrain(MapKind::Island, 256);
+        let text = mapinfo_lua(&info, "x");
+        assert!(text.contains("tidalStrength = 20,"), "{text}");
+        assert!(text.contains("minWind = 12, maxWind = 25"), "{text}");
+        assert!(text.contains("minheight = -120"), "{text}");
+        let bytes = smf(&spec.base(), &info, "x.smt");
+        let features_at = i32::from_le_bytes(bytes[72..76].try_into().unwrap()) as usize;
+        let at = |i: usize| i32::from_le_bytes(bytes[i..i + 4].try_into().unwrap());
+        assert_eq!((at(features_at), at(features_at + 4)), (1, 5));
+        assert_eq!(&bytes[features_at + 8..features_at + 16], b"geovent\0");
+        // 5 features of 24 bytes after the name
+        assert_eq!(bytes.len(), features_at + 16 + 5 * 24);
+        let plain = mapinfo_lua(&layout(&MapSpec::default()).unwrap(), "x");
+        assert!(
+            plain.contains("tidalStrength = 0,") && plain.contains("minWind = 5, maxWind = 20")
+        );
     }
 
     #[test]
