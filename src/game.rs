@@ -72,16 +72,32 @@ pub struct WeaponDef {
     pub damage: f32,
     /// Seconds between salvos.
     pub reload_time: f32,
+    /// Fired only on the player's command (a commander's special weapon, TA's `commandfire`): it
+    /// is no part of the unit's sustained fire.
+    #[serde(default)]
+    pub manual_fire: bool,
+    /// Can only aim at aircraft.
+    #[serde(default)]
+    pub air_only: bool,
 }
 
+/// Damage per second above this is not sustained fire (one-shot weapons declare huge damage with a
+/// short reload); it is counted as this much.
+pub const MAX_WEAPON_DPS: f32 = 2000.0;
+
 impl WeaponDef {
-    /// Damage per second against ordinary armour.
+    /// Damage per second against ordinary armour, in sustained fire: a manual-fire weapon counts
+    /// nothing and an absurd figure is capped at [`MAX_WEAPON_DPS`].
     pub fn dps(&self) -> f32 {
-        if self.reload_time > 0.0 {
+        if self.manual_fire {
+            return 0.0;
+        }
+        let dps = if self.reload_time > 0.0 {
             self.damage / self.reload_time
         } else {
             self.damage
-        }
+        };
+        dps.clamp(0.0, MAX_WEAPON_DPS)
     }
 }
 
@@ -123,12 +139,49 @@ pub struct UnitDef {
     pub weapons: Vec<WeaponDef>,
     /// Footprint in map squares (x, z).
     pub footprint: (i32, i32),
+    /// Water depth the type needs where it is built or stands (> 0: only in water this deep).
+    #[serde(default)]
+    pub min_water_depth: f32,
+    /// Deepest water it can be built or stand in; `None` for no limit.
+    #[serde(default)]
+    pub max_water_depth: Option<f32>,
+    /// An aircraft.
+    #[serde(default)]
+    pub can_fly: bool,
+    /// Energy made from the wind, at most this much per second (TA's `windgenerator`).
+    #[serde(default)]
+    pub wind_generator: f32,
+    /// Energy made per unit of the map's tidal strength (TA's `tidalgenerator`).
+    #[serde(default)]
+    pub tidal_generator: f32,
+    /// Can only be built on a geothermal vent.
+    #[serde(default)]
+    pub needs_geo: bool,
 }
 
 impl UnitDef {
     /// Sum of the weapons' damage per second.
     pub fn dps(&self) -> f32 {
         self.weapons.iter().map(WeaponDef::dps).sum()
+    }
+
+    /// Damage per second of the weapons that can hit ground targets.
+    pub fn ground_dps(&self) -> f32 {
+        self.weapons
+            .iter()
+            .filter(|w| !w.air_only)
+            .map(WeaponDef::dps)
+            .sum()
+    }
+
+    /// Whether some weapon of it (not a manual-fire one) shoots at aircraft only.
+    pub fn is_anti_air(&self) -> bool {
+        self.weapons.iter().any(|w| w.air_only && !w.manual_fire)
+    }
+
+    /// Whether water `depth` elmos deep (negative: land that high) suits this type.
+    pub fn fits_depth(&self, depth: f32) -> bool {
+        depth >= self.min_water_depth && self.max_water_depth.is_none_or(|max| depth <= max)
     }
 
     /// Longest weapon range, 0 without weapons.
@@ -165,8 +218,20 @@ pub struct MapInfo {
     pub height: f32,
     /// Centres of the metal spots, from the engine's resource-spot query.
     pub metal_spots: Vec<Pos>,
-    /// Where our team starts.
+    /// Where our team starts (some games answer zeros before the game starts: then the
+    /// commander's position is the base).
     pub start_pos: Pos,
+    /// The wind's range, energy per second of a generator that takes all of it.
+    #[serde(default)]
+    pub min_wind: f32,
+    #[serde(default)]
+    pub max_wind: f32,
+    /// Tidal strength: energy per second of a tidal generator of factor 1.
+    #[serde(default)]
+    pub tidal_strength: f32,
+    /// Geothermal vents known at start.
+    #[serde(default)]
+    pub geo_vents: Vec<Pos>,
 }
 
 /// An order to one of our units. Orders are asynchronous: a successful [`Game::order`] means the host
@@ -304,6 +369,11 @@ pub trait Game {
     fn enemy_units(&self) -> Vec<UnitInfo>;
     /// One unit, ours or a visible enemy; `None` if unknown or out of sight.
     fn unit(&self, id: UnitId) -> Option<UnitInfo>;
+    /// The ground's height at a position (negative: under water that deep); `None` if the host
+    /// cannot tell.
+    fn elevation(&self, _pos: Pos) -> Option<f32> {
+        None
+    }
     /// The closest position near `near` where a unit of type `def` can be built, within `radius`
     /// elmos; `None` if there is none.
     fn find_build_site(&self, def: UnitDefId, near: Pos, radius: f32) -> Option<Pos>;

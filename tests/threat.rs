@@ -126,6 +126,7 @@ fn weapon_dps_comes_from_damage_and_reload() {
             range: 430.0,
             damage: 75.0,
             reload_time: 1.5,
+            ..WeaponDef::default()
         }],
         ..UnitDef::default()
     };
@@ -603,6 +604,7 @@ fn host_events_keep_the_map_current() {
             range: 10.0,
             damage: 20.0,
             reload_time: 2.0,
+            ..WeaponDef::default()
         }],
         ..UnitDef::default()
     };

@@ -27,6 +27,7 @@
 //!   builds a tower by the factory or extractor with the fewest towers, one for every three of
 //!   them, and one more for every three enemy units known near the base (at most six more).
 
+use super::build_choice::{self, Masks};
 use super::catalog::{Catalog, Role};
 use super::threat::{ThreatLevel, ThreatMap};
 use super::world::World;
@@ -235,6 +236,8 @@ struct BuilderAgent {
     task: Option<Task>,
     /// Do not decide before this frame (after a failed order, or while held by another manager).
     wait_until: i32,
+    /// Helping (assisting, guarding, patrolling) until this frame.
+    helping_until: i32,
 }
 
 /// How a builder's action ended.
@@ -306,8 +309,14 @@ pub struct Builders {
     pub factories_finished: u32,
     pub actions_started: [u32; 3],
     pub defences_started: u32,
-    /// Times a builder with nothing worth building was sent to assist a factory.
+    /// Times a builder with nothing worth building was sent to help (assist, guard, patrol).
     pub assists: u32,
+    /// Types whose site search failed lately.
+    masks: Masks,
+    /// Builder-frames without a task and not helping (waiting after a failure, or nothing to do).
+    pub idle_frames: u64,
+    /// Builder-frames spent helping for want of anything to build.
+    pub helping_frames: u64,
 }
 
 impl Builders {
@@ -328,6 +337,9 @@ impl Builders {
             actions_started: [0; 3],
             defences_started: 0,
             assists: 0,
+            masks: Masks::default(),
+            idle_frames: 0,
+            helping_frames: 0,
         }
     }
 
@@ -510,6 +522,17 @@ impl Builders {
     }
 
     fn decide_all(&mut self, game: &mut dyn Game, world: &World, threat: &ThreatMap, frame: i32) {
+        self.masks.expire(frame);
+        for (b, a) in &self.agents {
+            if a.task.is_some() || self.held.contains(b) {
+                continue;
+            }
+            if frame < a.helping_until {
+                self.helping_frames += DECIDE_INTERVAL as u64;
+            } else {
+                self.idle_frames += DECIDE_INTERVAL as u64;
+            }
+        }
         let mut idle: Vec<UnitId> = self
             .agents
             .iter()
@@ -555,7 +578,22 @@ impl Builders {
         let Some(def) = world.own.get(&builder).map(|u| u.def) else {
             return false;
         };
-        let Some(tower) = world.catalog.best_defence(def) else {
+        // Once enemy aircraft were seen, every third tower shoots at them.
+        let anti_air_towers = world
+            .own
+            .values()
+            .filter(|u| {
+                world.catalog.role(u.def) == Role::Defence
+                    && world.catalog.def(u.def).is_some_and(|d| d.is_anti_air())
+            })
+            .count();
+        let anti_air = world.enemy_aircraft_seen > 0 && anti_air_towers * 3 < have + 1;
+        let (metal, _) = economy(game);
+        let tower = [anti_air, false]
+            .into_iter()
+            .flat_map(|aa| world.catalog.defence_candidates(def, aa))
+            .find(|&t| build_choice::affordable(world, t, &metal));
+        let Some(tower) = tower else {
             return false;
         };
         let Some(me) = game.unit(builder) else {
@@ -636,6 +674,65 @@ impl Builders {
         true
     }
 
+    /// A builder with nothing to build helps for a while: it assists the nearest construction of
+    /// ours, else guards (assists) the nearest factory, else patrols towards the base (which
+    /// repairs and reclaims on the way).
+    fn help(
+        &mut self,
+        game: &mut dyn Game,
+        world: &World,
+        builder: UnitId,
+        def: UnitDefId,
+        at: Pos,
+        frame: i32,
+    ) {
+        let commander = world.catalog.role(def) == Role::Commander;
+        let reach = |p: &Pos| !commander || p.distance_2d(world.base()) <= COMMANDER_RANGE;
+        let nearest = |units: Vec<crate::game::UnitInfo>| {
+            units
+                .into_iter()
+                .filter(|u| reach(&u.pos) && u.pos.distance_2d(at) <= HELP_RADIUS)
+                .min_by(|a, b| a.pos.distance_2d(at).total_cmp(&b.pos.distance_2d(at)))
+        };
+        let constructions: Vec<_> = world
+            .own
+            .iter()
+            .filter(|(&id, u)| {
+                id != builder
+                    && !u.finished
+                    && world.catalog.def(u.def).is_some_and(|d| !d.can_move)
+            })
+            .filter_map(|(&id, _)| game.unit(id))
+            .collect();
+        let factories: Vec<_> = world
+            .own
+            .iter()
+            .filter(|(_, u)| u.finished && world.catalog.role(u.def) == Role::Factory)
+            .filter_map(|(&id, _)| game.unit(id))
+            .collect();
+        let (order, what) = if let Some(c) = nearest(constructions) {
+            (
+                Order::Repair(c.id),
+                format!("assists construction {}", c.id),
+            )
+        } else if let Some(f) = factories
+            .into_iter()
+            .filter(|u| reach(&u.pos))
+            .min_by(|a, b| a.pos.distance_2d(at).total_cmp(&b.pos.distance_2d(at)))
+        {
+            (Order::Guard(f.id), format!("assists factory {}", f.id))
+        } else {
+            let to = step_towards(at, world.base(), 300.0);
+            (Order::Patrol(to), "patrols towards the base".to_string())
+        };
+        if game.order(builder, order).is_ok() {
+            self.assists += 1;
+            log::debug!("builder {builder}: {what}");
+            self.agents.get_mut(&builder).expect("agent").helping_until = frame + ASSIST_FRAMES;
+        }
+        self.agents.get_mut(&builder).expect("agent").wait_until = frame + ASSIST_FRAMES;
+    }
+
     fn recently_failed(&self, site: Pos) -> bool {
         self.failed_sites
             .iter()
@@ -667,36 +764,48 @@ impl Builders {
             .map(|t| t.site)
             .chain(self.failed_sites.iter().map(|&(p, _)| p))
             .collect();
-        // Where each action would build, if it can at all and it is worth it.
-        let plans: Vec<Option<(UnitDefId, Pos)>> = BuildAction::ALL
-            .iter()
-            .map(|&action| {
-                if !worth_it(world, def, action, &metal, &energy) {
-                    return None;
+        // Where each action would build, if it can at all and it is worth it; else why not.
+        let mut cx = PlanContext {
+            metal: &metal,
+            energy: &energy,
+            frame,
+            masks: &mut self.masks,
+        };
+        let mut why = Vec::new();
+        let mut plans: Vec<Option<(UnitDefId, Pos)>> = Vec::new();
+        for &action in &BuildAction::ALL {
+            if !worth_it(world, def, action, &metal, &energy) {
+                why.push(format!("{}: not worth it now", action.name()));
+                plans.push(None);
+                continue;
+            }
+            let planned = plan(game, world, threat, def, me.pos, action, &claimed, &mut cx);
+            let planned = match planned {
+                Ok((_, site))
+                    if self
+                        .failed_sites
+                        .iter()
+                        .any(|(p, _)| p.distance_2d(site) < SITE_MATCH) =>
+                {
+                    Err(format!(
+                        "an order at ({:.0}, {:.0}) failed lately",
+                        site.x, site.z
+                    ))
                 }
-                plan(game, world, threat, def, me.pos, action, &claimed)
-                    .filter(|(_, site)| !self.recently_failed(*site))
-            })
-            .collect();
-        let valid: Vec<usize> = (0..plans.len()).filter(|&i| plans[i].is_some()).collect();
-        if valid.is_empty() {
-            // Nothing worth building: lend the build power to the nearest factory for a while.
-            let factory = world
-                .own
-                .iter()
-                .filter(|(_, u)| u.finished && world.catalog.role(u.def) == Role::Factory)
-                .filter_map(|(&id, _)| game.unit(id))
-                .min_by(|a, b| {
-                    a.pos
-                        .distance_2d(me.pos)
-                        .total_cmp(&b.pos.distance_2d(me.pos))
-                });
-            if let Some(f) = factory {
-                if game.order(builder, Order::Guard(f.id)).is_ok() {
-                    self.assists += 1;
+                other => other,
+            };
+            match planned {
+                Ok(p) => plans.push(Some(p)),
+                Err(e) => {
+                    why.push(format!("{}: {e}", action.name()));
+                    plans.push(None);
                 }
             }
-            self.agents.get_mut(&builder).expect("agent").wait_until = frame + ASSIST_FRAMES;
+        }
+        let valid: Vec<usize> = (0..plans.len()).filter(|&i| plans[i].is_some()).collect();
+        if valid.is_empty() {
+            log::debug!("builder {builder}: nothing to build ({})", why.join("; "));
+            self.help(game, world, builder, def, me.pos, frame);
             return;
         }
         let action = self.choose(state, &valid, &metal, &energy);
@@ -839,13 +948,27 @@ const OPENING_METAL_INCOME: f32 = 8.0;
 /// Metal income per metal a factory draws that an extra factory needs (the rest feeds builders).
 const FACTORY_INCOME_MARGIN: f32 = 1.25;
 
-/// A builder with nothing worth building assists a factory this long before it decides again.
+/// A builder with nothing worth building helps this long before it decides again.
 const ASSIST_FRAMES: i32 = 30 * 15;
+/// Constructions farther than this from a builder are not its to assist.
+const HELP_RADIUS: f32 = 1500.0;
 
 /// Sites closer than this are the same site.
 const SITE_MATCH: f32 = 48.0;
 
-/// What and where `builder` (of type `def`, at `at`) would build for `action`; `None` if it cannot.
+/// What `plan` needs besides the world: the economy, the frame and the types masked after a failed
+/// site search (`plan` masks more when a search fails).
+struct PlanContext<'a> {
+    metal: &'a ResourceState,
+    energy: &'a ResourceState,
+    frame: i32,
+    masks: &'a mut Masks,
+}
+
+/// What and where `builder` (of type `def`, at `at`) would build for `action`, or why it cannot:
+/// the candidates in order of preference (see `build_choice`), the first with a site wins; one
+/// whose site search fails is masked for a while.
+#[allow(clippy::too_many_arguments)]
 fn plan(
     game: &dyn Game,
     world: &World,
@@ -854,39 +977,132 @@ fn plan(
     at: Pos,
     action: BuildAction,
     claimed: &[Pos],
-) -> Option<(UnitDefId, Pos)> {
+    cx: &mut PlanContext,
+) -> Result<(UnitDefId, Pos), String> {
     let catalog = &world.catalog;
+    let name = |d: UnitDefId| catalog.def(d).map_or(String::new(), |d| d.name.clone());
     match action {
         BuildAction::MetalExtractor => {
-            let target = catalog.best_extractor(def)?;
+            let target = catalog
+                .best_extractor(def)
+                .ok_or_else(|| "builds no extractor".to_string())?;
             let mut spots = world.free_metal_spots(game, claimed);
+            // An advanced extractor replaces a lesser one of ours on its spot.
+            let upgrades = upgradable_spots(game, world, target, claimed);
+            spots.extend(upgrades.iter().copied());
             // Builders sent under superior enemy fire only feed the enemy.
             spots.retain(|s| threat.compare(*s) != ThreatLevel::Inferior);
             // The commander, whose death loses the game, expands only near the base.
             if catalog.role(def) == Role::Commander {
                 spots.retain(|s| s.distance_2d(world.base()) <= COMMANDER_RANGE);
             }
+            if spots.is_empty() {
+                return Err(format!(
+                    "no free, unthreatened metal spot for {}",
+                    name(target)
+                ));
+            }
             spots.sort_by(|a, b| a.distance_2d(at).total_cmp(&b.distance_2d(at)));
             // The nearest few only: far spots belong to later expansion, and each query costs.
             spots
                 .into_iter()
                 .take(4)
-                .find_map(|s| game.find_build_site(target, s, 64.0))
+                .find_map(|s| {
+                    let site = game.find_build_site(target, s, 64.0)?;
+                    let upgrade = upgrades.iter().any(|u| u.distance_2d(s) < 1.0);
+                    (!upgrade || site.distance_2d(s) <= UPGRADE_MATCH).then_some(site)
+                })
                 .map(|p| (target, p))
+                .ok_or_else(|| format!("no site for {} on the 4 nearest spots", name(target)))
         }
         BuildAction::EnergyBuilding => {
-            let target = catalog.best_energy(def)?;
+            let candidates = build_choice::energy_candidates(world, def, cx.metal);
+            if candidates.is_empty() {
+                return Err("builds no energy building this map powers".into());
+            }
             let near = towards(world.base(), at, 0.5);
-            find_clear_site(game, world, target, near, 800.0).map(|p| (target, p))
+            let mut why = Vec::new();
+            for target in candidates {
+                if let Some(until) = cx.masks.masked(target, cx.frame) {
+                    why.push(format!("{} masked until frame {until}", name(target)));
+                    continue;
+                }
+                let needs_geo = catalog.def(target).is_some_and(|d| d.needs_geo);
+                let centre = if needs_geo {
+                    world
+                        .map
+                        .geo_vents
+                        .iter()
+                        .copied()
+                        .min_by(|a, b| a.distance_2d(at).total_cmp(&b.distance_2d(at)))
+                        .unwrap_or(near)
+                } else {
+                    build_choice::search_centre(world, target, near)
+                };
+                let radius = if needs_geo { 300.0 } else { 800.0 };
+                match find_clear_site(game, world, target, centre, radius) {
+                    Some(p) => return Ok((target, p)),
+                    None => {
+                        cx.masks.mask(target, cx.frame);
+                        why.push(format!("no placeable site for {}", name(target)));
+                    }
+                }
+            }
+            Err(why.join(", "))
         }
         BuildAction::Factory => {
-            let target = catalog.best_factory(def)?;
+            let candidates = build_choice::factory_candidates(world, def, cx.metal, cx.energy);
+            if candidates.is_empty() {
+                return Err("builds no factory this map allows".into());
+            }
             // Factories go between the base and the map centre, so their units come out forwards.
             let centre = Pos::new(world.map.width / 2.0, 0.0, world.map.height / 2.0);
             let near = towards(world.base(), centre, 0.15);
-            find_clear_site(game, world, target, near, 1200.0).map(|p| (target, p))
+            let mut why = Vec::new();
+            for target in candidates {
+                if let Some(until) = cx.masks.masked(target, cx.frame) {
+                    why.push(format!("{} masked until frame {until}", name(target)));
+                    continue;
+                }
+                let at = build_choice::search_centre(world, target, near);
+                match find_clear_site(game, world, target, at, 1200.0) {
+                    Some(p) => return Ok((target, p)),
+                    None => {
+                        cx.masks.mask(target, cx.frame);
+                        why.push(format!("no placeable site for {}", name(target)));
+                    }
+                }
+            }
+            Err(why.join(", "))
         }
     }
+}
+
+/// A site for an upgraded extractor farther than this from the old one's spot is off the spot.
+const UPGRADE_MATCH: f32 = 16.0;
+
+/// Where our extractors extract less than `target` would (so `target` may replace them), unless
+/// claimed.
+fn upgradable_spots(
+    game: &dyn Game,
+    world: &World,
+    target: UnitDefId,
+    claimed: &[Pos],
+) -> Vec<Pos> {
+    let catalog = &world.catalog;
+    let depth = catalog.def(target).map_or(0.0, |d| d.extracts_metal);
+    game.own_units()
+        .into_iter()
+        .filter(|u| u.is_finished())
+        .filter(|u| {
+            u.def.is_some_and(|d| {
+                catalog.role(d) == Role::MetalExtractor
+                    && catalog.def(d).is_some_and(|d| d.extracts_metal < depth)
+            })
+        })
+        .map(|u| u.pos)
+        .filter(|p| claimed.iter().all(|c| c.distance_2d(*p) > SITE_MATCH))
+        .collect()
 }
 
 fn towards(from: Pos, to: Pos, t: f32) -> Pos {

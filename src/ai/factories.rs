@@ -14,8 +14,12 @@ use std::collections::BTreeMap;
 
 /// More mobile builders than this are never produced.
 pub const MAX_BUILDERS: usize = 12;
-/// Construction units the factories may make before any combat unit.
-pub const FREE_CONSTRUCTORS: u32 = 4;
+/// Construction units the factories may make before any combat unit (few: an army early keeps
+/// raiders off the builders).
+pub const FREE_CONSTRUCTORS: u32 = 2;
+/// Advanced (tech-2) constructors wanted from a factory that makes them, whatever the count of
+/// builders.
+pub const ADVANCED_CONSTRUCTORS: usize = 2;
 /// Beyond the free ones, one construction unit per this many combat units.
 pub const COMBAT_PER_CONSTRUCTOR: u32 = 2;
 /// Enemy units this close to the base make the factories build combat units only.
@@ -41,6 +45,8 @@ pub struct Factories {
     pub built: BTreeMap<UnitDefId, u32>,
     constructors_built: u32,
     combat_built: u32,
+    /// Factory-seconds with nothing in production.
+    pub idle_seconds: u64,
 }
 
 impl Factories {
@@ -109,6 +115,7 @@ impl Factories {
                     })
                     .map(|(&f, _)| f)
                     .collect();
+                self.idle_seconds += stuck.len() as u64;
                 for f in stuck {
                     self.produce(game, world, f);
                 }
@@ -134,11 +141,38 @@ impl Factories {
         {
             return constructor;
         }
-        world.catalog.best_combat(def).or(constructor)
+        if let Some(c) = constructor.filter(|&c| world.catalog.is_advanced(c)) {
+            let advanced = world
+                .own
+                .values()
+                .filter(|u| {
+                    world.catalog.is_advanced(u.def) && world.catalog.is_mobile_builder(u.def)
+                })
+                .count();
+            if advanced < ADVANCED_CONSTRUCTORS && !raided {
+                return Some(c);
+            }
+        }
+        self.next_combat(world, def).or(constructor)
+    }
+
+    /// The combat unit a factory of type `def` makes next: its mix (see `Catalog::combat_mix`) in
+    /// rotation, the unit furthest below its share of what was built so far.
+    fn next_combat(&self, world: &World, def: UnitDefId) -> Option<UnitDefId> {
+        let mix = world.catalog.combat_mix(def, world.enemy_aircraft_seen > 0);
+        mix.iter()
+            .map(|&(u, share)| {
+                let built = self.built.get(&u).copied().unwrap_or(0) as f32;
+                (u, (built + 1.0) / share.max(1e-3))
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+            .map(|(u, _)| u)
+            .or_else(|| world.catalog.best_combat(def))
     }
 
     fn produce(&mut self, game: &mut dyn Game, world: &World, factory: UnitId) {
         let Some(next) = self.next_unit(world, factory) else {
+            log::debug!("factory {factory}: idle, it makes neither combat nor construction units");
             return;
         };
         let Some(me) = game.unit(factory) else {

@@ -18,6 +18,13 @@ pub struct FakeGame {
     pub energy: ResourceState,
     pub data_dir: Option<std::path::PathBuf>,
     pub options: BTreeMap<String, String>,
+    /// The ground's height (negative under water); `None`: the host does not tell, and every
+    /// site is buildable.
+    pub heights: Option<fn(Pos) -> f32>,
+    /// Types no site is ever found for (e.g. a geothermal plant on a map without vents).
+    pub no_site: Vec<UnitDefId>,
+    /// Site searches asked for, per type.
+    pub site_searches: std::cell::RefCell<BTreeMap<UnitDefId, u32>>,
     next_id: UnitId,
 }
 
@@ -41,6 +48,7 @@ impl FakeGame {
                     Pos::new(3000.0, 0.0, 3000.0),
                 ],
                 start_pos: Pos::new(500.0, 0.0, 500.0),
+                ..MapInfo::default()
             },
             own: BTreeMap::new(),
             enemies: BTreeMap::new(),
@@ -49,6 +57,9 @@ impl FakeGame {
             energy: full,
             data_dir: None,
             options: BTreeMap::new(),
+            heights: None,
+            no_site: Vec::new(),
+            site_searches: Default::default(),
             next_id: 1,
         }
     }
@@ -126,8 +137,38 @@ impl Game for FakeGame {
     fn unit(&self, id: UnitId) -> Option<UnitInfo> {
         self.own.get(&id).or_else(|| self.enemies.get(&id)).cloned()
     }
-    fn find_build_site(&self, _def: UnitDefId, near: Pos, _radius: f32) -> Option<Pos> {
-        Some(near)
+    fn elevation(&self, pos: Pos) -> Option<f32> {
+        self.heights.map(|h| h(pos))
+    }
+    /// `near` itself if the type fits the water depth there, else the nearest point on rings of 64
+    /// elmos within `radius` that it fits, as the engine's search would.
+    fn find_build_site(&self, def: UnitDefId, near: Pos, radius: f32) -> Option<Pos> {
+        *self.site_searches.borrow_mut().entry(def).or_insert(0) += 1;
+        if self.no_site.contains(&def) {
+            return None;
+        }
+        let Some(height) = self.heights else {
+            return Some(near);
+        };
+        let d = self.defs.iter().find(|d| d.id == def)?;
+        let fits = |p: Pos| d.fits_depth(-height(p));
+        if fits(near) {
+            return Some(near);
+        }
+        let mut r = 64.0;
+        while r <= radius {
+            let found = (0..16)
+                .map(|i| {
+                    let a = i as f32 * std::f32::consts::PI / 8.0;
+                    Pos::new(near.x + r * a.cos(), near.y, near.z + r * a.sin())
+                })
+                .find(|&p| fits(p));
+            if found.is_some() {
+                return found;
+            }
+            r += 64.0;
+        }
+        None
     }
     fn order(&mut self, unit: UnitId, order: Order) -> Result<(), GameError> {
         if !self.own.contains_key(&unit) {

@@ -16,6 +16,7 @@
 //! - `BrAIIn release: reason 0`
 
 pub mod attack;
+pub mod build_choice;
 pub mod builders;
 pub mod catalog;
 pub mod factories;
@@ -270,7 +271,7 @@ impl Brain {
         self.saver.finish();
         let built: u32 = self.factories.built.values().sum();
         log::info!(
-            "BrAIIn summary: frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), defences {}, factory assists {}, attacks {}, retreats {}, recalls {}, combat losses {:?} (forming: by units, by buildings; groups: by units, by buildings), learning updates {}, attack table episodes {}",
+            "BrAIIn summary: frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), defences {}, factory assists {}, attacks {}, retreats {}, recalls {}, combat losses {:?} (forming: by units, by buildings; groups: by units, by buildings), learning updates {}, attack table episodes {}, idle builder-seconds {}, helping builder-seconds {}, idle factory-seconds {}",
             game.frame(),
             self.builders.factories_finished,
             self.extractors_built,
@@ -287,6 +288,9 @@ impl Brain {
                 .selector()
                 .attack_table()
                 .map_or(0, |l| l.episodes),
+            self.builders.idle_frames / 30,
+            self.builders.helping_frames / 30,
+            self.factories.idle_seconds,
         );
         if self.settings.learning {
             store::save_table(

@@ -38,16 +38,34 @@ pub struct World {
     pub enemy_start_guess: Pos,
     /// Enemy units ever seen (each counted once).
     pub enemies_seen: u32,
+    /// Where our base is: where the commander was first seen (see [`World::base`]).
+    base: Option<Pos>,
+    /// Aircraft among the enemies ever seen.
+    pub enemy_aircraft_seen: u32,
+    /// The map's terrain around the base, sampled once the base is known.
+    pub terrain: Terrain,
 }
+
+/// What the ground near the base and over the map is like, from the host's heights.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Terrain {
+    /// Whether the host told heights at all (else nothing is known of water).
+    pub known: bool,
+    /// Share of sampled points over the whole map that are under water.
+    pub water_share: f32,
+    /// The deepest water within [`NEAR_BASE`] of the base (negative: all land, this high).
+    pub deepest_near_base: f32,
+    /// Sampled points under water within [`NEAR_BASE`] of the base, and their depths.
+    pub water_near_base: Vec<(Pos, f32)>,
+}
+
+/// Water farther than this from the base does not count for building there.
+pub const NEAR_BASE: f32 = 1500.0;
 
 impl World {
     pub fn new(game: &dyn Game) -> Self {
         let map = game.map();
-        let enemy_start_guess = Pos::new(
-            map.width - map.start_pos.x,
-            map.start_pos.y,
-            map.height - map.start_pos.z,
-        );
+        let enemy_start_guess = opposite(&map, map.start_pos);
         let mut world = World {
             catalog: Catalog::new(game.unit_defs()),
             map,
@@ -58,9 +76,41 @@ impl World {
             commander: None,
             enemy_start_guess,
             enemies_seen: 0,
+            base: None,
+            enemy_aircraft_seen: 0,
+            terrain: Terrain::default(),
         };
         world.refresh_own(game);
+        world.find_base(game);
         world
+    }
+
+    /// Take the base from the commander, the first time it is seen with a position; the enemy's
+    /// start is then guessed as the point opposite it through the map's centre.
+    fn find_base(&mut self, game: &dyn Game) {
+        if self.base.is_some() {
+            return;
+        }
+        let at = self
+            .commander
+            .and_then(|c| game.unit(c))
+            .map(|u| u.pos)
+            .filter(|&p| has_position(p));
+        let Some(at) = at else {
+            return;
+        };
+        if at.distance_2d(self.map.start_pos) > 1.0 {
+            log::info!(
+                "base at the commander, ({:.0}, {:.0}); the start position read ({:.0}, {:.0})",
+                at.x,
+                at.z,
+                self.map.start_pos.x,
+                self.map.start_pos.z
+            );
+        }
+        self.base = Some(at);
+        self.enemy_start_guess = opposite(&self.map, at);
+        self.terrain = Terrain::sample(game, &self.map, at);
     }
 
     /// Re-read our units from the host (at start, and now and then to catch missed events).
@@ -96,6 +146,12 @@ impl World {
 
     pub fn handle(&mut self, game: &dyn Game, event: &Event) {
         self.frame = game.frame();
+        if self.base.is_none() {
+            if self.commander.is_none() {
+                self.refresh_own(game);
+            }
+            self.find_base(game);
+        }
         match *event {
             Event::UnitCreated { unit, builder } => {
                 if let Some(def) = game.unit(unit).and_then(|u| u.def) {
@@ -175,10 +231,19 @@ impl World {
             return;
         };
         let known = self.enemies.get(&enemy);
-        if known.is_none() {
-            self.enemies_seen += 1;
-        }
         let known_def = known.and_then(|e| e.def);
+        if known.is_none() || (known_def.is_none() && info.def.is_some()) {
+            if known.is_none() {
+                self.enemies_seen += 1;
+            }
+            let flies = info
+                .def
+                .and_then(|d| self.catalog.def(d))
+                .is_some_and(|d| d.can_fly);
+            if flies {
+                self.enemy_aircraft_seen += 1;
+            }
+        }
         self.enemies.insert(
             enemy,
             Enemy {
@@ -268,9 +333,14 @@ impl World {
         ids
     }
 
-    /// Where our base is: the start position.
+    /// Where our base is: where the commander was first seen, else the start position.
     pub fn base(&self) -> Pos {
-        self.map.start_pos
+        self.base.unwrap_or(self.map.start_pos)
+    }
+
+    /// Whether the base was taken from the commander yet.
+    pub fn base_known(&self) -> bool {
+        self.base.is_some()
     }
 
     /// Metal spots not taken by an extractor (ours or a known enemy's) and not in `claimed`.
@@ -304,6 +374,56 @@ impl World {
                     .all(|t| t.distance_2d(*s) > SPOT_TAKEN_DISTANCE)
             })
             .collect()
+    }
+}
+
+/// The point opposite `p` through the map's centre.
+fn opposite(map: &MapInfo, p: Pos) -> Pos {
+    Pos::new(map.width - p.x, p.y, map.height - p.z)
+}
+
+impl Terrain {
+    /// Sample heights on a grid over the map (every 256 elmos, at most 32 × 32 points).
+    pub fn sample(game: &dyn Game, map: &MapInfo, base: Pos) -> Terrain {
+        let step = (map.width.max(map.height) / 32.0).max(256.0);
+        let mut terrain = Terrain {
+            deepest_near_base: f32::NEG_INFINITY,
+            ..Terrain::default()
+        };
+        let (mut points, mut wet) = (0u32, 0u32);
+        let mut x = step / 2.0;
+        while x < map.width {
+            let mut z = step / 2.0;
+            while z < map.height {
+                let p = Pos::new(x, 0.0, z);
+                if let Some(h) = game.elevation(p) {
+                    terrain.known = true;
+                    points += 1;
+                    let depth = -h;
+                    if depth > 0.0 {
+                        wet += 1;
+                    }
+                    if p.distance_2d(base) <= NEAR_BASE {
+                        terrain.deepest_near_base = terrain.deepest_near_base.max(depth);
+                        if depth > 0.0 {
+                            terrain.water_near_base.push((p, depth));
+                        }
+                    }
+                }
+                z += step;
+            }
+            x += step;
+        }
+        if points > 0 {
+            terrain.water_share = wet as f32 / points as f32;
+        }
+        terrain
+    }
+
+    /// Whether a type that needs `min_depth` of water could be built near the base: unknown
+    /// terrain does not rule it out (the host's site search then decides).
+    pub fn has_water_near_base(&self, min_depth: f32) -> bool {
+        !self.known || self.deepest_near_base >= min_depth
     }
 }
 

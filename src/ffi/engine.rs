@@ -23,6 +23,8 @@ const FALLBACK_MAX_UNITS: usize = 32_000;
 /// Longest list we make room for, whatever count the engine announces (a garbled count must not
 /// turn into a huge allocation).
 const MAX_LIST: usize = 1 << 20;
+/// Water depth limits at least this large mean "no limit" (the engine's default is 10^6).
+const NO_DEPTH_LIMIT: f32 = 100_000.0;
 
 /// Room for a list of `count` entries the engine announced.
 fn room(count: c_int) -> usize {
@@ -126,6 +128,8 @@ pub(crate) struct EngineGame {
     /// The unit def ids the engine listed, sorted: the only ones we ever pass back.
     def_ids: Vec<c_int>,
     weapon_defs: c_int,
+    /// The game's category flag of aircraft (0 if it has none).
+    vtol_flag: c_int,
     max_units: usize,
     defs: OnceCell<Vec<UnitDef>>,
 }
@@ -148,6 +152,10 @@ impl EngineGame {
             energy,
             def_ids: Vec::new(),
             weapon_defs: call!(cb, getWeaponDefs()).unwrap_or(0).max(0),
+            vtol_flag: {
+                let name = c_text("VTOL");
+                call!(cb, Game_getCategoryFlag(name.as_ptr())).unwrap_or(0)
+            },
             max_units: call!(cb, Unit_getMax())
                 .ok()
                 .and_then(|n| usize::try_from(n).ok())
@@ -263,6 +271,14 @@ impl EngineGame {
                 self.by_id(t.UnitDef_getXSize, def),
                 self.by_id(t.UnitDef_getZSize, def),
             ),
+            min_water_depth: self.by_id(t.UnitDef_getMinWaterDepth, def),
+            // The engine's "no limit" is a huge number.
+            max_water_depth: Some(self.by_id::<f32>(t.UnitDef_getMaxWaterDepth, def))
+                .filter(|&d| d < NO_DEPTH_LIMIT),
+            can_fly: self.by_id(t.UnitDef_isAbleToFly, def),
+            wind_generator: self.by_id_res(t.UnitDef_getWindResourceGenerator, def, energy),
+            tidal_generator: self.by_id_res(t.UnitDef_getTidalResourceGenerator, def, energy),
+            needs_geo: self.by_id(t.UnitDef_isNeedGeo, def),
         }
     }
 
@@ -321,11 +337,20 @@ impl EngineGame {
             let projectiles = self
                 .by_id::<c_int>(t.WeaponDef_getProjectilesPerShot, wdef)
                 .max(1) as f32;
+            // A weapon whose only targets are aircraft (TA-like games: category VTOL).
+            let only = call!(
+                self.cb,
+                UnitDef_WeaponMount_getOnlyTargetCategory(def, mount)
+            )
+            .unwrap_or(-1);
+            let air_only = self.vtol_flag != 0 && only != 0 && only & !self.vtol_flag == 0;
             weapons.push(WeaponDef {
                 name: self.str_by_id(t.WeaponDef_getName, wdef),
                 range: self.by_id(t.WeaponDef_getRange, wdef),
                 damage: self.default_damage(wdef) * salvo * projectiles,
                 reload_time: self.by_id(t.WeaponDef_getReload, wdef),
+                manual_fire: self.by_id(t.WeaponDef_isManualFire, wdef),
+                air_only,
             });
         }
         weapons
@@ -379,6 +404,20 @@ impl EngineGame {
             },
             team,
         })
+    }
+
+    /// Where the map's geothermal vents are (features whose def is geothermal).
+    fn geo_vents(&self) -> Vec<Pos> {
+        let t = self.cb.table();
+        let count = call!(self.cb, getFeatures(std::ptr::null_mut(), 0)).unwrap_or(0);
+        self.fetch_ids(t.getFeatures, room(count))
+            .into_iter()
+            .filter(|&f| {
+                let fdef: c_int = self.by_id(t.Feature_getDef, f);
+                fdef >= 0 && self.by_id::<bool>(t.FeatureDef_isGeoThermal, fdef)
+            })
+            .map(|f| self.pos_of(t.Feature_getPosition, f))
+            .collect()
     }
 
     fn resource(&self, resource: Resource) -> Option<c_int> {
@@ -546,7 +585,16 @@ impl Game for EngineGame {
             height: call!(self.cb, Map_getHeight()).unwrap_or(0) as f32 * SQUARE,
             metal_spots,
             start_pos: Pos::new(start[0], start[1], start[2]),
+            min_wind: call!(self.cb, Map_getMinWind()).unwrap_or(0.0),
+            max_wind: call!(self.cb, Map_getMaxWind()).unwrap_or(0.0),
+            tidal_strength: call!(self.cb, Map_getTidalStrength()).unwrap_or(0.0),
+            geo_vents: self.geo_vents(),
         }
+    }
+
+    fn elevation(&self, pos: Pos) -> Option<f32> {
+        let h = call!(self.cb, Map_getElevationAt(pos.x, pos.z)).ok()?;
+        h.is_finite().then_some(h)
     }
 
     fn own_units(&self) -> Vec<UnitInfo> {

@@ -48,6 +48,7 @@ fn weapon(name: &str, range: f32, damage: f32, reload_time: f32) -> Option<Weapo
         range,
         damage,
         reload_time,
+        ..WeaponDef::default()
     })
 }
 

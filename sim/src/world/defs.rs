@@ -105,6 +105,7 @@ impl UnitTable {
             range,
             damage,
             reload_time,
+            ..WeaponDef::default()
         };
         let blank = |id: i32, name: &str, human: &str| UnitDef {
             id: UnitDefId(id),

@@ -54,6 +54,7 @@ impl Game for TeamView<'_> {
                 .teams
                 .get(self.team as usize)
                 .map_or(Pos::default(), |t| t.start),
+            ..MapInfo::default()
         }
     }
 
