@@ -181,7 +181,7 @@ impl UnitDef {
 
     /// Whether water `depth` elmos deep (negative: land that high) suits this type.
     pub fn fits_depth(&self, depth: f32) -> bool {
-        depth >= self.min_water_depth && self.max_water_depth.is_none_or(|max| depth <= max)
+        depth >= self.min_water_depth && self.max_water_depth.map_or(true, |max| depth <= max)
     }
 
     /// Longest weapon range, 0 without weapons.

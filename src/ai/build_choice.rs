@@ -45,10 +45,9 @@ impl Masks {
 
 /// Whether a type's metal cost is within reach soon.
 pub fn affordable(world: &World, def: UnitDefId, metal: &ResourceState) -> bool {
-    world
-        .catalog
-        .def(def)
-        .is_none_or(|d| d.metal_cost <= metal.current + metal.income.max(0.0) * AFFORD_SECONDS)
+    world.catalog.def(def).map_or(true, |d| {
+        d.metal_cost <= metal.current + metal.income.max(0.0) * AFFORD_SECONDS
+    })
 }
 
 /// Keep the affordable candidates in their order; if none is, the cheapest one only.
@@ -77,7 +76,7 @@ fn within_reach(
 /// Whether the water near the base suits a type that needs water (unknown terrain: let the site
 /// search decide).
 fn water_fits(world: &World, def: UnitDefId) -> bool {
-    world.catalog.def(def).is_none_or(|d| {
+    world.catalog.def(def).map_or(true, |d| {
         d.min_water_depth <= 0.0 || world.terrain.has_water_near_base(d.min_water_depth)
     })
 }
@@ -199,4 +198,247 @@ pub fn search_centre(world: &World, def: UnitDefId, default: Pos) -> Pos {
         .map(|&(p, _)| p)
         .min_by(|a, b| a.distance_2d(base).total_cmp(&b.distance_2d(base)))
         .unwrap_or(default)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ai::catalog::tests::{ba, ba_defs};
+    use crate::ai::fake::FakeGame;
+    use crate::ai::Ai;
+    use crate::game::{Event, Order, UnitId};
+
+    /// A BA-like game without exploration, the commander at (500, 500), on a map with the given
+    /// heights; metal and energy stores full, no metal spots (so the first choice is a factory).
+    fn ba_game(heights: fn(Pos) -> f32) -> (FakeGame, UnitId) {
+        let mut game = FakeGame::new(ba_defs());
+        game.options.insert("epsilon".into(), "0".into());
+        game.heights = Some(heights);
+        game.map.metal_spots.clear();
+        let cmd = game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
+        (game, cmd)
+    }
+
+    fn start(game: &mut FakeGame) -> Ai {
+        let mut ai = Ai::new();
+        ai.handle_event(game, &Event::Init { team: 0 });
+        ai
+    }
+
+    fn first_build(game: &FakeGame) -> (UnitDefId, Pos) {
+        let (_, def, pos) = game.build_orders()[0];
+        (def, pos)
+    }
+
+    fn land(_: Pos) -> f32 {
+        50.0
+    }
+
+    /// Land south of z = 1000, sea 60 elmos deep north of it (most of the map).
+    fn sea_north(p: Pos) -> f32 {
+        if p.z > 1000.0 {
+            -60.0
+        } else {
+            20.0
+        }
+    }
+
+    #[test]
+    fn a_shipyard_is_not_chosen_on_land_and_the_kbot_lab_is() {
+        let (mut game, cmd) = ba_game(land);
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        let orders = game.build_orders();
+        assert_eq!(orders.len(), 1, "{orders:?}");
+        assert_eq!((orders[0].0, orders[0].1), (cmd, UnitDefId(ba::KBOT_LAB)));
+        assert_eq!(
+            game.site_searches.borrow().get(&UnitDefId(ba::SHIPYARD)),
+            None,
+            "no water by the base: the shipyard is not even searched for"
+        );
+    }
+
+    #[test]
+    fn a_factory_without_a_site_is_masked_and_the_next_best_is_built() {
+        let (mut game, cmd) = ba_game(land);
+        game.no_site.push(UnitDefId(ba::KBOT_LAB));
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        assert_eq!(first_build(&game).0, UnitDefId(ba::VEHICLE_PLANT));
+        let searched = game.site_searches.borrow()[&UnitDefId(ba::KBOT_LAB)];
+        // The order fails; later decisions do not search for the lab again while it is masked.
+        game.run_to(&mut ai, 80);
+        ai.handle_event(&mut game, &Event::UnitIdle { unit: cmd });
+        game.run_to(&mut ai, 400);
+        assert_eq!(
+            game.site_searches.borrow()[&UnitDefId(ba::KBOT_LAB)],
+            searched
+        );
+        // Meanwhile the commander was not left standing: it was given something to do.
+        let after = game.orders.iter().filter(|(u, _)| *u == cmd).count();
+        assert!(after >= 2, "{:?}", game.orders);
+    }
+
+    #[test]
+    fn ships_come_first_on_a_sea_map_and_are_built_in_the_water() {
+        let (mut game, _) = ba_game(sea_north);
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        let (def, pos) = first_build(&game);
+        assert_eq!(def, UnitDefId(ba::SHIPYARD));
+        assert!(-sea_north(pos) >= 30.0, "{pos:?}");
+    }
+
+    #[test]
+    fn the_base_is_where_the_commander_is() {
+        let mut game = FakeGame::new(ba_defs());
+        game.map.start_pos = Pos::default();
+        // No unit at init (the engine reports the commander later).
+        let mut world = World::new(&game);
+        assert_eq!(world.base(), Pos::default());
+        let cmd = game.spawn(ba::COMMANDER, Pos::new(3500.0, 0.0, 3000.0), 0);
+        world.handle(&game, &Event::UnitFinished { unit: cmd });
+        assert_eq!(world.base(), Pos::new(3500.0, 0.0, 3000.0));
+        assert_eq!(world.enemy_start_guess, Pos::new(596.0, 0.0, 1096.0));
+        // It stays there when the commander walks off.
+        game.own.get_mut(&cmd).unwrap().pos = Pos::new(100.0, 0.0, 100.0);
+        world.handle(&game, &Event::Update { frame: 1 });
+        assert_eq!(world.base(), Pos::new(3500.0, 0.0, 3000.0));
+    }
+
+    /// The first energy building the commander orders when energy runs out, on a map with `wind`
+    /// (min, max).
+    fn energy_on(wind: (f32, f32)) -> UnitDefId {
+        let (mut game, _) = ba_game(land);
+        game.map.min_wind = wind.0;
+        game.map.max_wind = wind.1;
+        game.energy.current = 10.0;
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        first_build(&game).0
+    }
+
+    #[test]
+    fn wind_on_a_windy_map_solar_on_a_calm_one() {
+        assert_eq!(energy_on((5.0, 25.0)), UnitDefId(ba::WIND));
+        assert_eq!(energy_on((0.0, 3.0)), UnitDefId(ba::SOLAR));
+    }
+
+    #[test]
+    fn a_geothermal_plant_whose_search_fails_is_masked() {
+        let (mut game, cmd) = ba_game(land);
+        game.map.geo_vents = vec![Pos::new(800.0, 0.0, 800.0)];
+        game.no_site.push(UnitDefId(ba::GEO));
+        game.energy.current = 10.0;
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        assert_eq!(first_build(&game).0, UnitDefId(ba::SOLAR));
+        let searched = game.site_searches.borrow()[&UnitDefId(ba::GEO)];
+        game.run_to(&mut ai, 80);
+        ai.handle_event(&mut game, &Event::UnitIdle { unit: cmd });
+        game.run_to(&mut ai, 600);
+        assert_eq!(game.site_searches.borrow()[&UnitDefId(ba::GEO)], searched);
+    }
+
+    #[test]
+    fn a_builder_with_nothing_to_build_assists_a_construction() {
+        let (mut game, cmd) = ba_game(land);
+        for f in [ba::KBOT_LAB, ba::VEHICLE_PLANT, ba::SHIPYARD, ba::AIR_PLANT] {
+            game.no_site.push(UnitDefId(f));
+        }
+        let site = game.spawn(ba::SOLAR, Pos::new(650.0, 0.0, 600.0), 0);
+        game.own.get_mut(&site).unwrap().build_progress = 0.4;
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 60);
+        assert!(game.build_orders().is_empty(), "{:?}", game.build_orders());
+        assert!(
+            game.orders.contains(&(cmd, Order::Repair(site))),
+            "{:?}",
+            game.orders
+        );
+    }
+
+    #[test]
+    fn a_lone_builder_with_nothing_to_do_patrols_rather_than_stands() {
+        let (mut game, cmd) = ba_game(land);
+        for f in [ba::KBOT_LAB, ba::VEHICLE_PLANT, ba::SHIPYARD, ba::AIR_PLANT] {
+            game.no_site.push(UnitDefId(f));
+        }
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 60);
+        assert!(
+            game.orders
+                .iter()
+                .any(|(u, o)| *u == cmd && matches!(o, Order::Patrol(_))),
+            "{:?}",
+            game.orders
+        );
+    }
+
+    #[test]
+    fn tech_two_factories_once_the_economy_carries_them() {
+        let mut game = FakeGame::new(ba_defs());
+        game.spawn(ba::KBOT_LAB, Pos::new(700.0, 0.0, 700.0), 0);
+        game.spawn(ba::VEHICLE_PLANT, Pos::new(900.0, 0.0, 700.0), 0);
+        let world = World::new(&game);
+        let builder = UnitDefId(ba::CON_KBOT);
+        let rate = |income: f32| ResourceState {
+            current: 2000.0,
+            income,
+            usage: 0.0,
+            storage: 1000.0,
+        };
+        let poor = factory_candidates(&world, builder, &rate(5.0), &rate(300.0));
+        assert!(!poor.contains(&UnitDefId(ba::ADV_KBOT_LAB)), "{poor:?}");
+        // A factory we do not have comes before a second of one we have.
+        assert_eq!(
+            poor,
+            vec![UnitDefId(ba::KBOT_LAB), UnitDefId(ba::VEHICLE_PLANT)],
+            "one of each stands: the cheaper again"
+        );
+        let rich = factory_candidates(&world, builder, &rate(20.0), &rate(300.0));
+        assert_eq!(rich[0], UnitDefId(ba::ADV_KBOT_LAB), "{rich:?}");
+    }
+
+    #[test]
+    fn combat_units_come_early_and_in_a_mix_with_anti_air_against_aircraft() {
+        let mut game = FakeGame::new(ba_defs());
+        game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
+        let lab = game.spawn(ba::KBOT_LAB, Pos::new(700.0, 0.0, 700.0), 0);
+        let mut ai = start(&mut game);
+        ai.handle_event(&mut game, &Event::UnitFinished { unit: lab });
+        let mut made = Vec::new();
+        for i in 0..12 {
+            if i == 8 {
+                let plane = game.spawn(ba::FIGHTER, Pos::new(3000.0, 0.0, 3000.0), 1);
+                ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy: plane });
+            }
+            let def = game
+                .build_orders()
+                .into_iter()
+                .rfind(|o| o.0 == lab)
+                .expect("the lab produces")
+                .1;
+            made.push(def);
+            let u = game.spawn(def.0, Pos::new(700.0, 0.0, 760.0), 0);
+            ai.handle_event(
+                &mut game,
+                &Event::UnitCreated {
+                    unit: u,
+                    builder: Some(lab),
+                },
+            );
+            ai.handle_event(&mut game, &Event::UnitFinished { unit: u });
+        }
+        let first_combat = made
+            .iter()
+            .position(|d| d.0 != ba::CON_KBOT)
+            .expect("combat units");
+        assert!(first_combat <= 2, "{made:?}");
+        for unit in [ba::RAIDER, ba::ASSAULT] {
+            assert!(made[..8].contains(&UnitDefId(unit)), "{made:?}");
+        }
+        assert!(!made[..8].contains(&UnitDefId(ba::AA_KBOT)), "{made:?}");
+        assert!(made[8..].contains(&UnitDefId(ba::AA_KBOT)), "{made:?}");
+    }
 }

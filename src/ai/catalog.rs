@@ -397,7 +397,7 @@ fn tech_levels(
             let step = u8::from(roles.get(&id) == Some(&Role::Factory));
             let next = l.saturating_add(step).min(8);
             for &o in &d.build_options {
-                if level.get(&o).is_none_or(|&have| next < have) {
+                if level.get(&o).map_or(true, |&have| next < have) {
                     level.insert(o, next);
                     changed = true;
                 }
