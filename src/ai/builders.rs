@@ -932,9 +932,10 @@ fn worth_it(
             if fullness(energy) < STARVED {
                 return false;
             }
-            let draw = world
-                .catalog
-                .best_factory(def)
+            let draw = build_choice::factory_candidates(world, def, metal, energy)
+                .first()
+                .copied()
+                .or_else(|| world.catalog.best_factory(def))
                 .map_or(0.0, |f| world.catalog.factory_metal_draw(f));
             metal.income >= FACTORY_INCOME_MARGIN * draw * (factories + 1) as f32
         }

@@ -25,11 +25,15 @@ pub fn energy_output(def: &UnitDef) -> f32 {
     def.energy_make + (-def.energy_upkeep).max(0.0)
 }
 
-/// Energy a type is expected to produce on `map`: its unconditional output, plus the mean wind
-/// (capped by what the generator takes) and the tide times its factor.
+/// Energy a type is expected to produce on `map`: its unconditional output, plus the wind it can
+/// count on (capped by what the generator takes) and the tide times its factor. The wind blows
+/// anywhere between the map's minimum and maximum; what counts is a quarter of the range below
+/// the mean (the calm spells are when the energy is missed).
 pub fn expected_energy(def: &UnitDef, map: &MapInfo) -> f32 {
     let wind = if def.wind_generator > 0.0 {
-        ((map.min_wind + map.max_wind) / 2.0).clamp(0.0, def.wind_generator)
+        let mean = (map.min_wind + map.max_wind) / 2.0;
+        let reliable = mean - (map.max_wind - map.min_wind).abs() / 4.0;
+        reliable.clamp(0.0, def.wind_generator)
     } else {
         0.0
     };
