@@ -356,6 +356,19 @@ mod tests {
             "{:?}",
             game.orders
         );
+        // The construction is done and the builder reports idle: it is not left standing until
+        // its help would have timed out.
+        game.own.get_mut(&site).unwrap().build_progress = 1.0;
+        ai.handle_event(&mut game, &Event::UnitFinished { unit: site });
+        game.run_to(&mut ai, 120);
+        let before = game.orders.len();
+        ai.handle_event(&mut game, &Event::UnitIdle { unit: cmd });
+        game.run_to(&mut ai, 140);
+        assert!(
+            game.orders[before..].iter().any(|(u, _)| *u == cmd),
+            "{:?}",
+            &game.orders[before..]
+        );
     }
 
     #[test]

@@ -236,7 +236,8 @@ struct BuilderAgent {
     task: Option<Task>,
     /// Do not decide before this frame (after a failed order, or while held by another manager).
     wait_until: i32,
-    /// Helping (assisting, guarding, patrolling) until this frame.
+    /// Helping (assisting, guarding, patrolling) since and until these frames.
+    helping_since: i32,
     helping_until: i32,
 }
 
@@ -408,6 +409,16 @@ impl Builders {
                     .is_some_and(|t| frame - t.sent_frame > IDLE_GRACE);
                 if stale {
                     self.end_task(game, world, unit, TaskEnd::Failed);
+                } else if let Some(a) = self.agents.get_mut(&unit) {
+                    // A helper whose help is over (the construction it assisted is done)
+                    // decides again at the next round instead of standing by.
+                    if a.task.is_none()
+                        && frame < a.helping_until
+                        && frame - a.helping_since > IDLE_GRACE
+                    {
+                        a.helping_until = frame;
+                        a.wait_until = frame;
+                    }
                 }
             }
             Event::UnitDestroyed { unit, .. } => {
@@ -728,7 +739,9 @@ impl Builders {
         if game.order(builder, order).is_ok() {
             self.assists += 1;
             log::debug!("builder {builder}: {what}");
-            self.agents.get_mut(&builder).expect("agent").helping_until = frame + ASSIST_FRAMES;
+            let a = self.agents.get_mut(&builder).expect("agent");
+            a.helping_since = frame;
+            a.helping_until = frame + ASSIST_FRAMES;
         }
         self.agents.get_mut(&builder).expect("agent").wait_until = frame + ASSIST_FRAMES;
     }
