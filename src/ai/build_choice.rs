@@ -259,6 +259,25 @@ mod tests {
     }
 
     #[test]
+    fn with_the_metal_at_hand_the_first_factory_comes_before_more_extractors() {
+        let (mut game, cmd) = ba_game(land);
+        game.map.metal_spots = vec![Pos::new(600.0, 0.0, 500.0), Pos::new(900.0, 0.0, 900.0)];
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        assert_eq!(
+            (game.build_orders()[0].0, first_build(&game).0),
+            (cmd, UnitDefId(ba::KBOT_LAB))
+        );
+        // Short of metal, the extractor first (as before).
+        let (mut game, _) = ba_game(land);
+        game.map.metal_spots = vec![Pos::new(600.0, 0.0, 500.0)];
+        game.metal.current = 200.0;
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        assert_eq!(first_build(&game).0, UnitDefId(ba::EXTRACTOR));
+    }
+
+    #[test]
     fn a_factory_without_a_site_is_masked_and_the_next_best_is_built() {
         let (mut game, cmd) = ba_game(land);
         game.no_site.push(UnitDefId(ba::KBOT_LAB));

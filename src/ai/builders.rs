@@ -821,7 +821,13 @@ impl Builders {
             self.help(game, world, builder, def, me.pos, frame);
             return;
         }
-        let action = self.choose(state, &valid, &metal, &energy);
+        let first_factory = build_choice::factories_owned(world).is_empty()
+            && !self.agents.values().any(|a| {
+                a.task
+                    .as_ref()
+                    .is_some_and(|t| t.kind == TaskKind::Learned(BuildAction::Factory))
+            });
+        let action = self.choose(state, &valid, &metal, &energy, first_factory);
         let (target, site) = plans[action].expect("valid plan");
         let facing = facing_towards(site, world.map.width, world.map.height);
         if let Err(e) = game.order(
@@ -873,14 +879,15 @@ impl Builders {
     /// Epsilon-greedy over the valid actions. In a state where some valid action was started fewer
     /// than `store::EXPERIENCED` times, the greedy choice is a simple economic rule, so an untrained
     /// table still plays sensibly:
-    /// energy when energy runs down or is gone, an extractor when metal is short or its income still low,
-    /// else a factory. Exploration tries the other actions; once all are experienced, the values decide.
+    /// energy when energy runs down or is gone, the first factory when its metal is at hand, an
+    /// extractor when metal is short or its income still low, else a factory. Exploration tries the other actions; once all are experienced, the values decide.
     fn choose(
         &mut self,
         state: usize,
         valid: &[usize],
         metal: &ResourceState,
         energy: &ResourceState,
+        first_factory: bool,
     ) -> usize {
         if self.rng.random::<f64>() < self.learner.epsilon() {
             return valid[self.rng.random_range(0..valid.len())];
@@ -898,6 +905,10 @@ impl Builders {
             let wanted =
                 if fullness(energy) < STARVED || (energy.gain() < 0.0 && fullness(energy) < 0.5) {
                     BuildAction::EnergyBuilding
+                } else if first_factory && fullness(metal) >= FIRST_FACTORY_METAL {
+                    // No factory yet and the metal for one at hand: an army and constructors
+                    // sooner are worth more than one more extractor first.
+                    BuildAction::Factory
                 } else if fullness(metal) < 0.3 || metal.income < OPENING_METAL_INCOME {
                     BuildAction::MetalExtractor
                 } else {
@@ -955,6 +966,8 @@ fn worth_it(
     }
 }
 
+/// With no factory yet, a metal store at least this full makes the rule build one first.
+const FIRST_FACTORY_METAL: f64 = 0.5;
 /// A store below this share of full starves its consumers.
 const STARVED: f64 = 0.05;
 /// Below this metal income (per second) an untrained state prefers extractors.

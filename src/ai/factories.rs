@@ -187,7 +187,10 @@ impl Factories {
             },
         ) {
             Ok(()) => {
-                log::debug!("factory {factory}: building {}", next.0);
+                log::debug!(
+                    "factory {factory}: building {}",
+                    world.catalog.def(next).map_or("?", |d| d.name.as_str())
+                );
                 self.busy.insert(
                     factory,
                     Production::Ordered {
