@@ -259,15 +259,22 @@ mod tests {
     }
 
     #[test]
-    fn with_the_metal_at_hand_the_first_factory_comes_before_more_extractors() {
+    fn with_the_metal_at_hand_and_income_begun_the_first_factory_comes_before_more_extractors() {
         let (mut game, cmd) = ba_game(land);
         game.map.metal_spots = vec![Pos::new(600.0, 0.0, 500.0), Pos::new(900.0, 0.0, 900.0)];
+        game.metal.income = 5.5;
         let mut ai = start(&mut game);
         game.run_to(&mut ai, 20);
         assert_eq!(
             (game.build_orders()[0].0, first_build(&game).0),
             (cmd, UnitDefId(ba::KBOT_LAB))
         );
+        // Before any metal income, extractors first.
+        let (mut game, _) = ba_game(land);
+        game.map.metal_spots = vec![Pos::new(600.0, 0.0, 500.0)];
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        assert_eq!(first_build(&game).0, UnitDefId(ba::EXTRACTOR));
         // Short of metal, the extractor first (as before).
         let (mut game, _) = ba_game(land);
         game.map.metal_spots = vec![Pos::new(600.0, 0.0, 500.0)];
@@ -275,6 +282,42 @@ mod tests {
         let mut ai = start(&mut game);
         game.run_to(&mut ai, 20);
         assert_eq!(first_build(&game).0, UnitDefId(ba::EXTRACTOR));
+    }
+
+    #[test]
+    fn constructors_keep_away_from_armed_enemies_and_the_enemy_side() {
+        let (mut game, _) = ba_game(land);
+        game.metal.current = 100.0;
+        let con = game.spawn(ba::CON_KBOT, Pos::new(2000.0, 0.0, 2000.0), 0);
+        // Two spots as near; a raider stands by one of them.
+        game.map.metal_spots = vec![Pos::new(2300.0, 0.0, 2000.0), Pos::new(1700.0, 0.0, 2000.0)];
+        let mut ai = start(&mut game);
+        let raider = game.spawn(ba::RAIDER, Pos::new(2450.0, 0.0, 2000.0), 1);
+        ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy: raider });
+        game.run_to(&mut ai, 20);
+        let mine: Vec<_> = game
+            .build_orders()
+            .into_iter()
+            .filter(|o| o.0 == con)
+            .collect();
+        assert_eq!(mine.len(), 1, "{:?}", game.build_orders());
+        assert_eq!(
+            (mine[0].1, mine[0].2),
+            (UnitDefId(ba::EXTRACTOR), Pos::new(1700.0, 0.0, 2000.0))
+        );
+        // Without the raider, of two spots as near the one on our side of the map comes first.
+        let (mut game, _) = ba_game(land);
+        game.metal.current = 100.0;
+        let con = game.spawn(ba::CON_KBOT, Pos::new(2048.0, 0.0, 2048.0), 0);
+        game.map.metal_spots = vec![Pos::new(2348.0, 0.0, 2348.0), Pos::new(1748.0, 0.0, 1748.0)];
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        let mine: Vec<_> = game
+            .build_orders()
+            .into_iter()
+            .filter(|o| o.0 == con)
+            .collect();
+        assert_eq!(mine[0].2, Pos::new(1748.0, 0.0, 1748.0));
     }
 
     #[test]

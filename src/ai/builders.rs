@@ -879,8 +879,9 @@ impl Builders {
     /// Epsilon-greedy over the valid actions. In a state where some valid action was started fewer
     /// than `store::EXPERIENCED` times, the greedy choice is a simple economic rule, so an untrained
     /// table still plays sensibly:
-    /// energy when energy runs down or is gone, the first factory when its metal is at hand, an
-    /// extractor when metal is short or its income still low, else a factory. Exploration tries the other actions; once all are experienced, the values decide.
+    /// energy when energy runs down or is gone, the first factory when its metal is at hand and the
+    /// metal income has begun, an extractor when metal is short or its income still low, else a
+    /// factory. Exploration tries the other actions; once all are experienced, the values decide.
     fn choose(
         &mut self,
         state: usize,
@@ -905,7 +906,10 @@ impl Builders {
             let wanted =
                 if fullness(energy) < STARVED || (energy.gain() < 0.0 && fullness(energy) < 0.5) {
                     BuildAction::EnergyBuilding
-                } else if first_factory && fullness(metal) >= FIRST_FACTORY_METAL {
+                } else if first_factory
+                    && fullness(metal) >= FIRST_FACTORY_METAL
+                    && metal.income >= FIRST_FACTORY_INCOME
+                {
                     // No factory yet and the metal for one at hand: an army and constructors
                     // sooner are worth more than one more extractor first.
                     BuildAction::Factory
@@ -966,8 +970,10 @@ fn worth_it(
     }
 }
 
-/// With no factory yet, a metal store at least this full makes the rule build one first.
+/// With no factory yet, a metal store at least this full makes the rule build one first...
 const FIRST_FACTORY_METAL: f64 = 0.5;
+/// ...once the metal income is this much (per second; in BA: the commander and two extractors).
+const FIRST_FACTORY_INCOME: f32 = 5.0;
 /// A store below this share of full starves its consumers.
 const STARVED: f64 = 0.05;
 /// Below this metal income (per second) an untrained state prefers extractors.
@@ -1017,8 +1023,21 @@ fn plan(
             // An advanced extractor replaces a lesser one of ours on its spot.
             let upgrades = upgradable_spots(game, world, target, claimed);
             spots.extend(upgrades.iter().copied());
-            // Builders sent under superior enemy fire only feed the enemy.
+            // Builders sent under superior enemy fire only feed the enemy, and so are those sent
+            // next to an armed enemy we saw lately (the threat map's cells are coarse).
             spots.retain(|s| threat.compare(*s) != ThreatLevel::Inferior);
+            let armed: Vec<Pos> = world
+                .enemies
+                .values()
+                .filter(|e| world.frame - e.seen_frame < ENEMY_MEMORY)
+                .filter(|e| {
+                    e.def
+                        .and_then(|d| catalog.def(d))
+                        .map_or(true, |d| d.ground_dps() > 0.0)
+                })
+                .map(|e| e.pos)
+                .collect();
+            spots.retain(|s| armed.iter().all(|e| e.distance_2d(*s) > ENEMY_CLEARANCE));
             // The commander, whose death loses the game, expands only near the base.
             if catalog.role(def) == Role::Commander {
                 spots.retain(|s| s.distance_2d(world.base()) <= COMMANDER_RANGE);
@@ -1029,7 +1048,14 @@ fn plan(
                     name(target)
                 ));
             }
-            spots.sort_by(|a, b| a.distance_2d(at).total_cmp(&b.distance_2d(at)));
+            // The nearest first, a spot on the enemy's side of the map counting farther.
+            let base = world.base();
+            let enemy = world.enemy_start_guess;
+            let key = |s: &Pos| {
+                s.distance_2d(at)
+                    + ENEMY_SIDE_PENALTY * (s.distance_2d(base) - s.distance_2d(enemy)).max(0.0)
+            };
+            spots.sort_by(|a, b| key(a).total_cmp(&key(b)));
             // The nearest few only: far spots belong to later expansion, and each query costs.
             spots
                 .into_iter()
@@ -1104,6 +1130,12 @@ fn plan(
         }
     }
 }
+
+/// Metal spots this close to an armed enemy seen in the last [`ENEMY_MEMORY`] frames are avoided.
+const ENEMY_CLEARANCE: f32 = 600.0;
+const ENEMY_MEMORY: i32 = 30 * 60;
+/// How much farther a spot counts per elmo it is nearer the enemy's start than ours.
+const ENEMY_SIDE_PENALTY: f32 = 0.5;
 
 /// A site for an upgraded extractor farther than this from the old one's spot is off the spot.
 const UPGRADE_MATCH: f32 = 16.0;
