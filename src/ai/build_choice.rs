@@ -320,6 +320,34 @@ mod tests {
         assert_eq!(mine[0].2, Pos::new(1748.0, 0.0, 1748.0));
     }
 
+    /// What the commander orders with one kbot lab standing, metal at hand and an income of 9/s,
+    /// the energy store 70% full and this energy income.
+    fn order_beside_a_lab(energy_income: f32) -> UnitDefId {
+        let (mut game, cmd) = ba_game(land);
+        game.spawn(ba::KBOT_LAB, Pos::new(900.0, 0.0, 900.0), 0);
+        game.metal.income = 9.0;
+        game.energy.current = 700.0;
+        game.energy.income = energy_income;
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        let orders = game.build_orders();
+        assert_eq!(orders[0].0, cmd);
+        orders[0].1
+    }
+
+    #[test]
+    fn energy_for_the_factories_we_have_comes_before_another() {
+        let c = crate::ai::catalog::Catalog::new(ba_defs());
+        let draw = c.factory_energy_draw(UnitDefId(ba::KBOT_LAB));
+        assert!(draw > 50.0, "{draw}");
+        // No wind on this map: solar.
+        assert_eq!(order_beside_a_lab(draw - 10.0), UnitDefId(ba::SOLAR));
+        assert_eq!(
+            order_beside_a_lab(draw + 10.0),
+            UnitDefId(ba::VEHICLE_PLANT)
+        );
+    }
+
     #[test]
     fn a_factory_without_a_site_is_masked_and_the_next_best_is_built() {
         let (mut game, cmd) = ba_game(land);
@@ -509,7 +537,8 @@ mod tests {
             .iter()
             .position(|d| d.0 != ba::CON_KBOT)
             .expect("combat units");
-        assert!(first_combat <= 2, "{made:?}");
+        let free = crate::ai::factories::FREE_CONSTRUCTORS as usize;
+        assert!(first_combat <= free, "{made:?}");
         for unit in [ba::RAIDER, ba::ASSAULT] {
             assert!(made[..8].contains(&UnitDefId(unit)), "{made:?}");
         }

@@ -827,7 +827,20 @@ impl Builders {
                     .as_ref()
                     .is_some_and(|t| t.kind == TaskKind::Learned(BuildAction::Factory))
             });
-        let action = self.choose(state, &valid, &metal, &energy, first_factory);
+        let factories_energy_draw: f32 = world
+            .own
+            .values()
+            .filter(|u| world.catalog.role(u.def) == Role::Factory)
+            .map(|u| world.catalog.factory_energy_draw(u.def))
+            .sum();
+        let action = self.choose(
+            state,
+            &valid,
+            &metal,
+            &energy,
+            first_factory,
+            factories_energy_draw,
+        );
         let (target, site) = plans[action].expect("valid plan");
         let facing = facing_towards(site, world.map.width, world.map.height);
         if let Err(e) = game.order(
@@ -889,6 +902,7 @@ impl Builders {
         metal: &ResourceState,
         energy: &ResourceState,
         first_factory: bool,
+        factories_energy_draw: f32,
     ) -> usize {
         if self.rng.random::<f64>() < self.learner.epsilon() {
             return valid[self.rng.random_range(0..valid.len())];
@@ -915,6 +929,10 @@ impl Builders {
                     BuildAction::Factory
                 } else if fullness(metal) < 0.3 || metal.income < OPENING_METAL_INCOME {
                     BuildAction::MetalExtractor
+                } else if energy.income < factories_energy_draw {
+                    // The factories we have would drain the energy once they produce: energy
+                    // before another factory.
+                    BuildAction::EnergyBuilding
                 } else {
                     BuildAction::Factory
                 };

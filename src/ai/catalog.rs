@@ -313,6 +313,18 @@ impl Catalog {
             })
     }
 
+    /// Energy per second a factory of type `factory` draws while making its best combat unit.
+    pub fn factory_energy_draw(&self, factory: UnitDefId) -> f32 {
+        let Some(f) = self.def(factory) else {
+            return 0.0;
+        };
+        self.best_combat(factory)
+            .and_then(|u| self.def(u))
+            .map_or(0.0, |u| {
+                u.energy_cost * f.worker_time / u.build_time.max(1.0)
+            })
+    }
+
     /// The construction unit `factory` builds: of those that can build extractors or energy
     /// (a builder of mines or walls is no constructor), the most build power per cost, then the
     /// one with the most such options; the cheapest mobile builder if none can.
