@@ -349,6 +349,27 @@ mod tests {
     }
 
     #[test]
+    fn one_new_factory_at_a_time() {
+        let (mut game, _) = ba_game(land);
+        let con = game.spawn(ba::CON_KBOT, Pos::new(600.0, 0.0, 600.0), 0);
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        let factories: Vec<_> = game
+            .build_orders()
+            .into_iter()
+            .filter(|o| o.1 == UnitDefId(ba::KBOT_LAB) || o.1 == UnitDefId(ba::VEHICLE_PLANT))
+            .collect();
+        assert_eq!(factories.len(), 1, "{factories:?}");
+        // The other builder is not left standing.
+        let other = if factories[0].0 == con { 1 } else { con };
+        assert!(
+            game.orders.iter().any(|(u, _)| *u == other),
+            "{:?}",
+            game.orders
+        );
+    }
+
+    #[test]
     fn a_factory_without_a_site_is_masked_and_the_next_best_is_built() {
         let (mut game, cmd) = ba_game(land);
         game.no_site.push(UnitDefId(ba::KBOT_LAB));

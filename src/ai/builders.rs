@@ -786,7 +786,20 @@ impl Builders {
         };
         let mut why = Vec::new();
         let mut plans: Vec<Option<(UnitDefId, Pos)>> = Vec::new();
+        // One new factory at a time: builders sent to the same site would only get in each
+        // other's way (the host makes the later ones assist, and their orders end unreported).
+        let factory_underway = self.agents.iter().any(|(&b, a)| {
+            b != builder
+                && a.task
+                    .as_ref()
+                    .is_some_and(|t| t.kind == TaskKind::Learned(BuildAction::Factory))
+        });
         for &action in &BuildAction::ALL {
+            if action == BuildAction::Factory && factory_underway {
+                why.push("factory: another builder is starting one".into());
+                plans.push(None);
+                continue;
+            }
             if !worth_it(world, def, action, &metal, &energy) {
                 why.push(format!("{}: not worth it now", action.name()));
                 plans.push(None);
