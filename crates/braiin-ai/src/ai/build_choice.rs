@@ -1,0 +1,569 @@
+//! What the builders consider building, in order of preference, before the host's site search has
+//! the final word: every candidate is one this map allows (water depth from the type and the map
+//! around the base, geothermal vents, wind and tide), and a type whose site search failed is
+//! masked for a while so the next best is tried and the failing one does not block the plan.
+
+use super::catalog::{cost, Role};
+use super::world::World;
+use crate::game::{Pos, ResourceState, UnitDefId};
+use std::collections::BTreeMap;
+
+/// A type whose site search failed is not tried again for this many frames.
+pub const MASK_FRAMES: i32 = 30 * 90;
+/// A candidate costing more metal than what we hold plus this many seconds of income is skipped
+/// while a cheaper one is possible.
+pub const AFFORD_SECONDS: f32 = 60.0;
+/// Metal income (per second) from which tech-2 factories are considered.
+pub const ADVANCED_METAL_INCOME: f32 = 12.0;
+/// Energy income (per second) needed with it.
+pub const ADVANCED_ENERGY_INCOME: f32 = 200.0;
+/// Factories of tech 1 we have before a tech-2 factory is considered.
+pub const FACTORIES_BEFORE_ADVANCED: usize = 2;
+/// A map with more than this share of water is a sea map: ships may be the first factory.
+pub const SEA_MAP_WATER_SHARE: f32 = 0.5;
+
+/// Types masked after a failed site search, and until which frame.
+#[derive(Clone, Debug, Default)]
+pub struct Masks {
+    until: BTreeMap<UnitDefId, i32>,
+}
+
+impl Masks {
+    pub fn mask(&mut self, def: UnitDefId, frame: i32) {
+        self.until.insert(def, frame + MASK_FRAMES);
+    }
+
+    /// The frame until which `def` is masked, if it is.
+    pub fn masked(&self, def: UnitDefId, frame: i32) -> Option<i32> {
+        self.until.get(&def).copied().filter(|&u| u > frame)
+    }
+
+    pub fn expire(&mut self, frame: i32) {
+        self.until.retain(|_, &mut u| u > frame);
+    }
+}
+
+/// Whether a type's metal cost is within reach soon.
+pub fn affordable(world: &World, def: UnitDefId, metal: &ResourceState) -> bool {
+    world.catalog.def(def).map_or(true, |d| {
+        d.metal_cost <= metal.current + metal.income.max(0.0) * AFFORD_SECONDS
+    })
+}
+
+/// Keep the affordable candidates in their order; if none is, the cheapest one only.
+fn within_reach(
+    world: &World,
+    candidates: Vec<UnitDefId>,
+    metal: &ResourceState,
+) -> Vec<UnitDefId> {
+    let reachable: Vec<UnitDefId> = candidates
+        .iter()
+        .copied()
+        .filter(|&c| affordable(world, c, metal))
+        .collect();
+    if !reachable.is_empty() {
+        return reachable;
+    }
+    candidates
+        .into_iter()
+        .filter_map(|c| world.catalog.def(c).map(|d| (c, cost(d))))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(c, _)| c)
+        .into_iter()
+        .collect()
+}
+
+/// Whether the water near the base suits a type that needs water (unknown terrain: let the site
+/// search decide).
+fn water_fits(world: &World, def: UnitDefId) -> bool {
+    world.catalog.def(def).map_or(true, |d| {
+        d.min_water_depth <= 0.0 || world.terrain.has_water_near_base(d.min_water_depth)
+    })
+}
+
+/// The energy buildings `builder` should consider, best first: expected output on this map per
+/// cost, within reach.
+pub fn energy_candidates(
+    world: &World,
+    builder: UnitDefId,
+    metal: &ResourceState,
+) -> Vec<UnitDefId> {
+    let depth = if world.terrain.known {
+        world.terrain.deepest_near_base
+    } else {
+        f32::INFINITY
+    };
+    let candidates = world.catalog.energy_candidates(builder, &world.map, depth);
+    within_reach(world, candidates, metal)
+}
+
+/// Our factories (finished or not) per type.
+pub fn factories_owned(world: &World) -> BTreeMap<UnitDefId, usize> {
+    let mut owned = BTreeMap::new();
+    for u in world.own.values() {
+        if world.catalog.role(u.def) == Role::Factory {
+            *owned.entry(u.def).or_insert(0) += 1;
+        }
+    }
+    owned
+}
+
+/// Whether the economy carries a tech-2 factory now.
+pub fn advanced_time(world: &World, metal: &ResourceState, energy: &ResourceState) -> bool {
+    let basic = factories_owned(world)
+        .iter()
+        .filter(|(&f, _)| world.catalog.tech(f) == 0)
+        .map(|(_, &n)| n)
+        .sum::<usize>();
+    basic >= FACTORIES_BEFORE_ADVANCED
+        && metal.income >= ADVANCED_METAL_INCOME
+        && energy.income >= ADVANCED_ENERGY_INCOME
+}
+
+/// The factories `builder` should consider, best first. A mix that fits the map: a type we do not
+/// have yet before a second of one we have; land factories first, ships once there is water by the
+/// base (first on a sea map), aircraft once two factories stand; tech-2 factories (those a
+/// commander cannot build directly) only once the economy carries them, and then first; the
+/// cheaper first among equals.
+pub fn factory_candidates(
+    world: &World,
+    builder: UnitDefId,
+    metal: &ResourceState,
+    energy: &ResourceState,
+) -> Vec<UnitDefId> {
+    let catalog = &world.catalog;
+    let owned = factories_owned(world);
+    let total: usize = owned.values().sum();
+    let advanced = advanced_time(world, metal, energy);
+    let have_advanced = owned.keys().any(|&f| catalog.tech(f) > 0);
+    let mut keyed: Vec<((u8, usize, u8), f32, UnitDefId)> = catalog
+        .factory_options(builder)
+        .into_iter()
+        .filter(|&f| water_fits(world, f))
+        .filter(|&f| catalog.tech(f) == 0 || advanced)
+        .filter_map(|f| catalog.def(f).map(|d| (f, d)))
+        .map(|(f, d)| {
+            let tier = if catalog.tech(f) > 0 && !have_advanced {
+                0
+            } else {
+                1
+            };
+            let kind = if catalog.is_air_factory(f) {
+                if total >= 2 {
+                    1
+                } else {
+                    3
+                }
+            } else if d.min_water_depth > 0.0 && total == 0 {
+                if world.terrain.water_share > SEA_MAP_WATER_SHARE {
+                    0
+                } else {
+                    2
+                }
+            } else {
+                0
+            };
+            (
+                (tier, owned.get(&f).copied().unwrap_or(0), kind),
+                cost(d),
+                f,
+            )
+        })
+        .collect();
+    keyed.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
+    let candidates = keyed.into_iter().map(|(_, _, f)| f).collect();
+    // The first factory is always worth saving up for.
+    if total == 0 {
+        candidates
+    } else {
+        within_reach(world, candidates, metal)
+    }
+}
+
+/// Where to look for a site for `def`: for a type that needs water, the nearest sampled water deep
+/// enough; else `default`.
+pub fn search_centre(world: &World, def: UnitDefId, default: Pos) -> Pos {
+    let Some(d) = world.catalog.def(def) else {
+        return default;
+    };
+    if d.min_water_depth <= 0.0 {
+        return default;
+    }
+    let base = world.base();
+    world
+        .terrain
+        .water_near_base
+        .iter()
+        .filter(|(_, depth)| *depth >= d.min_water_depth)
+        .map(|&(p, _)| p)
+        .min_by(|a, b| a.distance_2d(base).total_cmp(&b.distance_2d(base)))
+        .unwrap_or(default)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ai::catalog::tests::{ba, ba_defs};
+    use crate::ai::fake::FakeGame;
+    use crate::ai::Ai;
+    use crate::game::{Event, Order, UnitId};
+
+    /// A BA-like game without exploration, the commander at (500, 500), on a map with the given
+    /// heights; metal and energy stores full, no metal spots (so the first choice is a factory).
+    fn ba_game(heights: fn(Pos) -> f32) -> (FakeGame, UnitId) {
+        let mut game = FakeGame::new(ba_defs());
+        game.options.insert("epsilon".into(), "0".into());
+        game.heights = Some(heights);
+        game.map.metal_spots.clear();
+        let cmd = game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
+        (game, cmd)
+    }
+
+    fn start(game: &mut FakeGame) -> Ai {
+        let mut ai = Ai::new();
+        ai.handle_event(game, &Event::Init { team: 0 });
+        ai
+    }
+
+    fn first_build(game: &FakeGame) -> (UnitDefId, Pos) {
+        let (_, def, pos) = game.build_orders()[0];
+        (def, pos)
+    }
+
+    fn land(_: Pos) -> f32 {
+        50.0
+    }
+
+    /// Land south of z = 1000, sea 60 elmos deep north of it (most of the map).
+    fn sea_north(p: Pos) -> f32 {
+        if p.z > 1000.0 {
+            -60.0
+        } else {
+            20.0
+        }
+    }
+
+    #[test]
+    fn a_shipyard_is_not_chosen_on_land_and_the_kbot_lab_is() {
+        let (mut game, cmd) = ba_game(land);
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        let orders = game.build_orders();
+        assert_eq!(orders.len(), 1, "{orders:?}");
+        assert_eq!((orders[0].0, orders[0].1), (cmd, UnitDefId(ba::KBOT_LAB)));
+        assert_eq!(
+            game.site_searches.borrow().get(&UnitDefId(ba::SHIPYARD)),
+            None,
+            "no water by the base: the shipyard is not even searched for"
+        );
+    }
+
+    #[test]
+    fn with_the_metal_at_hand_and_income_begun_the_first_factory_comes_before_more_extractors() {
+        let (mut game, cmd) = ba_game(land);
+        game.map.metal_spots = vec![Pos::new(600.0, 0.0, 500.0), Pos::new(900.0, 0.0, 900.0)];
+        game.metal.income = 5.5;
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        assert_eq!(
+            (game.build_orders()[0].0, first_build(&game).0),
+            (cmd, UnitDefId(ba::KBOT_LAB))
+        );
+        // Before any metal income, extractors first.
+        let (mut game, _) = ba_game(land);
+        game.map.metal_spots = vec![Pos::new(600.0, 0.0, 500.0)];
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        assert_eq!(first_build(&game).0, UnitDefId(ba::EXTRACTOR));
+        // Short of metal, the extractor first (as before).
+        let (mut game, _) = ba_game(land);
+        game.map.metal_spots = vec![Pos::new(600.0, 0.0, 500.0)];
+        game.metal.current = 200.0;
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        assert_eq!(first_build(&game).0, UnitDefId(ba::EXTRACTOR));
+    }
+
+    #[test]
+    fn constructors_keep_away_from_armed_enemies_and_the_enemy_side() {
+        let (mut game, _) = ba_game(land);
+        game.metal.current = 100.0;
+        let con = game.spawn(ba::CON_KBOT, Pos::new(2000.0, 0.0, 2000.0), 0);
+        // Two spots as near; a raider stands by one of them.
+        game.map.metal_spots = vec![Pos::new(2300.0, 0.0, 2000.0), Pos::new(1700.0, 0.0, 2000.0)];
+        let mut ai = start(&mut game);
+        let raider = game.spawn(ba::RAIDER, Pos::new(2450.0, 0.0, 2000.0), 1);
+        ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy: raider });
+        game.run_to(&mut ai, 20);
+        let mine: Vec<_> = game
+            .build_orders()
+            .into_iter()
+            .filter(|o| o.0 == con)
+            .collect();
+        assert_eq!(mine.len(), 1, "{:?}", game.build_orders());
+        assert_eq!(
+            (mine[0].1, mine[0].2),
+            (UnitDefId(ba::EXTRACTOR), Pos::new(1700.0, 0.0, 2000.0))
+        );
+        // Without the raider, of two spots as near the one on our side of the map comes first.
+        let (mut game, _) = ba_game(land);
+        game.metal.current = 100.0;
+        let con = game.spawn(ba::CON_KBOT, Pos::new(2048.0, 0.0, 2048.0), 0);
+        game.map.metal_spots = vec![Pos::new(2348.0, 0.0, 2348.0), Pos::new(1748.0, 0.0, 1748.0)];
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        let mine: Vec<_> = game
+            .build_orders()
+            .into_iter()
+            .filter(|o| o.0 == con)
+            .collect();
+        assert_eq!(mine[0].2, Pos::new(1748.0, 0.0, 1748.0));
+    }
+
+    /// What the commander orders with one kbot lab standing, metal at hand and an income of 9/s,
+    /// the energy store 70% full and this energy income.
+    fn order_beside_a_lab(energy_income: f32) -> UnitDefId {
+        let (mut game, cmd) = ba_game(land);
+        game.spawn(ba::KBOT_LAB, Pos::new(900.0, 0.0, 900.0), 0);
+        game.metal.income = 9.0;
+        game.energy.current = 700.0;
+        game.energy.income = energy_income;
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        let orders = game.build_orders();
+        assert_eq!(orders[0].0, cmd);
+        orders[0].1
+    }
+
+    #[test]
+    fn energy_for_the_factories_we_have_comes_before_another() {
+        let c = crate::ai::catalog::Catalog::new(ba_defs());
+        let draw = c.factory_energy_draw(UnitDefId(ba::KBOT_LAB));
+        assert!(draw > 50.0, "{draw}");
+        // No wind on this map: solar.
+        assert_eq!(order_beside_a_lab(draw - 10.0), UnitDefId(ba::SOLAR));
+        assert_eq!(
+            order_beside_a_lab(draw + 10.0),
+            UnitDefId(ba::VEHICLE_PLANT)
+        );
+    }
+
+    #[test]
+    fn one_new_factory_at_a_time() {
+        let (mut game, _) = ba_game(land);
+        let con = game.spawn(ba::CON_KBOT, Pos::new(600.0, 0.0, 600.0), 0);
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        let factories: Vec<_> = game
+            .build_orders()
+            .into_iter()
+            .filter(|o| o.1 == UnitDefId(ba::KBOT_LAB) || o.1 == UnitDefId(ba::VEHICLE_PLANT))
+            .collect();
+        assert_eq!(factories.len(), 1, "{factories:?}");
+        // The other builder is not left standing.
+        let other = if factories[0].0 == con { 1 } else { con };
+        assert!(
+            game.orders.iter().any(|(u, _)| *u == other),
+            "{:?}",
+            game.orders
+        );
+    }
+
+    #[test]
+    fn a_factory_without_a_site_is_masked_and_the_next_best_is_built() {
+        let (mut game, cmd) = ba_game(land);
+        game.no_site.push(UnitDefId(ba::KBOT_LAB));
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        assert_eq!(first_build(&game).0, UnitDefId(ba::VEHICLE_PLANT));
+        let searched = game.site_searches.borrow()[&UnitDefId(ba::KBOT_LAB)];
+        // The order fails; later decisions do not search for the lab again while it is masked.
+        game.run_to(&mut ai, 80);
+        ai.handle_event(&mut game, &Event::UnitIdle { unit: cmd });
+        game.run_to(&mut ai, 400);
+        assert_eq!(
+            game.site_searches.borrow()[&UnitDefId(ba::KBOT_LAB)],
+            searched
+        );
+        // Meanwhile the commander was not left standing: it was given something to do.
+        let after = game.orders.iter().filter(|(u, _)| *u == cmd).count();
+        assert!(after >= 2, "{:?}", game.orders);
+    }
+
+    #[test]
+    fn ships_come_first_on_a_sea_map_and_are_built_in_the_water() {
+        let (mut game, _) = ba_game(sea_north);
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        let (def, pos) = first_build(&game);
+        assert_eq!(def, UnitDefId(ba::SHIPYARD));
+        assert!(-sea_north(pos) >= 30.0, "{pos:?}");
+    }
+
+    #[test]
+    fn the_base_is_where_the_commander_is() {
+        let mut game = FakeGame::new(ba_defs());
+        game.map.start_pos = Pos::default();
+        // No unit at init (the engine reports the commander later).
+        let mut world = World::new(&game);
+        assert_eq!(world.base(), Pos::default());
+        let cmd = game.spawn(ba::COMMANDER, Pos::new(3500.0, 0.0, 3000.0), 0);
+        world.handle(&game, &Event::UnitFinished { unit: cmd });
+        assert_eq!(world.base(), Pos::new(3500.0, 0.0, 3000.0));
+        assert_eq!(world.enemy_start_guess, Pos::new(596.0, 0.0, 1096.0));
+        // It stays there when the commander walks off.
+        game.own.get_mut(&cmd).unwrap().pos = Pos::new(100.0, 0.0, 100.0);
+        world.handle(&game, &Event::Update { frame: 1 });
+        assert_eq!(world.base(), Pos::new(3500.0, 0.0, 3000.0));
+    }
+
+    /// The first energy building the commander orders when energy runs out, on a map with `wind`
+    /// (min, max).
+    fn energy_on(wind: (f32, f32)) -> UnitDefId {
+        let (mut game, _) = ba_game(land);
+        game.map.min_wind = wind.0;
+        game.map.max_wind = wind.1;
+        game.energy.current = 10.0;
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        first_build(&game).0
+    }
+
+    #[test]
+    fn wind_on_a_windy_map_solar_on_a_calm_one() {
+        assert_eq!(energy_on((5.0, 25.0)), UnitDefId(ba::WIND));
+        assert_eq!(energy_on((0.0, 3.0)), UnitDefId(ba::SOLAR));
+    }
+
+    #[test]
+    fn a_geothermal_plant_whose_search_fails_is_masked() {
+        let (mut game, cmd) = ba_game(land);
+        game.map.geo_vents = vec![Pos::new(800.0, 0.0, 800.0)];
+        game.no_site.push(UnitDefId(ba::GEO));
+        game.energy.current = 10.0;
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        assert_eq!(first_build(&game).0, UnitDefId(ba::SOLAR));
+        let searched = game.site_searches.borrow()[&UnitDefId(ba::GEO)];
+        game.run_to(&mut ai, 80);
+        ai.handle_event(&mut game, &Event::UnitIdle { unit: cmd });
+        game.run_to(&mut ai, 600);
+        assert_eq!(game.site_searches.borrow()[&UnitDefId(ba::GEO)], searched);
+    }
+
+    #[test]
+    fn a_builder_with_nothing_to_build_assists_a_construction() {
+        let (mut game, cmd) = ba_game(land);
+        for f in [ba::KBOT_LAB, ba::VEHICLE_PLANT, ba::SHIPYARD, ba::AIR_PLANT] {
+            game.no_site.push(UnitDefId(f));
+        }
+        let site = game.spawn(ba::SOLAR, Pos::new(650.0, 0.0, 600.0), 0);
+        game.own.get_mut(&site).unwrap().build_progress = 0.4;
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 60);
+        assert!(game.build_orders().is_empty(), "{:?}", game.build_orders());
+        assert!(
+            game.orders.contains(&(cmd, Order::Repair(site))),
+            "{:?}",
+            game.orders
+        );
+        // The construction is done and the builder reports idle: it is not left standing until
+        // its help would have timed out.
+        game.own.get_mut(&site).unwrap().build_progress = 1.0;
+        ai.handle_event(&mut game, &Event::UnitFinished { unit: site });
+        game.run_to(&mut ai, 120);
+        let before = game.orders.len();
+        ai.handle_event(&mut game, &Event::UnitIdle { unit: cmd });
+        game.run_to(&mut ai, 140);
+        assert!(
+            game.orders[before..].iter().any(|(u, _)| *u == cmd),
+            "{:?}",
+            &game.orders[before..]
+        );
+    }
+
+    #[test]
+    fn a_lone_builder_with_nothing_to_do_patrols_rather_than_stands() {
+        let (mut game, cmd) = ba_game(land);
+        for f in [ba::KBOT_LAB, ba::VEHICLE_PLANT, ba::SHIPYARD, ba::AIR_PLANT] {
+            game.no_site.push(UnitDefId(f));
+        }
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 60);
+        assert!(
+            game.orders
+                .iter()
+                .any(|(u, o)| *u == cmd && matches!(o, Order::Patrol(_))),
+            "{:?}",
+            game.orders
+        );
+    }
+
+    #[test]
+    fn tech_two_factories_once_the_economy_carries_them() {
+        let mut game = FakeGame::new(ba_defs());
+        game.spawn(ba::KBOT_LAB, Pos::new(700.0, 0.0, 700.0), 0);
+        game.spawn(ba::VEHICLE_PLANT, Pos::new(900.0, 0.0, 700.0), 0);
+        let world = World::new(&game);
+        let builder = UnitDefId(ba::CON_KBOT);
+        let rate = |income: f32| ResourceState {
+            current: 2000.0,
+            income,
+            usage: 0.0,
+            storage: 1000.0,
+        };
+        let poor = factory_candidates(&world, builder, &rate(5.0), &rate(300.0));
+        assert!(!poor.contains(&UnitDefId(ba::ADV_KBOT_LAB)), "{poor:?}");
+        // A factory we do not have comes before a second of one we have.
+        assert_eq!(
+            poor,
+            vec![UnitDefId(ba::KBOT_LAB), UnitDefId(ba::VEHICLE_PLANT)],
+            "one of each stands: the cheaper again"
+        );
+        let rich = factory_candidates(&world, builder, &rate(20.0), &rate(300.0));
+        assert_eq!(rich[0], UnitDefId(ba::ADV_KBOT_LAB), "{rich:?}");
+    }
+
+    #[test]
+    fn combat_units_come_early_and_in_a_mix_with_anti_air_against_aircraft() {
+        let mut game = FakeGame::new(ba_defs());
+        game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
+        let lab = game.spawn(ba::KBOT_LAB, Pos::new(700.0, 0.0, 700.0), 0);
+        let mut ai = start(&mut game);
+        ai.handle_event(&mut game, &Event::UnitFinished { unit: lab });
+        let mut made = Vec::new();
+        for i in 0..12 {
+            if i == 8 {
+                let plane = game.spawn(ba::FIGHTER, Pos::new(3000.0, 0.0, 3000.0), 1);
+                ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy: plane });
+            }
+            let def = game
+                .build_orders()
+                .into_iter()
+                .rfind(|o| o.0 == lab)
+                .expect("the lab produces")
+                .1;
+            made.push(def);
+            let u = game.spawn(def.0, Pos::new(700.0, 0.0, 760.0), 0);
+            ai.handle_event(
+                &mut game,
+                &Event::UnitCreated {
+                    unit: u,
+                    builder: Some(lab),
+                },
+            );
+            ai.handle_event(&mut game, &Event::UnitFinished { unit: u });
+        }
+        let first_combat = made
+            .iter()
+            .position(|d| d.0 != ba::CON_KBOT)
+            .expect("combat units");
+        let free = crate::ai::factories::FREE_CONSTRUCTORS as usize;
+        assert!(first_combat <= free, "{made:?}");
+        for unit in [ba::RAIDER, ba::ASSAULT] {
+            assert!(made[..8].contains(&UnitDefId(unit)), "{made:?}");
+        }
+        assert!(!made[..8].contains(&UnitDefId(ba::AA_KBOT)), "{made:?}");
+        assert!(made[8..].contains(&UnitDefId(ba::AA_KBOT)), "{made:?}");
+    }
+}
