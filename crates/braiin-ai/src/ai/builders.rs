@@ -31,9 +31,10 @@ use super::build_choice::{self, Masks};
 use super::catalog::{Catalog, Role};
 pub use super::learning::{BuilderPolicy, LearningSettings};
 use super::learning::{DEFAULT_EPSILON, EXPERIENCED};
+use super::manager::{every, Context, Every, Manager};
 use super::threat::{ThreatLevel, ThreatMap};
 use super::world::World;
-use crate::game::{Event, Game, Order, Pos, Resource, ResourceState, UnitDefId, UnitId};
+use crate::game::{Game, Order, Pos, Resource, ResourceState, UnitDefId, UnitId};
 use braiin_learn::concurrency::{Approach, ConcurrencyEncoder};
 use braiin_learn::encode::{EncoderDescription, Intervals, ProductEncoder};
 use braiin_learn::{Agent, Hyperparameters, Learner, QTable, UpdateRule};
@@ -264,6 +265,8 @@ const MAX_RAID_DEFENCES: usize = 6;
 const DEFENDED_RADIUS: f32 = 350.0;
 /// Frames between two rounds of decisions for idle builders.
 const DECIDE_INTERVAL: i32 = 15;
+/// When those rounds are.
+const DECIDE: Every = every(DECIDE_INTERVAL, 0);
 /// An idle report this many frames after the order can still be the old one.
 const IDLE_GRACE: i32 = 30;
 
@@ -339,69 +342,6 @@ impl Builders {
             }
         } else {
             self.held.retain(|&b| b != builder);
-        }
-    }
-
-    pub fn handle(
-        &mut self,
-        game: &mut dyn Game,
-        world: &World,
-        threat: &ThreatMap,
-        event: &Event,
-    ) {
-        let frame = game.frame();
-        match *event {
-            Event::Update { frame } if frame % DECIDE_INTERVAL == 0 => {
-                self.sync_agents(game, world);
-                self.check_timeouts(game, world, frame);
-                self.failed_sites.retain(|&(_, until)| until > frame);
-                self.decide_all(game, world, threat, frame);
-            }
-            Event::UnitCreated {
-                unit,
-                builder: Some(builder),
-            } => {
-                if let Some(task) = self.agents.get_mut(&builder).and_then(|a| a.task.as_mut()) {
-                    if task.building.is_none() {
-                        task.building = Some(unit);
-                    }
-                }
-            }
-            Event::UnitFinished { unit } => {
-                if world.role_of(unit) == Some(Role::Factory) {
-                    self.factory_finished(game);
-                }
-                if let Some(b) = self.builder_of(unit) {
-                    self.end_task(game, world, b, TaskEnd::Finished);
-                }
-            }
-            Event::UnitIdle { unit } => {
-                let stale = self
-                    .task(unit)
-                    .is_some_and(|t| frame - t.sent_frame > IDLE_GRACE);
-                if stale {
-                    self.end_task(game, world, unit, TaskEnd::Failed);
-                } else if let Some(a) = self.agents.get_mut(&unit) {
-                    // A helper whose help is over (the construction it assisted is done)
-                    // decides again at the next round instead of standing by.
-                    if a.task.is_none()
-                        && frame < a.helping_until
-                        && frame - a.helping_since > IDLE_GRACE
-                    {
-                        a.helping_until = frame;
-                        a.wait_until = frame;
-                    }
-                }
-            }
-            Event::UnitDestroyed { unit, .. } => {
-                if let Some(mut a) = self.agents.remove(&unit) {
-                    a.agent.abandon();
-                }
-                if let Some(b) = self.builder_of(unit) {
-                    self.end_task(game, world, b, TaskEnd::Failed);
-                }
-            }
-            _ => {}
         }
     }
 
@@ -933,6 +873,63 @@ impl Builders {
             .fold(f64::NEG_INFINITY, f64::max);
         let ties: Vec<usize> = valid.iter().copied().filter(|&a| row[a] == best).collect();
         ties[self.rng.random_range(0..ties.len())]
+    }
+}
+
+impl Manager for Builders {
+    fn on_update(&mut self, ctx: &mut Context, frame: i32) {
+        if !DECIDE.due(frame) {
+            return;
+        }
+        let (game, world) = (&mut *ctx.game, ctx.world);
+        self.sync_agents(game, world);
+        self.check_timeouts(game, world, frame);
+        self.failed_sites.retain(|&(_, until)| until > frame);
+        self.decide_all(game, world, ctx.threat, frame);
+    }
+
+    fn on_unit_created(&mut self, _ctx: &mut Context, unit: UnitId, builder: Option<UnitId>) {
+        let task = builder
+            .and_then(|b| self.agents.get_mut(&b))
+            .and_then(|a| a.task.as_mut());
+        if let Some(task) = task.filter(|t| t.building.is_none()) {
+            task.building = Some(unit);
+        }
+    }
+
+    fn on_unit_finished(&mut self, ctx: &mut Context, unit: UnitId) {
+        if ctx.world.role_of(unit) == Some(Role::Factory) {
+            self.factory_finished(ctx.game);
+        }
+        if let Some(b) = self.builder_of(unit) {
+            self.end_task(ctx.game, ctx.world, b, TaskEnd::Finished);
+        }
+    }
+
+    fn on_unit_idle(&mut self, ctx: &mut Context, unit: UnitId) {
+        let frame = ctx.frame();
+        let stale = self
+            .task(unit)
+            .is_some_and(|t| frame - t.sent_frame > IDLE_GRACE);
+        if stale {
+            self.end_task(ctx.game, ctx.world, unit, TaskEnd::Failed);
+        } else if let Some(a) = self.agents.get_mut(&unit) {
+            // A helper whose help is over (the construction it assisted is done) decides again at
+            // the next round instead of standing by.
+            if a.task.is_none() && frame < a.helping_until && frame - a.helping_since > IDLE_GRACE {
+                a.helping_until = frame;
+                a.wait_until = frame;
+            }
+        }
+    }
+
+    fn on_unit_destroyed(&mut self, ctx: &mut Context, unit: UnitId, _attacker: Option<UnitId>) {
+        if let Some(mut a) = self.agents.remove(&unit) {
+            a.agent.abandon();
+        }
+        if let Some(b) = self.builder_of(unit) {
+            self.end_task(ctx.game, ctx.world, b, TaskEnd::Failed);
+        }
     }
 }
 

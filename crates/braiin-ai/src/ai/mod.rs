@@ -210,12 +210,12 @@ impl Brain {
                 _ => {}
             }
         }
-        self.builders.handle(game, &self.world, &self.threat, event);
         let mut ctx = manager::Context {
             game,
             world: &self.world,
             threat: &self.threat,
         };
+        manager::dispatch(&mut self.builders, &mut ctx, event);
         manager::dispatch(&mut self.factories, &mut ctx, event);
         manager::dispatch(&mut self.military, &mut ctx, event);
     }
