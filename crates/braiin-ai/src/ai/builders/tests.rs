@@ -1,0 +1,82 @@
+//! Tests of the builders' rules: exit lanes, what feeds another factory.
+
+use super::*;
+use crate::ai::catalog;
+use crate::ai::fake::FakeGame;
+
+fn world() -> (FakeGame, World) {
+    let game = FakeGame::new(catalog::tests::test_defs());
+    let world = World::new(&game);
+    (game, world)
+}
+
+#[test]
+fn the_lane_in_front_of_a_factory_is_kept_free() {
+    let (_, world) = world();
+    // A factory in the map's south-west quarter faces the centre: east or north.
+    let factory = Pos::new(500.0, 0.0, 3500.0);
+    let ahead = match facing_towards(factory, world.map.width, world.map.height) {
+        1 => Pos::new(650.0, 0.0, 3500.0),
+        2 => Pos::new(500.0, 0.0, 3350.0),
+        f => panic!("a factory south-west of the centre faced {f}"),
+    };
+    assert!(in_exit_lane(&world, factory, ahead, 16.0));
+    // Behind it, or well to the side, is fine.
+    let behind = Pos::new(2.0 * factory.x - ahead.x, 0.0, 2.0 * factory.z - ahead.z);
+    assert!(!in_exit_lane(&world, factory, behind, 16.0));
+    let side = Pos::new(
+        factory.x + (ahead.z - factory.z) * 2.0,
+        0.0,
+        factory.z + (ahead.x - factory.x) * 2.0,
+    );
+    assert!(!in_exit_lane(&world, factory, side, 16.0));
+}
+
+#[test]
+fn another_factory_needs_the_metal_income_to_feed_it() {
+    let (mut game, mut world) = world();
+    let cmd = game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
+    let lab = game.spawn(3, Pos::new(700.0, 0.0, 700.0), 0);
+    world.refresh_own(&game);
+    let def = world.own[&cmd].def;
+    assert_eq!(world.count_finished(Role::Factory), 1, "{lab}");
+    let draw = world.catalog.factory_metal_draw(UnitDefId(3));
+    assert!(draw > 3.0, "lab draw {draw}");
+    let state = |current: f32, income: f32| ResourceState {
+        current,
+        income,
+        usage: 0.0,
+        storage: 1000.0,
+    };
+    let energy = state(500.0, 50.0);
+    let needed = FACTORY_INCOME_MARGIN * draw * 2.0;
+    let offered = |metal: ResourceState, energy: ResourceState| {
+        worth_it(&world, def, BuildAction::Factory, &metal, &energy)
+    };
+    assert!(!offered(state(100.0, needed - 0.5), energy));
+    assert!(offered(state(100.0, needed + 0.5), energy));
+    // Metal piling up: a factory is worth it whatever the income.
+    assert!(offered(state(600.0, 1.0), energy));
+    // Never into an empty energy store.
+    assert!(!offered(state(100.0, needed + 0.5), state(10.0, 50.0)));
+    // Energy into a full store is not offered; into a draining one it is.
+    let full = state(900.0, 50.0);
+    assert!(!worth_it(
+        &world,
+        def,
+        BuildAction::EnergyBuilding,
+        &full,
+        &full
+    ));
+    let draining = ResourceState {
+        usage: 80.0,
+        ..full
+    };
+    assert!(worth_it(
+        &world,
+        def,
+        BuildAction::EnergyBuilding,
+        &full,
+        &draining
+    ));
+}
