@@ -20,8 +20,6 @@ use std::str::FromStr;
 use braiin_sim::testgame::{MapKind, MapSpec, TerrainSpec};
 use serde::{Deserialize, Serialize};
 
-use crate::runner::MapChoice;
-
 use crate::summary::{MAP_TAG, PROGRESS_TAG, RESULT_TAG};
 
 /// Environment variable naming the directory that holds game archives.
@@ -483,6 +481,17 @@ pub fn prepare_write_dir(write_dir: &Path, game: &GameArchive) -> io::Result<Pat
         "Water = 0\nReflectiveWater = 0\nbawater = 0\nAdvMapShading = 0\nAdvUnitShading = 0\nHangTimeout = 60\n",
     )?;
     Ok(config)
+}
+
+/// Which map to play on.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MapChoice {
+    /// The generated test map.
+    Generated(MapSpec),
+    /// A generated map of any kind (land, lakes, island, or the test map's plain kind).
+    Terrain(TerrainSpec),
+    /// A map installed in a data dir, by name; start positions are the map's own.
+    Installed(String),
 }
 
 /// The generated map's default side length for a game, in squares.

@@ -25,11 +25,11 @@ use std::time::Duration;
 pub use braiin_sim::testgame::{MapKind, MapLayout, MapSpec, TerrainSpec};
 pub use content::{generate_content, generate_content_with_map, Content, GAME_NAME, UNIT_NAMES};
 pub use game::{
-    default_map_kind, default_map_size, generated_map, GameArchive, GameChoice, Side, SideOption,
+    default_map_kind, default_map_size, generated_map, GameArchive, GameChoice, MapChoice, Side,
+    SideOption,
 };
 pub use runner::{
-    play, relevant_lines, AiSpec, MapChoice, MatchConfig, MatchError, DEFAULT_ENGINE,
-    SYSTEM_DATA_DIRS,
+    play, relevant_lines, AiSpec, MatchConfig, MatchError, DEFAULT_ENGINE, SYSTEM_DATA_DIRS,
 };
 pub use summary::{MapFacts, MatchSummary, Outcome, Progress, TeamProgress, TeamSummary};
 

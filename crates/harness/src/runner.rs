@@ -13,11 +13,11 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::content;
-use crate::game::{self, GameChoice, Side};
+use crate::game::{self, GameChoice, MapChoice, Side};
 use crate::map;
 use crate::script::{ScriptTeam, StartScript};
 use crate::summary::{parse_map_facts, parse_progress, parse_result, MatchSummary, RESULT_TAG};
-use braiin_sim::testgame::{MapSpec, TerrainSpec};
+use braiin_sim::testgame::MapSpec;
 
 /// Where Debian's `spring` package puts the headless engine.
 pub const DEFAULT_ENGINE: &str = "/usr/games/spring-headless";
@@ -71,17 +71,6 @@ impl FromStr for AiSpec {
             options: Vec::new(),
         })
     }
-}
-
-/// Which map to play on.
-#[derive(Debug, Clone, PartialEq)]
-pub enum MapChoice {
-    /// The generated test map.
-    Generated(MapSpec),
-    /// A generated map of any kind (land, lakes, island, or the test map's plain kind).
-    Terrain(TerrainSpec),
-    /// A map installed in a data dir, by name; start positions are the map's own.
-    Installed(String),
 }
 
 /// One match to play.
