@@ -1,0 +1,136 @@
+//! The built `libbraiin.so` under faults, through the fake engine in `common`: a panic inside the
+//! AI is written to the engine log and answered with non-zero, and the AI keeps playing; bad event
+//! data and unknown instances are answered with non-zero too; orders the engine refuses become
+//! logged errors.
+
+use spring_ai_sys::*;
+use std::ffi::c_int;
+
+mod common;
+use common::*;
+
+#[test]
+fn a_panic_is_logged_answered_non_zero_and_the_ai_plays_on() {
+    let s = Session::start(
+        22,
+        0,
+        &[("learning", "false"), ("debug_panic_frame", "200")],
+    );
+    let commander = commander_of(0);
+    assert_eq!(
+        s.event(EVENT_UNIT_FINISHED, &SUnitFinishedEvent { unit: commander }),
+        0
+    );
+    for frame in 1..200 {
+        assert_eq!(s.update(frame), 0);
+    }
+    assert_ne!(
+        s.update(200),
+        0,
+        "a panicking event must be answered with non-zero"
+    );
+    let panic_line = s
+        .log()
+        .into_iter()
+        .find(|l| l.contains("panic in event 3"))
+        .expect("panic logged");
+    assert!(
+        panic_line
+            .starts_with("[error] panic in event 3: debug_panic_frame: panicking at frame 200"),
+        "{panic_line}"
+    );
+    assert!(
+        panic_line.contains("src/ffi/exports.rs:"),
+        "location missing: {panic_line}"
+    );
+
+    // Later events still work: economy reports go on, orders are still given.
+    for frame in 201..=700 {
+        assert_eq!(s.update(frame), 0, "UPDATE {frame} after the panic");
+    }
+    assert!(
+        has_line(&s.log(), "[info] economy frame 300: "),
+        "{:?}",
+        s.log()
+    );
+    assert!(
+        has_line(&s.log(), "[info] economy frame 600: "),
+        "{:?}",
+        s.log()
+    );
+    assert!(
+        !s.world(|w| w.builds.is_empty()),
+        "no build order after the panic: {:?}",
+        s.log()
+    );
+    s.stop();
+}
+
+#[test]
+fn bad_calls_are_answered_non_zero_without_harm() {
+    let b = braiin();
+    // No callback table.
+    assert_ne!(unsafe { (b.init)(23, std::ptr::null()) }, 0);
+    // Events and release for an instance that was never set up.
+    let update = SUpdateEvent { frame: 1 };
+    assert_ne!(
+        unsafe {
+            (b.handle_event)(
+                24,
+                EVENT_UPDATE as c_int,
+                (&update as *const SUpdateEvent).cast(),
+            )
+        },
+        0
+    );
+    assert_ne!(unsafe { (b.release)(24) }, 0);
+
+    let s = Session::start(25, 0, &[("learning", "false")]);
+    // Missing event data is refused, unknown topics are ignored, and the instance carries on.
+    assert_ne!(
+        unsafe { (b.handle_event)(25, EVENT_UPDATE as c_int, std::ptr::null()) },
+        0
+    );
+    assert_eq!(unsafe { (b.handle_event)(25, 4242, std::ptr::null()) }, 0);
+    assert!(
+        has_line(&s.log(), "[error] bad event 3: null data"),
+        "{:?}",
+        s.log()
+    );
+    for frame in 1..=300 {
+        assert_eq!(s.update(frame), 0);
+    }
+    assert!(
+        has_line(&s.log(), "[info] economy frame 300: "),
+        "{:?}",
+        s.log()
+    );
+    s.stop();
+}
+
+#[test]
+fn refused_orders_become_logged_errors_not_crashes() {
+    let s = Session::start(26, 0, &[("learning", "false"), ("log_level", "debug")]);
+    s.world(|w| w.refuse_orders = true);
+    let commander = commander_of(0);
+    assert_eq!(
+        s.event(EVENT_UNIT_FINISHED, &SUnitFinishedEvent { unit: commander }),
+        0
+    );
+    for frame in 1..=900 {
+        assert_eq!(s.update(frame), 0, "UPDATE {frame}");
+    }
+    assert!(
+        s.world(|w| w.refused) > 0,
+        "the AI gave no order to refuse; {:?}",
+        s.log()
+    );
+    let wanted = format!("[debug] order for unit {commander}: the host refused the order (build for unit {commander}: engine answered -1)");
+    assert!(
+        has_line(&s.log(), &wanted),
+        "no `{wanted}` in {:?}",
+        s.log()
+    );
+    assert!(s.world(|w| w.builds.is_empty()));
+    s.stop();
+}
