@@ -57,6 +57,7 @@ fn main() {
                     "test",
                     "--workspace",
                     "--all-targets",
+                    "--no-fail-fast",
                     "--features",
                     "spring-ai-sys/bindgen",
                 ],
