@@ -1,10 +1,10 @@
 //! The `braiin` command as a user runs it.
 
-use braiin_harness::DEFAULT_ENGINE;
+use braiin_harness::engine_installed;
 
 fn engine_present() {
     assert!(
-        std::path::Path::new(DEFAULT_ENGINE).is_file() || std::env::var_os("BRAIIN_SPRING_HEADLESS").is_some(),
+        engine_installed(),
         "spring-headless is not installed: `cargo xtask setup` installs the Debian package `spring`"
     );
 }

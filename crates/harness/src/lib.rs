@@ -29,7 +29,8 @@ pub use game::{
     SideOption,
 };
 pub use runner::{
-    play, relevant_lines, AiSpec, MatchConfig, MatchError, DEFAULT_ENGINE, SYSTEM_DATA_DIRS,
+    engine_installed, play, relevant_lines, AiSpec, MatchConfig, MatchError, DEFAULT_ENGINE,
+    SYSTEM_DATA_DIRS,
 };
 pub use summary::{MapFacts, MatchSummary, Outcome, Progress, TeamProgress, TeamSummary};
 

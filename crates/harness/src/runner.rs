@@ -21,6 +21,13 @@ use braiin_sim::testgame::MapSpec;
 
 /// Where Debian's `spring` package puts the headless engine.
 pub const DEFAULT_ENGINE: &str = "/usr/games/spring-headless";
+
+/// Whether a spring-headless to run is there: [`DEFAULT_ENGINE`], or one `$BRAIIN_SPRING_HEADLESS`
+/// names.
+pub fn engine_installed() -> bool {
+    std::path::Path::new(DEFAULT_ENGINE).is_file()
+        || std::env::var_os("BRAIIN_SPRING_HEADLESS").is_some()
+}
 /// Data dirs of the installed engine that hold bundled AIs.
 pub const SYSTEM_DATA_DIRS: [&str; 2] = ["/usr/lib/spring", "/usr/share/games/spring"];
 /// Exit code of spring-headless when a Skirmish AI crashed it.

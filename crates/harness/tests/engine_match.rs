@@ -1,11 +1,11 @@
 //! Matches in the real engine (spring-headless from the Debian package `spring`) on the generated
 //! test game and map. Each test asserts on the match summary the game's rules write.
 
-use braiin_harness::{play, AiSpec, MatchConfig, MatchError, Outcome, DEFAULT_ENGINE};
+use braiin_harness::{engine_installed, play, AiSpec, MatchConfig, MatchError, Outcome};
 
 fn engine_present() {
     assert!(
-        std::path::Path::new(DEFAULT_ENGINE).is_file() || std::env::var_os("BRAIIN_SPRING_HEADLESS").is_some(),
+        engine_installed(),
         "spring-headless is not installed: `cargo xtask setup` installs the Debian package `spring`"
     );
 }
