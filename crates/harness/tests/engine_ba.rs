@@ -164,7 +164,7 @@ fn braiin_beats_nullai_in_ba_within_20_minutes() {
 }
 
 #[test]
-#[ignore = "the bar is not met yet: in a 4-game series brAIIn had KAIK's metal at 10 minutes in 2 (7814/7671, 7882/7115) and not in 2 (5211/9809, 6309/8270); run with --ignored"]
+#[ignore = "the bar is not met yet: in an 8-game series (docs/results.md) brAIIn had KAIK's metal at 10 minutes in 4 of 8 games; run with --ignored"]
 fn braiin_holds_its_own_against_kaik_in_ba() {
     let Some(game) = ba() else { return };
     let data = tempfile::tempdir().unwrap();
