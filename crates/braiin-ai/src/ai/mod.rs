@@ -3,10 +3,11 @@
 //! Small managers over one world model, each reacting to the events it cares about:
 //! [`world`] (what we know), [`threat`] (the threat map), [`builders`] (base building by learning
 //! agents), [`factories`] (production), [`military`] (attack groups, defence, the commander's
-//! safety), [`store`] (options and learned tables across games). Periodic work runs on different
-//! frames so no single frame carries it all.
+//! safety), [`store`] (options and learned tables across games). Each manager takes events through
+//! the [`manager::Manager`] trait; periodic work runs on its own frame of a [`manager::every`]
+//! schedule so no single frame carries it all.
 //!
-//! Log lines other tools grep for (formats agreed in the coordination notes; keep them stable):
+//! Log lines other tools read (their starts are the tags of [`crate::log_lines`]; keep them stable):
 //! - `BrAIIn init: team 0, game 'Name', 7 unit defs`
 //! - `economy frame 300: metal 1000.0/1000.0 +1.5 -0.0, energy 1000.0/1000.0 +25.0 -0.0`
 //!   (current/storage +income -usage, per resource)
