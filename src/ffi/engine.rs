@@ -266,6 +266,8 @@ impl EngineGame {
         build_options.dedup();
         let category = self.str_by_id(t.UnitDef_getCategoryString, def);
         let params = self.custom_params(def);
+        let name = self.str_by_id(t.UnitDef_getName, def);
+        let conversion = self.energy_conversion(&name);
         let flag = |key: &str| {
             params.iter().any(|(k, v)| {
                 k.eq_ignore_ascii_case(key) && !matches!(v.trim(), "" | "0" | "false")
@@ -273,7 +275,7 @@ impl EngineGame {
         };
         UnitDef {
             id: UnitDefId(def),
-            name: self.str_by_id(t.UnitDef_getName, def),
+            name,
             human_name: self.str_by_id(t.UnitDef_getHumanName, def),
             metal_cost: num(self.by_id_res(t.UnitDef_getCost, def, metal), false),
             energy_cost: num(self.by_id_res(t.UnitDef_getCost, def, energy), false),
@@ -316,6 +318,31 @@ impl EngineGame {
             wind_generator: self.by_id_res(t.UnitDef_getWindResourceGenerator, def, energy),
             tidal_generator: self.by_id_res(t.UnitDef_getTidalResourceGenerator, def, energy),
             needs_geo: self.by_id(t.UnitDef_isNeedGeo, def),
+            converts_energy: conversion.0,
+            conversion_ratio: conversion.1,
+        }
+    }
+
+    /// An energy converter's capacity (energy per second) and ratio (metal per energy), as games
+    /// whose rules run the converters publish them: the game rules parameters
+    /// `<name>_mm_capacity` and `<name>_mm_ratio`. (0, 0) where the game says nothing.
+    fn energy_conversion(&self, name: &str) -> (f32, f32) {
+        let Some(f) = self.cb.table().Game_getRulesParamFloat else {
+            return (0.0, 0.0);
+        };
+        let read = |suffix: &str| {
+            let key = c_text(&format!("{name}{suffix}"));
+            // SAFETY: `key` is a NUL-terminated string that outlives the call; the engine only
+            // reads it.
+            let v = unsafe { f(self.cb.id, key.as_ptr(), 0.0) };
+            num(v, false)
+        };
+        let capacity = read("_mm_capacity");
+        let ratio = read("_mm_ratio");
+        if capacity > 0.0 && ratio > 0.0 && ratio <= 1.0 {
+            (capacity, ratio)
+        } else {
+            (0.0, 0.0)
         }
     }
 

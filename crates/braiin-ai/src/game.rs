@@ -157,6 +157,12 @@ pub struct UnitDef {
     /// Can only be built on a geothermal vent.
     #[serde(default)]
     pub needs_geo: bool,
+    /// An energy converter (metal maker) run by the game's rules: it turns up to this much energy
+    /// per second into metal, at [`UnitDef::conversion_ratio`] metal per energy. 0 for others.
+    #[serde(default)]
+    pub converts_energy: f32,
+    #[serde(default)]
+    pub conversion_ratio: f32,
 }
 
 impl UnitDef {
@@ -182,6 +188,11 @@ impl UnitDef {
     /// Whether water `depth` elmos deep (negative: land that high) suits this type.
     pub fn fits_depth(&self, depth: f32) -> bool {
         depth >= self.min_water_depth && self.max_water_depth.map_or(true, |max| depth <= max)
+    }
+
+    /// Metal per second it makes from energy when it runs at capacity.
+    pub fn converted_metal(&self) -> f32 {
+        self.converts_energy * self.conversion_ratio
     }
 
     /// Longest weapon range, 0 without weapons.

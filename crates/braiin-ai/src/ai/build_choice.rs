@@ -566,4 +566,45 @@ mod tests {
         assert!(!made[..8].contains(&UnitDefId(ba::AA_KBOT)), "{made:?}");
         assert!(made[8..].contains(&UnitDefId(ba::AA_KBOT)), "{made:?}");
     }
+
+    /// The first order of the commander with a kbot lab standing, the metal store empty, and the
+    /// energy store this full with 200/s coming in and 50/s used.
+    fn order_with_energy_store(fullness: f32) -> UnitDefId {
+        let (mut game, _) = ba_game(land);
+        game.spawn(ba::KBOT_LAB, Pos::new(700.0, 0.0, 700.0), 0);
+        game.metal.current = 0.0;
+        game.metal.income = 5.0;
+        game.energy.current = game.energy.storage * fullness;
+        game.energy.income = 200.0;
+        game.energy.usage = 50.0;
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        first_build(&game).0
+    }
+
+    #[test]
+    fn spare_energy_with_metal_short_builds_an_energy_converter() {
+        assert_eq!(order_with_energy_store(0.98), UnitDefId(ba::CONVERTER));
+        // With room left in the energy store, the energy is not going to waste.
+        assert_ne!(order_with_energy_store(0.5), UnitDefId(ba::CONVERTER));
+    }
+
+    #[test]
+    fn construction_units_keep_out_of_the_enemy_half_unless_our_army_holds_it() {
+        let (mut game, _) = ba_game(land);
+        game.metal.current = 100.0;
+        // The base is at (500, 500): the enemy's is guessed at (3596, 3596). Of two spots, the
+        // one next to the builder lies deep in the enemy's half.
+        let con = game.spawn(ba::CON_KBOT, Pos::new(2600.0, 0.0, 2600.0), 0);
+        game.map.metal_spots = vec![Pos::new(2800.0, 0.0, 2800.0), Pos::new(1500.0, 0.0, 1500.0)];
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        let mine: Vec<_> = game
+            .build_orders()
+            .into_iter()
+            .filter(|o| o.0 == con)
+            .collect();
+        assert_eq!(mine.len(), 1, "{:?}", game.build_orders());
+        assert_eq!(mine[0].2, Pos::new(1500.0, 0.0, 1500.0));
+    }
 }

@@ -25,7 +25,10 @@
 //! - a builder offered nothing assists the nearest factory for a while;
 //! - defence towers are not a learned action: once enemies have been seen, an idle builder first
 //!   builds a tower by the factory or extractor with the fewest towers, one for every three of
-//!   them, and one more for every three enemy units known near the base (at most six more).
+//!   them, and one more for every three enemy units known near the base (at most six more);
+//! - energy converters (metal makers) are not a learned action either: while the energy store is
+//!   nearly full, metal is short and the spare energy income would keep one running, an idle
+//!   builder builds one (see `rules.rs`).
 
 use super::build_choice::{self, Masks};
 use super::catalog::{Catalog, Role};
@@ -44,6 +47,7 @@ use std::collections::BTreeMap;
 
 mod model;
 mod placement;
+mod rules;
 mod tasks;
 #[cfg(test)]
 mod tests;
@@ -86,6 +90,7 @@ pub struct Builders {
     pub factories_finished: u32,
     pub actions_started: [u32; 3],
     pub defences_started: u32,
+    pub converters_started: u32,
     /// Times a builder with nothing worth building was sent to help (assist, guard, patrol).
     pub assists: u32,
     /// Types whose site search failed lately.
@@ -113,6 +118,7 @@ impl Builders {
             factories_finished: 0,
             actions_started: [0; 3],
             defences_started: 0,
+            converters_started: 0,
             assists: 0,
             masks: Masks::default(),
             idle_frames: 0,
@@ -265,137 +271,10 @@ impl Builders {
             .collect();
         idle.sort_unstable();
         for b in idle {
-            if !self.defend(game, world, b, frame) {
+            if !self.defend(game, world, b, frame) && !self.convert(game, world, b, frame) {
                 self.decide(game, world, threat, b, frame);
             }
         }
-    }
-
-    /// Towers wanted now: none before enemies were seen, then one per three factories and
-    /// extractors.
-    fn defences_wanted(&self, world: &World) -> usize {
-        if world.enemies_seen == 0 {
-            return 0;
-        }
-        let base = world.base();
-        let raiders = world
-            .enemies
-            .values()
-            .filter(|e| e.pos.distance_2d(base) < RAID_DEFENCE_RADIUS && world.is_mobile(e))
-            .count();
-        (world.count_finished(Role::Factory) + world.count_finished(Role::MetalExtractor))
-            .div_ceil(3)
-            + (raiders / 3).min(MAX_RAID_DEFENCES)
-    }
-
-    /// Start a defence tower with `builder` if the rules want one; true if an order went out.
-    fn defend(&mut self, game: &mut dyn Game, world: &World, builder: UnitId, frame: i32) -> bool {
-        let planned = self
-            .agents
-            .values()
-            .filter(|a| a.task.as_ref().is_some_and(|t| t.kind == TaskKind::Defence))
-            .count();
-        let have = world.count_finished(Role::Defence) + planned;
-        if have >= self.defences_wanted(world) {
-            return false;
-        }
-        let Some(def) = world.own.get(&builder).map(|u| u.def) else {
-            return false;
-        };
-        // Once enemy aircraft were seen, every third tower shoots at them.
-        let anti_air_towers = world
-            .own
-            .values()
-            .filter(|u| {
-                world.catalog.role(u.def) == Role::Defence
-                    && world.catalog.def(u.def).is_some_and(|d| d.is_anti_air())
-            })
-            .count();
-        let anti_air = world.enemy_aircraft_seen > 0 && anti_air_towers * 3 < have + 1;
-        let (metal, _) = economy(game);
-        let tower = [anti_air, false]
-            .into_iter()
-            .flat_map(|aa| world.catalog.defence_candidates(def, aa))
-            .find(|&t| build_choice::affordable(world, t, &metal));
-        let Some(tower) = tower else {
-            return false;
-        };
-        let Some(me) = game.unit(builder) else {
-            return false;
-        };
-        // The factory or extractor with the fewest towers by it, the nearest to this builder first.
-        let towers: Vec<Pos> = world
-            .own_positions(game, Role::Defence)
-            .into_iter()
-            .chain(
-                self.agents
-                    .values()
-                    .filter_map(|a| a.task.as_ref())
-                    .filter(|t| t.kind == TaskKind::Defence)
-                    .map(|t| t.site),
-            )
-            .collect();
-        let cover = |p: &Pos| {
-            towers
-                .iter()
-                .filter(|t| t.distance_2d(*p) <= DEFENDED_RADIUS)
-                .count()
-        };
-        let mut anchors: Vec<(usize, Pos)> = world
-            .own_positions(game, Role::Factory)
-            .into_iter()
-            .chain(world.own_positions(game, Role::MetalExtractor))
-            .filter(|p| {
-                world.catalog.role(def) != Role::Commander
-                    || p.distance_2d(world.base()) <= COMMANDER_RANGE
-            })
-            .map(|p| (cover(&p), p))
-            .collect();
-        anchors.sort_by(|a, b| {
-            a.0.cmp(&b.0)
-                .then(a.1.distance_2d(me.pos).total_cmp(&b.1.distance_2d(me.pos)))
-        });
-        let anchors = anchors.into_iter().map(|(_, p)| p);
-        // In front of the anchor, towards where the enemy comes from.
-        let site = anchors.into_iter().take(3).find_map(|anchor| {
-            let near = step_towards(anchor, world.enemy_start_guess, 120.0);
-            find_clear_site(game, world, tower, near, 200.0).filter(|p| !self.recently_failed(*p))
-        });
-        let Some(site) = site else {
-            return false;
-        };
-        let facing = facing_towards(site, world.map.width, world.map.height);
-        if let Err(e) = game.order(
-            builder,
-            Order::Build {
-                def: tower,
-                pos: site,
-                facing,
-            },
-        ) {
-            log::warn!("builder {builder}: defence order refused: {e}");
-            return false;
-        }
-        self.defences_started += 1;
-        let deadline =
-            frame + deadline_frames(&world.catalog, def, tower, me.pos.distance_2d(site));
-        let a = self.agents.get_mut(&builder).expect("agent");
-        // A rule's task is no learning step; rewards meanwhile wait for the next one.
-        a.agent.abandon_if_pending();
-        a.task = Some(Task {
-            kind: TaskKind::Defence,
-            def: tower,
-            site,
-            sent_frame: frame,
-            building: None,
-            deadline,
-        });
-        log::debug!(
-            "builder {builder}: defence at ({:.0}, {:.0})",
-            site.x,
-            site.z
-        );
-        true
     }
 
     /// A builder with nothing to build helps for a while: it assists the nearest construction of

@@ -15,6 +15,8 @@ pub enum Role {
     EnergyProducer,
     Defence,
     Combat,
+    /// An energy converter (metal maker) the game's rules run.
+    Converter,
     /// Storage, walls, radar, transports and anything else the AI does not build on purpose.
     Other,
 }
@@ -59,6 +61,8 @@ pub fn classify(def: &UnitDef) -> Role {
         Role::MetalExtractor
     } else if makes_energy(def) && !armed && !mobile && def.metal_make <= 0.0 {
         Role::EnergyProducer
+    } else if def.converted_metal() > 0.0 && !armed && !mobile {
+        Role::Converter
     } else if armed && !mobile {
         Role::Defence
     } else if armed && mobile {
@@ -178,6 +182,24 @@ impl Catalog {
             .filter(|(_, d)| d.min_water_depth <= 0.0 || water_depth_near_base >= d.min_water_depth)
             .map(|(o, d)| (o, expected_energy(d, map) / cost(d).max(1.0)))
             .filter(|&(_, score)| score > 0.0)
+            .collect();
+        scored.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        scored.into_iter().map(|(o, _)| o).collect()
+    }
+
+    /// The energy converters `builder` can build where the water near the base is this deep, the
+    /// most metal per unit of cost first.
+    pub fn converter_candidates(
+        &self,
+        builder: UnitDefId,
+        water_depth_near_base: f32,
+    ) -> Vec<UnitDefId> {
+        let mut scored: Vec<(UnitDefId, f32)> = self
+            .options_with_role(builder, Role::Converter)
+            .into_iter()
+            .filter_map(|o| self.def(o).map(|d| (o, d)))
+            .filter(|(_, d)| d.min_water_depth <= 0.0 || water_depth_near_base >= d.min_water_depth)
+            .map(|(o, d)| (o, d.converted_metal() / cost(d).max(1.0)))
             .collect();
         scored.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
         scored.into_iter().map(|(o, _)| o).collect()

@@ -315,7 +315,7 @@ impl Brain {
         self.tables.finish();
         let built: u32 = self.factories.built.values().sum();
         log::info!(
-            "{}frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), defences {}, factory assists {}, attacks {}, retreats {}, recalls {}, combat losses {:?} (forming: by units, by buildings; groups: by units, by buildings), learning updates {}, attack table episodes {}, idle builder-seconds {}, helping builder-seconds {}, idle factory-seconds {}",
+            "{}frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), defences {}, energy converters {}, factory assists {}, attacks {}, retreats {}, recalls {}, combat losses {:?} (forming: by units, by buildings; groups: by units, by buildings), learning updates {}, attack table episodes {}, idle builder-seconds {}, helping builder-seconds {}, idle factory-seconds {}",
             log_lines::SUMMARY_TAG,
             game.frame(),
             self.builders.factories_finished,
@@ -323,6 +323,7 @@ impl Brain {
             built,
             self.builders.actions_started,
             self.builders.defences_started,
+            self.builders.converters_started,
             self.builders.assists,
             self.military.attacks_started,
             self.military.retreats,

@@ -338,6 +338,25 @@ impl World {
         self.base.unwrap_or(self.map.start_pos)
     }
 
+    /// Where the enemy's base most likely is: the centre of the enemy factories we know of, else
+    /// the point opposite our base (1v1 maps are mostly symmetric).
+    pub fn enemy_base_guess(&self) -> Pos {
+        let factories: Vec<Pos> = self
+            .enemies
+            .values()
+            .filter(|e| e.def.is_some_and(|d| self.catalog.role(d) == Role::Factory))
+            .map(|e| e.pos)
+            .collect();
+        if factories.is_empty() {
+            return self.enemy_start_guess;
+        }
+        let n = factories.len() as f32;
+        let (x, z) = factories
+            .iter()
+            .fold((0.0, 0.0), |(x, z), p| (x + p.x / n, z + p.z / n));
+        Pos::new(x, 0.0, z)
+    }
+
     /// Whether the base was taken from the commander yet.
     pub fn base_known(&self) -> bool {
         self.base.is_some()

@@ -112,6 +112,14 @@ pub(super) fn plan(
             if catalog.role(def) == Role::Commander {
                 spots.retain(|s| s.distance_2d(world.base()) <= COMMANDER_RANGE);
             }
+            // Construction units keep to our side of the map, unless our army holds the spot: in
+            // the enemy's half its army and towers are near, and builders sent there were lost on
+            // the way (in BA against KAIK, 15 of 32 extractor orders ended with the builder dead).
+            let (base, enemy) = (world.base(), world.enemy_base_guess());
+            spots.retain(|s| {
+                s.distance_2d(base) - s.distance_2d(enemy) <= TERRITORY_BAND
+                    || threat.compare(*s) == ThreatLevel::Superior
+            });
             if spots.is_empty() {
                 return Err(format!(
                     "no free, unthreatened metal spot for {}",
@@ -119,8 +127,6 @@ pub(super) fn plan(
                 ));
             }
             // The nearest first, a spot on the enemy's side of the map counting farther.
-            let base = world.base();
-            let enemy = world.enemy_start_guess;
             let key = |s: &Pos| {
                 s.distance_2d(at)
                     + ENEMY_SIDE_PENALTY * (s.distance_2d(base) - s.distance_2d(enemy)).max(0.0)
@@ -204,6 +210,9 @@ pub(super) fn plan(
 /// Metal spots this close to an armed enemy seen in the last [`ENEMY_MEMORY`] frames are avoided.
 pub(super) const ENEMY_CLEARANCE: f32 = 600.0;
 pub(super) const ENEMY_MEMORY: i32 = 30 * 60;
+/// A construction unit's metal spot may be at most this much nearer the enemy's base than ours
+/// (unless our army is superior there).
+pub(super) const TERRITORY_BAND: f32 = 300.0;
 /// How much farther a spot counts per elmo it is nearer the enemy's start than ours.
 pub(super) const ENEMY_SIDE_PENALTY: f32 = 0.5;
 

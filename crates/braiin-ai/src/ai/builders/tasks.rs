@@ -3,11 +3,13 @@
 
 use super::*;
 
-/// What a task builds: a learned action, or a defence tower the rules asked for.
+/// What a task builds: a learned action, or a defence tower or energy converter the rules asked
+/// for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TaskKind {
     Learned(BuildAction),
     Defence,
+    Converter,
 }
 
 impl TaskKind {
@@ -15,6 +17,7 @@ impl TaskKind {
         match self {
             TaskKind::Learned(a) => a.name(),
             TaskKind::Defence => "defence",
+            TaskKind::Converter => "energy converter",
         }
     }
 }

@@ -124,13 +124,15 @@ pub mod ba {
     pub const ADV_KBOT: i32 = 27;
     pub const MOHO: i32 = 28;
     pub const FUSION: i32 = 29;
+    pub const CONVERTER: i32 = 30;
 }
 
 /// A unit set shaped like Balanced Annihilation's (one faction, the figures of its defs
 /// rounded): a shipyard cheaper than the land factories but needing 30 elmos of water, wind
 /// and tidal generators whose output depends on the map, a geothermal plant, a minelayer
 /// cheaper than the construction vehicle, anti-air, a commander with a manual-fire weapon of
-/// 99,999 damage, and a tech-2 lab, constructor, extractor and fusion plant.
+/// 99,999 damage, a tech-2 lab, constructor, extractor and fusion plant, and an energy converter
+/// the game's rules run (70 energy into 1 metal per second).
 pub fn ba_defs() -> Vec<UnitDef> {
     use ba::*;
     let gun = |range: f32, damage: f32, reload_time: f32| WeaponDef {
@@ -177,7 +179,9 @@ pub fn ba_defs() -> Vec<UnitDef> {
             options,
         )
     };
-    let land_eco = [EXTRACTOR, SOLAR, WIND, TIDAL, GEO, TOWER, AA_TOWER];
+    let land_eco = [
+        EXTRACTOR, SOLAR, WIND, TIDAL, GEO, TOWER, AA_TOWER, CONVERTER,
+    ];
     let mut con_kbot_options = vec![KBOT_LAB, VEHICLE_PLANT, ADV_KBOT_LAB];
     con_kbot_options.extend(land_eco);
     vec![
@@ -208,6 +212,7 @@ pub fn ba_defs() -> Vec<UnitDef> {
                     GEO,
                     TOWER,
                     AA_TOWER,
+                    CONVERTER,
                 ],
             )
         },
@@ -356,6 +361,12 @@ pub fn ba_defs() -> Vec<UnitDef> {
             energy_make: 1000.0,
             ..base(FUSION, "fusion", 3500.0, 17000.0, 60000.0)
         },
+        UnitDef {
+            converts_energy: 70.0,
+            conversion_ratio: 1.0 / 70.0,
+            footprint: (3, 3),
+            ..base(CONVERTER, "converter", 1.0, 1150.0, 2600.0)
+        },
     ]
 }
 
@@ -369,6 +380,7 @@ fn ba_like_roles_tech_and_constructors() {
     assert_eq!(role(MINE), Role::Defence);
     assert_eq!(role(MINELAYER), Role::MobileBuilder);
     assert_eq!(role(SHIPYARD), Role::Factory);
+    assert_eq!(role(CONVERTER), Role::Converter);
     // The construction vehicle, not the cheaper minelayer.
     assert_eq!(
         c.best_constructor(UnitDefId(VEHICLE_PLANT)),

@@ -1,0 +1,252 @@
+//! The builders' rule tasks, taken before the learned choice: defence towers and energy
+//! converters. Neither is a learned action: both answer a condition the learner's state does not
+//! see (enemies near the base; energy going to waste while metal is short).
+
+use super::*;
+
+/// Energy converters are built only while the energy store is at least this full...
+const CONVERT_ENERGY_FULL: f64 = 0.9;
+/// ...the metal store at most this full...
+const CONVERT_METAL_SHORT: f64 = 0.2;
+/// ...and the spare energy income would keep this share of one more converter's capacity busy.
+const CONVERT_SPARE_SHARE: f32 = 0.8;
+
+/// Whether the economy has spare energy for one more converter of `capacity` energy per second:
+/// the energy store nearly full, metal short, and the income beyond what is used (less what the
+/// converters under construction will take) covering most of its capacity.
+pub(super) fn spare_energy_for(
+    metal: &ResourceState,
+    energy: &ResourceState,
+    capacity: f32,
+    planned: f32,
+) -> bool {
+    let spare = energy.income - energy.usage - planned;
+    fullness(energy) >= CONVERT_ENERGY_FULL
+        && fullness(metal) <= CONVERT_METAL_SHORT
+        && spare >= capacity * CONVERT_SPARE_SHARE
+}
+
+impl Builders {
+    /// Towers wanted now: none before enemies were seen, then one per three factories and
+    /// extractors.
+    pub(super) fn defences_wanted(&self, world: &World) -> usize {
+        if world.enemies_seen == 0 {
+            return 0;
+        }
+        let base = world.base();
+        let raiders = world
+            .enemies
+            .values()
+            .filter(|e| e.pos.distance_2d(base) < RAID_DEFENCE_RADIUS && world.is_mobile(e))
+            .count();
+        (world.count_finished(Role::Factory) + world.count_finished(Role::MetalExtractor))
+            .div_ceil(3)
+            + (raiders / 3).min(MAX_RAID_DEFENCES)
+    }
+
+    /// Start a defence tower with `builder` if the rules want one; true if an order went out.
+    pub(super) fn defend(
+        &mut self,
+        game: &mut dyn Game,
+        world: &World,
+        builder: UnitId,
+        frame: i32,
+    ) -> bool {
+        let planned = self
+            .agents
+            .values()
+            .filter(|a| a.task.as_ref().is_some_and(|t| t.kind == TaskKind::Defence))
+            .count();
+        let have = world.count_finished(Role::Defence) + planned;
+        if have >= self.defences_wanted(world) {
+            return false;
+        }
+        let Some(def) = world.own.get(&builder).map(|u| u.def) else {
+            return false;
+        };
+        // Once enemy aircraft were seen, every third tower shoots at them.
+        let anti_air_towers = world
+            .own
+            .values()
+            .filter(|u| {
+                world.catalog.role(u.def) == Role::Defence
+                    && world.catalog.def(u.def).is_some_and(|d| d.is_anti_air())
+            })
+            .count();
+        let anti_air = world.enemy_aircraft_seen > 0 && anti_air_towers * 3 < have + 1;
+        let (metal, _) = economy(game);
+        let tower = [anti_air, false]
+            .into_iter()
+            .flat_map(|aa| world.catalog.defence_candidates(def, aa))
+            .find(|&t| build_choice::affordable(world, t, &metal));
+        let Some(tower) = tower else {
+            return false;
+        };
+        let Some(me) = game.unit(builder) else {
+            return false;
+        };
+        // The factory or extractor with the fewest towers by it, the nearest to this builder first.
+        let towers: Vec<Pos> = world
+            .own_positions(game, Role::Defence)
+            .into_iter()
+            .chain(
+                self.agents
+                    .values()
+                    .filter_map(|a| a.task.as_ref())
+                    .filter(|t| t.kind == TaskKind::Defence)
+                    .map(|t| t.site),
+            )
+            .collect();
+        let cover = |p: &Pos| {
+            towers
+                .iter()
+                .filter(|t| t.distance_2d(*p) <= DEFENDED_RADIUS)
+                .count()
+        };
+        let mut anchors: Vec<(usize, Pos)> = world
+            .own_positions(game, Role::Factory)
+            .into_iter()
+            .chain(world.own_positions(game, Role::MetalExtractor))
+            .filter(|p| {
+                world.catalog.role(def) != Role::Commander
+                    || p.distance_2d(world.base()) <= COMMANDER_RANGE
+            })
+            .map(|p| (cover(&p), p))
+            .collect();
+        anchors.sort_by(|a, b| {
+            a.0.cmp(&b.0)
+                .then(a.1.distance_2d(me.pos).total_cmp(&b.1.distance_2d(me.pos)))
+        });
+        let anchors = anchors.into_iter().map(|(_, p)| p);
+        // In front of the anchor, towards where the enemy comes from.
+        let site = anchors.into_iter().take(3).find_map(|anchor| {
+            let near = step_towards(anchor, world.enemy_start_guess, 120.0);
+            find_clear_site(game, world, tower, near, 200.0).filter(|p| !self.recently_failed(*p))
+        });
+        let Some(site) = site else {
+            return false;
+        };
+        if !self.start_rule_task(game, world, builder, TaskKind::Defence, tower, site, frame) {
+            return false;
+        }
+        self.defences_started += 1;
+        true
+    }
+
+    /// Start an energy converter with `builder` when energy goes to waste while metal is short;
+    /// true if an order went out.
+    pub(super) fn convert(
+        &mut self,
+        game: &mut dyn Game,
+        world: &World,
+        builder: UnitId,
+        frame: i32,
+    ) -> bool {
+        let Some(def) = world.own.get(&builder).map(|u| u.def) else {
+            return false;
+        };
+        let depth = if world.terrain.known {
+            world.terrain.deepest_near_base
+        } else {
+            f32::INFINITY
+        };
+        let Some(converter) = world
+            .catalog
+            .converter_candidates(def, depth)
+            .into_iter()
+            .next()
+        else {
+            return false;
+        };
+        let capacity = world
+            .catalog
+            .def(converter)
+            .map_or(0.0, |d| d.converts_energy);
+        let planned: f32 = self
+            .agents
+            .values()
+            .filter_map(|a| a.task.as_ref())
+            .filter(|t| t.kind == TaskKind::Converter)
+            .filter_map(|t| world.catalog.def(t.def))
+            .map(|d| d.converts_energy)
+            .sum();
+        let (metal, energy) = economy(game);
+        if !spare_energy_for(&metal, &energy, capacity, planned) {
+            return false;
+        }
+        let Some(me) = game.unit(builder) else {
+            return false;
+        };
+        // Converters are fragile and explode: at the base, away from the factories' lanes.
+        let near = towards(world.base(), me.pos, 0.3);
+        let Some(site) = find_clear_site(game, world, converter, near, 600.0)
+            .filter(|p| !self.recently_failed(*p))
+        else {
+            return false;
+        };
+        if !self.start_rule_task(
+            game,
+            world,
+            builder,
+            TaskKind::Converter,
+            converter,
+            site,
+            frame,
+        ) {
+            return false;
+        }
+        self.converters_started += 1;
+        true
+    }
+
+    /// Order `builder` to build `target` at `site` as a rule's task; false if the order was
+    /// refused.
+    #[allow(clippy::too_many_arguments)]
+    fn start_rule_task(
+        &mut self,
+        game: &mut dyn Game,
+        world: &World,
+        builder: UnitId,
+        kind: TaskKind,
+        target: UnitDefId,
+        site: Pos,
+        frame: i32,
+    ) -> bool {
+        let (Some(def), Some(me)) = (world.own.get(&builder).map(|u| u.def), game.unit(builder))
+        else {
+            return false;
+        };
+        let facing = facing_towards(site, world.map.width, world.map.height);
+        if let Err(e) = game.order(
+            builder,
+            Order::Build {
+                def: target,
+                pos: site,
+                facing,
+            },
+        ) {
+            log::warn!("builder {builder}: {} order refused: {e}", kind.name());
+            return false;
+        }
+        let deadline =
+            frame + deadline_frames(&world.catalog, def, target, me.pos.distance_2d(site));
+        let a = self.agents.get_mut(&builder).expect("agent");
+        // A rule's task is no learning step; rewards meanwhile wait for the next one.
+        a.agent.abandon_if_pending();
+        a.task = Some(Task {
+            kind,
+            def: target,
+            site,
+            sent_frame: frame,
+            building: None,
+            deadline,
+        });
+        log::debug!(
+            "builder {builder}: {} at ({:.0}, {:.0})",
+            kind.name(),
+            site.x,
+            site.z
+        );
+        true
+    }
+}
