@@ -275,6 +275,8 @@ fn refused_orders_are_errors_and_change_nothing() {
     // Buildings do not walk, enemies out of sight cannot be attacked.
     assert!(refused(game.order(extractor, Order::Move(start))));
     assert!(refused(game.order(ours, Order::Attack(theirs))));
+    // The test game's units have no manual-fire weapon.
+    assert!(refused(game.order(ours, Order::ManualFire(theirs))));
     assert!(game.order(ours, Order::Move(goal)).is_ok());
     world.step();
     assert_eq!(world.unit_orders(ours), vec![Order::Move(goal)]);

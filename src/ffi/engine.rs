@@ -565,6 +565,13 @@ impl EngineGame {
                 });
                 self.send(unit, COMMAND_UNIT_ATTACK, "attack", &mut c)
             }
+            Order::ManualFire(target) => {
+                let mut c = unit_order!(SDGunUnitCommand {
+                    unit: unit,
+                    toAttackUnitId: target
+                });
+                self.send(unit, COMMAND_UNIT_D_GUN, "manual fire", &mut c)
+            }
             Order::Guard(target) => {
                 let mut c = unit_order!(SGuardUnitCommand {
                     unit: unit,

@@ -257,6 +257,8 @@ pub enum Order {
     },
     Move(Pos),
     Attack(UnitId),
+    /// Fire the unit's manual-fire weapon (a TA-like commander's disintegrator gun) at a unit.
+    ManualFire(UnitId),
     /// Move, attacking what is met on the way.
     Fight(Pos),
     Patrol(Pos),

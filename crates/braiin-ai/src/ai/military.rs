@@ -28,6 +28,12 @@ struct Group {
     last_order: i32,
 }
 
+/// The commander's manual-fire weapon is considered this often (it reloads in about a second).
+const MANUAL_FIRE: Every = every(15, 5);
+/// It is fired only while the energy store holds at least this much (a shot costs energy: 500 in
+/// Balanced Annihilation), so the economy is not stalled for it.
+const MANUAL_FIRE_ENERGY: f32 = 800.0;
+
 /// Frames between two military rounds.
 /// The military decides once a round, on frame 10 of it.
 const ROUND: Every = every(60, 10);
@@ -46,6 +52,8 @@ pub struct Military {
     pub attack_size: usize,
     /// The commander is held back (retreating or defending) until this frame.
     commander_held_until: i32,
+    /// The commander is retreating until this frame (no shot may stop it).
+    commander_retreating_until: i32,
     pub attacks_started: u32,
     pub retreats: u32,
     /// Times the attack groups were called home to save the commander, and the last frame.
@@ -64,6 +72,7 @@ impl Military {
             groups: Vec::new(),
             attack_size: 6,
             commander_held_until: 0,
+            commander_retreating_until: 0,
             attacks_started: 0,
             retreats: 0,
             recalls: 0,
@@ -250,6 +259,7 @@ impl Military {
             let to = refuge(game, world, threat).unwrap_or_else(|| flee_point(world, me.pos));
             let _ = game.order(cmd, Order::Move(to));
             self.commander_held_until = frame + 600;
+            self.commander_retreating_until = frame + 600;
             if level == ThreatLevel::Inferior && frame >= self.recalled_at + RECALL_INTERVAL {
                 // Losing the commander loses the game: the attack groups come home.
                 self.recalled_at = frame;
@@ -318,6 +328,59 @@ fn flee_point(world: &World, from: Pos) -> Pos {
     let x = (base.x + dx / len * reach).clamp(64.0, (world.map.width - 64.0).max(64.0));
     let z = (base.z + dz / len * reach).clamp(64.0, (world.map.height - 64.0).max(64.0));
     Pos::new(x, base.y, z)
+}
+
+/// The commander fires its manual-fire weapon (if it has one) at the most valuable enemy ground
+/// unit within its reach: one shot kills what a raid sends, and the commander is what a raid is
+/// after. True if a shot was ordered.
+fn manual_fire(game: &mut dyn Game, world: &World) -> bool {
+    let Some(cmd) = world.commander else {
+        return false;
+    };
+    let Some(me) = game.unit(cmd) else {
+        return false;
+    };
+    let Some(reach) = me.def.and_then(|d| world.catalog.def(d)).and_then(|d| {
+        d.weapons
+            .iter()
+            .filter(|w| w.manual_fire)
+            .map(|w| w.range)
+            .reduce(f32::max)
+    }) else {
+        return false;
+    };
+    if game
+        .economy(crate::game::Resource::Energy)
+        .map_or(true, |e| e.current < MANUAL_FIRE_ENERGY)
+    {
+        return false;
+    }
+    // Only where it surely reaches: the shot flies straight and the target moves.
+    let reach = reach * 0.9;
+    let target = world
+        .enemies
+        .iter()
+        .filter(|(_, e)| e.visible && e.pos.distance_2d(me.pos) < reach + 300.0)
+        .filter_map(|(&id, _)| game.unit(id))
+        .filter(|u| u.pos.distance_2d(me.pos) <= reach)
+        .filter_map(|u| {
+            let def = world.catalog.def(u.def?)?;
+            (def.can_move && !def.can_fly).then_some((u.id, super::catalog::cost(def)))
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)));
+    let Some((target, _)) = target else {
+        return false;
+    };
+    match game.order(cmd, Order::ManualFire(target)) {
+        Ok(()) => {
+            log::debug!("commander {cmd}: manual fire at {target}");
+            true
+        }
+        Err(e) => {
+            log::debug!("commander {cmd}: manual fire refused: {e}");
+            false
+        }
+    }
 }
 
 /// The mean position of the units the host still shows.
@@ -390,5 +453,45 @@ impl Manager for Military {
         if ROUND.due(frame) {
             self.round(ctx.game, ctx.world, ctx.threat, frame);
         }
+        if MANUAL_FIRE.due(frame) && frame >= self.commander_retreating_until {
+            manual_fire(ctx.game, ctx.world);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::ai::catalog::tests::{ba, ba_defs};
+    use crate::ai::fake::FakeGame;
+    use crate::ai::Ai;
+    use crate::game::{Event, Order, Pos, UnitId};
+
+    /// A BA-like game: our commander at (500, 500), an enemy raider `raider_at` elmos from it,
+    /// our energy store holding `energy`; the orders given to the commander in the first second.
+    fn commander_orders(raider_at: f32, energy: f32) -> Vec<Order> {
+        let mut game = FakeGame::new(ba_defs());
+        game.options.insert("epsilon".into(), "0".into());
+        game.map.metal_spots.clear();
+        let cmd = game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
+        game.energy.current = energy;
+        let mut ai = Ai::new();
+        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        let raider: UnitId = game.spawn(ba::RAIDER, Pos::new(500.0 + raider_at, 0.0, 500.0), 1);
+        ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy: raider });
+        game.run_to(&mut ai, 30);
+        game.orders
+            .iter()
+            .filter(|(u, _)| *u == cmd)
+            .map(|(_, o)| o.clone())
+            .collect()
+    }
+
+    #[test]
+    fn the_commander_fires_its_manual_weapon_at_a_raider_in_reach() {
+        let fired = |orders: &[Order]| orders.iter().any(|o| matches!(o, Order::ManualFire(_)));
+        // The weapon reaches 250 elmos; it is fired within 90% of that, with energy for a shot.
+        assert!(fired(&commander_orders(200.0, 1000.0)));
+        assert!(!fired(&commander_orders(400.0, 1000.0)), "out of reach");
+        assert!(!fired(&commander_orders(200.0, 300.0)), "too little energy");
     }
 }

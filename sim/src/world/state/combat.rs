@@ -16,7 +16,8 @@ impl State {
             let ty = self.unit_type(u.def);
             let team = u.team;
             let explicit = match u.queue.front() {
-                Some(Order::Attack(t)) => Some(*t),
+                // The world fires a manual-fire weapon as it fires the others.
+                Some(Order::Attack(t) | Order::ManualFire(t)) => Some(*t),
                 _ => None,
             };
             let weapons: Vec<(f32, f32, f32)> = ty

@@ -178,7 +178,7 @@ impl State {
                     }
                 }
             }
-            Some(Order::Attack(target)) => match self.unit(target) {
+            Some(Order::Attack(target) | Order::ManualFire(target)) => match self.unit(target) {
                 Some(t) if t.health > 0.0 => {
                     let goal = t.pos;
                     if mobile {

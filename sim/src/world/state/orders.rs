@@ -49,9 +49,14 @@ impl State {
                 }
                 Ok(())
             }
-            Order::Attack(target) => {
+            Order::Attack(target) | Order::ManualFire(target) => {
                 if !ty.is_armed() {
                     return refuse(format!("{} has no weapon", ty.def.name));
+                }
+                if matches!(order, Order::ManualFire(_))
+                    && !ty.def.weapons.iter().any(|w| w.manual_fire)
+                {
+                    return refuse(format!("{} has no manual-fire weapon", ty.def.name));
                 }
                 match self.unit(*target) {
                     Some(t) if t.team != team && t.seen_by & bit(team) != 0 => Ok(()),
