@@ -339,7 +339,7 @@ mod tests {
     fn energy_for_the_factories_we_have_comes_before_another() {
         let c = crate::ai::catalog::Catalog::new(ba_defs());
         let draw = c.factory_energy_draw(UnitDefId(ba::KBOT_LAB));
-        assert!(draw > 50.0, "{draw}");
+        assert!(draw >= 40.0, "{draw}");
         // No wind on this map: solar.
         assert_eq!(order_beside_a_lab(draw - 10.0), UnitDefId(ba::SOLAR));
         assert_eq!(

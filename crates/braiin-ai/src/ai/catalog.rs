@@ -402,8 +402,13 @@ const MIN_TOWER_RANGE: f32 = 150.0;
 
 /// A combat unit's worth against ground targets: the geometric mean of its ground fire and health
 /// per cost.
+/// How much fight a combat unit brings per cost: the square root of damage per second times
+/// health (Lanchester's square law: an army's strength grows with its numbers squared, so per
+/// cost it is this over the cost), times the square root of its range, since a unit that outranges
+/// its enemy fires before it is hit. Without the range, the tiniest scouts scored best in BA.
 fn combat_score(d: &UnitDef) -> f32 {
-    (d.ground_dps() * d.max_health.max(1.0)).sqrt() / cost(d).max(1.0)
+    (d.ground_dps() * d.max_health.max(1.0)).sqrt() * d.max_range().max(1.0).sqrt()
+        / cost(d).max(1.0)
 }
 
 /// Damage per second of the weapons that shoot at aircraft only.

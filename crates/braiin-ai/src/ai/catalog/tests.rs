@@ -484,8 +484,8 @@ fn a_factory_makes_a_mix_and_anti_air_once_aircraft_are_seen() {
     let units: Vec<UnitDefId> = mix.iter().map(|m| m.0).collect();
     assert_eq!(
         units,
-        vec![UnitDefId(RAIDER), UnitDefId(ASSAULT)],
-        "{mix:?}"
+        vec![UnitDefId(ASSAULT), UnitDefId(RAIDER)],
+        "the assault kbot's range puts it first: {mix:?}"
     );
     let total: f32 = mix.iter().map(|m| m.1).sum();
     assert!((total - 1.0).abs() < 1e-4, "{mix:?}");
