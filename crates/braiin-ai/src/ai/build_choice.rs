@@ -607,4 +607,32 @@ mod tests {
         assert_eq!(mine.len(), 1, "{:?}", game.build_orders());
         assert_eq!(mine[0].2, Pos::new(1500.0, 0.0, 1500.0));
     }
+
+    /// Land within 1300 elmos of the commander at (500, 500), water 40 deep beyond.
+    fn lake_far(p: Pos) -> f32 {
+        if p.distance_2d(Pos::new(500.0, 0.0, 500.0)) > 1300.0 {
+            -40.0
+        } else {
+            20.0
+        }
+    }
+
+    #[test]
+    fn the_commander_builds_no_energy_out_of_its_reach() {
+        let (mut game, _) = ba_game(lake_far);
+        // A strong tide and no wind: tidal generators are the best energy, but the water is far
+        // (without the reach rule the first order was a tidal generator at 1336 elmos).
+        game.map.tidal_strength = 40.0;
+        game.map.min_wind = 0.0;
+        game.map.max_wind = 0.0;
+        game.energy.current = 10.0;
+        let mut ai = start(&mut game);
+        game.run_to(&mut ai, 20);
+        let (def, pos) = first_build(&game);
+        assert_ne!(def, UnitDefId(ba::TIDAL), "built at {pos:?}");
+        assert!(
+            pos.distance_2d(Pos::new(500.0, 0.0, 500.0)) <= 1000.0,
+            "{pos:?}"
+        );
+    }
 }

@@ -170,6 +170,12 @@ pub(super) fn plan(
                 };
                 let radius = if needs_geo { 300.0 } else { 800.0 };
                 match find_clear_site(game, world, target, centre, radius) {
+                    Some(p) if !commander_reaches(world, def, p) => {
+                        why.push(format!(
+                            "{} only placeable out of the commander's reach",
+                            name(target)
+                        ));
+                    }
                     Some(p) => return Ok((target, p)),
                     None => {
                         cx.masks.mask(target, cx.frame);
@@ -195,6 +201,12 @@ pub(super) fn plan(
                 }
                 let at = build_choice::search_centre(world, target, near);
                 match find_clear_site(game, world, target, at, 1200.0) {
+                    Some(p) if !commander_reaches(world, def, p) => {
+                        why.push(format!(
+                            "{} only placeable out of the commander's reach",
+                            name(target)
+                        ));
+                    }
                     Some(p) => return Ok((target, p)),
                     None => {
                         cx.masks.mask(target, cx.frame);
@@ -205,6 +217,17 @@ pub(super) fn plan(
             Err(why.join(", "))
         }
     }
+}
+
+/// The commander builds energy and factories at most this far from the base: a tidal site in a
+/// far lake had it walking 1200 elmos away and back (BA, lakes map) while its base stood still.
+pub(super) const COMMANDER_BUILD_RANGE: f32 = 1000.0;
+
+/// Whether `builder` may build at `site`: anyone but the commander anywhere, the commander only
+/// within [`COMMANDER_BUILD_RANGE`] of the base.
+fn commander_reaches(world: &World, builder: UnitDefId, site: Pos) -> bool {
+    world.catalog.role(builder) != Role::Commander
+        || site.distance_2d(world.base()) <= COMMANDER_BUILD_RANGE
 }
 
 /// Metal spots this close to an armed enemy seen in the last [`ENEMY_MEMORY`] frames are avoided.
