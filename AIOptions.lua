@@ -44,6 +44,13 @@ local options = {
 		def  = '',
 	},
 	{
+		key  = 'dump_game',
+		name = 'Write Game File',
+		desc = 'A path where the AI writes, at the first game frame, the game as it reads it (unit types, map, start resources) as a JSON game file (braiin dump-game sets it), or empty for none.\nkey: dump_game',
+		type = 'string',
+		def  = '',
+	},
+	{
 		key  = 'log_level',
 		name = 'Log Level',
 		desc = 'How much the AI writes into the engine log (infolog.txt).\nkey: log_level',

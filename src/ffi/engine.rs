@@ -611,6 +611,22 @@ impl Game for EngineGame {
         }
     }
 
+    fn game_version(&self) -> String {
+        match call!(self.cb, Mod_getVersion()) {
+            // SAFETY: the engine returns null or a string it keeps alive.
+            Ok(p) => unsafe { rust_string(p) },
+            Err(_) => String::new(),
+        }
+    }
+
+    fn map_name(&self) -> String {
+        match call!(self.cb, Map_getName()) {
+            // SAFETY: the engine returns null or a string it keeps alive.
+            Ok(p) => unsafe { rust_string(p) },
+            Err(_) => String::new(),
+        }
+    }
+
     fn economy(&self, resource: Resource) -> Result<ResourceState, GameError> {
         let res = self.resource(resource).ok_or_else(|| {
             GameError::CallFailed(format!("the game has no resource {resource:?}"))

@@ -370,6 +370,14 @@ pub trait Game {
     fn team(&self) -> i32;
     /// The game's name (e.g. "brAIIn Test Game").
     fn game_name(&self) -> String;
+    /// The game's version (e.g. "V15.8.2"); empty when the host does not tell.
+    fn game_version(&self) -> String {
+        String::new()
+    }
+    /// The map's name; empty when the host does not tell.
+    fn map_name(&self) -> String {
+        String::new()
+    }
     /// One resource of our team's economy.
     fn economy(&self, resource: Resource) -> Result<ResourceState, GameError>;
     /// Every unit type of the game, read once at start.

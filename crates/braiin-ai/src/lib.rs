@@ -9,6 +9,7 @@
 
 pub mod ai;
 pub mod game;
+pub mod game_file;
 pub mod log_lines;
 mod player;
 

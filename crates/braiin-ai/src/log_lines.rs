@@ -14,3 +14,6 @@ pub const SUMMARY_TAG: &str = "BrAIIn summary: ";
 pub const FRAME_COST_TAG: &str = "handle_event time per frame: ";
 /// `BrAIIn release: reason R`
 pub const RELEASE_TAG: &str = "BrAIIn release: ";
+/// `BrAIIn game file: PATH (N unit defs, B bytes, frame F)` once the `dump_game` option's file is
+/// written.
+pub const GAME_FILE_TAG: &str = "BrAIIn game file: ";

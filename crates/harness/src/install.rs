@@ -164,6 +164,7 @@ mod tests {
             "builder_policy",
             "pretrained",
             "pretrained_attack",
+            "dump_game",
             "log_level",
         ] {
             assert!(

@@ -22,7 +22,7 @@ pub mod builders;
 pub mod catalog;
 pub mod factories;
 #[cfg(test)]
-mod fake;
+pub(crate) mod fake;
 pub mod learning;
 pub mod manager;
 pub mod military;
@@ -67,6 +67,8 @@ mod schedule {
 pub struct Ai {
     brain: Option<Brain>,
     cost: FrameCost,
+    /// The game file the `dump_game` option asks for, until it is written.
+    dump: crate::game_file::PendingDump,
 }
 
 /// Everything the AI knows and does once the game started.
@@ -100,6 +102,7 @@ impl Ai {
                     old.release(game);
                 }
                 let brain = Brain::new(game);
+                self.dump = crate::game_file::PendingDump::from_options(game);
                 log::info!(
                     "{}team {}, game '{}', {} unit defs",
                     log_lines::INIT_TAG,
@@ -117,6 +120,7 @@ impl Ai {
                 log::info!("{}reason {reason}", log_lines::RELEASE_TAG);
             }
             _ => {
+                self.dump.on_event(game, event);
                 if let Some(brain) = self.brain.as_mut() {
                     brain.handle(game, event);
                 }
