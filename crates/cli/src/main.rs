@@ -3,6 +3,7 @@
 #![forbid(unsafe_code)]
 
 use clap::{Parser, Subcommand};
+use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -19,6 +20,9 @@ struct Cli {
 enum Command {
     /// Play a headless match in the real Spring engine and summarise it.
     Match(braiin_harness::MatchArgs),
+    /// Write a game file: run the engine for a few frames and let BrAIIn write the unit defs, the
+    /// map and the start resources it reads into a versioned JSON file.
+    DumpGame(DumpGameArgs),
     /// Install the built AI library into a Spring data dir as the Skirmish AI BrAIIn.
     Install(braiin_harness::install::InstallArgs),
     /// Install Skirmish AIs behind the timing wrapper, as <ShortName>:<version>-timed.
@@ -47,6 +51,7 @@ fn main() -> anyhow::Result<()> {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info")).init();
     match Cli::parse().command {
         Command::Match(args) => braiin_harness::run_match(&args),
+        Command::DumpGame(args) => dump_game(&args),
         Command::Install(args) => braiin_harness::install::run(&args),
         Command::InstallTimed(args) => braiin_harness::timed::run_install(&args),
         Command::Cost(args) => braiin_harness::timed::run_cost(&args),
@@ -58,4 +63,65 @@ fn main() -> anyhow::Result<()> {
         Command::Bench(args) => braiin_experiments::bench::run(&args),
         Command::Simulate(args) => braiin_sim::world::run_simulate(&args),
     }
+}
+
+/// Arguments of `braiin dump-game`.
+#[derive(clap::Args, Debug)]
+struct DumpGameArgs {
+    /// The game: `test` (our generated test game, the default), `ba` (Balanced Annihilation from
+    /// $BRAIIN_GAMES_DIR or a `shared/games` dir beside the repository), a game's name, or the path
+    /// of an .sdz archive.
+    #[arg(long)]
+    game: Option<String>,
+    /// Read this installed map instead of a generated one.
+    #[arg(long)]
+    map: Option<String>,
+    /// The kind of generated map (plain, land, lakes, island; default: the game's).
+    #[arg(long)]
+    map_kind: Option<braiin_sim::testgame::MapKind>,
+    /// Side length of the generated map in squares of 8 elmos (a multiple of 128).
+    #[arg(long)]
+    map_size: Option<u32>,
+    /// Seed of the generated map's relief.
+    #[arg(long, default_value_t = 0)]
+    map_seed: u64,
+    /// Where the game file goes.
+    #[arg(long)]
+    out: PathBuf,
+    /// Another data dir to read, e.g. one holding BrAIIn under AI/Skirmish/ (repeatable).
+    #[arg(long = "data-dir")]
+    data_dirs: Vec<PathBuf>,
+    /// The spring-headless binary.
+    #[arg(long)]
+    engine: Option<PathBuf>,
+    /// Wall-clock limit in seconds (default: the match runner's).
+    #[arg(long)]
+    timeout: Option<f64>,
+    /// Write dir for the engine (kept afterwards); default: a temporary one.
+    #[arg(long)]
+    write_dir: Option<PathBuf>,
+}
+
+fn dump_game(args: &DumpGameArgs) -> anyhow::Result<()> {
+    use braiin_harness::{game, DumpOptions, MapChoice};
+    let choice = match &args.game {
+        Some(name) => game::resolve_game(name).map_err(anyhow::Error::msg)?,
+        None => game::GameChoice::Test,
+    };
+    let map = match &args.map {
+        Some(name) => MapChoice::Installed(name.clone()),
+        None => braiin_harness::generated_map(&choice, args.map_kind, args.map_size, args.map_seed),
+    };
+    let mut options = DumpOptions::new(choice, map, &args.out);
+    options.data_dirs = args.data_dirs.clone();
+    options.engine = args.engine.clone();
+    options.timeout = args
+        .timeout
+        .map(std::time::Duration::try_from_secs_f64)
+        .transpose()
+        .map_err(|e| anyhow::anyhow!("--timeout: {e}"))?;
+    options.write_dir = args.write_dir.clone();
+    let dumped = braiin_harness::dump_game(&options)?;
+    println!("{}", braiin_harness::dump::describe(&dumped));
+    Ok(())
 }
