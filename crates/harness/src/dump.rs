@@ -10,6 +10,7 @@ use braiin_ai::log_lines::GAME_FILE_TAG;
 
 use crate::game::{GameChoice, MapChoice};
 use crate::runner::{play, relevant_lines, AiSpec, MatchConfig};
+use crate::summary::MapFacts;
 
 /// Game seconds the dump's match lasts: the file is written at the first frame; the time limit
 /// ends the game soon after.
@@ -56,6 +57,8 @@ pub struct Dumped {
     pub bytes: u64,
     /// Wall seconds of the engine's run.
     pub wall_seconds: f64,
+    /// The map as the game's rules (Lua) saw it, when they report it: a check on the file's map.
+    pub map_facts: Option<MapFacts>,
 }
 
 /// Runs the engine with BrAIIn asked to write the game file, then reads the file back. The match
@@ -108,6 +111,7 @@ pub fn dump_game(options: &DumpOptions) -> anyhow::Result<Dumped> {
         path: out,
         bytes,
         wall_seconds: summary.wall_seconds,
+        map_facts: summary.map_facts,
     })
 }
 
