@@ -320,6 +320,10 @@ impl EngineGame {
             needs_geo: self.by_id(t.UnitDef_isNeedGeo, def),
             converts_energy: conversion.0,
             conversion_ratio: conversion.1,
+            floats: self.by_id(t.UnitDef_isFloater, def),
+            can_hover: self.by_id(t.UnitDef_isAbleToHover, def),
+            build_distance: num(self.by_id(t.UnitDef_getBuildDistance, def), false),
+            los_radius: num(self.by_id(t.UnitDef_getLosRadius, def), false),
         }
     }
 

@@ -163,6 +163,18 @@ pub struct UnitDef {
     pub converts_energy: f32,
     #[serde(default)]
     pub conversion_ratio: f32,
+    /// Floats on water (ships, floating buildings) rather than standing on the sea floor.
+    #[serde(default)]
+    pub floats: bool,
+    /// A hovercraft: moves over land and water alike.
+    #[serde(default)]
+    pub can_hover: bool,
+    /// How far from a site a builder can build, in elmos.
+    #[serde(default)]
+    pub build_distance: f32,
+    /// Sight radius in elmos.
+    #[serde(default)]
+    pub los_radius: f32,
 }
 
 impl UnitDef {

@@ -109,6 +109,10 @@ fn the_test_game_dumps_its_seven_defs_and_its_map() {
         "{commander:?}"
     );
     assert!(!commander.build_options.is_empty(), "{commander:?}");
+    assert!(
+        commander.build_distance > 0.0 && commander.los_radius > 0.0,
+        "{commander:?}"
+    );
     assert_eq!(catalog.role(commander.id), Role::Commander);
     let built: Vec<Role> = commander
         .build_options
@@ -174,6 +178,7 @@ fn balanced_annihilation_dumps_both_factions_ships_and_wind() {
     for name in ["armcom", "corcom"] {
         let com = f.def_named(name).unwrap_or_else(|| panic!("no {name}"));
         assert!(com.is_builder && com.is_commander, "{com:?}");
+        assert!(com.build_distance > 0.0 && com.los_radius > 0.0, "{com:?}");
         assert_eq!(catalog.role(com.id), Role::Commander);
         let roles: Vec<Role> = com.build_options.iter().map(|&o| catalog.role(o)).collect();
         for role in [Role::MetalExtractor, Role::EnergyProducer, Role::Factory] {
@@ -200,6 +205,14 @@ fn balanced_annihilation_dumps_both_factions_ships_and_wind() {
     assert!(wind.len() >= 2, "wind generators {wind:?}");
     assert!(f.unit_defs.iter().any(|u| u.tidal_generator > 0.0));
     assert!(f.unit_defs.iter().any(|u| u.can_fly && u.speed > 0.0));
+    assert!(f.unit_defs.iter().any(|u| u.can_hover && u.speed > 0.0));
+    let ships: Vec<_> = f
+        .unit_defs
+        .iter()
+        .filter(|u| u.speed > 0.0 && u.min_water_depth > 0.0)
+        .collect();
+    assert!(ships.len() >= 10, "{} ships", ships.len());
+    assert!(ships.iter().any(|u| u.floats));
     let info = &f.map.info;
     assert_eq!((info.min_wind, info.max_wind), layout.wind);
     assert!(info.max_wind > 0.0);
