@@ -306,7 +306,7 @@ impl GameFile {
                 h.rows
             ));
         }
-        if !h.heights.is_empty() && !(h.step > 0.0) {
+        if !h.heights.is_empty() && (h.step.is_nan() || h.step <= 0.0) {
             return bad(format!("the height field's step is {}", h.step));
         }
         let (w, d) = (self.map.info.width, self.map.info.height);

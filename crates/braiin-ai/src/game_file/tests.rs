@@ -132,7 +132,11 @@ fn inconsistent_files_are_refused() {
         .push(UnitDefId(999));
     let mut short_heights = file.clone();
     short_heights.map.heights.heights.pop();
-    for bad in [twice, unknown_option, short_heights] {
+    let mut no_step = file.clone();
+    no_step.map.heights.step = 0.0;
+    let mut bad_id = file.clone();
+    bad_id.unit_defs[0].id = UnitDefId(0);
+    for bad in [twice, unknown_option, short_heights, no_step, bad_id] {
         let e = GameFile::from_json(&bad.to_json().unwrap()).unwrap_err();
         assert!(matches!(e, GameFileError::Invalid(_)), "{e}");
     }
