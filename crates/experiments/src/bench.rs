@@ -13,19 +13,15 @@ use braiin_sim::scenario::Scenario;
 use serde::Serialize;
 use std::time::Instant;
 
-#[derive(clap::Args, Debug, Clone)]
-pub struct BenchArgs {
+#[derive(Debug, Clone)]
+pub struct BenchOptions {
     /// Seconds to spend on each decision-rate measurement (at least).
-    #[arg(long, default_value_t = 3.0)]
     pub seconds: f64,
     /// Episodes of the 10-builder run the 5M-episode time is estimated from.
-    #[arg(long, default_value_t = 20_000)]
     pub sample_episodes: usize,
     /// Run the full 10-builder 5,000,000-episode ch. 4 run and time it (long).
-    #[arg(long)]
     pub full_run: bool,
     /// Print JSON.
-    #[arg(long)]
     pub json: bool,
 }
 
@@ -99,7 +95,7 @@ fn ch4_rate(builders: usize, termination: Termination, seconds: f64) -> Result<R
     })
 }
 
-pub fn run(args: &BenchArgs) -> Result<()> {
+pub fn run(args: &BenchOptions) -> Result<()> {
     let mut rates = vec![ch3_rate(args.seconds)?];
     for b in [5, 10] {
         for t in [Termination::All, Termination::Cont] {

@@ -25,7 +25,7 @@ use std::path::PathBuf;
 pub const RESOURCE_LEVELS: usize = 20;
 
 /// The four settings of Fig. 3.3.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
 pub enum Algorithm {
     /// One-step Q-learning with time-based reward shaping.
     QTrs,
@@ -64,40 +64,29 @@ impl Algorithm {
     }
 }
 
-#[derive(clap::Args, Debug, Clone)]
-pub struct Ch3Args {
+#[derive(Debug, Clone)]
+pub struct Ch3Options {
     /// Independent runs per algorithm.
-    #[arg(long, default_value_t = 10)]
     pub seeds: u64,
     /// The first seed (runs use seed, seed+1, ...).
-    #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Learning episodes per run.
-    #[arg(long, default_value_t = 100_000)]
     pub episodes: usize,
     /// Algorithms to run (comma-separated).
-    #[arg(long, value_delimiter = ',', default_values_t = Algorithm::ALL.to_vec())]
     pub algorithms: Vec<Algorithm>,
-    #[command(flatten)]
     pub params: Ch3Params,
     /// Scenario file (TOML or JSON) overriding the built-in ch. 3 scenario.
-    #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Output directory for CSV, JSON and plots.
-    #[arg(long, default_value = "out/ch3")]
     pub out: PathBuf,
     /// Print the summary as JSON on stdout.
-    #[arg(long)]
     pub json: bool,
     /// Worker threads (0: all cores). Results do not depend on it.
-    #[arg(long, default_value_t = 0)]
     pub threads: usize,
     /// Exponential smoothing factor of the plotted curves.
-    #[arg(long, default_value_t = 0.02)]
     pub smoothing: f64,
     /// Game seconds per time step of the time penalty and of SMDP discounting (default: the
     /// scenario's `reward.time_step`).
-    #[arg(long)]
     pub time_step: Option<f64>,
 }
 
@@ -108,23 +97,17 @@ impl std::fmt::Display for Algorithm {
 }
 
 /// The learning constants (thesis: alpha 0.1, epsilon 0.1, gamma 0.9).
-#[derive(clap::Args, Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Copy, Serialize)]
 pub struct Ch3Params {
-    #[arg(long, default_value_t = 0.1)]
     pub alpha: f64,
-    #[arg(long, default_value_t = 0.1)]
     pub epsilon: f64,
     /// Discount per time step of the SMDPQ variants.
-    #[arg(long, default_value_t = 0.9)]
     pub gamma: f64,
     /// Discount per decision of one-step Q-learning and Q(lambda) with TRS.
-    #[arg(long, default_value_t = 1.0)]
     pub trs_gamma: f64,
     /// Trace decay of Q(lambda).
-    #[arg(long, default_value_t = 0.9)]
     pub lambda: f64,
     /// Reward when the goal is reached (the same for every terminal state).
-    #[arg(long, default_value_t = 100.0)]
     pub terminal_reward: f64,
 }
 
@@ -419,7 +402,7 @@ pub fn run_all(
     })?
 }
 
-pub fn run(args: &Ch3Args) -> Result<()> {
+pub fn run(args: &Ch3Options) -> Result<()> {
     let mut scenario = match &args.scenario {
         Some(p) => Scenario::load(p, &Scenario::ch3())?,
         None => Scenario::ch3(),
@@ -461,7 +444,7 @@ pub fn run(args: &Ch3Args) -> Result<()> {
 
 fn summarise(
     scenario: &Scenario,
-    args: &Ch3Args,
+    args: &Ch3Options,
     opt: &Optimum,
     runs: &[(Algorithm, u64, Ch3Run)],
 ) -> Ch3Summary {
@@ -511,7 +494,7 @@ fn summarise(
 }
 
 fn write_outputs(
-    args: &Ch3Args,
+    args: &Ch3Options,
     opt: &Optimum,
     runs: &[(Algorithm, u64, Ch3Run)],
     summary: &Ch3Summary,

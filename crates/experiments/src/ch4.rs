@@ -41,7 +41,7 @@ mod runs;
 pub use runs::*;
 
 /// Concurrency approaches as the thesis' figures name them.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum ApproachName {
     /// No information about the other builders.
     S0,
@@ -92,7 +92,7 @@ impl std::fmt::Display for ApproachName {
 }
 
 /// Task termination strategy.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Termination {
     /// τ_all: builders wait for each other after every lab (non-interleaved tasks).
     All,

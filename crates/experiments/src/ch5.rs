@@ -17,37 +17,29 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::path::PathBuf;
 
-/// Arguments of `braiin experiment ch5`.
-#[derive(clap::Args, Debug, Clone)]
-pub struct Ch5Args {
+/// Options of `braiin experiment ch5` (the command line's flags, in `braiin-cli`).
+#[derive(Debug, Clone)]
+pub struct Ch5Options {
     /// Training attacks (one episode each).
-    #[arg(long, default_value_t = 40_000)]
     pub episodes: usize,
-    #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Learning rate of the state values.
-    #[arg(long, default_value_t = 0.05)]
     pub alpha: f64,
     /// Exploration rate while training.
-    #[arg(long, default_value_t = 0.3)]
     pub epsilon: f64,
     /// Attacks fought per candidate group of each figure layout to measure its actual mean reward.
-    #[arg(long, default_value_t = 400)]
     pub eval_runs: usize,
     /// Write the learned table here (`.json` or `.postcard`), in the AI's table format.
-    #[arg(long)]
     pub save: Option<PathBuf>,
     /// Print the report as JSON on stdout.
-    #[arg(long)]
     pub json: bool,
     /// Worker threads (0: all cores). Results do not depend on it.
-    #[arg(long, default_value_t = 0)]
     pub threads: usize,
 }
 
-impl Default for Ch5Args {
+impl Default for Ch5Options {
     fn default() -> Self {
-        Ch5Args {
+        Ch5Options {
             episodes: 40_000,
             seed: 1,
             alpha: 0.05,
@@ -113,7 +105,7 @@ fn episode_rng(seed: u64, stream: u64) -> ChaCha8Rng {
 }
 
 /// Train a fresh selector; returns it, the visit count of each state and the training rewards.
-pub fn train(args: &Ch5Args) -> Result<(AttackLearner, Vec<u64>, Vec<f64>)> {
+pub fn train(args: &Ch5Options) -> Result<(AttackLearner, Vec<u64>, Vec<f64>)> {
     let space = AttackStateSpace::new(AttackStateConfig::default())?;
     let mut learner = AttackLearner::new(space, 0.0, args.alpha, args.epsilon)?;
     let mut visits = vec![0u64; learner.space().state_count()];
@@ -210,7 +202,7 @@ pub fn evaluate(
 }
 
 /// Train, evaluate both figure layouts, and report.
-pub fn experiment(args: &Ch5Args) -> Result<Ch5Report> {
+pub fn experiment(args: &Ch5Options) -> Result<Ch5Report> {
     // A table that cannot be saved should fail now, not after the training.
     if let Some(path) = &args.save {
         let dir = match path.parent() {
@@ -283,7 +275,7 @@ fn level(l: ThreatLevel) -> &'static str {
 }
 
 /// The command: run and print (text or JSON).
-pub fn run(args: &Ch5Args) -> Result<()> {
+pub fn run(args: &Ch5Options) -> Result<()> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads)
         .build()

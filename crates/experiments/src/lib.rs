@@ -28,26 +28,6 @@ use rand_chacha::ChaCha8Rng;
 use std::io::Write;
 use std::path::Path;
 
-/// The `braiin experiment` subcommands.
-#[derive(clap::Subcommand, Debug)]
-pub enum ExperimentCommand {
-    /// Ch. 3: one builder, goal 4 labs; Q-learning+TRS, Q(lambda)+TRS, SMDPQ, SMDPQ+TRS against the
-    /// exact optimal build time.
-    Ch3(ch3::Ch3Args),
-    /// Ch. 4: 2-10 builders sharing one table; approaches S0-S4, tau_all and tau_cont, time factors.
-    Ch4(ch4::Ch4Args),
-    /// Ch. 5: train the attack selector on random layouts; learned values on Fig. 5.7 and 5.8.
-    Ch5(ch5::Ch5Args),
-}
-
-pub fn run(cmd: &ExperimentCommand) -> Result<()> {
-    match cmd {
-        ExperimentCommand::Ch3(a) => ch3::run(a),
-        ExperimentCommand::Ch4(a) => ch4::run(a),
-        ExperimentCommand::Ch5(a) => crate::ch5::run(a),
-    }
-}
-
 /// The rng of one run: a pure function of the user's seed and the run's place in the experiment, so a
 /// run's result never depends on which thread ran it or in what order.
 pub fn run_rng(seed: u64, stream: u64) -> ChaCha8Rng {

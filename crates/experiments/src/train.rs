@@ -11,31 +11,27 @@ use crate::report::plot::{line_chart, Chart, Series};
 use crate::tables::AiModel;
 use crate::{progress, smooth, thin, write_csv};
 use anyhow::{Context, Result};
-use braiin_ai::ai::builders::{BuilderModel, MAX_COUNTED_BUILDERS};
+use braiin_ai::ai::builders::BuilderModel;
+/// The most builders the AI's state counts (the default of `braiin train --builders`).
+pub use braiin_ai::ai::builders::MAX_COUNTED_BUILDERS;
 use braiin_learn::persist::{self, SavedTable};
 use braiin_learn::{Hyperparameters, Learner};
 use braiin_sim::scenario::Scenario;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
-#[derive(clap::Args, Debug, Clone)]
-pub struct TrainArgs {
+#[derive(Debug, Clone)]
+pub struct TrainOptions {
     /// Output directory.
-    #[arg(long, default_value = "out/train")]
     pub out: PathBuf,
     /// Learning episodes (each: the builders build the goal's labs).
-    #[arg(long, default_value_t = 100_000)]
     pub episodes: usize,
     /// Builders in the simulated team.
-    #[arg(long, default_value_t = MAX_COUNTED_BUILDERS)]
     pub builders: usize,
-    #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Scenario file (TOML or JSON) overriding the built-in ch. 4 scenario.
-    #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// Exponential smoothing factor of the plotted curve.
-    #[arg(long, default_value_t = 0.02)]
     pub smoothing: f64,
 }
 
@@ -55,7 +51,7 @@ pub struct TrainSummary {
     pub table: PathBuf,
 }
 
-pub fn run(args: &TrainArgs) -> Result<()> {
+pub fn run(args: &TrainOptions) -> Result<()> {
     let summary = train(args, true)?;
     println!(
         "trained {} episodes in {:.1} s; team reward {:.1} -> {:.1}; greedy: goal after {:.1} s",
@@ -74,7 +70,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
 }
 
 /// Trains and writes everything; `show_progress` draws the progress bar.
-pub fn train(args: &TrainArgs, show_progress: bool) -> Result<TrainSummary> {
+pub fn train(args: &TrainOptions, show_progress: bool) -> Result<TrainSummary> {
     if args.episodes == 0 {
         anyhow::bail!("--episodes must be at least 1");
     }

@@ -56,53 +56,39 @@ use std::path::{Path, PathBuf};
 /// Evaluation seeds start here, far from the training seeds.
 pub const EVAL_SEED_BASE: u64 = 1_000_001;
 
-/// Arguments of `braiin train-world`.
-#[derive(clap::Args, Debug)]
-pub struct TrainWorldArgs {
+/// Options of `braiin train-world` (the command line's flags, in `braiin-cli`).
+#[derive(Debug, Clone)]
+pub struct TrainWorldOptions {
     /// Training games.
-    #[arg(long, default_value_t = 192)]
     pub games: u32,
     /// Time limit of every game, in game minutes.
-    #[arg(long, default_value_t = 20.0)]
     pub minutes: f64,
     /// Opponents, played in turn (repeatable).
-    #[arg(long = "opponent", value_enum, default_values_t = [PlayerKind::Scripted, PlayerKind::Attacker])]
     pub opponents: Vec<PlayerKind>,
     /// Seed of the first training game; game k plays seed SEED + k (start positions and map).
-    #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Evaluate every this many training games (and always before the first and after the last).
-    #[arg(long, default_value_t = 32)]
     pub eval_every: u32,
     /// Held-out games per opponent and builders' policy at each evaluation (seeds from 1000001).
-    #[arg(long, default_value_t = 16)]
     pub eval_games: u32,
     /// Exploration while training (the AI's `epsilon` option).
-    #[arg(long, default_value_t = 0.1)]
     pub epsilon: f64,
     /// Who decides for the builders in the training games (`learned` or `rule`; with the rule the
     /// builders' table learns off-policy).
-    #[arg(long, default_value = "learned", value_parser = ["learned", "rule"])]
     pub builder_policy: String,
     /// Training games played in parallel from the same tables, merged after the batch (a batch
     /// also ends at an evaluation or a snapshot).
-    #[arg(long, default_value_t = 32, value_parser = clap::value_parser!(u32).range(1..))]
     pub batch: u32,
     /// Freeze a copy of the tables as a league opponent every this many training games (0: no
     /// league).
-    #[arg(long, default_value_t = 64)]
     pub snapshot_every: u32,
     /// Share of the training games played against a frozen copy, once there is one.
-    #[arg(long, default_value_t = 0.25)]
     pub league_share: f64,
     /// Threads playing games (0: all cores); the results do not depend on it.
-    #[arg(long, default_value_t = 0)]
     pub threads: usize,
     /// Output directory; its `learned/` holds the tables.
-    #[arg(long, default_value = "out/train-world")]
     pub out: PathBuf,
     /// Go on from the tables already in OUT instead of removing them first.
-    #[arg(long)]
     pub resume: bool,
 }
 
@@ -344,7 +330,7 @@ fn progress_bar(total: u64) -> ProgressBar {
 }
 
 /// Trains and evaluates as `args` says; returns the training games and the evaluations.
-pub fn train_world(args: &TrainWorldArgs) -> Result<(Vec<GameRecord>, Vec<Evaluation>)> {
+pub fn train_world(args: &TrainWorldOptions) -> Result<(Vec<GameRecord>, Vec<Evaluation>)> {
     train_world_timed(args).map(|(records, evaluations, _)| (records, evaluations))
 }
 
@@ -358,7 +344,7 @@ pub struct Timing {
 
 /// [`train_world`], and how long training and evaluation took.
 pub fn train_world_timed(
-    args: &TrainWorldArgs,
+    args: &TrainWorldOptions,
 ) -> Result<(Vec<GameRecord>, Vec<Evaluation>, Timing)> {
     let mut timing = Timing::default();
     if !(args.minutes.is_finite() && args.minutes > 0.0 && args.minutes <= 600.0) {
@@ -606,7 +592,7 @@ fn write_outputs(out: &Path, records: &[GameRecord], evaluations: &[Evaluation])
 }
 
 /// `braiin train-world`.
-pub fn run(args: &TrainWorldArgs) -> Result<()> {
+pub fn run(args: &TrainWorldOptions) -> Result<()> {
     let started = std::time::Instant::now();
     let (result, threads) = crate::with_threads(args.threads, || {
         (train_world_timed(args), rayon::current_num_threads())

@@ -3,7 +3,7 @@
 
 use braiin_ai::ai::threat::ThreatLevel;
 use braiin_ai::game::Pos;
-use braiin_experiments::ch5::{experiment, Ch5Args};
+use braiin_experiments::ch5::{experiment, Ch5Options};
 use braiin_sim::battle::fight::{run_attack, BattleConfig};
 use braiin_sim::battle::layout::{
     figure_5_7, figure_5_8, random_layout, BattleRole, BattleSide, Layout,
@@ -127,13 +127,13 @@ fn attacks_are_reproducible_from_their_seed() {
 /// from the far one (about 97 against 93 after the full run) needs the full run's precision.
 #[test]
 fn a_short_training_run_learns_the_thesis_choices() {
-    let args = Ch5Args {
+    let args = Ch5Options {
         episodes: 3000,
         alpha: 0.1,
         epsilon: 0.5,
         eval_runs: 20,
         threads: 2,
-        ..Ch5Args::default()
+        ..Ch5Options::default()
     };
     let report = experiment(&args).unwrap();
     assert_eq!(report.states, 480);

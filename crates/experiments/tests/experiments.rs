@@ -279,7 +279,7 @@ fn event_jumps_and_frames_agree() {
 #[test]
 fn train_writes_table_plots_and_policy() {
     let dir = tempfile::tempdir().unwrap();
-    let args = braiin_experiments::train::TrainArgs {
+    let args = braiin_experiments::train::TrainOptions {
         out: dir.path().join("train"),
         episodes: 300,
         builders: 3,
@@ -317,8 +317,8 @@ fn train_writes_table_plots_and_policy() {
     let html = std::fs::read_to_string(args.out.join("policy.html")).unwrap();
     assert!(html.contains("<svg") && html.contains("class=\"action\""));
     // qtable reads it back.
-    let view =
-        braiin_experiments::report::qtable::view(&braiin_experiments::report::qtable::QtableArgs {
+    let view = braiin_experiments::report::qtable::view(
+        &braiin_experiments::report::qtable::QtableOptions {
             table: args.out.join("builders.bin"),
             filters: vec!["metal stored=5".into()],
             greedy: None,
@@ -326,8 +326,9 @@ fn train_writes_table_plots_and_policy() {
             limit: 5,
             json: true,
             scenario: None,
-        })
-        .unwrap();
+        },
+    )
+    .unwrap();
     assert!(view.visited_states > 0);
     assert!(view.rows.len() <= 5);
     for r in &view.rows {

@@ -3,13 +3,13 @@
 use braiin_ai::ai::builders::BuilderModel;
 use braiin_ai::ai::store;
 use braiin_ai::ai::Ai;
-use braiin_experiments::train::{train, TrainArgs};
+use braiin_experiments::train::{train, TrainOptions};
 use braiin_sim::world::{PlayerKind, Seat, Simulation, WorldConfig};
 
 #[test]
 fn the_ai_starts_from_the_table_braiin_train_writes() {
     let dir = tempfile::tempdir().unwrap();
-    let args = TrainArgs {
+    let args = TrainOptions {
         out: dir.path().join("train"),
         episodes: 300,
         builders: 4,

@@ -15,14 +15,12 @@ pub const LIB_FILE: &str = "libbraiin.so";
 /// Environment variable naming the library to install instead of the default one.
 pub const LIB_ENV: &str = "BRAIIN_AI_LIB";
 
-/// Arguments of `braiin install`.
-#[derive(clap::Args, Debug)]
-pub struct InstallArgs {
+/// Options of `braiin install` (the command line's flags, in `braiin-cli`).
+#[derive(Debug, Clone)]
+pub struct InstallOptions {
     /// The Spring data dir to install into (default: ~/.spring).
-    #[arg(long)]
     pub data_dir: Option<PathBuf>,
     /// The built AI library (default: $BRAIIN_AI_LIB, else libbraiin.so next to this program).
-    #[arg(long)]
     pub lib: Option<PathBuf>,
 }
 
@@ -112,7 +110,7 @@ fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 }
 
 /// `braiin install`.
-pub fn run(args: &InstallArgs) -> anyhow::Result<()> {
+pub fn run(args: &InstallOptions) -> anyhow::Result<()> {
     let lib = match &args.lib {
         Some(lib) => lib.clone(),
         None => default_lib()?,

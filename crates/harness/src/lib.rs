@@ -36,73 +36,55 @@ pub use runner::{
 };
 pub use summary::{MapFacts, MatchSummary, Outcome, Progress, TeamProgress, TeamSummary};
 
-/// Arguments of `braiin match`.
-#[derive(clap::Args, Debug)]
-pub struct MatchArgs {
+/// Options of `braiin match` (the command line's flags, in `braiin-cli`).
+#[derive(Debug, Clone)]
+pub struct MatchOptions {
     /// An AI per team, in team order: a Skirmish AI short name, optionally with `:version`
     /// (e.g. BrAIIn, NullAI, KAIK, AAI, KAIK:0.13). Give it 2 to 4 times.
-    #[arg(long = "ai", required = true, num_args = 1)]
     pub ais: Vec<AiSpec>,
     /// Game-time limit in minutes.
-    #[arg(long, default_value_t = 10.0)]
     pub minutes: f64,
     /// Seed choosing the start positions.
-    #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Play on this installed map instead of the generated one.
-    #[arg(long)]
     pub map: Option<String>,
     /// Side length of the generated map in squares of 8 elmos (a multiple of 128; default 256 for
     /// the test game, 512 for other games).
-    #[arg(long)]
     pub map_size: Option<u32>,
     /// The game: `test` (our generated test game, the default), `ba` (Balanced Annihilation from
     /// $BRAIIN_GAMES_DIR or a `shared/games` dir beside the repository), a game's name, or the path
     /// of an .sdz archive.
-    #[arg(long)]
     pub game: Option<String>,
     /// A team's side (faction) in games that have several: `CORE` for every team or `TEAM:CORE`
     /// for one (repeatable; default ARM).
-    #[arg(long = "side")]
     pub sides: Vec<SideOption>,
     /// In a series (--repeat), every second match flips every team's side (ARM <-> CORE).
-    #[arg(long)]
     pub swap_sides: bool,
     /// The kind of generated map: plain (the test game's, its default), land (hills, geothermal
     /// vents; the default for other games), lakes (land with lakes deep enough for ships) or island
     /// (islands in a sea).
-    #[arg(long)]
     pub map_kind: Option<MapKind>,
     /// Seed of the generated map's relief.
-    #[arg(long, default_value_t = 0)]
     pub map_seed: u64,
     /// Wall-clock limit in seconds (default: 60, or 120 for a game other than the test game, plus
     /// 30 per game minute).
-    #[arg(long)]
     pub timeout: Option<f64>,
     /// Write dir for the engine (kept afterwards); default: a temporary one.
-    #[arg(long)]
     pub write_dir: Option<PathBuf>,
     /// Keep the temporary write dir (infolog.txt, script.txt) after a successful match.
-    #[arg(long)]
     pub keep: bool,
     /// Another data dir to read, e.g. one holding an AI under AI/Skirmish/ (repeatable).
-    #[arg(long = "data-dir")]
     pub data_dirs: Vec<PathBuf>,
     /// The spring-headless binary.
-    #[arg(long)]
     pub engine: Option<PathBuf>,
     /// Print the summary as one JSON object (one line per match).
-    #[arg(long)]
     pub json: bool,
     /// Play this many matches, seeds `seed`, `seed + 1`, ..., and report the engine's speed
     /// (wall seconds per game minute) over them. A failed match is reported (with `--json` as
     /// `{"seed": S, "error": "..."}`) and the others still play; the command then exits non-zero.
-    #[arg(long, default_value_t = 1)]
     pub repeat: u32,
     /// An AI option for the start script, `KEY=VALUE` for every team or `TEAM:KEY=VALUE` for one
     /// (e.g. `pretrained=out/train/builders.bin`, `0:learning=false`); repeatable.
-    #[arg(long = "ai-option", value_parser = parse_ai_option)]
     pub ai_options: Vec<AiOption>,
 }
 
@@ -114,7 +96,8 @@ pub struct AiOption {
     pub value: String,
 }
 
-fn parse_ai_option(text: &str) -> Result<AiOption, String> {
+/// Parses one `--ai-option`: `KEY=VALUE` for every team or `TEAM:KEY=VALUE` for one.
+pub fn parse_ai_option(text: &str) -> Result<AiOption, String> {
     let (target, value) = text
         .split_once('=')
         .ok_or_else(|| format!("'{text}' is not KEY=VALUE or TEAM:KEY=VALUE"))?;
@@ -137,7 +120,33 @@ fn parse_ai_option(text: &str) -> Result<AiOption, String> {
     })
 }
 
-impl MatchArgs {
+impl Default for MatchOptions {
+    /// The command line's defaults, with no AIs.
+    fn default() -> Self {
+        MatchOptions {
+            ais: Vec::new(),
+            minutes: 10.0,
+            seed: 1,
+            map: None,
+            map_size: None,
+            game: None,
+            sides: Vec::new(),
+            swap_sides: false,
+            map_kind: None,
+            map_seed: 0,
+            timeout: None,
+            write_dir: None,
+            keep: false,
+            data_dirs: Vec::new(),
+            engine: None,
+            json: false,
+            repeat: 1,
+            ai_options: Vec::new(),
+        }
+    }
+}
+
+impl MatchOptions {
     /// The game `--game` names (the test game without one).
     pub fn game(&self) -> Result<GameChoice, String> {
         match &self.game {
@@ -147,7 +156,7 @@ impl MatchArgs {
     }
 
     /// The match config of the series' first match; the game is [`GameChoice::Test`] (see
-    /// [`MatchArgs::to_config_for`]).
+    /// [`MatchOptions::to_config_for`]).
     pub fn to_config(&self) -> MatchConfig {
         self.to_config_for(&GameChoice::Test, 0)
     }
@@ -186,7 +195,7 @@ impl MatchArgs {
 }
 
 /// `braiin match`: plays the match(es) and prints the summary; an engine failure is an error.
-pub fn run_match(args: &MatchArgs) -> anyhow::Result<()> {
+pub fn run_match(args: &MatchOptions) -> anyhow::Result<()> {
     if let Some(bad) = args
         .ai_options
         .iter()
@@ -264,29 +273,18 @@ pub fn run_match(args: &MatchArgs) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clap::Parser;
-
-    #[derive(Parser)]
-    struct Cli {
-        #[command(flatten)]
-        args: MatchArgs,
-    }
 
     #[test]
     fn ai_options_reach_the_teams_they_name() {
-        let cli = Cli::try_parse_from([
-            "match",
-            "--ai",
-            "BrAIIn",
-            "--ai",
-            "KAIK",
-            "--ai-option",
-            "pretrained=t.bin",
-            "--ai-option",
-            "0:learning=false",
-        ])
-        .unwrap();
-        let config = cli.args.to_config();
+        let options = MatchOptions {
+            ais: vec!["BrAIIn".parse().unwrap(), "KAIK".parse().unwrap()],
+            ai_options: vec![
+                parse_ai_option("pretrained=t.bin").unwrap(),
+                parse_ai_option("0:learning=false").unwrap(),
+            ],
+            ..MatchOptions::default()
+        };
+        let config = options.to_config();
         assert_eq!(
             config.ais[0].options,
             vec![

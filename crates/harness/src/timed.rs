@@ -20,7 +20,7 @@ use crate::runner::{AiSpec, SYSTEM_DATA_DIRS, TIMED_SUFFIX};
 mod cost;
 
 pub use cost::{
-    measure, run_cost, summary_table, Clock, CostArgs, CostLine, CostMatch, Figures, OwnCost,
+    measure, run_cost, summary_table, Clock, CostLine, CostMatch, CostOptions, Figures, OwnCost,
 };
 
 /// The wrapper library cargo builds for braiin-timed-ai.
@@ -257,25 +257,21 @@ fn link(original: &Path, link: &Path) -> anyhow::Result<()> {
         .with_context(|| format!("cannot link {} to {}", link.display(), original.display()))
 }
 
-/// Arguments of `braiin install-timed`.
-#[derive(clap::Args, Debug)]
-pub struct InstallTimedArgs {
+/// Options of `braiin install-timed` (the command line's flags, in `braiin-cli`).
+#[derive(Debug, Clone)]
+pub struct InstallTimedOptions {
     /// The AI to wrap, `ShortName` or `ShortName:version` (e.g. KAIK, AAI:0.9, BrAIIn); repeatable.
-    #[arg(long = "ai", required = true)]
     pub ais: Vec<AiSpec>,
     /// The data dir to install into (pass it to `braiin match --data-dir`).
-    #[arg(long)]
     pub into: PathBuf,
     /// More data dirs to find the AIs in (searched before ~/.spring and the engine's dirs).
-    #[arg(long = "data-dir")]
     pub data_dirs: Vec<PathBuf>,
     /// The timing wrapper (default: $BRAIIN_TIMED_AI_LIB, else libbraiin_timed_ai.so next to this program).
-    #[arg(long)]
     pub wrapper: Option<PathBuf>,
 }
 
 /// `braiin install-timed`.
-pub fn run_install(args: &InstallTimedArgs) -> anyhow::Result<()> {
+pub fn run_install(args: &InstallTimedOptions) -> anyhow::Result<()> {
     let wrapper = match &args.wrapper {
         Some(w) => w.clone(),
         None => default_wrapper()?,

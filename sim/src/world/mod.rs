@@ -56,7 +56,7 @@ pub enum WorldError {
 }
 
 /// Who plays a team, for configurations built from the command line.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PlayerKind {
     /// brAIIn itself (`braiin_ai::ai::Ai`).
@@ -577,38 +577,30 @@ pub fn play(config: WorldConfig) -> SimSummary {
     try_play(config).unwrap_or_else(|e| panic!("invalid world configuration: {e}"))
 }
 
-/// Arguments of `braiin simulate`.
-#[derive(clap::Args, Debug)]
-pub struct SimulateArgs {
+/// Options of `braiin simulate` (the command line's flags, in `braiin-cli`).
+#[derive(Debug, Clone)]
+pub struct SimulateOptions {
     /// Time limit in game minutes.
-    #[arg(long, default_value_t = 20.0)]
     pub minutes: f64,
     /// Chooses the start positions (as `braiin match --seed`); the same seed plays the same game.
-    #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Who plays team 0.
-    #[arg(long, value_enum, default_value_t = PlayerKind::Braiin)]
     pub player: PlayerKind,
     /// Who plays team 1.
-    #[arg(long, value_enum, default_value_t = PlayerKind::Scripted)]
     pub opponent: PlayerKind,
     /// Map side in map squares (8 elmos each; a multiple of 128, the real-engine test map is 256).
-    #[arg(long, default_value_t = DEFAULT_MAP_SQUARES)]
     pub map_size: u32,
     /// The writable data dir brAIIn players get (`Game::data_dir`: their learned tables live
     /// there across games); none by default.
-    #[arg(long)]
     pub data_dir: Option<PathBuf>,
     /// A lobby option for brAIIn players, `KEY=VALUE` (e.g. `learning=off`, `epsilon=0`); repeatable.
-    #[arg(long = "ai-option", value_name = "KEY=VALUE")]
     pub ai_options: Vec<String>,
     /// Print the summary as JSON.
-    #[arg(long)]
     pub json: bool,
 }
 
 /// `braiin simulate`: one game in the simulator, summarised.
-pub fn run_simulate(args: &SimulateArgs) -> anyhow::Result<()> {
+pub fn run_simulate(args: &SimulateOptions) -> anyhow::Result<()> {
     if !(args.minutes.is_finite() && args.minutes > 0.0 && args.minutes <= 600.0) {
         anyhow::bail!("--minutes must be in (0, 600], got {}", args.minutes);
     }

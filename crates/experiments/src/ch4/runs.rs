@@ -4,14 +4,11 @@
 use super::*;
 
 /// Hyperparameters of the ch. 4 learners.
-#[derive(clap::Args, Debug, Clone, Copy, Serialize)]
+#[derive(Debug, Clone, Copy, Serialize)]
 pub struct Ch4Params {
-    #[arg(long, default_value_t = 0.1)]
     pub alpha: f64,
-    #[arg(long, default_value_t = 0.1)]
     pub epsilon: f64,
     /// Discount per time step (SMDP).
-    #[arg(long, default_value_t = 0.99)]
     pub gamma: f64,
 }
 
@@ -28,52 +25,36 @@ impl Ch4Params {
     }
 }
 
-#[derive(clap::Args, Debug, Clone)]
-pub struct Ch4Args {
+#[derive(Debug, Clone)]
+pub struct Ch4Options {
     /// Builder counts (comma-separated).
-    #[arg(long, value_delimiter = ',', default_values_t = vec![2usize, 5, 10])]
     pub builders: Vec<usize>,
     /// Concurrency approaches (comma-separated).
-    #[arg(long, value_delimiter = ',', default_values_t = ApproachName::ALL.to_vec())]
     pub approaches: Vec<ApproachName>,
     /// Task termination strategies (comma-separated).
-    #[arg(long, value_delimiter = ',', default_values_t = vec![Termination::All, Termination::Cont])]
     pub terminations: Vec<Termination>,
     /// Time factors (comma-separated, e.g. 1,0.2,0.1).
-    #[arg(long, value_delimiter = ',', default_values_t = vec![1.0])]
     pub time_factors: Vec<f64>,
     /// Learning episodes per run.
-    #[arg(long, default_value_t = 30_000)]
     pub episodes: usize,
     /// Runs per setting (curves are averaged).
-    #[arg(long, default_value_t = 1)]
     pub seeds: u64,
-    #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    #[command(flatten)]
     pub params: Ch4Params,
     /// Settings whose table would hold more values than this are skipped (memory).
-    #[arg(long, default_value_t = 20_000_000)]
     pub max_table: usize,
     /// Scenario file (TOML or JSON) overriding the built-in ch. 4 scenario.
-    #[arg(long)]
     pub scenario: Option<PathBuf>,
-    #[arg(long, default_value = "out/ch4")]
     pub out: PathBuf,
     /// Print the summary as JSON on stdout.
-    #[arg(long)]
     pub json: bool,
     /// Worker threads (0: all cores). Results do not depend on it.
-    #[arg(long, default_value_t = 0)]
     pub threads: usize,
-    #[arg(long, default_value_t = 0.02)]
     pub smoothing: f64,
     /// Convergence band, as a share of the curve's rise.
-    #[arg(long, default_value_t = 0.05)]
     pub band: f64,
     /// Also save each setting's learnt table (first seed) under `<out>/tables/` for `braiin policy`
     /// and `braiin qtable`.
-    #[arg(long)]
     pub save_tables: bool,
 }
 
@@ -196,7 +177,7 @@ pub struct Ch4Summary {
     pub thesis_reference: Vec<(String, u64)>,
 }
 
-pub fn run(args: &Ch4Args) -> Result<()> {
+pub fn run(args: &Ch4Options) -> Result<()> {
     let base = match &args.scenario {
         Some(p) => Scenario::load(p, &Scenario::ch4(2))?,
         None => Scenario::ch4(2),
@@ -419,7 +400,7 @@ fn fill_nan(v: &[f64]) -> Vec<f64> {
 }
 
 fn write_outputs(
-    args: &Ch4Args,
+    args: &Ch4Options,
     settings: &[Setting],
     curves: &[Option<Vec<f64>>],
     summaries: &[SettingSummary],

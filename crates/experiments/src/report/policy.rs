@@ -9,26 +9,21 @@ use braiin_sim::scenario::{Build, Scenario};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-#[derive(clap::Args, Debug, Clone)]
-pub struct PolicyArgs {
+#[derive(Debug, Clone)]
+pub struct PolicyOptions {
     /// A builders table (from `braiin train`, `braiin experiment ch4 --save-tables`, or the AI).
-    #[arg(default_value = "out/train/builders.bin")]
     pub table: PathBuf,
     /// Builders in the episode (default: the table's own count).
-    #[arg(long)]
     pub builders: Option<usize>,
     /// Task termination of the episode.
-    #[arg(long, value_enum, default_value_t = Termination::Cont)]
     pub termination: Termination,
     /// Scenario file (TOML or JSON) overriding the built-in ch. 4 scenario.
-    #[arg(long)]
     pub scenario: Option<PathBuf>,
     /// The HTML page to write.
-    #[arg(long, default_value = "out/policy.html")]
     pub out: PathBuf,
 }
 
-pub fn run(args: &PolicyArgs) -> Result<()> {
+pub fn run(args: &PolicyOptions) -> Result<()> {
     let saved = persist::load_unchecked(&args.table)
         .with_context(|| format!("reading {}", args.table.display()))?;
     saved

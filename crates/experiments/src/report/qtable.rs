@@ -9,29 +9,22 @@ use braiin_sim::scenario::{Build, Scenario};
 use serde::Serialize;
 use std::path::PathBuf;
 
-#[derive(clap::Args, Debug, Clone)]
-pub struct QtableArgs {
+#[derive(Debug, Clone)]
+pub struct QtableOptions {
     /// The table file (`.bin`/`.postcard` or `.json`, as `braiin_learn::persist` writes them).
-    #[arg(default_value = "out/train/builders.bin")]
     pub table: PathBuf,
     /// Only states whose variable (name or its start, case-insensitive) has this value index, e.g.
     /// `--where "metal stored=2" --where "energy gain=5"`.
-    #[arg(long = "where", value_name = "VARIABLE=INDEX")]
     pub filters: Vec<String>,
     /// Only states whose greedy action is this one (mex, solar, lab, or an index).
-    #[arg(long)]
     pub greedy: Option<String>,
     /// Only states with a learnt (non-zero) value.
-    #[arg(long)]
     pub visited: bool,
     /// At most this many states (0: all).
-    #[arg(long, default_value_t = 40)]
     pub limit: usize,
     /// Print JSON instead of a table.
-    #[arg(long)]
     pub json: bool,
     /// Scenario file the table was learnt with (for the interval bounds of ch. 4 tables).
-    #[arg(long)]
     pub scenario: Option<PathBuf>,
 }
 
@@ -147,7 +140,7 @@ fn explain(m: &Meaning, index: usize) -> Option<String> {
 }
 
 /// The view `args` asks for.
-pub fn view(args: &QtableArgs) -> Result<QtableView> {
+pub fn view(args: &QtableOptions) -> Result<QtableView> {
     let saved = persist::load_unchecked(&args.table)
         .with_context(|| format!("reading {}", args.table.display()))?;
     saved
@@ -265,7 +258,7 @@ pub fn view(args: &QtableArgs) -> Result<QtableView> {
     })
 }
 
-pub fn run(args: &QtableArgs) -> Result<()> {
+pub fn run(args: &QtableOptions) -> Result<()> {
     let v = view(args)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&v)?);

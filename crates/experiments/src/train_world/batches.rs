@@ -159,7 +159,7 @@ pub(super) fn play_training_game(
     snapshot: &Tables,
     work: &Path,
     league: &[Frozen],
-    args: &TrainWorldArgs,
+    args: &TrainWorldOptions,
 ) -> Result<Played> {
     let data_dir = work.join(format!("game-{}", job.k));
     if data_dir.exists() {

@@ -2,8 +2,8 @@
 
 use super::*;
 
-fn args(out: &Path, games: u32) -> TrainWorldArgs {
-    TrainWorldArgs {
+fn args(out: &Path, games: u32) -> TrainWorldOptions {
+    TrainWorldOptions {
         games,
         minutes: 4.0,
         opponents: vec![PlayerKind::Scripted, PlayerKind::Attacker],
@@ -27,7 +27,7 @@ fn tables(out: &Path) -> PathBuf {
 
 /// A small run with a league: 4 games of 2 minutes in batches of 2, a frozen copy after 2
 /// games that plays the last two, no evaluation.
-fn small_league_run(out: &Path) -> TrainWorldArgs {
+fn small_league_run(out: &Path) -> TrainWorldOptions {
     let mut a = args(out, 4);
     a.minutes = 2.0;
     a.batch = 2;

@@ -119,47 +119,34 @@ impl OwnCost {
     }
 }
 
-/// Arguments of `braiin cost`.
-#[derive(clap::Args, Debug)]
-pub struct CostArgs {
+/// Options of `braiin cost` (the command line's flags, in `braiin-cli`).
+#[derive(Debug, Clone)]
+pub struct CostOptions {
     /// The AIs to measure, each as team 0 against the opponent (repeatable).
-    #[arg(long = "ai", default_values = ["NullAI", "KAIK", "AAI", "BrAIIn"])]
     pub ais: Vec<AiSpec>,
     /// The opponent, team 1 (not timed).
-    #[arg(long, default_value = "NullAI")]
     pub opponent: AiSpec,
     /// Game-time limit per match in minutes.
-    #[arg(long, default_value_t = 10.0)]
     pub minutes: f64,
     /// The first seed (start positions); matches use seed, seed + 1, ...
-    #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Matches per AI.
-    #[arg(long, default_value_t = 3)]
     pub repeat: u32,
     /// Data dirs holding AIs to measure (e.g. where `braiin install` put BrAIIn); repeatable.
-    #[arg(long = "data-dir")]
     pub data_dirs: Vec<PathBuf>,
     /// Where to install the timed AIs (kept); default: a temporary dir, removed at the end.
-    #[arg(long)]
     pub timed_dir: Option<PathBuf>,
     /// The timing wrapper (default: $BRAIIN_TIMED_AI_LIB, else libbraiin_timed_ai.so next to this program).
-    #[arg(long)]
     pub wrapper: Option<PathBuf>,
     /// Print one JSON object per match instead of the tables.
-    #[arg(long)]
     pub json: bool,
     /// The game, as for `braiin match --game` (`test` by default, `ba`, a name or an .sdz path).
-    #[arg(long)]
     pub game: Option<String>,
     /// A team's side, as for `braiin match --side` (team 0 is the measured AI, 1 the opponent).
-    #[arg(long = "side")]
     pub sides: Vec<SideOption>,
     /// The kind of generated map, as for `braiin match --map-kind`.
-    #[arg(long)]
     pub map_kind: Option<MapKind>,
     /// Side length of the generated map in squares, as for `braiin match --map-size`.
-    #[arg(long)]
     pub map_size: Option<u32>,
 }
 
@@ -315,7 +302,7 @@ fn figures_text(f: &Figures) -> String {
 }
 
 /// `braiin cost`.
-pub fn run_cost(args: &CostArgs) -> anyhow::Result<()> {
+pub fn run_cost(args: &CostOptions) -> anyhow::Result<()> {
     let wrapper = match &args.wrapper {
         Some(w) => w.clone(),
         None => default_wrapper()?,

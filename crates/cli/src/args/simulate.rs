@@ -1,0 +1,49 @@
+//! `braiin simulate`: a game in the frame-stepped simulator.
+
+use super::{options_args, value_enum};
+use std::path::PathBuf;
+
+value_enum! {
+    /// Who plays a team, for configurations built from the command line.
+    pub enum PlayerKind => braiin_sim::world::PlayerKind {
+        /// brAIIn itself (`braiin_ai::ai::Ai`).
+        Braiin,
+        /// The scripted opponent: a small defended base.
+        Scripted,
+        /// The scripted opponent that also attacks the enemy start in waves of eight light kbots.
+        Attacker,
+        /// Does nothing (like NullAI).
+        Idle,
+    }
+}
+
+options_args! {
+    /// Arguments of `braiin simulate`.
+    pub struct SimulateArgs => braiin_sim::world::SimulateOptions {
+        /// Time limit in game minutes.
+        #[arg(long, default_value_t = 20.0)]
+        pub minutes: f64,
+        /// Chooses the start positions (as `braiin match --seed`); the same seed plays the same game.
+        #[arg(long, default_value_t = 1)]
+        pub seed: u64,
+        /// Who plays team 0.
+        #[arg(long, value_enum, default_value_t = PlayerKind::Braiin)]
+        pub player: PlayerKind,
+        /// Who plays team 1.
+        #[arg(long, value_enum, default_value_t = PlayerKind::Scripted)]
+        pub opponent: PlayerKind,
+        /// Map side in map squares (8 elmos each; a multiple of 128, the real-engine test map is 256).
+        #[arg(long, default_value_t = braiin_sim::world::DEFAULT_MAP_SQUARES)]
+        pub map_size: u32,
+        /// The writable data dir brAIIn players get (`Game::data_dir`: their learned tables live
+        /// there across games); none by default.
+        #[arg(long)]
+        pub data_dir: Option<PathBuf>,
+        /// A lobby option for brAIIn players, `KEY=VALUE` (e.g. `learning=off`, `epsilon=0`); repeatable.
+        #[arg(long = "ai-option", value_name = "KEY=VALUE")]
+        pub ai_options: Vec<String>,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        pub json: bool,
+    }
+}
