@@ -59,17 +59,7 @@ fn build_order_gives_created_finished_command_finished_and_idle() {
         .metal_spots
         .iter()
         .any(|s| s.pos.distance_2d(site) < 1.0));
-    world
-        .view(0)
-        .order(
-            commander,
-            Order::Build {
-                def: mex,
-                pos: site,
-                facing: 0,
-            },
-        )
-        .unwrap();
+    order_build(&mut world, 0, commander, mex, site);
     // Orders are asynchronous: nothing is queued until the next frame.
     assert!(world.unit_orders(commander).is_empty());
     world.step();
@@ -146,40 +136,10 @@ fn factory_builds_units_that_walk_out_and_report_idle() {
     }
     world.step();
     let lab_pos = world.unit(lab).unwrap().pos;
-    world
-        .view(0)
-        .order(
-            lab,
-            Order::Build {
-                def: kbot_def,
-                pos: lab_pos,
-                facing: 0,
-            },
-        )
-        .unwrap();
-    world
-        .view(0)
-        .order(
-            lab,
-            Order::Build {
-                def: kbot_def,
-                pos: lab_pos,
-                facing: 0,
-            },
-        )
-        .unwrap();
+    order_build(&mut world, 0, lab, kbot_def, lab_pos);
+    order_build(&mut world, 0, lab, kbot_def, lab_pos);
     world.run_until(60 * FRAMES_PER_SECOND);
-    let built: Vec<(i32, UnitId)> = log
-        .borrow()
-        .iter()
-        .filter_map(|(f, e)| match e {
-            Event::UnitCreated {
-                unit,
-                builder: Some(b),
-            } if *b == lab => Some((*f, *unit)),
-            _ => None,
-        })
-        .collect();
+    let built: Vec<(i32, UnitId)> = built(&log, Some(lab));
     assert_eq!(built.len(), 2, "two queued orders, two units: {built:?}");
     for &(created, kbot) in &built {
         let finished = frame_of(&log, &Event::UnitFinished { unit: kbot }).unwrap();

@@ -203,29 +203,9 @@ fn construction_slows_to_what_the_team_can_pay() {
     let mex = def(&world, "mex");
     let start = world.map().start_positions[0];
     let site = world.view(0).find_build_site(mex, start, 1000.0).unwrap();
-    world
-        .view(0)
-        .order(
-            commander,
-            Order::Build {
-                def: mex,
-                pos: site,
-                facing: 0,
-            },
-        )
-        .unwrap();
+    order_build(&mut world, 0, commander, mex, site);
     world.run_until(90 * FRAMES_PER_SECOND);
-    let (created, extractor) = log
-        .borrow()
-        .iter()
-        .find_map(|(f, e)| match e {
-            Event::UnitCreated {
-                unit,
-                builder: Some(_),
-            } => Some((*f, *unit)),
-            _ => None,
-        })
-        .unwrap();
+    let (created, extractor) = built(&log, None).first().copied().unwrap();
     let finished = frame_of(&log, &Event::UnitFinished { unit: extractor }).unwrap();
     let seconds = (finished - created) as f32 / FRAMES_PER_SECOND as f32;
     // 6 s at full speed; paid from 1.5 M/s it takes what the metal gathered while the commander
@@ -251,28 +231,12 @@ fn a_unit_ordered_while_built_carries_the_order_out_after_finishing() {
     let kbot_def = def(&world, "lightkbot");
     let lab = place_near_start(&mut world, 0, "kbotlab");
     let lab_pos = world.unit(lab).unwrap().pos;
-    world
-        .view(0)
-        .order(
-            lab,
-            Order::Build {
-                def: kbot_def,
-                pos: lab_pos,
-                facing: 0,
-            },
-        )
-        .unwrap();
+    order_build(&mut world, 0, lab, kbot_def, lab_pos);
     world.run_until(world.frame() + 30);
-    let kbot = log
-        .borrow()
-        .iter()
-        .find_map(|(_, e)| match e {
-            Event::UnitCreated {
-                unit,
-                builder: Some(b),
-            } if *b == lab => Some(*unit),
-            _ => None,
-        })
+    let kbot = built(&log, Some(lab))
+        .first()
+        .copied()
+        .map(|(_, unit)| unit)
         .expect("the lab started a kbot");
     assert!(!world.unit(kbot).unwrap().is_finished());
     let goal = toward_centre(&world, lab_pos, 300.0);
@@ -365,43 +329,13 @@ fn builders_assisting_one_site_add_their_build_power() {
         let helper = world
             .place_unit(0, def(&world, "conkbot"), shifted(site, 0.0, 40.0))
             .unwrap();
-        world
-            .view(0)
-            .order(
-                commander,
-                Order::Build {
-                    def: lab,
-                    pos: site,
-                    facing: 0,
-                },
-            )
-            .unwrap();
+        order_build(&mut world, 0, commander, lab, site);
         if assist {
             // The same build order on the same site joins the construction.
-            world
-                .view(0)
-                .order(
-                    helper,
-                    Order::Build {
-                        def: lab,
-                        pos: site,
-                        facing: 0,
-                    },
-                )
-                .unwrap();
+            order_build(&mut world, 0, helper, lab, site);
         }
         world.run_until(60 * FRAMES_PER_SECOND);
-        let created = log
-            .borrow()
-            .iter()
-            .filter_map(|(f, e)| match e {
-                Event::UnitCreated {
-                    unit,
-                    builder: Some(_),
-                } => Some((*f, *unit)),
-                _ => None,
-            })
-            .collect::<Vec<_>>();
+        let created = built(&log, None);
         assert_eq!(created.len(), 1, "one lab, however many builders");
         let (start_frame, unit) = created[0];
         let finished = frame_of(&log, &Event::UnitFinished { unit }).unwrap();
@@ -466,28 +400,12 @@ fn enemies_in_sight_hear_when_a_unit_is_finished() {
     let tower = world
         .place_unit(0, def(&world, "llt"), toward_centre(&world, spot, 450.0))
         .unwrap();
-    world
-        .view(1)
-        .order(
-            enemy_commander,
-            Order::Build {
-                def: mex,
-                pos: spot,
-                facing: 0,
-            },
-        )
-        .unwrap();
+    order_build(&mut world, 1, enemy_commander, mex, spot);
     world.run_until(30 * FRAMES_PER_SECOND);
-    let extractor = log1
-        .borrow()
-        .iter()
-        .find_map(|(_, e)| match e {
-            Event::UnitCreated {
-                unit,
-                builder: Some(_),
-            } => Some(*unit),
-            _ => None,
-        })
+    let extractor = built(&log1, None)
+        .first()
+        .copied()
+        .map(|(_, unit)| unit)
         .unwrap();
     let finished = frame_of(&log1, &Event::UnitFinished { unit: extractor }).unwrap();
     assert!(world.view(0).unit(extractor).is_some(), "the tower sees it");

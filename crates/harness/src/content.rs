@@ -29,7 +29,10 @@ pub const UNIT_NAMES: [&str; 7] = [
 const GAME_FILES: [(&str, &str); 7] = [
     (
         "LuaRules/main.lua",
-        include_str!("../content/game/LuaRules/main.lua"),
+        concat!(
+            include_str!("../content/json.lua"),
+            include_str!("../content/game/LuaRules/main.lua")
+        ),
     ),
     (
         "LuaRules/draw.lua",

@@ -39,7 +39,10 @@ pub const PROGRESS_SECONDS: u32 = 60;
 /// The engine config written into the write dir of an archive game's run.
 pub const ENGINE_CONFIG: &str = "springsettings.cfg";
 
-const WIDGET_TEMPLATE: &str = include_str!("match_stats_widget.lua");
+const WIDGET_TEMPLATE: &str = concat!(
+    include_str!("../content/json.lua"),
+    include_str!("match_stats_widget.lua")
+);
 
 /// A faction: the start script's `Side` of a team.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]

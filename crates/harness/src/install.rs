@@ -77,6 +77,21 @@ pub fn release_artifact(file: &str, env: &str) -> PathBuf {
         .join(file)
 }
 
+/// For the engine tests of the workspace: installs the release library ([`release_artifact`], or
+/// `$BRAIIN_AI_LIB`) as BrAIIn under `data_dir`.
+///
+/// # Panics
+/// If the library is not built or cannot be installed, saying what to do.
+pub fn install_release_ai(data_dir: &Path) {
+    let lib = release_artifact(LIB_FILE, LIB_ENV);
+    assert!(
+        lib.is_file(),
+        "{} is missing: build it with `cargo build --release -p braiin` (cargo xtask test does) or set {LIB_ENV}",
+        lib.display()
+    );
+    install_ai(&lib, data_dir).unwrap_or_else(|e| panic!("cannot install BrAIIn: {e:#}"));
+}
+
 /// Install `lib` as BrAIIn into `data_dir`; returns the AI's directory.
 ///
 /// The library is copied under a temporary name and renamed into place, so an engine that still

@@ -4,25 +4,13 @@
 //! Needs the release library (`cargo xtask test` builds it first) and spring-headless (Debian's
 //! `spring` package); without them the test fails and says what is missing.
 
-use braiin_harness::install::{install_ai, release_artifact, LIB_ENV, LIB_FILE};
+use braiin_harness::install::install_release_ai;
 use braiin_harness::{play, MatchConfig, Outcome};
-use std::path::Path;
-
-/// Installs the release library (or $BRAIIN_AI_LIB) as BrAIIn under `data_dir`.
-fn install_braiin(data_dir: &Path) {
-    let lib = release_artifact(LIB_FILE, LIB_ENV);
-    assert!(
-        lib.is_file(),
-        "{} is missing: build it with `cargo build --release -p braiin` (cargo xtask test does) or set {LIB_ENV}",
-        lib.display()
-    );
-    install_ai(&lib, data_dir).unwrap_or_else(|e| panic!("cannot install BrAIIn: {e:#}"));
-}
 
 #[test]
 fn braiin_beats_nullai_in_spring_headless() {
     let data = tempfile::tempdir().unwrap();
-    install_braiin(data.path());
+    install_release_ai(data.path());
     let mut config = MatchConfig::new(&["BrAIIn", "NullAI"], 20.0, 3);
     config.data_dirs.push(data.path().to_path_buf());
     let summary = play(&config).unwrap_or_else(|e| panic!("the match failed: {e}"));

@@ -10,7 +10,7 @@
 use std::path::Path;
 
 use braiin_harness::game::{ba_archive, BA_GAME_TYPE};
-use braiin_harness::install::{install_ai, release_artifact, LIB_ENV, LIB_FILE};
+use braiin_harness::install::install_release_ai;
 use braiin_harness::{
     play, GameChoice, MapChoice, MapKind, MatchConfig, MatchSummary, Outcome, Side, TerrainSpec,
     DEFAULT_ENGINE,
@@ -54,13 +54,7 @@ fn ba_match(
 }
 
 fn install_braiin(config: &mut MatchConfig, data_dir: &Path) {
-    let lib = release_artifact(LIB_FILE, LIB_ENV);
-    assert!(
-        lib.is_file(),
-        "{} is missing: build it with `cargo build --release -p braiin` or set {LIB_ENV}",
-        lib.display()
-    );
-    install_ai(&lib, data_dir).unwrap_or_else(|e| panic!("cannot install BrAIIn: {e:#}"));
+    install_release_ai(data_dir);
     config.data_dirs.push(data_dir.to_path_buf());
 }
 

@@ -5,22 +5,12 @@
 //! Needs the release library (`cargo xtask test` builds it first) and spring-headless.
 
 use braiin_ai::ai::store;
-use braiin_harness::install::{install_ai, release_artifact, LIB_ENV, LIB_FILE};
+use braiin_harness::install::install_release_ai;
 use braiin_harness::{play, MatchConfig};
 use braiin_learn::persist;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
-
-fn install_braiin(data_dir: &Path) {
-    let lib = release_artifact(LIB_FILE, LIB_ENV);
-    assert!(
-        lib.is_file(),
-        "{} is missing: build it with `cargo build --release -p braiin` (cargo xtask test does) or set {LIB_ENV}",
-        lib.display()
-    );
-    install_ai(&lib, data_dir).unwrap_or_else(|e| panic!("cannot install BrAIIn: {e:#}"));
-}
 
 /// Where brAIIn keeps the test game's tables under an engine write dir.
 fn learned_dir(write_dir: &Path) -> PathBuf {
@@ -46,7 +36,7 @@ fn games_recorded(write_dir: &Path) -> (u64, u64) {
 #[test]
 fn two_braiin_teams_in_one_match_both_count_their_games() {
     let data = tempfile::tempdir().unwrap();
-    install_braiin(data.path());
+    install_release_ai(data.path());
     let write = tempfile::tempdir().unwrap();
     for seed in [1, 2] {
         let mut config = MatchConfig::new(&["BrAIIn", "BrAIIn"], 2.0, seed);
@@ -64,7 +54,7 @@ fn two_braiin_teams_in_one_match_both_count_their_games() {
 #[test]
 fn a_match_killed_while_it_plays_leaves_tables_the_next_game_loads() {
     let data = tempfile::tempdir().unwrap();
-    install_braiin(data.path());
+    install_release_ai(data.path());
     let write = tempfile::tempdir().unwrap();
     // One whole game first, so there are tables on disk to be torn.
     let mut config = MatchConfig::new(&["BrAIIn", "NullAI"], 4.0, 3);

@@ -60,8 +60,37 @@ pub fn place_near_start(world: &mut Simulation, team: i32, name: &str) -> UnitId
     world.place_unit(team, def, site).expect(name)
 }
 
+/// Orders `unit` of `team` to build `def` at `pos` (facing 0); the order must be accepted.
+pub fn order_build(world: &mut Simulation, team: i32, unit: UnitId, def: UnitDefId, pos: Pos) {
+    world
+        .view(team)
+        .order(
+            unit,
+            Order::Build {
+                def,
+                pos,
+                facing: 0,
+            },
+        )
+        .unwrap();
+}
+
 pub fn def(world: &Simulation, name: &str) -> UnitDefId {
     world.unit_types().by_name(name).expect(name).def.id
+}
+
+/// The units started by a builder (by `builder` when given), with the frames they were created in.
+pub fn built(log: &Log, builder: Option<UnitId>) -> Vec<(i32, UnitId)> {
+    log.borrow()
+        .iter()
+        .filter_map(|(f, e)| match e {
+            Event::UnitCreated {
+                unit,
+                builder: Some(b),
+            } if builder.map_or(true, |wanted| wanted == *b) => Some((*f, *unit)),
+            _ => None,
+        })
+        .collect()
 }
 
 pub fn frame_of(log: &Log, wanted: &Event) -> Option<i32> {

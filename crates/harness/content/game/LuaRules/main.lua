@@ -42,34 +42,8 @@ local function teamStats(teamID)
   return t
 end
 
--- Minimal JSON writer for the result line (tables with string keys are objects, others arrays).
-local function toJson(v)
-  local kind = type(v)
-  if kind == "number" then
-    if v ~= v or v == math.huge or v == -math.huge then return "0" end
-    if v == math.floor(v) and math.abs(v) < 1e15 then return string.format("%d", v) end
-    return string.format("%.4f", v)
-  elseif kind == "boolean" then
-    return v and "true" or "false"
-  elseif kind == "string" then
-    return '"' .. v:gsub('[%c"\\]', function(c) return string.format("\\u%04x", c:byte()) end) .. '"'
-  elseif kind == "table" then
-    if #v == 0 then
-      local keys = {}
-      for k in pairs(v) do keys[#keys + 1] = k end
-      table.sort(keys, function(a, b) return tostring(a) < tostring(b) end)
-      local parts = {}
-      for _, k in ipairs(keys) do
-        parts[#parts + 1] = toJson(tostring(k)) .. ":" .. toJson(v[k])
-      end
-      return "{" .. table.concat(parts, ",") .. "}"
-    end
-    local parts = {}
-    for i = 1, #v do parts[i] = toJson(v[i]) end
-    return "[" .. table.concat(parts, ",") .. "]"
-  end
-  return "null"
-end
+-- JSON for the result line (json.lua).
+local toJson = jsonWriter("%.4f")
 
 --------------------------------------------------------------------------------
 -- Unit scripts
