@@ -188,50 +188,17 @@ fn refused_orders_are_errors_and_change_nothing() {
         Err(GameError::UnknownUnit(99_999))
     );
     assert_eq!(
-        game.order(
-            ours,
-            Order::Build {
-                def: UnitDefId(77),
-                pos: start,
-                facing: 0
-            }
-        ),
+        game.order(ours, build_order(UnitDefId(77), start)),
         Err(GameError::UnknownUnitDef(UnitDefId(77)))
     );
     let refused = |r: Result<(), GameError>| matches!(r, Err(GameError::OrderRefused(_)));
     // The commander cannot build kbots, and sites must be free.
-    assert!(refused(game.order(
-        ours,
-        Order::Build {
-            def: kbot,
-            pos: start,
-            facing: 0
-        }
-    )));
-    assert!(refused(game.order(
-        ours,
-        Order::Build {
-            def: mex,
-            pos: spot,
-            facing: 0
-        }
-    )));
-    assert!(refused(game.order(
-        ours,
-        Order::Build {
-            def: lab,
-            pos: spot,
-            facing: 0
-        }
-    )));
-    assert!(refused(game.order(
-        ours,
-        Order::Build {
-            def: lab,
-            pos: Pos::new(-500.0, 0.0, 10.0),
-            facing: 0
-        }
-    )));
+    assert!(refused(game.order(ours, build_order(kbot, start))));
+    assert!(refused(game.order(ours, build_order(mex, spot))));
+    assert!(refused(game.order(ours, build_order(lab, spot))));
+    assert!(refused(
+        game.order(ours, build_order(lab, Pos::new(-500.0, 0.0, 10.0)))
+    ));
     // Buildings do not walk, enemies out of sight cannot be attacked.
     assert!(refused(game.order(extractor, Order::Move(start))));
     assert!(refused(game.order(ours, Order::Attack(theirs))));

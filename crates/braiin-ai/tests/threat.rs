@@ -21,6 +21,11 @@ fn gun(range: f32, dps: f32) -> Vec<ThreatWeapon> {
     vec![ThreatWeapon { range, dps }]
 }
 
+/// Puts unit `id` of `side` with one gun at `pos`; the map must accept it.
+fn put(map: &mut ThreatMap, id: UnitId, side: Side, pos: Pos, range: f32, dps: f32) {
+    map.set_unit(id, side, pos, &gun(range, dps)).unwrap();
+}
+
 fn at(x: f32, z: f32) -> Pos {
     Pos::new(x, 0.0, z)
 }
@@ -54,8 +59,14 @@ fn huge_damage_per_second_cannot_overflow_the_sums() {
     // single one saturated to i64::MAX and the second stamp on the cell overflowed.
     let mut map = map8();
     for unit in 0..1000 {
-        map.set_unit(unit, Side::Enemy, at(350.0, 350.0), &gun(150.0, f32::MAX))
-            .unwrap();
+        put(
+            &mut map,
+            unit,
+            Side::Enemy,
+            at(350.0, 350.0),
+            150.0,
+            f32::MAX,
+        );
     }
     let read = map.read(Side::Enemy, at(350.0, 350.0));
     assert!(read.is_finite() && read > 0.0, "{read}");
@@ -74,8 +85,7 @@ fn huge_damage_per_second_cannot_overflow_the_sums() {
 fn range_100_reaches_the_four_side_neighbours_but_not_the_diagonals() {
     let mut map = map8();
     // At the centre of cell (1,1): side neighbours' centres are 100 away, diagonals 141.4.
-    map.set_unit(1, Side::Own, at(150.0, 150.0), &gun(100.0, 10.0))
-        .unwrap();
+    put(&mut map, 1, Side::Own, at(150.0, 150.0), 100.0, 10.0);
     assert_eq!(
         nonzero(&map, Side::Own),
         vec![
@@ -92,15 +102,13 @@ fn range_100_reaches_the_four_side_neighbours_but_not_the_diagonals() {
 #[test]
 fn range_150_reaches_the_diagonals_and_range_99_only_the_own_cell() {
     let mut map = map8();
-    map.set_unit(1, Side::Enemy, at(150.0, 150.0), &gun(150.0, 4.0))
-        .unwrap();
+    put(&mut map, 1, Side::Enemy, at(150.0, 150.0), 150.0, 4.0);
     let cells = nonzero(&map, Side::Enemy);
     assert_eq!(cells.len(), 9);
     assert!(cells.iter().all(|&(c, r, v)| c <= 2 && r <= 2 && v == 4.0));
 
     let mut map = map8();
-    map.set_unit(1, Side::Enemy, at(150.0, 150.0), &gun(99.0, 4.0))
-        .unwrap();
+    put(&mut map, 1, Side::Enemy, at(150.0, 150.0), 99.0, 4.0);
     assert_eq!(nonzero(&map, Side::Enemy), vec![(1, 1, 4.0)]);
 }
 
@@ -108,13 +116,11 @@ fn range_150_reaches_the_diagonals_and_range_99_only_the_own_cell() {
 fn a_unit_always_threatens_its_own_cell() {
     let mut map = map8();
     // At (110, 110) the own cell's centre is 56.6 away, beyond the range of 40.
-    map.set_unit(1, Side::Own, at(110.0, 110.0), &gun(40.0, 10.0))
-        .unwrap();
+    put(&mut map, 1, Side::Own, at(110.0, 110.0), 40.0, 10.0);
     assert_eq!(nonzero(&map, Side::Own), vec![(1, 1, 10.0)]);
     // At (190, 150) with range 60: own cell (1,1) and (2,1) (centre 60 away), nothing else.
     let mut map = map8();
-    map.set_unit(1, Side::Own, at(190.0, 150.0), &gun(60.0, 10.0))
-        .unwrap();
+    put(&mut map, 1, Side::Own, at(190.0, 150.0), 60.0, 10.0);
     assert_eq!(nonzero(&map, Side::Own), vec![(1, 1, 10.0), (2, 1, 10.0)]);
 }
 
@@ -133,8 +139,7 @@ fn weapons_and_units_add_up() {
     ];
     map.set_unit(1, Side::Own, at(150.0, 150.0), &two_guns)
         .unwrap();
-    map.set_unit(2, Side::Own, at(250.0, 150.0), &gun(10.0, 1.0))
-        .unwrap();
+    put(&mut map, 2, Side::Own, at(250.0, 150.0), 10.0, 1.0);
     assert_eq!(map.cell_value(Side::Own, cell(1, 1)), 12.5);
     assert_eq!(map.cell_value(Side::Own, cell(2, 1)), 11.0);
     assert_eq!(map.cell_value(Side::Own, cell(0, 1)), 10.0);
@@ -158,8 +163,7 @@ fn weapon_dps_comes_from_damage_and_reload() {
 #[test]
 fn reads_average_the_cell_and_its_in_grid_neighbours() {
     let mut map = map8();
-    map.set_unit(1, Side::Own, at(150.0, 150.0), &gun(100.0, 10.0))
-        .unwrap();
+    put(&mut map, 1, Side::Own, at(150.0, 150.0), 100.0, 10.0);
     // The plus of five cells of 10 around (1,1): all of it in (1,1)'s 3×3 block.
     assert!(close(map.read_cell(Side::Own, cell(1, 1)), 50.0 / 9.0));
     // Corner (0,0): its block is (0,0), (1,0), (0,1), (1,1): 0 + 10 + 10 + 10 over 4 cells.
@@ -206,13 +210,10 @@ fn the_25_percent_rule_at_its_boundaries() {
 fn compare_on_the_map_uses_the_averaged_reads() {
     let mut map = map8();
     // Own: 45 dps on cell (4,4) only -> read 5 there. Enemy: 36 dps on (4,4) only -> read 4.
-    map.set_unit(1, Side::Own, at(450.0, 450.0), &gun(10.0, 45.0))
-        .unwrap();
-    map.set_unit(2, Side::Enemy, at(450.0, 450.0), &gun(10.0, 36.0))
-        .unwrap();
+    put(&mut map, 1, Side::Own, at(450.0, 450.0), 10.0, 45.0);
+    put(&mut map, 2, Side::Enemy, at(450.0, 450.0), 10.0, 36.0);
     assert_eq!(map.compare_cell(cell(4, 4)), ThreatLevel::Superior); // 5 >= 1.25 * 4
-    map.set_unit(2, Side::Enemy, at(450.0, 450.0), &gun(10.0, 37.0))
-        .unwrap();
+    put(&mut map, 2, Side::Enemy, at(450.0, 450.0), 10.0, 37.0);
     assert_eq!(map.compare_cell(cell(4, 4)), ThreatLevel::Equal); // 5 < 1.25 * 4.11
                                                                   // One cell away the enemy's 37 is still in the 3×3 block; ours too.
     assert_eq!(map.compare_cell(cell(5, 5)), ThreatLevel::Equal);
@@ -225,12 +226,9 @@ fn compare_on_the_map_uses_the_averaged_reads() {
 #[test]
 fn what_if_answers_without_touching_the_live_map() {
     let mut map = map8();
-    map.set_unit(1, Side::Own, at(150.0, 150.0), &gun(100.0, 10.0))
-        .unwrap();
-    map.set_unit(2, Side::Own, at(150.0, 150.0), &gun(100.0, 10.0))
-        .unwrap();
-    map.set_unit(9, Side::Enemy, at(650.0, 650.0), &gun(100.0, 30.0))
-        .unwrap();
+    put(&mut map, 1, Side::Own, at(150.0, 150.0), 100.0, 10.0);
+    put(&mut map, 2, Side::Own, at(150.0, 150.0), 100.0, 10.0);
+    put(&mut map, 9, Side::Enemy, at(650.0, 650.0), 100.0, 30.0);
     let before = map.clone();
     assert_eq!(map.compare_cell(cell(6, 6)), ThreatLevel::Inferior);
 
@@ -271,8 +269,7 @@ fn lost_enemies_hold_then_fade_in_eighths_then_vanish() {
         ..ThreatConfig::default()
     };
     let mut map = ThreatMap::new(800.0, 800.0, 8, 8, config).unwrap();
-    map.set_unit(5, Side::Enemy, at(450.0, 450.0), &gun(10.0, 16.0))
-        .unwrap();
+    put(&mut map, 5, Side::Enemy, at(450.0, 450.0), 10.0, 16.0);
     map.mark_lost(5, 100.0);
     map.mark_lost(5, 120.0); // already lost: the first sighting time stands
     let value = |m: &ThreatMap| m.cell_value(Side::Enemy, cell(4, 4));
@@ -289,13 +286,11 @@ fn lost_enemies_hold_then_fade_in_eighths_then_vanish() {
     assert_eq!(value(&map), 0.0);
     assert!(!map.contains(5));
     // Seen again before it vanished: full strength.
-    map.set_unit(6, Side::Enemy, at(450.0, 450.0), &gun(10.0, 16.0))
-        .unwrap();
+    put(&mut map, 6, Side::Enemy, at(450.0, 450.0), 10.0, 16.0);
     map.mark_lost(6, 0.0);
     map.decay(50.0);
     assert_eq!(value(&map), 8.0);
-    map.set_unit(6, Side::Enemy, at(450.0, 450.0), &gun(10.0, 16.0))
-        .unwrap();
+    put(&mut map, 6, Side::Enemy, at(450.0, 450.0), 10.0, 16.0);
     map.decay(80.0);
     assert_eq!(value(&map), 16.0);
 }
@@ -318,8 +313,7 @@ fn bad_input_is_refused_and_changes_nothing() {
     let fine = ThreatMap::for_map(&map_info, 128.0, ThreatConfig::default()).unwrap();
     assert_eq!((fine.size(), fine.cell_size()), ((64, 64), (128.0, 128.0)));
     let mut map = map8();
-    map.set_unit(1, Side::Own, at(150.0, 150.0), &gun(100.0, 10.0))
-        .unwrap();
+    put(&mut map, 1, Side::Own, at(150.0, 150.0), 100.0, 10.0);
     let before = map.clone();
     assert!(map
         .set_unit(1, Side::Own, at(f32::NAN, 0.0), &gun(1.0, 1.0))
@@ -334,8 +328,7 @@ fn bad_input_is_refused_and_changes_nothing() {
     );
     assert_eq!(map, before);
     // Off-map positions count in the border cell.
-    map.set_unit(3, Side::Enemy, at(-500.0, 5000.0), &gun(1.0, 1.0))
-        .unwrap();
+    put(&mut map, 3, Side::Enemy, at(-500.0, 5000.0), 1.0, 1.0);
     assert_eq!(map.cell_value(Side::Enemy, cell(0, 7)), 1.0);
 }
 
@@ -472,8 +465,7 @@ fn safe_paths_go_round_superior_enemies() {
         )
         .unwrap();
     }
-    map.set_unit(1, Side::Own, at(150.0, 150.0), &gun(10.0, 10.0))
-        .unwrap();
+    put(&mut map, 1, Side::Own, at(150.0, 150.0), 10.0, 10.0);
     let path = map
         .safe_path(&[1], at(150.0, 150.0), at(850.0, 150.0))
         .unwrap()
@@ -529,8 +521,7 @@ fn safe_paths_go_round_superior_enemies() {
         None
     );
     // A strong enough group walks straight through: 400 dps against the towers' 50 per cell.
-    map.set_unit(1, Side::Own, at(150.0, 150.0), &gun(10.0, 400.0))
-        .unwrap();
+    put(&mut map, 1, Side::Own, at(150.0, 150.0), 10.0, 400.0);
     let straight = map
         .safe_path(&[1], at(150.0, 150.0), at(850.0, 150.0))
         .unwrap()

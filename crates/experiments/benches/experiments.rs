@@ -29,24 +29,13 @@ fn ch4_episode(c: &mut Criterion) {
         for term in [Termination::All, Termination::Cont] {
             let sc = Scenario::ch4(builders);
             let model = EconomyModel::new(&sc, ApproachName::S3, builders).unwrap();
-            let params = Ch4Params {
-                alpha: 0.1,
-                epsilon: 0.1,
-                gamma: 0.99,
-            };
+            let params = Ch4Params::default();
             let mut learner = Learner::new(
                 QTable::new(model.state_count(), 3, 0.0).unwrap(),
                 params.hyperparameters(),
             )
             .unwrap();
-            let rules = EpisodeRules {
-                termination: term,
-                goal: sc.goal_labs,
-                time_step: 1.0,
-                time_factor: 1.0,
-                gamma: 0.99,
-                step_penalty: true,
-            };
+            let rules = EpisodeRules::one_second_steps(term, sc.goal_labs);
             let mut ep = Episode::new(&sc);
             let mut rng = run_rng(1, 0);
             c.bench_function(

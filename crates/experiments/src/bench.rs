@@ -64,19 +64,20 @@ fn ch3_rate(seconds: f64) -> Result<Rate> {
     })
 }
 
-fn ch4_rate(builders: usize, termination: Termination, seconds: f64) -> Result<Rate> {
-    let sc = Scenario::ch4(builders);
-    let setting = Setting {
+/// The benchmarks' ch. 4 setting: approach S3, time factor 1.
+fn s3_setting(builders: usize, termination: Termination) -> Setting {
+    Setting {
         builders,
         approach: ApproachName::S3,
         termination,
         time_factor: 1.0,
-    };
-    let params = Ch4Params {
-        alpha: 0.1,
-        epsilon: 0.1,
-        gamma: 0.99,
-    };
+    }
+}
+
+fn ch4_rate(builders: usize, termination: Termination, seconds: f64) -> Result<Rate> {
+    let sc = Scenario::ch4(builders);
+    let setting = s3_setting(builders, termination);
+    let params = Ch4Params::default();
     let mut rng = run_rng(1, 0);
     let (mut decisions, mut episodes) = (0u64, 0u64);
     let t0 = Instant::now();
@@ -108,17 +109,8 @@ pub fn run(args: &BenchOptions) -> Result<()> {
         args.sample_episodes.max(1)
     };
     let sc = Scenario::ch4(10);
-    let setting = Setting {
-        builders: 10,
-        approach: ApproachName::S3,
-        termination: Termination::All,
-        time_factor: 1.0,
-    };
-    let params = Ch4Params {
-        alpha: 0.1,
-        epsilon: 0.1,
-        gamma: 0.99,
-    };
+    let setting = s3_setting(10, Termination::All);
+    let params = Ch4Params::default();
     let mut rng = run_rng(1, 0);
     let bar = crate::progress(episodes as u64, "10 builders");
     let t0 = Instant::now();

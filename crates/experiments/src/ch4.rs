@@ -253,6 +253,21 @@ pub struct EpisodeRules {
     pub step_penalty: bool,
 }
 
+impl EpisodeRules {
+    /// One-second steps, time factor 1 and the default discount of [`Ch4Params`], the penalty paid
+    /// step by step: the rules of the benchmarks and of the tests of whole episodes.
+    pub fn one_second_steps(termination: Termination, goal: usize) -> Self {
+        EpisodeRules {
+            termination,
+            goal,
+            time_step: 1.0,
+            time_factor: 1.0,
+            gamma: Ch4Params::default().gamma,
+            step_penalty: true,
+        }
+    }
+}
+
 /// One action of one builder, for the policy page.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct ActionSpan {

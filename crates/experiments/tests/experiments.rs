@@ -134,14 +134,7 @@ fn ch4_episodes_reach_the_goal_under_both_terminations() {
         let sc = Scenario::ch4(3);
         let model = EconomyModel::new(&sc, ApproachName::S3, 3).unwrap();
         let mut learner = ch4_learner(&model);
-        let rules = EpisodeRules {
-            termination: term,
-            goal: sc.goal_labs,
-            time_step: 1.0,
-            time_factor: 1.0,
-            gamma: 0.99,
-            step_penalty: true,
-        };
+        let rules = EpisodeRules::one_second_steps(term, sc.goal_labs);
         let mut ep = Episode::new(&sc);
         let mut rng = run_rng(3, 0);
         for _ in 0..50 {
@@ -196,11 +189,7 @@ fn ch4_runs_are_deterministic_per_seed() {
         termination: Termination::Cont,
         time_factor: 0.2,
     };
-    let p = Ch4Params {
-        alpha: 0.1,
-        epsilon: 0.1,
-        gamma: 0.99,
-    };
+    let p = Ch4Params::default();
     let a = ch4::run_setting(&sc, &s, &p, 200, &mut run_rng(5, 1), |_| {}).unwrap();
     let b = ch4::run_setting(&sc, &s, &p, 200, &mut run_rng(5, 1), |_| {}).unwrap();
     assert_eq!(a.rewards.len(), 200);

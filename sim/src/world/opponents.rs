@@ -185,6 +185,21 @@ impl ScriptedOpponent {
         }
     }
 
+    /// Orders factory `unit` to build a fighter (at the factory's position), if there is a fighter type.
+    fn build_fighter(&self, game: &mut dyn Game, unit: UnitId) {
+        if let Some(fighter) = self.fighter {
+            let pos = game.unit(unit).map_or(self.base, |u| u.pos);
+            let _ = game.order(
+                unit,
+                Order::Build {
+                    def: fighter,
+                    pos,
+                    facing: 0,
+                },
+            );
+        }
+    }
+
     fn rally_point(&self, unit: UnitId) -> Pos {
         let side = ((unit % 7) as f32 - 3.0) * 40.0;
         self.ahead(300.0, side)
@@ -264,17 +279,7 @@ impl Player for ScriptedOpponent {
                     self.next_build(game);
                 } else if Some(def) == self.factory {
                     self.factories.insert(unit);
-                    if let Some(fighter) = self.fighter {
-                        let pos = game.unit(unit).map_or(self.base, |u| u.pos);
-                        let _ = game.order(
-                            unit,
-                            Order::Build {
-                                def: fighter,
-                                pos,
-                                facing: 0,
-                            },
-                        );
-                    }
+                    self.build_fighter(game, unit);
                 } else if Some(def) == self.fighter {
                     self.fighters.insert(unit);
                     let _ = game.order(unit, Order::Move(self.rally_point(unit)));
@@ -285,17 +290,7 @@ impl Player for ScriptedOpponent {
                     self.commander_busy = false;
                     self.next_build(game);
                 } else if self.factories.contains(&unit) {
-                    if let Some(fighter) = self.fighter {
-                        let pos = game.unit(unit).map_or(self.base, |u| u.pos);
-                        let _ = game.order(
-                            unit,
-                            Order::Build {
-                                def: fighter,
-                                pos,
-                                facing: 0,
-                            },
-                        );
-                    }
+                    self.build_fighter(game, unit);
                 }
             }
             Event::UnitDestroyed { unit, .. } => {

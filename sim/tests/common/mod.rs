@@ -60,19 +60,18 @@ pub fn place_near_start(world: &mut Simulation, team: i32, name: &str) -> UnitId
     world.place_unit(team, def, site).expect(name)
 }
 
+/// The order to build `def` at `pos`, facing south.
+pub fn build_order(def: UnitDefId, pos: Pos) -> Order {
+    Order::Build {
+        def,
+        pos,
+        facing: 0,
+    }
+}
+
 /// Orders `unit` of `team` to build `def` at `pos` (facing 0); the order must be accepted.
 pub fn order_build(world: &mut Simulation, team: i32, unit: UnitId, def: UnitDefId, pos: Pos) {
-    world
-        .view(team)
-        .order(
-            unit,
-            Order::Build {
-                def,
-                pos,
-                facing: 0,
-            },
-        )
-        .unwrap();
+    world.view(team).order(unit, build_order(def, pos)).unwrap();
 }
 
 pub fn def(world: &Simulation, name: &str) -> UnitDefId {

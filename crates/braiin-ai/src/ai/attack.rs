@@ -234,12 +234,7 @@ impl AttackStateSpace {
         target: &BuildingGroup,
         start: Pos,
     ) -> Result<AttackFeatures, ThreatError> {
-        let on_map: Vec<UnitId> = group
-            .units
-            .iter()
-            .copied()
-            .filter(|&u| map.contains(u))
-            .collect();
+        let on_map = units_on_map(&group.units, map);
         let what_if = map.with_group_at(&on_map, target.centre)?;
         Ok(AttackFeatures {
             group_size: target.len().clamp(1, 3),
@@ -295,6 +290,11 @@ impl AttackStateSpace {
 }
 
 /// The band `x` falls in: the number of edges at or below it.
+/// The units of `units` the threat map knows (the others cannot be moved in a what-if).
+fn units_on_map(units: &[UnitId], map: &ThreatMap) -> Vec<UnitId> {
+    units.iter().copied().filter(|&u| map.contains(u)).collect()
+}
+
 fn band(x: f32, edges: &[f32]) -> usize {
     edges.iter().take_while(|&&e| x >= e).count()
 }
@@ -559,12 +559,7 @@ pub fn choose_target<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> Result<Option<AttackDecision>, AttackError> {
     let group = &situation.group;
-    let on_map: Vec<UnitId> = group
-        .units
-        .iter()
-        .copied()
-        .filter(|&u| map.contains(u))
-        .collect();
+    let on_map = units_on_map(&group.units, map);
     let level_at = |pos: Pos| -> Result<ThreatLevel, ThreatError> {
         Ok(map.with_group_at(&on_map, pos)?.compare(pos))
     };

@@ -27,11 +27,14 @@ fn match_defaults_are_the_options_defaults() {
 }
 
 #[test]
-fn ch3_and_ch5_defaults_are_the_options_defaults() {
+fn experiment_defaults_are_the_options_defaults() {
     let ch3: braiin_experiments::ch3::Ch3Options = parse::<experiment::Ch3Args>(&[]).into();
     let params = braiin_experiments::ch3::Ch3Params::default();
     assert_eq!(format!("{:?}", ch3.params), format!("{params:?}"));
     assert_eq!(ch3.algorithms, braiin_experiments::ch3::Algorithm::ALL);
+    let ch4: braiin_experiments::ch4::Ch4Options = parse::<experiment::Ch4Args>(&[]).into();
+    let params = braiin_experiments::ch4::Ch4Params::default();
+    assert_eq!(format!("{:?}", ch4.params), format!("{params:?}"));
     let ch5: braiin_experiments::ch5::Ch5Options = parse::<experiment::Ch5Args>(&[]).into();
     let expected = braiin_experiments::ch5::Ch5Options::default();
     assert_eq!(format!("{ch5:?}"), format!("{expected:?}"));

@@ -12,6 +12,17 @@ pub struct Ch4Params {
     pub gamma: f64,
 }
 
+impl Default for Ch4Params {
+    /// The thesis' constants (the command line's defaults): alpha 0.1, epsilon 0.1, gamma 0.99.
+    fn default() -> Self {
+        Ch4Params {
+            alpha: 0.1,
+            epsilon: 0.1,
+            gamma: 0.99,
+        }
+    }
+}
+
 impl Ch4Params {
     pub fn hyperparameters(&self) -> Hyperparameters {
         Hyperparameters {
@@ -478,7 +489,7 @@ fn write_outputs(
             })
             .map(|&i| Series {
                 name: format!("{}x{}", settings[i].approach.key(), b),
-                points: thin(curves[i].as_ref().map_or(&[][..], |c| c.as_slice()), 2000),
+                points: thinned(&curves[i]),
             })
             .collect();
         let title = format!(
@@ -486,19 +497,14 @@ fn write_outputs(
             term.label(),
             fmt_factor(tf)
         );
-        line_chart(
+        reward_chart(
             &args.out.join(format!(
                 "ch4_x{b}_{}_tf{}",
                 term.key(),
                 fmt_factor(tf).replace('/', "-")
             )),
-            &Chart {
-                title: &title,
-                x_label: "episode",
-                y_label: "team reward (smoothed)",
-                series: &series,
-                lines: &[],
-            },
+            &title,
+            &series,
         )?;
     }
     // Approach 3 over the builder counts (Fig. 4.10 and 4.11).
@@ -514,22 +520,37 @@ fn write_outputs(
                     settings[i].builders,
                     fmt_factor(settings[i].time_factor)
                 ),
-                points: thin(curves[i].as_ref().map_or(&[][..], |c| c.as_slice()), 2000),
+                points: thinned(&curves[i]),
             })
             .collect();
         if series.len() > 1 {
             let title = format!("Ch. 4: approach 3 by builder count, {}", term.label());
-            line_chart(
+            reward_chart(
                 &args.out.join(format!("ch4_S3_{}", term.key())),
-                &Chart {
-                    title: &title,
-                    x_label: "episode",
-                    y_label: "team reward (smoothed)",
-                    series: &series,
-                    lines: &[],
-                },
+                &title,
+                &series,
             )?;
         }
     }
     Ok(())
+}
+
+/// A chart of smoothed team reward per episode (`stem`.svg and .png).
+fn reward_chart(stem: &std::path::Path, title: &str, series: &[Series]) -> Result<()> {
+    line_chart(
+        stem,
+        &Chart {
+            title,
+            x_label: "episode",
+            y_label: "team reward (smoothed)",
+            series,
+            lines: &[],
+        },
+    )?;
+    Ok(())
+}
+
+/// A curve (none for a skipped setting) thinned for plotting.
+fn thinned(curve: &Option<Vec<f64>>) -> Vec<(f64, f64)> {
+    thin(curve.as_ref().map_or(&[][..], |c| c.as_slice()), 2000)
 }

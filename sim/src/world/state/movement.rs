@@ -230,18 +230,7 @@ impl State {
                     return;
                 }
                 if is_factory {
-                    let frame = self.spawn(team, def, pos, 0.0);
-                    if let Some(me) = self.unit_mut(id) {
-                        me.working_on = Some(frame);
-                    }
-                    self.push_event(
-                        team,
-                        Event::UnitCreated {
-                            unit: frame,
-                            builder: Some(id),
-                        },
-                    );
-                    self.work_on(id, frame, 0.0);
+                    self.start_nanoframe(team, id, def, pos, 0.0);
                     return;
                 }
                 let target_ty = self.unit_type(def);
@@ -268,18 +257,7 @@ impl State {
                 };
                 match place {
                     Ok(p) => {
-                        let frame = self.spawn(team, def, p, 0.0);
-                        if let Some(me) = self.unit_mut(id) {
-                            me.working_on = Some(frame);
-                        }
-                        self.push_event(
-                            team,
-                            Event::UnitCreated {
-                                unit: frame,
-                                builder: Some(id),
-                            },
-                        );
-                        self.work_on(id, frame, build_reach);
+                        self.start_nanoframe(team, id, def, p, build_reach);
                     }
                     Err(Some(existing)) => {
                         if let Some(me) = self.unit_mut(id) {
@@ -292,6 +270,22 @@ impl State {
                 }
             }
         }
+    }
+
+    /// Builder `id` of `team` starts a nanoframe of `def` at `pos` and works on it from `reach`.
+    fn start_nanoframe(&mut self, team: i32, id: UnitId, def: UnitDefId, pos: Pos, reach: f32) {
+        let frame = self.spawn(team, def, pos, 0.0);
+        if let Some(me) = self.unit_mut(id) {
+            me.working_on = Some(frame);
+        }
+        self.push_event(
+            team,
+            Event::UnitCreated {
+                unit: frame,
+                builder: Some(id),
+            },
+        );
+        self.work_on(id, frame, reach);
     }
 
     /// Builder `id` works on `target` (a nanoframe to build on, or a damaged unit to repair) once in
