@@ -234,7 +234,7 @@ impl AttackStateSpace {
         target: &BuildingGroup,
         start: Pos,
     ) -> Result<AttackFeatures, ThreatError> {
-        let on_map = units_on_map(&group.units, map);
+        let on_map = units_on_map(group.units, map);
         let what_if = map.with_group_at(&on_map, target.centre)?;
         Ok(AttackFeatures {
             group_size: target.len().clamp(1, 3),
@@ -559,7 +559,7 @@ pub fn choose_target<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> Result<Option<AttackDecision>, AttackError> {
     let group = &situation.group;
-    let on_map = units_on_map(&group.units, map);
+    let on_map = units_on_map(group.units, map);
     let level_at = |pos: Pos| -> Result<ThreatLevel, ThreatError> {
         Ok(map.with_group_at(&on_map, pos)?.compare(pos))
     };
