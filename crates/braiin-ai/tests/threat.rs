@@ -457,13 +457,14 @@ fn safe_paths_go_round_superior_enemies() {
     // 10×10 cells of 100. A wall of enemy towers down column 5, rows 0-7; the gap is at rows 8-9.
     let mut map = ThreatMap::new(1000.0, 1000.0, 10, 10, ThreatConfig::default()).unwrap();
     for row in 0..8 {
-        map.set_unit(
+        put(
+            &mut map,
             100 + row,
             Side::Enemy,
             at(550.0, 100.0 * row as f32 + 50.0),
-            &gun(10.0, 50.0),
-        )
-        .unwrap();
+            10.0,
+            50.0,
+        );
     }
     put(&mut map, 1, Side::Own, at(150.0, 150.0), 10.0, 10.0);
     let path = map
@@ -507,13 +508,14 @@ fn safe_paths_go_round_superior_enemies() {
 
     // Close the gap: no safe way.
     for row in 8..10 {
-        map.set_unit(
+        put(
+            &mut map,
             100 + row,
             Side::Enemy,
             at(550.0, 100.0 * row as f32 + 50.0),
-            &gun(10.0, 50.0),
-        )
-        .unwrap();
+            10.0,
+            50.0,
+        );
     }
     assert_eq!(
         map.safe_path(&[1], at(150.0, 150.0), at(850.0, 150.0))

@@ -201,30 +201,35 @@ fn write_curves(out: &Path, rewards: &[f64], times: &[f64], smoothing: f64) -> R
         ],
         &rows,
     )?;
-    let series = [Series {
-        name: "team reward (smoothed 0.02)".into(),
-        points: thin(&r, 2000),
-    }];
-    line_chart(
+    episode_chart(
         &out.join("train"),
-        &Chart {
-            title: "braiin train: builders sharing one table (reward per episode)",
-            x_label: "episode",
-            y_label: "team reward",
-            series: &series,
-            lines: &[],
-        },
+        "braiin train: builders sharing one table (reward per episode)",
+        "team reward",
+        "team reward (smoothed 0.02)",
+        &r,
     )?;
+    episode_chart(
+        &out.join("train_time"),
+        "braiin train: time to finish the labs",
+        "game seconds",
+        "seconds to the last lab (smoothed 0.02)",
+        &t,
+    )?;
+    Ok(())
+}
+
+/// A chart of one smoothed curve over the episodes (`stem`.svg and .png).
+fn episode_chart(stem: &Path, title: &str, y_label: &str, name: &str, curve: &[f64]) -> Result<()> {
     let series = [Series {
-        name: "seconds to the last lab (smoothed 0.02)".into(),
-        points: thin(&t, 2000),
+        name: name.into(),
+        points: thin(curve, 2000),
     }];
     line_chart(
-        &out.join("train_time"),
+        stem,
         &Chart {
-            title: "braiin train: time to finish the labs",
+            title,
             x_label: "episode",
-            y_label: "game seconds",
+            y_label,
             series: &series,
             lines: &[],
         },

@@ -369,6 +369,16 @@ mod tests {
         );
     }
 
+    /// After the commander idles at frame 80 and the AI plays on to `until`, nothing searched for
+    /// a site of `def` again.
+    fn assert_no_more_searches(game: &mut FakeGame, ai: &mut Ai, cmd: UnitId, def: i32, until: i32) {
+        let searched = game.site_searches.borrow()[&UnitDefId(def)];
+        game.run_to(ai, 80);
+        ai.handle_event(game, &Event::UnitIdle { unit: cmd });
+        game.run_to(ai, until);
+        assert_eq!(game.site_searches.borrow()[&UnitDefId(def)], searched);
+    }
+
     #[test]
     fn a_factory_without_a_site_is_masked_and_the_next_best_is_built() {
         let (mut game, cmd) = ba_game(land);
@@ -376,15 +386,8 @@ mod tests {
         let mut ai = start(&mut game);
         game.run_to(&mut ai, 20);
         assert_eq!(first_build(&game).0, UnitDefId(ba::VEHICLE_PLANT));
-        let searched = game.site_searches.borrow()[&UnitDefId(ba::KBOT_LAB)];
         // The order fails; later decisions do not search for the lab again while it is masked.
-        game.run_to(&mut ai, 80);
-        ai.handle_event(&mut game, &Event::UnitIdle { unit: cmd });
-        game.run_to(&mut ai, 400);
-        assert_eq!(
-            game.site_searches.borrow()[&UnitDefId(ba::KBOT_LAB)],
-            searched
-        );
+        assert_no_more_searches(&mut game, &mut ai, cmd, ba::KBOT_LAB, 400);
         // Meanwhile the commander was not left standing: it was given something to do.
         let after = game.orders.iter().filter(|(u, _)| *u == cmd).count();
         assert!(after >= 2, "{:?}", game.orders);
@@ -444,11 +447,7 @@ mod tests {
         let mut ai = start(&mut game);
         game.run_to(&mut ai, 20);
         assert_eq!(first_build(&game).0, UnitDefId(ba::SOLAR));
-        let searched = game.site_searches.borrow()[&UnitDefId(ba::GEO)];
-        game.run_to(&mut ai, 80);
-        ai.handle_event(&mut game, &Event::UnitIdle { unit: cmd });
-        game.run_to(&mut ai, 600);
-        assert_eq!(game.site_searches.borrow()[&UnitDefId(ba::GEO)], searched);
+        assert_no_more_searches(&mut game, &mut ai, cmd, ba::GEO, 600);
     }
 
     #[test]

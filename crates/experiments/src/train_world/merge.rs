@@ -125,6 +125,13 @@ mod tests {
         s
     }
 
+    fn game(start_episodes: u64, table: &SavedTable) -> GameTable<'_> {
+        GameTable {
+            start_episodes,
+            table,
+        }
+    }
+
     #[test]
     fn values_move_by_the_mean_change_of_the_games_that_changed_them() {
         let snapshot = [1.0, 2.0, 3.0, 4.0];
@@ -196,16 +203,7 @@ mod tests {
         // Two games whose copies started from counts 10 and 11 (their place in the batch).
         let a = saved(vec![1.0, 1.0, 2.0, 3.0], 11);
         let b = saved(vec![3.0, 1.0, 2.0, 5.0], 12);
-        let games = [
-            GameTable {
-                start_episodes: 10,
-                table: &a,
-            },
-            GameTable {
-                start_episodes: 11,
-                table: &b,
-            },
-        ];
+        let games = [game(10, &a), game(11, &b)];
         let merged = merge_tables(Some(&snapshot), &games, MergeRule::MeanChange)
             .unwrap()
             .unwrap();
@@ -223,16 +221,7 @@ mod tests {
     fn without_a_snapshot_the_games_started_from_zeros() {
         let a = saved(vec![0.0, 4.0, 0.0, 0.0], 1);
         let b = saved(vec![0.0, 2.0, 0.0, 1.0], 1);
-        let games = [
-            GameTable {
-                start_episodes: 0,
-                table: &a,
-            },
-            GameTable {
-                start_episodes: 0,
-                table: &b,
-            },
-        ];
+        let games = [game(0, &a), game(0, &b)];
         let merged = merge_tables(None, &games, MergeRule::SumChange)
             .unwrap()
             .unwrap();
@@ -245,10 +234,7 @@ mod tests {
     fn tables_of_another_layout_are_refused() {
         let snapshot = saved(vec![0.0; 4], 0);
         let other = saved(vec![0.0; 6], 1);
-        let games = [GameTable {
-            start_episodes: 0,
-            table: &other,
-        }];
+        let games = [game(0, &other)];
         assert!(merge_tables(Some(&snapshot), &games, MergeRule::MeanChange).is_err());
     }
 }
