@@ -225,6 +225,14 @@ mod tests {
         ai
     }
 
+    /// The build orders given to `unit`.
+    fn orders_of(game: &FakeGame, unit: UnitId) -> Vec<(UnitId, UnitDefId, Pos)> {
+        game.build_orders()
+            .into_iter()
+            .filter(|o| o.0 == unit)
+            .collect()
+    }
+
     fn first_build(game: &FakeGame) -> (UnitDefId, Pos) {
         let (_, def, pos) = game.build_orders()[0];
         (def, pos)
@@ -295,11 +303,7 @@ mod tests {
         let raider = game.spawn(ba::RAIDER, Pos::new(2450.0, 0.0, 2000.0), 1);
         ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy: raider });
         game.run_to(&mut ai, 20);
-        let mine: Vec<_> = game
-            .build_orders()
-            .into_iter()
-            .filter(|o| o.0 == con)
-            .collect();
+        let mine = orders_of(&game, con);
         assert_eq!(mine.len(), 1, "{:?}", game.build_orders());
         assert_eq!(
             (mine[0].1, mine[0].2),
@@ -312,11 +316,7 @@ mod tests {
         game.map.metal_spots = vec![Pos::new(2348.0, 0.0, 2348.0), Pos::new(1748.0, 0.0, 1748.0)];
         let mut ai = start(&mut game);
         game.run_to(&mut ai, 20);
-        let mine: Vec<_> = game
-            .build_orders()
-            .into_iter()
-            .filter(|o| o.0 == con)
-            .collect();
+        let mine = orders_of(&game, con);
         assert_eq!(mine[0].2, Pos::new(1748.0, 0.0, 1748.0));
     }
 
@@ -371,7 +371,13 @@ mod tests {
 
     /// After the commander idles at frame 80 and the AI plays on to `until`, nothing searched for
     /// a site of `def` again.
-    fn assert_no_more_searches(game: &mut FakeGame, ai: &mut Ai, cmd: UnitId, def: i32, until: i32) {
+    fn assert_no_more_searches(
+        game: &mut FakeGame,
+        ai: &mut Ai,
+        cmd: UnitId,
+        def: i32,
+        until: i32,
+    ) {
         let searched = game.site_searches.borrow()[&UnitDefId(def)];
         game.run_to(ai, 80);
         ai.handle_event(game, &Event::UnitIdle { unit: cmd });
@@ -598,11 +604,7 @@ mod tests {
         game.map.metal_spots = vec![Pos::new(2800.0, 0.0, 2800.0), Pos::new(1500.0, 0.0, 1500.0)];
         let mut ai = start(&mut game);
         game.run_to(&mut ai, 20);
-        let mine: Vec<_> = game
-            .build_orders()
-            .into_iter()
-            .filter(|o| o.0 == con)
-            .collect();
+        let mine = orders_of(&game, con);
         assert_eq!(mine.len(), 1, "{:?}", game.build_orders());
         assert_eq!(mine[0].2, Pos::new(1500.0, 0.0, 1500.0));
     }
