@@ -134,3 +134,37 @@ fn refused_orders_become_logged_errors_not_crashes() {
     assert!(s.world(|w| w.builds.is_empty()));
     s.stop();
 }
+
+/// A C `bool` answer is a byte; a host may hand back any non-zero byte for true (C code that
+/// returns an int or a bit field through a `bool` slot, a corrupted register). Every such byte
+/// means true: the lab is a builder that cannot move (a factory), the commander a builder that
+/// can. Read as a Rust `bool`, a byte other than 0 or 1 is undefined behaviour; in practice an
+/// even byte was taken as false (only the lowest bit looked at): the lab was no factory.
+#[test]
+fn any_non_zero_byte_from_a_bool_callback_is_true() {
+    for (k, byte) in [1u8, 2, 0x40, 0x80, 0xFE, 0xFF].into_iter().enumerate() {
+        let ai = 40 + k as c_int;
+        let s = Session::start_with(ai, 0, &[("learning", "false")], |w| w.true_byte = byte);
+        let commander = commander_of(0);
+        assert_eq!(
+            s.event(EVENT_UNIT_FINISHED, &SUnitFinishedEvent { unit: commander }),
+            0
+        );
+        s.run_until_builds(1, 1, 900);
+        let lab = BuildOrder {
+            unit: commander,
+            def: LAB,
+            pos: [700.0, 10.0, 700.0],
+        };
+        s.construct(&lab, 400);
+        let log = s.log();
+        assert!(
+            has_line(&log, "[info] built factory unit 400"),
+            "true answered as byte {byte:#x}: the lab is no factory; log:\n{}",
+            log.join("\n")
+        );
+        let violations = s.world(|w| w.violations.clone());
+        assert!(violations.is_empty(), "{violations:?}");
+        s.stop();
+    }
+}

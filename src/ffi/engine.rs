@@ -128,13 +128,27 @@ fn missing(name: &str) -> GameError {
     GameError::CallFailed(format!("the engine's callback table has no {name}"))
 }
 
+/// The return types of callbacks read as they are: every bit pattern is a valid value. A C `bool`
+/// is not one of them (a Rust `bool` other than 0 or 1 is undefined behaviour, and nothing makes
+/// a host's byte 0 or 1): those callbacks are read as a byte through [`EngineGame::flag`].
+trait AnyBits: Default {}
+impl AnyBits for () {}
+impl AnyBits for c_int {}
+impl AnyBits for f32 {}
+impl AnyBits for *const c_char {}
+
+/// `value`, if its type has no invalid values (a compile-time check on what [`call!`] reads).
+fn any_bits<T: AnyBits>(value: T) -> T {
+    value
+}
+
 /// Call a callback of the table: `call!(cb, Name(args...))` gives `Result<R, GameError>`.
 macro_rules! call {
     ($cb:expr, $name:ident ( $($arg:expr),* )) => {
         match $cb.table().$name {
             // SAFETY: see `Callback`; arguments are checked by the callers (valid ids, live
-            // buffers of the stated sizes).
-            Some(f) => Ok(unsafe { f($cb.id() $(, $arg)*) }),
+            // buffers of the stated sizes). The return type has no invalid values (`any_bits`).
+            Some(f) => Ok(any_bits(unsafe { f($cb.id() $(, $arg)*) })),
             None => Err(missing(stringify!($name))),
         }
     };
@@ -148,6 +162,10 @@ macro_rules! unit_order {
 }
 
 type ById<T> = Option<unsafe extern "C" fn(c_int, c_int) -> T>;
+/// A callback by id returning C `bool`, as the bindings declare it.
+type FlagFn = unsafe extern "C" fn(c_int, c_int) -> bool;
+/// The same callback as it is called: returning the byte C's `bool` is returned in.
+type FlagByteFn = unsafe extern "C" fn(c_int, c_int) -> u8;
 type ByIdRes<T> = Option<unsafe extern "C" fn(c_int, c_int, c_int) -> T>;
 type IdList = Option<unsafe extern "C" fn(c_int, *mut c_int, c_int) -> c_int>;
 
@@ -213,7 +231,7 @@ impl EngineGame {
     }
 
     /// A value of one object (unit def, unit, weapon def...), or the default if the call is missing.
-    fn by_id<T: Default>(&self, f: ById<T>, id: c_int) -> T {
+    fn by_id<T: AnyBits>(&self, f: ById<T>, id: c_int) -> T {
         match f {
             // SAFETY: see `Callback`; the callers check `id`.
             Some(f) => unsafe { f(self.cb.id, id) },
@@ -221,12 +239,25 @@ impl EngineGame {
         }
     }
 
-    fn by_id_res<T: Default>(&self, f: ByIdRes<T>, id: c_int, res: Option<c_int>) -> T {
+    fn by_id_res<T: AnyBits>(&self, f: ByIdRes<T>, id: c_int, res: Option<c_int>) -> T {
         match (f, res) {
             // SAFETY: as `by_id`; `res` is a resource id the engine gave us.
             (Some(f), Some(res)) => unsafe { f(self.cb.id, id, res) },
             _ => T::default(),
         }
+    }
+
+    /// A C `bool` of one object: any non-zero byte is true; false if the call is missing.
+    fn flag(&self, f: ById<bool>, id: c_int) -> bool {
+        let Some(f) = f else { return false };
+        // SAFETY: only the declared return type changes, from `bool` to `u8`. C's `_Bool` and
+        // `unsigned char` have the same size and are returned alike on every target the engine
+        // runs on (the low byte of the integer return register: x86 `al`, x86-64 `al`, AArch64
+        // `w0`), so the call reads the very byte a Rust `bool` would; a `u8` has no invalid
+        // values, so whatever byte the host left there is a defined value.
+        let f = unsafe { std::mem::transmute::<FlagFn, FlagByteFn>(f) };
+        // SAFETY: as `by_id`; the callers check `id`.
+        unsafe { f(self.cb.id, id) != 0 }
     }
 
     fn str_by_id(&self, f: ById<*const c_char>, id: c_int) -> String {
@@ -293,8 +324,8 @@ impl EngineGame {
             energy_upkeep: num(self.by_id_res(t.UnitDef_getUpkeep, def, energy), true),
             metal_storage: num(self.by_id_res(t.UnitDef_getStorage, def, metal), false),
             energy_storage: num(self.by_id_res(t.UnitDef_getStorage, def, energy), false),
-            is_builder: self.by_id(t.UnitDef_isBuilder, def),
-            can_move: self.by_id(t.UnitDef_isAbleToMove, def),
+            is_builder: self.flag(t.UnitDef_isBuilder, def),
+            can_move: self.flag(t.UnitDef_isAbleToMove, def),
             // The engine has no commander flag; games mark commanders by a custom parameter
             // or (TA-like games) by the COMMANDER category.
             is_commander: flag("iscommander")
@@ -314,10 +345,10 @@ impl EngineGame {
             // The engine's "no limit" is a huge number.
             max_water_depth: Some(self.by_id::<f32>(t.UnitDef_getMaxWaterDepth, def))
                 .filter(|&d| d < NO_DEPTH_LIMIT),
-            can_fly: self.by_id(t.UnitDef_isAbleToFly, def),
+            can_fly: self.flag(t.UnitDef_isAbleToFly, def),
             wind_generator: self.by_id_res(t.UnitDef_getWindResourceGenerator, def, energy),
             tidal_generator: self.by_id_res(t.UnitDef_getTidalResourceGenerator, def, energy),
-            needs_geo: self.by_id(t.UnitDef_isNeedGeo, def),
+            needs_geo: self.flag(t.UnitDef_isNeedGeo, def),
             converts_energy: conversion.0,
             conversion_ratio: conversion.1,
             floats: self.by_id(t.UnitDef_isFloater, def),
@@ -419,7 +450,7 @@ impl EngineGame {
                 range: clamp_float(self.by_id(t.WeaponDef_getRange, wdef), 0.0, MAX_COORD),
                 damage: num(self.default_damage(wdef) * salvo * projectiles, false),
                 reload_time: num(self.by_id(t.WeaponDef_getReload, wdef), false),
-                manual_fire: self.by_id(t.WeaponDef_isManualFire, wdef),
+                manual_fire: self.flag(t.WeaponDef_isManualFire, wdef),
                 air_only,
             });
         }
@@ -484,7 +515,7 @@ impl EngineGame {
             .into_iter()
             .filter(|&f| {
                 let fdef: c_int = self.by_id(t.Feature_getDef, f);
-                fdef >= 0 && self.by_id::<bool>(t.FeatureDef_isGeoThermal, fdef)
+                fdef >= 0 && self.flag(t.FeatureDef_isGeoThermal, fdef)
             })
             .map(|f| self.pos_of(t.Feature_getPosition, f))
             .collect()

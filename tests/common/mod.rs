@@ -115,6 +115,9 @@ pub struct World {
     /// Refuse every unit order (as the engine does for a unit that cannot take it).
     pub refuse_orders: bool,
     pub refused: usize,
+    /// The byte the `bool` callbacks (`UnitDef_isBuilder`, `UnitDef_isAbleToMove`) answer for
+    /// true: 1 as C's `_Bool`, or any other non-zero byte a host might leave in the register.
+    pub true_byte: u8,
     pub options: BTreeMap<&'static str, CString>,
     // Strings handed out must outlive the call: they live here.
     pub game_name: CString,
@@ -146,6 +149,7 @@ impl World {
             violations: Vec::new(),
             refuse_orders: false,
             refused: 0,
+            true_byte: 1,
             options: BTreeMap::new(),
             game_name: CString::new("Fake Game 1").unwrap(),
             data_dir: CString::new(data_dir.to_str().unwrap()).unwrap(),
@@ -324,11 +328,35 @@ unsafe extern "C" fn def_make(ai: c_int, def: c_int, res: c_int) -> f32 {
         "UnitDef_getResourceMake",
     )
 }
-unsafe extern "C" fn def_is_builder(ai: c_int, def: c_int) -> bool {
-    with(ai, |w| check_def(w, def, "UnitDef_isBuilder")) && matches!(def, COMMANDER | LAB)
+/// A C `bool` answer as the byte the world gives for true (0 for false).
+fn c_bool(ai: c_int, yes: bool) -> u8 {
+    if yes {
+        with(ai, |w| w.true_byte)
+    } else {
+        0
+    }
 }
-unsafe extern "C" fn def_can_move(ai: c_int, def: c_int) -> bool {
-    with(ai, |w| check_def(w, def, "UnitDef_isAbleToMove")) && matches!(def, COMMANDER | KBOT)
+unsafe extern "C" fn def_is_builder(ai: c_int, def: c_int) -> u8 {
+    let yes =
+        with(ai, |w| check_def(w, def, "UnitDef_isBuilder")) && matches!(def, COMMANDER | LAB);
+    c_bool(ai, yes)
+}
+unsafe extern "C" fn def_can_move(ai: c_int, def: c_int) -> u8 {
+    let yes =
+        with(ai, |w| check_def(w, def, "UnitDef_isAbleToMove")) && matches!(def, COMMANDER | KBOT);
+    c_bool(ai, yes)
+}
+
+/// The slot type of a C `bool` callback by def id, as the bindings declare it.
+type BoolById = unsafe extern "C" fn(c_int, c_int) -> bool;
+
+/// A byte-returning callback in a slot declared to return C `bool`. The slot is only called by
+/// the library, through the C ABI, where `_Bool` and `unsigned char` are returned alike (the low
+/// byte of the return register); the byte may be one C's `_Bool` never holds.
+fn bool_slot(f: unsafe extern "C" fn(c_int, c_int) -> u8) -> Option<BoolById> {
+    // SAFETY: the two function pointer types have the same size and calling convention; the
+    // pointer is never called from Rust as returning `bool`.
+    Some(unsafe { std::mem::transmute::<unsafe extern "C" fn(c_int, c_int) -> u8, BoolById>(f) })
 }
 unsafe extern "C" fn def_size(ai: c_int, def: c_int) -> c_int {
     if with(ai, |w| check_def(w, def, "UnitDef_getXSize")) {
@@ -539,8 +567,8 @@ pub fn callback_table() -> SSkirmishAICallback {
         UnitDef_getSpeed: Some(def_speed),
         UnitDef_getExtractsResource: Some(def_extracts),
         UnitDef_getResourceMake: Some(def_make),
-        UnitDef_isBuilder: Some(def_is_builder),
-        UnitDef_isAbleToMove: Some(def_can_move),
+        UnitDef_isBuilder: bool_slot(def_is_builder),
+        UnitDef_isAbleToMove: bool_slot(def_can_move),
         UnitDef_getXSize: Some(def_size),
         UnitDef_getZSize: Some(def_size),
         UnitDef_getBuildOptions: Some(def_build_options),
@@ -578,8 +606,19 @@ pub struct Session {
 
 impl Session {
     pub fn start(ai: c_int, team: c_int, options: &[(&'static str, &str)]) -> Session {
+        Session::start_with(ai, team, options, |_| {})
+    }
+
+    /// As [`Session::start`], with `setup` changing the world before the library first sees it.
+    pub fn start_with(
+        ai: c_int,
+        team: c_int,
+        options: &[(&'static str, &str)],
+        setup: impl FnOnce(&mut World),
+    ) -> Session {
         let data = tempfile::tempdir().unwrap();
         let mut world = World::new(team, data.path());
+        setup(&mut world);
         for (k, v) in options {
             world.options.insert(k, CString::new(*v).unwrap());
         }

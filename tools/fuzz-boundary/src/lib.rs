@@ -6,7 +6,8 @@
 //! the same run):
 //! - callback answers: NaN, ±inf, ±`f32::MAX`, −1, `i32` extremes, null and odd strings (empty,
 //!   long, not UTF-8, path-like), list counts far above the room the caller gave, unknown unit
-//!   def ids in lists, missing callbacks, refused orders;
+//!   def ids in lists, missing callbacks, refused orders, C `bool` answers of any byte (true as
+//!   2 or 0xFF as well as 1);
 //! - events: invalid topic numbers, null data for known topics, random bytes for known topics
 //!   (any byte in the `bool` fields), random and extreme unit ids and frames;
 //! - the life cycle: a second `init` with the same id, `release` without EVENT_RELEASE, a second
@@ -146,6 +147,9 @@ pub struct Report {
     pub random_byte_events: u64,
     pub null_data_events: u64,
     pub invalid_topics: u64,
+    /// C `bool` callback answers of a byte other than 0 and 1.
+    #[serde(default)]
+    pub odd_bool_answers: u64,
     /// Games the instances sharing a data dir ended (their summary lines) and the games their
     /// table has on disk at the end.
     pub shared_games_played: u64,
@@ -182,6 +186,7 @@ impl Report {
         self.random_byte_events += other.random_byte_events;
         self.null_data_events += other.null_data_events;
         self.invalid_topics += other.invalid_topics;
+        self.odd_bool_answers += other.odd_bool_answers;
         self.shared_games_played += other.shared_games_played;
         self.shared_games_on_disk += other.shared_games_on_disk;
         self.user_files_changed

@@ -220,7 +220,7 @@ fn main() -> ExitCode {
             total.nonzero_answers
         );
         println!(
-            "faults: {} inits ({} second inits), {} releases without EVENT_RELEASE, {} second EVENT_INITs, {} calls from inside callbacks, {} random-byte events, {} null-data events, {} invalid topics",
+            "faults: {} inits ({} second inits), {} releases without EVENT_RELEASE, {} second EVENT_INITs, {} calls from inside callbacks, {} random-byte events, {} null-data events, {} invalid topics, {} C bool answers other than 0 and 1",
             total.inits,
             total.second_inits,
             total.releases_without_event,
@@ -228,7 +228,8 @@ fn main() -> ExitCode {
             total.reentrant_calls,
             total.random_byte_events,
             total.null_data_events,
-            total.invalid_topics
+            total.invalid_topics,
+            total.odd_bool_answers
         );
         println!(
             "shared data dir: {} games played, {} on disk; user files changed: {:?}",

@@ -180,6 +180,7 @@ pub fn run(config: &Config) -> Report {
     report.reentrant_calls = finished.reentrant;
     for (ai, w) in &finished.worlds {
         report.panics += w.panics;
+        report.odd_bool_answers += w.odd_bools;
         report.panic_lines.extend(w.log_panics.iter().cloned());
         report
             .violations

@@ -194,25 +194,40 @@ unsafe extern "C" fn def_upkeep(ai: c_int, _def: c_int, _res: c_int) -> f32 {
 unsafe extern "C" fn def_storage(ai: c_int, _def: c_int, _res: c_int) -> f32 {
     with(ai, |w| w.float(0.0))
 }
-unsafe extern "C" fn def_is_builder(ai: c_int, def: c_int) -> bool {
+// The C `bool` callbacks answer a byte (see `World::c_bool`) and go in their slots through
+// `bool_slot`.
+unsafe extern "C" fn def_is_builder(ai: c_int, def: c_int) -> u8 {
     with(ai, |w| {
         let normal = w.def_ok(def, "UnitDef_isBuilder") && matches!(def, 1 | 2 | 5);
-        if w.hostile() {
-            w.rng.random()
-        } else {
-            normal
-        }
+        w.c_bool(normal)
     })
 }
-unsafe extern "C" fn def_can_move(ai: c_int, def: c_int) -> bool {
+unsafe extern "C" fn def_can_move(ai: c_int, def: c_int) -> u8 {
     with(ai, |w| {
         let normal = w.def_ok(def, "UnitDef_isAbleToMove") && matches!(def, 1 | 2 | 6);
-        if w.hostile() {
-            w.rng.random()
-        } else {
-            normal
-        }
+        w.c_bool(normal)
     })
+}
+unsafe extern "C" fn def_can_fly(ai: c_int, def: c_int) -> u8 {
+    with(ai, |w| {
+        w.def_ok(def, "UnitDef_isAbleToFly");
+        w.c_bool(false)
+    })
+}
+unsafe extern "C" fn weapon_manual_fire(ai: c_int, wdef: c_int) -> u8 {
+    with(ai, |w| w.c_bool(wdef == 2))
+}
+
+/// The slot type of a C `bool` callback by id, as the bindings declare it.
+type BoolById = unsafe extern "C" fn(c_int, c_int) -> bool;
+
+/// A byte-answering callback in a slot declared to return C `bool`: the library calls it through
+/// the C ABI, where `_Bool` and `unsigned char` are returned alike (the low byte of the return
+/// register), so it sees bytes C's `_Bool` never holds, as from a host that does not keep to it.
+fn bool_slot(f: unsafe extern "C" fn(c_int, c_int) -> u8) -> Option<BoolById> {
+    // SAFETY: the two function pointer types have the same size and calling convention; nothing
+    // in this crate calls the pointer as returning `bool`.
+    Some(unsafe { std::mem::transmute::<unsafe extern "C" fn(c_int, c_int) -> u8, BoolById>(f) })
 }
 unsafe extern "C" fn def_size(ai: c_int, def: c_int) -> c_int {
     with(ai, |w| {
@@ -519,8 +534,13 @@ fn full_table() -> SSkirmishAICallback {
         UnitDef_getResourceMake: Some(def_make),
         UnitDef_getUpkeep: Some(def_upkeep),
         UnitDef_getStorage: Some(def_storage),
-        UnitDef_isBuilder: Some(def_is_builder),
-        UnitDef_isAbleToMove: Some(def_can_move),
+        UnitDef_isBuilder: bool_slot(def_is_builder),
+        UnitDef_isAbleToMove: bool_slot(def_can_move),
+        UnitDef_isAbleToFly: bool_slot(def_can_fly),
+        // No UnitDef_isNeedGeo: it is read as the other flags are, and a hostile "true" (a
+        // geothermal plant on a map without vents) made the AI's site search cost ~50 times the
+        // callbacks per event, slowing the whole run down as much.
+        WeaponDef_isManualFire: bool_slot(weapon_manual_fire),
         UnitDef_getXSize: Some(def_size),
         UnitDef_getZSize: Some(def_size),
         UnitDef_getBuildOptions: Some(def_build_options),

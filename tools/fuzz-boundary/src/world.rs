@@ -41,6 +41,8 @@ pub(crate) struct World {
     pub(crate) panics: u64,
     pub(crate) summaries: u64,
     pub(crate) violations: Vec<String>,
+    /// C `bool` answers of a byte other than 0 and 1.
+    pub(crate) odd_bools: u64,
 }
 
 impl World {
@@ -96,6 +98,22 @@ impl World {
         } else {
             ODD[self.rng.random_range(0..ODD.len())]
         }
+    }
+
+    /// A C `bool` answer as a byte: true is 1 or (one time in four) another non-zero byte, as a
+    /// host returning an int or a bit field through a `bool` slot leaves it; hostile, any byte.
+    pub(crate) fn c_bool(&mut self, normal: bool) -> u8 {
+        let byte = if self.hostile() {
+            self.rng.random()
+        } else if normal && self.chance(0.25) {
+            self.rng.random_range(2..=u8::MAX)
+        } else {
+            u8::from(normal)
+        };
+        if byte > 1 {
+            self.odd_bools += 1;
+        }
+        byte
     }
 
     /// Keep `text` alive for the rest of the world's life and hand out its pointer.
@@ -238,5 +256,6 @@ pub(crate) fn new_world(ai: c_int, countable: bool, dir: &Path, name: &str, seed
         panics: 0,
         summaries: 0,
         violations: Vec::new(),
+        odd_bools: 0,
     }
 }

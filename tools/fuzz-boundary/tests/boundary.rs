@@ -25,6 +25,7 @@ fn a_fixed_seed_of_100000_events_is_clean() {
     assert!(report.random_byte_events > 1000, "{report:#?}");
     assert!(report.null_data_events > 100, "{report:#?}");
     assert!(report.invalid_topics > 100, "{report:#?}");
+    assert!(report.odd_bool_answers > 100, "{report:#?}");
     assert!(report.shared_games_played > 0, "{report:#?}");
 }
 
