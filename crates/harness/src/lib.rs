@@ -181,6 +181,7 @@ impl MatchArgs {
             engine: self.engine.clone(),
             game: game.clone(),
             sides,
+            ally_teams: Vec::new(),
         }
     }
 }

@@ -15,7 +15,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::content;
 use crate::game::{self, GameChoice, MapChoice, Side};
 use crate::map;
-use crate::script::{ScriptTeam, StartScript};
+use crate::script::{check_ally_teams, ScriptTeam, StartScript};
 use crate::summary::{parse_map_facts, parse_progress, parse_result, MatchSummary, RESULT_TAG};
 use braiin_sim::testgame::MapSpec;
 
@@ -104,6 +104,9 @@ pub struct MatchConfig {
     pub game: GameChoice,
     /// Each team's side (faction), by team; teams without one play ARM. The test game has one side.
     pub sides: Vec<Side>,
+    /// Each team's ally team, by team, numbered from 0 without gaps (e.g. `[0, 0, 1]`: teams 0 and
+    /// 1 allied against team 2); empty: free for all.
+    pub ally_teams: Vec<usize>,
 }
 
 impl MatchConfig {
@@ -121,6 +124,7 @@ impl MatchConfig {
             engine: None,
             game: GameChoice::Test,
             sides: Vec::new(),
+            ally_teams: Vec::new(),
         }
     }
 
@@ -523,6 +527,7 @@ fn prepare(
             None => Vec::new(),
             Some(_) => game::modoptions(),
         },
+        ally_teams: config.ally_teams.clone(),
     };
     let path = write_dir.join("script.txt");
     fs::write(&path, script.render()).map_err(io_err(write_dir))?;
@@ -541,6 +546,7 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
             config.ais.len()
         )));
     }
+    check_ally_teams(&config.ally_teams, config.ais.len()).map_err(MatchError::Config)?;
     if !(config.minutes > 0.0 && config.minutes <= 600.0) {
         return Err(MatchError::Config(format!(
             "--minutes {} is not in (0, 600]",

@@ -25,15 +25,42 @@ pub struct StartScript {
     pub seed: u64,
     /// More modoptions, key = value (the game's own rules settings).
     pub modoptions: Vec<(String, String)>,
+    /// The ally team of each team, by team (numbered from 0 without gaps); empty: each team is its
+    /// own ally team (free for all).
+    pub ally_teams: Vec<usize>,
+}
+
+/// Ally teams as [`StartScript::ally_teams`] takes them: none (free for all), or one per team of
+/// `teams`, numbered from 0 without gaps, at least two.
+pub fn check_ally_teams(allies: &[usize], teams: usize) -> Result<(), String> {
+    let count = allies.iter().max().map_or(0, |m| m + 1);
+    let gapless = (0..count).all(|a| allies.contains(&a));
+    if allies.is_empty() || (allies.len() == teams && gapless && count >= 2) {
+        Ok(())
+    } else {
+        Err(format!(
+            "ally teams {allies:?}: one per team ({teams} teams), numbered from 0 without gaps, at least two"
+        ))
+    }
 }
 
 const COLOURS: [&str; 4] = ["0.9 0.1 0.1", "0.1 0.3 0.9", "0.1 0.8 0.2", "0.9 0.8 0.1"];
 
 impl StartScript {
-    /// The script text. Each team is its own ally team (free for all); the host only watches.
+    /// The ally team of team `i`.
+    fn ally_team(&self, i: usize) -> usize {
+        if self.ally_teams.is_empty() {
+            i
+        } else {
+            self.ally_teams[i]
+        }
+    }
+
+    /// The script text. Teams are allied as `ally_teams` says; the host only watches.
     pub fn render(&self) -> String {
         let mut s = String::new();
         let n = self.teams.len();
+        let allies = (0..n).map(|i| self.ally_team(i) + 1).max().unwrap_or(0);
         // `let _ =`: writing to a String cannot fail
         let _ = writeln!(s, "[GAME]\n{{");
         let _ = writeln!(s, "\tGameType={};", self.game_type);
@@ -49,7 +76,7 @@ impl StartScript {
         );
         let _ = writeln!(
             s,
-            "\tNumTeams={n};\n\tNumAllyTeams={n};\n\tNumRestrictions=0;"
+            "\tNumTeams={n};\n\tNumAllyTeams={allies};\n\tNumRestrictions=0;"
         );
         // 3: start positions chosen before the game (StartPosX/Z below); 0: the map's, fixed
         let chosen = self.teams.iter().all(|t| t.start.is_some());
@@ -85,7 +112,8 @@ impl StartScript {
             let _ = writeln!(s, "\t[TEAM{i}]\n\t{{");
             let _ = writeln!(
                 s,
-                "\t\tTeamLeader=0;\n\t\tAllyTeam={i};\n\t\tSide={};\n\t\tHandicap=0;",
+                "\t\tTeamLeader=0;\n\t\tAllyTeam={};\n\t\tSide={};\n\t\tHandicap=0;",
+                self.ally_team(i),
                 team.side
             );
             let _ = writeln!(s, "\t\tRGBColor={};", COLOURS[i % COLOURS.len()]);
@@ -94,7 +122,7 @@ impl StartScript {
             }
             let _ = writeln!(s, "\t}}");
         }
-        for i in 0..n {
+        for i in 0..allies {
             let _ = writeln!(s, "\t[ALLYTEAM{i}]\n\t{{\n\t\tNumAllies=0;\n\t}}");
         }
         let _ = writeln!(s, "}}");
@@ -130,6 +158,7 @@ mod tests {
             max_game_seconds: 120,
             seed: 7,
             modoptions: vec![("deathmode".into(), "com".into())],
+            ally_teams: vec![],
         };
         let text = script.render();
         for needle in [
@@ -149,5 +178,44 @@ mod tests {
             assert!(text.contains(needle), "missing {needle} in\n{text}");
         }
         assert_eq!(text.matches('{').count(), text.matches('}').count());
+        assert!(text.contains("NumAllyTeams=2;"), "{text}");
+    }
+
+    #[test]
+    fn ally_teams_are_one_per_team_without_gaps() {
+        assert!(check_ally_teams(&[], 3).is_ok());
+        assert!(check_ally_teams(&[0, 0, 1], 3).is_ok());
+        assert!(check_ally_teams(&[0, 0, 2], 3).is_err());
+        assert!(check_ally_teams(&[0, 0], 3).is_err());
+        assert!(check_ally_teams(&[0, 0, 0], 3).is_err());
+    }
+
+    #[test]
+    fn allied_teams_share_an_ally_team() {
+        let team = |name: &str| ScriptTeam {
+            ai_short_name: name.into(),
+            ai_version: "0.1".into(),
+            start: None,
+            options: vec![],
+            side: "Arm".into(),
+        };
+        let script = StartScript {
+            game_type: "BraiinBA 1".into(),
+            map_name: "BraiinMap_256".into(),
+            teams: vec![team("BrAIIn"), team("BrAIIn"), team("NullAI")],
+            max_game_seconds: 120,
+            seed: 7,
+            modoptions: vec![],
+            ally_teams: vec![0, 0, 1],
+        };
+        let text = script.render();
+        assert!(text.contains("NumTeams=3;"), "{text}");
+        assert!(text.contains("NumAllyTeams=2;"), "{text}");
+        assert_eq!(text.matches("AllyTeam=0;").count(), 2, "{text}");
+        assert_eq!(text.matches("AllyTeam=1;").count(), 1, "{text}");
+        assert!(
+            text.contains("[ALLYTEAM1]") && !text.contains("[ALLYTEAM2]"),
+            "{text}"
+        );
     }
 }

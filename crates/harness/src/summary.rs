@@ -32,6 +32,9 @@ pub enum Outcome {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TeamSummary {
     pub team: u32,
+    /// The team's ally team (teams of one ally team win or lose together).
+    #[serde(default)]
+    pub ally_team: u32,
     /// The AI's short name (and version) that played the team.
     pub ai: String,
     /// The team's side (faction) in games that have several; empty in the test game.
@@ -248,6 +251,7 @@ pub fn parse_result(infolog: &str, ais: &[String]) -> Result<Option<GameResult>,
         .iter()
         .map(|t| TeamSummary {
             team: t.team,
+            ally_team: u32::try_from(t.ally_team).unwrap_or(0),
             ai: ais
                 .get(t.team as usize)
                 .cloned()
