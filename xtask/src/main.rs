@@ -4,12 +4,16 @@
 //! - `setup [--engine]`: libclang (the ABI tests read C headers with it); with `--engine` also the
 //!   Spring engine and its source package's AI interface headers (for the ABI test).
 //! - `train [ARGS…]`: the main job: offline learning in the simulator (`braiin train ARGS…`).
-//! - `test [ARGS…]`: the whole test suite, real-engine tests included (`cargo test` ARGS…).
+//! - `test [ARGS…]`: the whole test suite, real-engine tests included (`cargo test` ARGS…), then
+//!   `memcheck`.
 //! - `lint`: `cargo fmt --check` and `cargo clippy -D warnings`.
 //! - `install [--data-dir DIR]`: build the release library and install it as a Spring Skirmish AI.
 //! - `fuzz [--events N] [--seed S] [--chunk C] [--release-only]`: the boundary fuzzer
 //!   (`tools/fuzz-boundary`) against the release library, then against the debug library
 //!   (overflow checks and debug assertions on) with the same events.
+//! - `memcheck [--events N]`: the decode layer under valgrind memcheck (invalid reads and writes,
+//!   uses of uninitialised memory, leaks): the fake-engine tests (`tests/fake_engine*.rs`) and the
+//!   boundary fuzzer's fixed seed for N events (default 2,000), both against the debug library.
 
 #![forbid(unsafe_code)]
 
@@ -22,6 +26,19 @@ use std::process::{exit, Command};
 const TEST_PACKAGES: &[&str] = &["libclang-dev"];
 /// Debian packages the real-engine tests need: the engine, and dpkg-dev for `apt-get source`.
 const ENGINE_PACKAGES: &[&str] = &["spring", "dpkg-dev", "xz-utils"];
+/// Debian packages of `memcheck`.
+const MEMCHECK_PACKAGES: &[&str] = &["valgrind"];
+/// What valgrind is run with: any memory error or leak fails the run.
+const VALGRIND: &[&str] = &[
+    "valgrind",
+    "--error-exitcode=1",
+    "--leak-check=full",
+    "--errors-for-leak-kinds=definite,indirect",
+    "--show-leak-kinds=definite,indirect",
+    "-q",
+];
+/// The fuzzer's seed under memcheck (the CI seed of `tools/fuzz-boundary/tests/boundary.rs`).
+const MEMCHECK_SEED: &str = "20261216";
 
 fn main() {
     let mut args = env::args().skip(1);
@@ -63,7 +80,8 @@ fn main() {
                 ],
                 &rest,
                 &env,
-            )
+            )?;
+            memcheck(&[])
         }),
         "lint" => cargo(&["fmt", "--all", "--", "--check"], &[], &[]).and_then(|_| {
             cargo(
@@ -91,8 +109,9 @@ fn main() {
             run(Command::new(braiin).arg("install").args(&rest))
         }),
         "fuzz" => setup(false).and_then(|_| fuzz(&rest)),
+        "memcheck" => install(MEMCHECK_PACKAGES).and_then(|_| memcheck(&rest)),
         _ => {
-            eprintln!("usage: cargo xtask <setup [--engine] | train [ARGS…] | test [ARGS…] | lint | install [--data-dir DIR] | fuzz [--events N] [--seed S] [--chunk C] [--release-only]>");
+            eprintln!("usage: cargo xtask <setup [--engine] | train [ARGS…] | test [ARGS…] | lint | install [--data-dir DIR] | fuzz [--events N] [--seed S] [--chunk C] [--release-only] | memcheck [--events N]>");
             exit(2)
         }
     };
@@ -137,6 +156,88 @@ fn fuzz(args: &[String]) -> Result<(), String> {
     Ok(())
 }
 
+/// The fake-engine tests and `events` fuzzer events under valgrind memcheck, against the debug
+/// library; valgrind's reports of the fuzzer go to `target/memcheck/`.
+fn memcheck(args: &[String]) -> Result<(), String> {
+    let events = match args {
+        [] => "2000".to_string(),
+        [flag, n] if flag == "--events" && n.parse::<u64>().is_ok() => n.clone(),
+        _ => return Err(format!("memcheck [--events N], not {args:?}")),
+    };
+    cargo(&["build", "-p", "braiin"], &[], &[])?;
+    cargo(
+        &["build", "--release", "-p", "braiin-fuzz-boundary"],
+        &[],
+        &[],
+    )?;
+    // Cargo runs the test binaries through the target's runner.
+    let runner = format!(
+        "CARGO_TARGET_{}_RUNNER",
+        host_triple()?.to_uppercase().replace(['-', '.'], "_")
+    );
+    eprintln!("xtask memcheck: the fake-engine tests under valgrind");
+    cargo(
+        &[
+            "test",
+            "-p",
+            "braiin",
+            "--test",
+            "fake_engine",
+            "--test",
+            "fake_engine_faults",
+        ],
+        &[],
+        &[(runner.as_str(), VALGRIND.join(" "))],
+    )?;
+    let logs = target_dir().join("memcheck");
+    std::fs::create_dir_all(&logs).map_err(|e| format!("cannot create {}: {e}", logs.display()))?;
+    eprintln!(
+        "xtask memcheck: {events} fuzzer events under valgrind (reports in {})",
+        logs.display()
+    );
+    let fuzzer = target_dir().join("release").join("braiin-fuzz-boundary");
+    let lib = target_dir().join("debug").join("libbraiin.so");
+    // The fuzzer runs its events in a child process; a memory error there makes the child exit 1,
+    // which the fuzzer counts as an abort and fails on.
+    let result = run(Command::new(VALGRIND[0])
+        .args(&VALGRIND[1..])
+        .arg("--trace-children=yes")
+        .arg(format!("--log-file={}/fuzz.%p.log", logs.display()))
+        .arg(&fuzzer)
+        .args([
+            "--events",
+            &events,
+            "--chunk",
+            &events,
+            "--seed",
+            MEMCHECK_SEED,
+        ])
+        .args(["--timeout", "7200", "--lib"])
+        .arg(&lib));
+    if result.is_err() {
+        for log in std::fs::read_dir(&logs).into_iter().flatten().flatten() {
+            let text = std::fs::read_to_string(log.path()).unwrap_or_default();
+            if !text.trim().is_empty() {
+                eprintln!("{}:\n{text}", log.path().display());
+            }
+        }
+    }
+    result
+}
+
+fn host_triple() -> Result<String, String> {
+    let rustc = env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+    let out = Command::new(&rustc)
+        .arg("-vV")
+        .output()
+        .map_err(|e| format!("cannot run {rustc} -vV: {e}"))?;
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .find_map(|l| l.strip_prefix("host: "))
+        .map(str::to_string)
+        .ok_or_else(|| format!("{rustc} -vV names no host"))
+}
+
 fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
@@ -150,13 +251,29 @@ fn target_dir() -> PathBuf {
         .unwrap_or_else(|| workspace_root().join("target"))
 }
 
-/// Install what is missing; with `engine`, return the unpacked engine source directory.
+/// Install what is missing; with `engine` (what `test` needs), also the engine and valgrind, and
+/// return the unpacked engine source directory.
 fn setup(engine: bool) -> Result<Option<PathBuf>, String> {
     let mut wanted: Vec<&str> = TEST_PACKAGES.to_vec();
     if engine {
         wanted.extend_from_slice(ENGINE_PACKAGES);
+        wanted.extend_from_slice(MEMCHECK_PACKAGES);
     }
-    let missing: Vec<&str> = wanted.into_iter().filter(|p| !is_installed(p)).collect();
+    install(&wanted)?;
+    if engine {
+        engine_source().map(Some)
+    } else {
+        Ok(None)
+    }
+}
+
+/// Install those of `packages` that are missing.
+fn install(packages: &[&str]) -> Result<(), String> {
+    let missing: Vec<&str> = packages
+        .iter()
+        .copied()
+        .filter(|p| !is_installed(p))
+        .collect();
     if !missing.is_empty() {
         eprintln!("xtask: installing Debian packages {missing:?}");
         apt(&["update"])?;
@@ -164,11 +281,7 @@ fn setup(engine: bool) -> Result<Option<PathBuf>, String> {
         install.extend(&missing);
         apt(&install)?;
     }
-    if engine {
-        engine_source().map(Some)
-    } else {
-        Ok(None)
-    }
+    Ok(())
 }
 
 fn is_installed(package: &str) -> bool {
