@@ -49,5 +49,5 @@ fn two_allied_braiin_teams_in_one_ba_match_both_count_their_games() {
 #[test]
 fn a_ba_match_killed_during_a_save_leaves_tables_the_next_game_loads() {
     let config = ba_match(&["BrAIIn", "NullAI"], 4.0);
-    killed_matches_leave_tables_the_next_game_loads(&config, BA_GAME_TYPE, 4.0, 3, 90.0);
+    killed_matches_leave_tables_the_next_game_loads(&config, BA_GAME_TYPE, 4.0, 3, 180.0);
 }

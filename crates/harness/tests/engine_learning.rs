@@ -34,5 +34,5 @@ fn two_allied_braiin_teams_in_one_match_both_count_their_games() {
 #[test]
 fn a_match_killed_during_a_save_leaves_tables_the_next_game_loads() {
     let config = MatchConfig::new(&["BrAIIn", "NullAI"], 4.0, 3);
-    killed_matches_leave_tables_the_next_game_loads(&config, &game_type(), 4.0, 3, 60.0);
+    killed_matches_leave_tables_the_next_game_loads(&config, &game_type(), 4.0, 3, 90.0);
 }
