@@ -190,6 +190,7 @@ impl MatchOptions {
             engine: self.engine.clone(),
             game: game.clone(),
             sides,
+            ally_teams: Vec::new(),
         }
     }
 }
