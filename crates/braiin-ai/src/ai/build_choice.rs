@@ -88,11 +88,7 @@ pub fn energy_candidates(
     builder: UnitDefId,
     metal: &ResourceState,
 ) -> Vec<UnitDefId> {
-    let depth = if world.terrain.known {
-        world.terrain.deepest_near_base
-    } else {
-        f32::INFINITY
-    };
+    let depth = world.terrain.usable_depth_near_base();
     let candidates = world.catalog.energy_candidates(builder, &world.map, depth);
     within_reach(world, candidates, metal)
 }

@@ -439,6 +439,15 @@ impl Terrain {
         terrain
     }
 
+    /// The deepest water near the base to plan with: unknown terrain rules nothing out.
+    pub fn usable_depth_near_base(&self) -> f32 {
+        if self.known {
+            self.deepest_near_base
+        } else {
+            f32::INFINITY
+        }
+    }
+
     /// Whether a type that needs `min_depth` of water could be built near the base: unknown
     /// terrain does not rule it out (the host's site search then decides).
     pub fn has_water_near_base(&self, min_depth: f32) -> bool {

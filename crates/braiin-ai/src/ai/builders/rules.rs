@@ -145,11 +145,7 @@ impl Builders {
         let Some(def) = world.own.get(&builder).map(|u| u.def) else {
             return false;
         };
-        let depth = if world.terrain.known {
-            world.terrain.deepest_near_base
-        } else {
-            f32::INFINITY
-        };
+        let depth = world.terrain.usable_depth_near_base();
         let Some(converter) = world
             .catalog
             .converter_candidates(def, depth)
