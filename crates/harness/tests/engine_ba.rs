@@ -158,7 +158,7 @@ fn braiin_beats_nullai_in_ba_within_20_minutes() {
 }
 
 #[test]
-#[ignore = "the bar is not met yet: in an 8-game series (docs/results.md) brAIIn had KAIK's metal at 10 minutes in 4 of 8 games; run with --ignored"]
+#[ignore = "the bar is not met yet: in the series of docs/results.md brAIIn had KAIK's metal at 10 minutes in about half the games that reached 10 minutes; run with --ignored"]
 fn braiin_holds_its_own_against_kaik_in_ba() {
     let Some(game) = ba() else { return };
     let data = tempfile::tempdir().unwrap();
