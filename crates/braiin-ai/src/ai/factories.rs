@@ -22,7 +22,7 @@ pub const FREE_CONSTRUCTORS: u32 = 3;
 /// builders.
 pub const ADVANCED_CONSTRUCTORS: usize = 2;
 /// Beyond the free ones, one construction unit per this many combat units.
-pub const COMBAT_PER_CONSTRUCTOR: u32 = 1;
+pub const COMBAT_PER_CONSTRUCTOR: u32 = 2;
 /// Enemy units this close to the base make the factories build combat units only.
 const RAID_RADIUS: f32 = 1200.0;
 /// Under a raid, construction units are still made while there are fewer builders than this.

@@ -38,7 +38,7 @@ const MANUAL_FIRE_ENERGY: f32 = 800.0;
 /// The military decides once a round, on frame 10 of it.
 const ROUND: Every = every(60, 10);
 /// More attack groups than this are not formed; new units reinforce the smallest.
-const MAX_GROUPS: usize = 3;
+const MAX_GROUPS: usize = 2;
 /// Attack groups never wait for more units than this.
 const MAX_ATTACK_SIZE: usize = 40;
 /// Enemies this close to the base are defended against.
