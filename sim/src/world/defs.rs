@@ -39,6 +39,19 @@ impl UnitType {
     }
 }
 
+/// Why unit defs cannot make a [`UnitTable`].
+#[derive(Debug, PartialEq, thiserror::Error)]
+pub enum TableError {
+    #[error("the game has no unit defs")]
+    Empty,
+    #[error("unit def {name:?} has id {found} where id {expected} belongs: the world takes the engine's dense unit def ids 1..N in order")]
+    NotDense {
+        name: String,
+        found: i32,
+        expected: i32,
+    },
+}
+
 /// Every unit type of a game; ids are 1-based positions in `types`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UnitTable {
@@ -47,15 +60,47 @@ pub struct UnitTable {
 
 impl UnitTable {
     /// Build a table; the defs' ids must be 1, 2, ... in order.
+    ///
+    /// # Panics
+    /// If they are not (see [`UnitTable::try_new`]).
     pub fn new(types: Vec<UnitType>) -> Self {
-        for (i, t) in types.iter().enumerate() {
-            assert_eq!(
-                t.def.id,
-                UnitDefId(i as i32 + 1),
-                "unit def ids must be 1-based and dense"
-            );
+        Self::try_new(types).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// Build a table, or say why the defs' ids are not 1, 2, ... in order.
+    pub fn try_new(types: Vec<UnitType>) -> Result<Self, TableError> {
+        if types.is_empty() {
+            return Err(TableError::Empty);
         }
-        UnitTable { types }
+        for (i, t) in types.iter().enumerate() {
+            let expected = i as i32 + 1;
+            if t.def.id != UnitDefId(expected) {
+                return Err(TableError::NotDense {
+                    name: t.def.name.clone(),
+                    found: t.def.id.0,
+                    expected,
+                });
+            }
+        }
+        Ok(UnitTable { types })
+    }
+
+    /// The table of a game's unit defs as the engine reports them (a game file's): sight radius
+    /// and build distance from the defs, no self-repair (the defs do not tell it). The defs are
+    /// taken in id order; the ids must be the engine's dense 1..N.
+    pub fn from_defs(defs: &[UnitDef]) -> Result<Self, TableError> {
+        let mut defs = defs.to_vec();
+        defs.sort_by_key(|d| d.id);
+        Self::try_new(
+            defs.into_iter()
+                .map(|def| UnitType {
+                    los_radius: def.los_radius.max(0.0),
+                    build_distance: def.build_distance.max(0.0),
+                    auto_heal: 0.0,
+                    def,
+                })
+                .collect(),
+        )
     }
 
     pub fn get(&self, id: UnitDefId) -> Option<&UnitType> {
@@ -79,6 +124,24 @@ impl UnitTable {
     /// The start unit: the first type with the commander flag.
     pub fn commander(&self) -> Option<&UnitType> {
         self.types.iter().find(|t| t.def.is_commander)
+    }
+
+    /// The sides' start units, in id order: the types with the commander flag that no type builds
+    /// (a commander some builder makes, such as a decoy, starts no side); all flagged types if every
+    /// one of them is buildable.
+    pub fn start_commanders(&self) -> Vec<&UnitType> {
+        let built: std::collections::BTreeSet<UnitDefId> = self
+            .types
+            .iter()
+            .flat_map(|t| t.def.build_options.iter().copied())
+            .collect();
+        let flagged = || self.types.iter().filter(|t| t.def.is_commander);
+        let start: Vec<&UnitType> = flagged().filter(|t| !built.contains(&t.def.id)).collect();
+        if start.is_empty() {
+            flagged().collect()
+        } else {
+            start
+        }
     }
 
     /// The project's test game (`sim/content/game`, Balanced Annihilation-like numbers): a commander,

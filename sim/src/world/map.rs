@@ -1,7 +1,9 @@
-//! The simulated map: its size, metal spots and start positions.
+//! The simulated map: its size, metal spots, start positions and terrain (heights, water, wind,
+//! tide, geothermal vents).
 
 use crate::testgame::{layout, MapSpec, SPOT_METAL_PER_SECOND, SQUARE_SIZE};
-use braiin_ai::game::Pos;
+use braiin_ai::game::{Pos, UnitDef};
+use braiin_ai::game_file::HeightField;
 use serde::{Deserialize, Serialize};
 
 /// A metal spot and how rich it is.
@@ -21,6 +23,20 @@ pub struct SimMap {
     pub metal_spots: Vec<MetalSpot>,
     /// One per team, in team order.
     pub start_positions: Vec<Pos>,
+    /// The ground's height (water where it is below 0); `None`: flat land at height 0.
+    #[serde(default)]
+    pub heights: Option<HeightField>,
+    /// The wind's range (energy per second of a generator taking all of it).
+    #[serde(default)]
+    pub min_wind: f32,
+    #[serde(default)]
+    pub max_wind: f32,
+    /// Energy per second of a tidal generator of factor 1.
+    #[serde(default)]
+    pub tidal_strength: f32,
+    /// Geothermal vents: the only sites of buildings that need one.
+    #[serde(default)]
+    pub geo_vents: Vec<Pos>,
 }
 
 /// Extraction depth the spots' `metal` figure is given for.
@@ -82,7 +98,43 @@ impl SimMap {
                 .take(teams.max(1))
                 .map(|i| Pos::new(starts[i].0, 0.0, starts[i].1))
                 .collect(),
+            heights: None,
+            min_wind: 0.0,
+            max_wind: 0.0,
+            tidal_strength: 0.0,
+            geo_vents: Vec::new(),
         })
+    }
+
+    /// The ground's height at (x, z): the nearest sample of the height field, 0 without one.
+    pub fn height_at(&self, x: f32, z: f32) -> f32 {
+        self.heights
+            .as_ref()
+            .and_then(|h| h.at(x, z))
+            .unwrap_or(0.0)
+    }
+
+    /// Water depth at (x, z): positive under water, negative on land (minus the height).
+    pub fn depth_at(&self, x: f32, z: f32) -> f32 {
+        -self.height_at(x, z)
+    }
+
+    /// Whether a unit of `def` may stand or be built at (x, z): aircraft and hovercraft anywhere,
+    /// others where the water depth is within their limits (ships and water buildings need their
+    /// `min_water_depth`, land units and buildings no more than their `max_water_depth`).
+    pub fn suits(&self, def: &UnitDef, x: f32, z: f32) -> bool {
+        if def.can_fly || def.can_hover {
+            return true;
+        }
+        // The engine compares the water's depth, 0 on land.
+        def.fits_depth(self.depth_at(x, z).max(0.0))
+    }
+
+    /// Energy per second a wind generator taking at most `cap` makes on average here: the mean of
+    /// the map's wind range, capped (the engine's wind changes at random within the range; the
+    /// world blows the mean all the time).
+    pub fn mean_wind(&self, cap: f32) -> f32 {
+        ((self.min_wind + self.max_wind) / 2.0).clamp(0.0, cap.max(0.0))
     }
 
     pub fn contains(&self, pos: Pos) -> bool {

@@ -18,13 +18,15 @@
 //! ```
 
 pub mod defs;
+mod game;
 mod grid;
 pub mod map;
 mod opponents;
 mod state;
 mod view;
 
-pub use defs::{UnitTable, UnitType};
+pub use defs::{TableError, UnitTable, UnitType};
+pub use game::GameSetupError;
 pub use map::{MapError, MetalSpot, SimMap};
 pub use opponents::{IdleOpponent, Player, ScriptedOpponent};
 pub use state::{command_id, FRAMES_PER_SECOND};
@@ -51,6 +53,12 @@ pub enum WorldError {
     StartPositions { players: usize, starts: usize },
     #[error("the unit types have no commander (start unit)")]
     NoCommander,
+    #[error("team {team}'s side {side:?} is no start commander of the game (its sides: {sides})")]
+    UnknownSide {
+        team: usize,
+        side: String,
+        sides: String,
+    },
     #[error("the time limit must be at least one frame, not {0}")]
     TimeLimit(i32),
 }
@@ -87,6 +95,10 @@ pub struct Seat {
     pub data_dir: Option<PathBuf>,
     /// What [`Game::option`] answers (lobby options).
     pub options: BTreeMap<String, String>,
+    /// The side the team plays: the name of its start commander's def (e.g. `corcom`) or its
+    /// index among the game's start commanders; `None`: team i takes the i-th start commander
+    /// (see [`UnitTable::start_commanders`]), round the list.
+    pub side: Option<String>,
 }
 
 impl Seat {
@@ -95,7 +107,14 @@ impl Seat {
             player,
             data_dir: None,
             options: BTreeMap::new(),
+            side: None,
         }
+    }
+
+    /// Plays the side of this start commander (def name or index, see [`Seat::side`]).
+    pub fn with_side(mut self, side: &str) -> Self {
+        self.side = Some(side.to_string());
+        self
     }
 
     pub fn with_data_dir(mut self, dir: impl Into<PathBuf>) -> Self {
@@ -314,15 +333,13 @@ impl Simulation {
         if starts < players {
             return Err(WorldError::StartPositions { players, starts });
         }
-        if config.units.commander().is_none() {
-            return Err(WorldError::NoCommander);
-        }
+        let commanders = game::side_commanders(&config.units, &config.players)?;
         if config.max_frames <= 0 {
             return Err(WorldError::TimeLimit(config.max_frames));
         }
         let mut map = config.map;
         map.start_positions.truncate(players);
-        let mut state = State::new(config.units, map, config.start, config.storage);
+        let mut state = State::new(config.units, map, config.start, config.storage, &commanders);
         // The commanders' creation is delivered after Init, as the engine does.
         for team in &mut state.teams {
             team.events.clear();
@@ -414,6 +431,7 @@ impl Simulation {
             player,
             data_dir,
             options,
+            ..
         } = &mut self.players[team];
         let mut view = TeamView {
             state: &mut self.state,
@@ -588,8 +606,14 @@ pub struct SimulateOptions {
     pub player: PlayerKind,
     /// Who plays team 1.
     pub opponent: PlayerKind,
-    /// Map side in map squares (8 elmos each; a multiple of 128, the real-engine test map is 256).
+    /// Map side in map squares (8 elmos each; a multiple of 128, the real-engine test map is 256);
+    /// the test game's map only.
     pub map_size: u32,
+    /// Play the game of this game file (`braiin dump-game`) instead of the built-in test game.
+    pub game: Option<PathBuf>,
+    /// Each team's side, `TEAM:COMMANDER` (the start commander's def name, e.g. `1:corcom`, or its
+    /// index among the game's commanders). Default: team i plays the i-th commander.
+    pub sides: Vec<String>,
     /// The writable data dir brAIIn players get (`Game::data_dir`: their learned tables live
     /// there across games); none by default.
     pub data_dir: Option<PathBuf>,
@@ -624,9 +648,30 @@ pub fn run_simulate(args: &SimulateOptions) -> anyhow::Result<()> {
         }
         p
     };
-    let mut config = WorldConfig::duel(args.seed, player(args.player), player(args.opponent))
-        .minutes(args.minutes);
-    config.map = SimMap::test_map(args.map_size, 2, args.seed)?;
+    let mut seats = [player(args.player), player(args.opponent)];
+    for side in &args.sides {
+        let (team, commander) = side
+            .split_once(':')
+            .and_then(|(t, c)| Some((t.trim().parse::<usize>().ok()?, c.trim())))
+            .filter(|(t, c)| *t < seats.len() && !c.is_empty())
+            .ok_or_else(|| {
+                anyhow::anyhow!("--side must be TEAM:COMMANDER with TEAM 0 or 1, got {side:?}")
+            })?;
+        seats[team].side = Some(commander.to_string());
+    }
+    let [first, second] = seats;
+    let config = match &args.game {
+        Some(path) => {
+            let file = braiin_ai::game_file::GameFile::load(path)?;
+            WorldConfig::from_game_file(&file, args.seed, vec![first, second])?
+        }
+        None => {
+            let mut config = WorldConfig::duel(args.seed, first, second);
+            config.map = SimMap::test_map(args.map_size, 2, args.seed)?;
+            config
+        }
+    }
+    .minutes(args.minutes);
     let summary = try_play(config)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);

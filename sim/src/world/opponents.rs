@@ -1,8 +1,9 @@
 //! Who plays a team: brAIIn itself, a scripted opponent, or nobody.
 
-use braiin_ai::game::{Event, Game, Order, Pos, UnitDef, UnitDefId, UnitId};
+use braiin_ai::ai::catalog::{cost, Catalog, Role};
+use braiin_ai::game::{Event, Game, Order, Pos, UnitDefId, UnitId};
 pub use braiin_ai::Player;
-use std::collections::{BTreeSet, VecDeque};
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
 
 /// Does nothing at all, like the engine's NullAI.
 #[derive(Clone, Debug, Default)]
@@ -49,9 +50,14 @@ const DEFENCE_INTERVAL: i32 = 30;
 /// Enemies closer than this to the start position are attacked.
 const DEFENCE_RADIUS: f32 = 1400.0;
 
-/// A fixed, deterministic opponent: the commander builds extractors, solar collectors, a lab and
-/// laser towers; the lab makes combat units that wait near the base and attack enemies that come
-/// close. It never leaves home, so it has buildings to lose and defends them.
+/// A fixed, deterministic opponent: the commander builds extractors, energy, a factory and
+/// defence towers; the factory makes combat units that wait near the base and attack enemies that
+/// come close. It never leaves home, so it has buildings to lose and defends them.
+///
+/// It plays any game: what it builds is chosen from its commander's build options by the AI's
+/// [`Catalog`] roles (the best extractor, the energy buildings that suit the map and the water at
+/// the base, the cheapest factory of ground combat units that fits, the best tower), and each
+/// factory makes the catalog's best combat unit of its own options.
 #[derive(Clone, Debug, Default)]
 pub struct ScriptedOpponent {
     started: bool,
@@ -59,16 +65,20 @@ pub struct ScriptedOpponent {
     centre: Pos,
     /// Unit length vector from the base towards the map's centre (where enemies come from).
     forward: (f32, f32),
+    catalog: Catalog,
     extractor: Option<UnitDefId>,
-    energy: Option<UnitDefId>,
-    factory: Option<UnitDefId>,
-    tower: Option<UnitDefId>,
-    fighter: Option<UnitDefId>,
+    /// Candidates, best first: the first one with a site is built.
+    energy: Vec<UnitDefId>,
+    factory: Vec<UnitDefId>,
+    tower: Vec<UnitDefId>,
+    /// The combat unit each factory type makes.
+    fighter: BTreeMap<UnitDefId, Option<UnitDefId>>,
     commander: Option<UnitId>,
     commander_busy: bool,
     plan: VecDeque<Step>,
     towers_placed: u32,
-    factories: BTreeSet<UnitId>,
+    /// Our factories and their types.
+    factories: BTreeMap<UnitId, UnitDefId>,
     fighters: BTreeSet<UnitId>,
     defending: bool,
     /// Attack with this many combat units at a time (`None`: stay home).
@@ -100,13 +110,7 @@ impl ScriptedOpponent {
     }
 
     fn init(&mut self, game: &mut dyn Game) {
-        let defs = game.unit_defs();
-        let first = |f: &dyn Fn(&UnitDef) -> bool| defs.iter().find(|d| f(d)).map(|d| d.id);
-        self.extractor = first(&|d| d.extracts_metal > 0.0 && d.speed <= 0.0);
-        self.energy = first(&|d| d.energy_make > 0.0 && d.speed <= 0.0 && d.weapons.is_empty());
-        self.factory = first(&|d| d.is_builder && d.speed <= 0.0 && !d.build_options.is_empty());
-        self.tower = first(&|d| !d.weapons.is_empty() && d.speed <= 0.0);
-        self.fighter = first(&|d| !d.weapons.is_empty() && d.speed > 0.0 && !d.is_commander);
+        self.catalog = Catalog::new(game.unit_defs());
         let map = game.map();
         self.base = map.start_pos;
         self.centre = Pos::new(map.width / 2.0, 0.0, map.height / 2.0);
@@ -118,6 +122,65 @@ impl ScriptedOpponent {
         self.forward = (dx / len, dz / len);
         self.plan = BUILD_PLAN.iter().copied().collect();
         self.started = true;
+    }
+
+    /// What the commander of type `commander` builds, from its build options.
+    fn choose_buildings(&mut self, game: &dyn Game, commander: UnitDefId) {
+        let catalog = &self.catalog;
+        let map = game.map();
+        let depth = game.elevation(self.base).map_or(0.0, |h| -h);
+        self.extractor = catalog.best_extractor(commander);
+        self.energy = catalog.energy_candidates(commander, &map, depth);
+        let mut factories = catalog.factory_options(commander);
+        // Ground factories first (the cheapest first); aircraft plants only if nothing else fits.
+        factories.sort_by(|&a, &b| {
+            let key = |f: UnitDefId| {
+                (
+                    catalog.is_air_factory(f),
+                    catalog.def(f).map_or(f32::MAX, cost),
+                )
+            };
+            let (ka, kb) = (key(a), key(b));
+            ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1)).then(a.cmp(&b))
+        });
+        self.factory = factories;
+        self.tower = catalog.defence_candidates(commander, false);
+    }
+
+    /// The combat unit a factory of type `factory` makes.
+    fn fighter_of(&mut self, factory: UnitDefId) -> Option<UnitDefId> {
+        let catalog = &self.catalog;
+        *self
+            .fighter
+            .entry(factory)
+            .or_insert_with(|| catalog.best_combat(factory))
+    }
+
+    /// The first of `candidates` with a site within `radius` of `near`.
+    fn site(
+        game: &dyn Game,
+        candidates: &[UnitDefId],
+        near: Pos,
+        radius: f32,
+    ) -> Option<(UnitDefId, Pos)> {
+        candidates
+            .iter()
+            .find_map(|&def| game.find_build_site(def, near, radius).map(|p| (def, p)))
+    }
+
+    /// Orders `factory` (of type `def`) to make its combat unit.
+    fn produce(&mut self, game: &mut dyn Game, factory: UnitId, def: UnitDefId) {
+        if let Some(fighter) = self.fighter_of(def) {
+            let pos = game.unit(factory).map_or(self.base, |u| u.pos);
+            let _ = game.order(
+                factory,
+                Order::Build {
+                    def: fighter,
+                    pos,
+                    facing: 0,
+                },
+            );
+        }
     }
 
     fn ahead(&self, distance: f32, sideways: f32) -> Pos {
@@ -135,36 +198,20 @@ impl ScriptedOpponent {
             return;
         };
         while let Some(step) = self.plan.pop_front() {
-            let (def, site) = match step {
+            let site = match step {
                 Step::Extractor => {
                     let Some(def) = self.extractor else { continue };
-                    (def, game.find_build_site(def, self.base, 1200.0))
+                    Self::site(game, &[def], self.base, 1200.0)
                 }
-                Step::Energy => {
-                    let Some(def) = self.energy else { continue };
-                    (
-                        def,
-                        game.find_build_site(def, self.ahead(-200.0, 0.0), 700.0),
-                    )
-                }
-                Step::Factory => {
-                    let Some(def) = self.factory else { continue };
-                    (
-                        def,
-                        game.find_build_site(def, self.ahead(220.0, 0.0), 700.0),
-                    )
-                }
+                Step::Energy => Self::site(game, &self.energy, self.ahead(-200.0, 0.0), 700.0),
+                Step::Factory => Self::site(game, &self.factory, self.ahead(220.0, 0.0), 700.0),
                 Step::Tower => {
-                    let Some(def) = self.tower else { continue };
                     let side = [0.0, 160.0, -160.0, 320.0, -320.0][self.towers_placed as usize % 5];
                     self.towers_placed += 1;
-                    (
-                        def,
-                        game.find_build_site(def, self.ahead(380.0, side), 300.0),
-                    )
+                    Self::site(game, &self.tower, self.ahead(380.0, side), 300.0)
                 }
             };
-            let Some(pos) = site else { continue };
+            let Some((def, pos)) = site else { continue };
             if game
                 .order(
                     commander,
@@ -185,20 +232,6 @@ impl ScriptedOpponent {
         }
     }
 
-    /// Orders factory `unit` to build a fighter (at the factory's position), if there is a fighter type.
-    fn build_fighter(&self, game: &mut dyn Game, unit: UnitId) {
-        if let Some(fighter) = self.fighter {
-            let pos = game.unit(unit).map_or(self.base, |u| u.pos);
-            let _ = game.order(
-                unit,
-                Order::Build {
-                    def: fighter,
-                    pos,
-                    facing: 0,
-                },
-            );
-        }
-    }
 
     fn rally_point(&self, unit: UnitId) -> Pos {
         let side = ((unit % 7) as f32 - 3.0) * 40.0;
@@ -270,27 +303,29 @@ impl Player for ScriptedOpponent {
                 let Some(def) = game.unit(unit).and_then(|u| u.def) else {
                     return;
                 };
-                let defs = game.unit_defs();
-                let Some(d) = defs.iter().find(|d| d.id == def) else {
-                    return;
-                };
-                if d.is_commander && self.commander.is_none() {
-                    self.commander = Some(unit);
-                    self.next_build(game);
-                } else if Some(def) == self.factory {
-                    self.factories.insert(unit);
-                    self.build_fighter(game, unit);
-                } else if Some(def) == self.fighter {
-                    self.fighters.insert(unit);
-                    let _ = game.order(unit, Order::Move(self.rally_point(unit)));
+                match self.catalog.role(def) {
+                    Role::Commander if self.commander.is_none() => {
+                        self.commander = Some(unit);
+                        self.choose_buildings(game, def);
+                        self.next_build(game);
+                    }
+                    Role::Factory => {
+                        self.factories.insert(unit, def);
+                        self.produce(game, unit, def);
+                    }
+                    Role::Combat => {
+                        self.fighters.insert(unit);
+                        let _ = game.order(unit, Order::Move(self.rally_point(unit)));
+                    }
+                    _ => {}
                 }
             }
             Event::UnitIdle { unit } => {
                 if Some(unit) == self.commander {
                     self.commander_busy = false;
                     self.next_build(game);
-                } else if self.factories.contains(&unit) {
-                    self.build_fighter(game, unit);
+                } else if let Some(&def) = self.factories.get(&unit) {
+                    self.produce(game, unit, def);
                 }
             }
             Event::UnitDestroyed { unit, .. } => {

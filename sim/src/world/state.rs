@@ -157,10 +157,22 @@ pub enum SiteProblem {
     Occupied(UnitId),
     /// Other buildings keep metal spots free.
     CoversMetalSpot,
+    /// The water there is too deep or too shallow for the type (or it is land, or not).
+    WrongDepth,
+    /// The type is built only on a geothermal vent, and none is there.
+    NoGeoVent,
 }
 
 impl State {
-    pub fn new(types: UnitTable, map: SimMap, stock: Res, storage: Res) -> Self {
+    /// A world with one team per start position; team `i` starts with a finished unit of
+    /// `commanders[i]` on its start (none where the list has no entry).
+    pub fn new(
+        types: UnitTable,
+        map: SimMap,
+        stock: Res,
+        storage: Res,
+        commanders: &[UnitDefId],
+    ) -> Self {
         let teams: Vec<Team> = map
             .start_positions
             .iter()
@@ -201,15 +213,12 @@ impl State {
             spot_owner,
             map,
         };
-        let commander = state.types.commander().map(|t| t.def.id);
-        if let Some(def) = commander {
-            for t in 0..state.teams.len() {
-                let start = state.teams[t].start;
-                let id = state.spawn(t as i32, def, start, 1.0);
-                state.teams[t].commander = Some(id);
-                state.teams[t].commander_alive = true;
-                state.on_finished(id, false);
-            }
+        for (t, &def) in commanders.iter().enumerate().take(state.teams.len()) {
+            let start = state.teams[t].start;
+            let id = state.spawn(t as i32, def, start, 1.0);
+            state.teams[t].commander = Some(id);
+            state.teams[t].commander_alive = true;
+            state.on_finished(id, false);
         }
         state.rebuild_grid();
         state.update_los(false);

@@ -54,8 +54,16 @@ impl Game for TeamView<'_> {
                 .teams
                 .get(self.team as usize)
                 .map_or(Pos::default(), |t| t.start),
-            ..MapInfo::default()
+            min_wind: map.min_wind,
+            max_wind: map.max_wind,
+            tidal_strength: map.tidal_strength,
+            geo_vents: map.geo_vents.clone(),
         }
+    }
+
+    fn elevation(&self, pos: Pos) -> Option<f32> {
+        let map = &self.state.map;
+        (pos.x.is_finite() && pos.z.is_finite()).then(|| map.height_at(pos.x, pos.z))
     }
 
     fn own_units(&self) -> Vec<UnitInfo> {

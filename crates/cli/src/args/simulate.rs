@@ -32,9 +32,18 @@ options_args! {
         /// Who plays team 1.
         #[arg(long, value_enum, default_value_t = PlayerKind::Scripted)]
         pub opponent: PlayerKind,
-        /// Map side in map squares (8 elmos each; a multiple of 128, the real-engine test map is 256).
+        /// Map side in map squares (8 elmos each; a multiple of 128, the real-engine test map is
+        /// 256); the test game's map only.
         #[arg(long, default_value_t = braiin_sim::world::DEFAULT_MAP_SQUARES)]
         pub map_size: u32,
+        /// Play the game of this game file (`braiin dump-game`) instead of the built-in test game.
+        #[arg(long)]
+        pub game: Option<PathBuf>,
+        /// A team's side, `TEAM:COMMANDER` (the start commander's def name, e.g. `1:corcom`, or
+        /// its index among the game's commanders); repeatable. Default: team i plays the i-th
+        /// commander.
+        #[arg(long = "side", value_name = "TEAM:COMMANDER")]
+        pub sides: Vec<String>,
         /// The writable data dir brAIIn players get (`Game::data_dir`: their learned tables live
         /// there across games); none by default.
         #[arg(long)]

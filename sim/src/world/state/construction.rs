@@ -100,11 +100,29 @@ impl State {
         let extracted = spot_metal.map_or(0.0, |m| {
             m * ty.def.extracts_metal as f64 / STANDARD_EXTRACTION as f64
         });
+        // Wind blows its mean all the time; the tide is constant (see `SimMap::mean_wind`).
+        let wind = if ty.def.wind_generator > 0.0 {
+            self.map.mean_wind(ty.def.wind_generator)
+        } else {
+            0.0
+        };
+        let tidal = ty.def.tidal_generator.max(0.0) * self.map.tidal_strength.max(0.0);
+        // A converter turns its energy into metal whenever the team can pay the energy (the game's
+        // rules run converters only on spare energy; the world runs them like any upkeep).
+        let converted = ty.def.converted_metal().max(0.0) as f64;
+        let converts = if converted > 0.0 {
+            ty.def.converts_energy.max(0.0) as f64
+        } else {
+            0.0
+        };
+        // A negative upkeep is output (TA-like games declare solar collectors so).
+        let (metal_upkeep, energy_upkeep) =
+            (ty.def.metal_upkeep as f64, ty.def.energy_upkeep as f64);
         let output = Res::new(
-            ty.def.metal_make as f64 + extracted,
-            ty.def.energy_make as f64,
+            ty.def.metal_make as f64 + extracted + converted + (-metal_upkeep).max(0.0),
+            ty.def.energy_make as f64 + wind as f64 + tidal as f64 + (-energy_upkeep).max(0.0),
         );
-        let upkeep = Res::new(ty.def.metal_upkeep as f64, ty.def.energy_upkeep as f64);
+        let upkeep = Res::new(metal_upkeep.max(0.0), energy_upkeep.max(0.0) + converts);
         {
             let t = &mut self.teams[team as usize];
             let economy = &mut t.economy;

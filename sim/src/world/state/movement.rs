@@ -36,15 +36,18 @@ impl State {
     }
 
     /// Moves `id` towards `goal` at its speed, stopping `keep` elmos short; true once there.
+    ///
+    /// A unit does not step where it cannot stand (a land unit into deep water, a ship onto land):
+    /// it slides along the shore (moving along one axis only) or stops there.
     pub(super) fn move_towards(&mut self, id: UnitId, goal: Pos, keep: f32) -> bool {
-        let speed = self
-            .unit(id)
-            .map_or(0.0, |u| self.unit_type(u.def).def.speed);
-        let map = (self.map.width, self.map.height);
-        let Some(u) = self.unit_mut(id) else {
+        let Some(u) = self.unit(id) else {
             return false;
         };
-        let d = u.pos.distance_2d(goal);
+        let def = &self.unit_type(u.def).def;
+        let speed = def.speed;
+        let free = def.can_fly || def.can_hover || self.map.heights.is_none();
+        let from = u.pos;
+        let d = from.distance_2d(goal);
         let left = d - keep;
         if left <= 0.0 {
             return true;
@@ -54,9 +57,34 @@ impl State {
             return false;
         }
         let k = step.min(left) / d;
-        u.pos.x = (u.pos.x + (goal.x - u.pos.x) * k).clamp(0.0, map.0);
-        u.pos.z = (u.pos.z + (goal.z - u.pos.z) * k).clamp(0.0, map.1);
-        step >= left
+        let (w, h) = (self.map.width, self.map.height);
+        let to = |dx: f32, dz: f32| ((from.x + dx).clamp(0.0, w), (from.z + dz).clamp(0.0, h));
+        let (dx, dz) = ((goal.x - from.x) * k, (goal.z - from.z) * k);
+        let next = if free {
+            Some(to(dx, dz))
+        } else {
+            // Where it stands now may not suit it (a ship that left its yard on the shore): any
+            // move is allowed from there.
+            let here = self.map.suits(def, from.x, from.z);
+            let ok = |p: &(f32, f32)| !here || self.map.suits(def, p.0, p.1);
+            let sign = |v: f32| if v >= 0.0 { 1.0 } else { -1.0 };
+            [
+                to(dx, dz),
+                to(sign(dx) * step.min(dx.abs().max(step * 0.7)), 0.0),
+                to(0.0, sign(dz) * step.min(dz.abs().max(step * 0.7))),
+            ]
+            .into_iter()
+            .find(ok)
+        };
+        let Some(next) = next else {
+            return false;
+        };
+        let Some(u) = self.unit_mut(id) else {
+            return false;
+        };
+        u.pos.x = next.0;
+        u.pos.z = next.1;
+        step >= left && (next.0 - goal.x).hypot(next.1 - goal.z) <= keep + 0.01
     }
 
     /// The nearest enemy `id`'s team sees within `radius`.

@@ -23,6 +23,16 @@ impl State {
     pub fn check_site(&self, def: UnitDefId, pos: Pos, gap: f32) -> Result<Pos, SiteProblem> {
         let ty = self.unit_type(def);
         let mut pos = pos;
+        if ty.def.needs_geo {
+            pos = self
+                .map
+                .geo_vents
+                .iter()
+                .copied()
+                .filter(|v| v.distance_2d(pos) <= SPOT_SNAP)
+                .min_by(|a, b| a.distance_2d(pos).total_cmp(&b.distance_2d(pos)))
+                .ok_or(SiteProblem::NoGeoVent)?;
+        }
         if ty.def.extracts_metal > 0.0 {
             let spot = self.spot_at(pos).ok_or(SiteProblem::NoFreeSpot)?;
             if let Some(owner) = self.spot_owner[spot] {
@@ -38,6 +48,14 @@ impl State {
             || pos.z + hz > self.map.height
         {
             return Err(SiteProblem::OutsideMap);
+        }
+        // The centre and the four corners must all suit the type (water or land).
+        let corners = [(0.0, 0.0), (-hx, -hz), (hx, -hz), (-hx, hz), (hx, hz)];
+        if !corners
+            .iter()
+            .all(|&(dx, dz)| self.map.suits(&ty.def, pos.x + dx, pos.z + dz))
+        {
+            return Err(SiteProblem::WrongDepth);
         }
         let mut blocker = None;
         // Buildings whose centres lie within this reach can overlap; the check below is exact.
@@ -79,6 +97,19 @@ impl State {
         }
         // Nothing lies farther than the map's diagonal.
         let radius = radius.min(self.map.width.hypot(self.map.height));
+        if ty.def.needs_geo {
+            let mut vents: Vec<Pos> = self
+                .map
+                .geo_vents
+                .iter()
+                .copied()
+                .filter(|v| v.distance_2d(near) <= radius)
+                .collect();
+            vents.sort_by(|a, b| a.distance_2d(near).total_cmp(&b.distance_2d(near)));
+            return vents
+                .into_iter()
+                .find_map(|v| self.check_site(def, v, 0.0).ok());
+        }
         if ty.def.extracts_metal > 0.0 {
             let mut spots: Vec<&crate::world::map::MetalSpot> = self
                 .map
