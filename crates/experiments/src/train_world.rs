@@ -43,6 +43,7 @@ use crate::report::plot::{line_chart, line_chart_with_bands, Band, Chart, Series
 use crate::write_csv;
 use anyhow::{bail, Context, Result};
 use braiin_ai::ai::store;
+use braiin_ai::game_file::GameFile;
 use braiin_ai::game::Pos;
 use braiin_learn::persist::{self, SavedTable};
 use braiin_sim::world::{try_play, PlayerKind, Seat, SimMap, SimSummary, WorldConfig};
@@ -86,6 +87,8 @@ pub struct TrainWorldOptions {
     pub league_share: f64,
     /// Threads playing games (0: all cores); the results do not depend on it.
     pub threads: usize,
+    /// Play the game of this game file (`braiin dump-game`) instead of the built-in test game.
+    pub game: Option<PathBuf>,
     /// Output directory; its `learned/` holds the tables.
     pub out: PathBuf,
     /// Go on from the tables already in OUT instead of removing them first.
@@ -220,22 +223,29 @@ fn name(kind: PlayerKind) -> String {
     format!("{kind:?}").to_lowercase()
 }
 
-/// The world of one game: brAIIn with the tables in `out` against `opponent`.
+/// The world of one game: brAIIn with the tables in `out` against `opponent`, in the game of
+/// `game` (the built-in test game without one).
 fn config(
     seed: u64,
     minutes: f64,
     opponent: impl Into<Seat>,
     out: &Path,
     options: &[(&str, String)],
-) -> WorldConfig {
+    game: Option<&GameFile>,
+) -> Result<WorldConfig> {
     let mut braiin = Seat::from(PlayerKind::Braiin).with_data_dir(out);
     for (key, value) in options {
         braiin = braiin.with_option(key, value);
     }
-    // The duel is on the test map with the seed's start arrangement.
-    let mut config = WorldConfig::duel(seed, braiin, opponent).minutes(minutes);
+    // The duel is on the test map with the seed's start arrangement, or on the file's map with
+    // the seed's choice of who starts where.
+    let mut config = match game {
+        Some(file) => WorldConfig::from_game_file(file, seed, vec![braiin, opponent.into()])?,
+        None => WorldConfig::duel(seed, braiin, opponent),
+    }
+    .minutes(minutes);
     jitter_starts(&mut config.map, seed);
-    config
+    Ok(config)
 }
 
 /// Start positions move by up to this many elmos along each axis, chosen by the seed.
@@ -265,6 +275,7 @@ pub fn evaluate(
     opponents: &[PlayerKind],
     games: u32,
     after_games: u32,
+    game: Option<&GameFile>,
 ) -> Result<Vec<Evaluation>> {
     evaluate_counted(
         out,
@@ -272,6 +283,7 @@ pub fn evaluate(
         opponents,
         games,
         after_games,
+        game,
         &ProgressBar::hidden(),
     )
 }
@@ -283,6 +295,7 @@ fn evaluate_counted(
     opponents: &[PlayerKind],
     games: u32,
     after_games: u32,
+    game: Option<&GameFile>,
     bar: &ProgressBar,
 ) -> Result<Vec<Evaluation>> {
     let mut evaluations = Vec::new();
@@ -299,8 +312,9 @@ fn evaluate_counted(
             let records = (0..games as u64)
                 .into_par_iter()
                 .map(|k| {
+                    let seed = EVAL_SEED_BASE + k;
                     let summary =
-                        try_play(config(EVAL_SEED_BASE + k, minutes, opponent, out, &greedy))?;
+                        try_play(config(seed, minutes, opponent, out, &greedy, game)?)?;
                     bar.inc(1);
                     Ok(GameRecord::of(&summary, opponent))
                 })
@@ -365,6 +379,13 @@ pub fn train_world_timed(
     if args.opponents.contains(&PlayerKind::Braiin) {
         bail!("--opponent braiin: both players would save into the same tables (the league plays frozen copies)");
     }
+    let game = args
+        .game
+        .as_deref()
+        .map(GameFile::load)
+        .transpose()
+        .context("--game")?;
+    let game = game.as_ref();
     let learned = args.out.join("learned");
     let league_dir = args.out.join("league");
     if !args.resume {
@@ -396,6 +417,7 @@ pub fn train_world_timed(
         &args.opponents,
         args.eval_games,
         0,
+        game,
         &bar,
     )?;
     timing.evaluation += clock.elapsed();
@@ -432,7 +454,7 @@ pub fn train_world_timed(
             .par_iter()
             .map(|job| {
                 let offset = u64::from(job.k - played);
-                let game = play_training_game(job, offset, &snapshot, &work, &frozen, args);
+                let game = play_training_game(job, offset, &snapshot, &work, &frozen, args, game);
                 bar.inc(1);
                 game
             })
@@ -455,6 +477,7 @@ pub fn train_world_timed(
                 &args.opponents,
                 args.eval_games,
                 played,
+                game,
                 &bar,
             )?);
             timing.evaluation += clock.elapsed();

@@ -68,6 +68,9 @@ options_args! {
         /// Threads playing games (0: all cores); the results do not depend on it.
         #[arg(long, default_value_t = 0)]
         pub threads: usize,
+        /// Play the game of this game file (`braiin dump-game`) instead of the built-in test game.
+        #[arg(long)]
+        pub game: Option<PathBuf>,
         /// Output directory; its `learned/` holds the tables.
         #[arg(long, default_value = "out/train-world")]
         pub out: PathBuf,

@@ -160,6 +160,7 @@ pub(super) fn play_training_game(
     work: &Path,
     league: &[Frozen],
     args: &TrainWorldOptions,
+    game: Option<&GameFile>,
 ) -> Result<Played> {
     let data_dir = work.join(format!("game-{}", job.k));
     if data_dir.exists() {
@@ -194,7 +195,14 @@ pub(super) fn play_training_game(
             (seat, PlayerKind::Braiin, Some(frozen.games))
         }
     };
-    let summary = try_play(config(job.seed, args.minutes, seat, &data_dir, &training))?;
+    let summary = try_play(config(
+        job.seed,
+        args.minutes,
+        seat,
+        &data_dir,
+        &training,
+        game,
+    )?)?;
     let mut record = GameRecord::of(&summary, kind);
     record.league = frozen_games;
     let tables = read_tables(&tables_dir(&data_dir))?;

@@ -16,6 +16,7 @@ fn args(out: &Path, games: u32) -> TrainWorldOptions {
         snapshot_every: 0,
         league_share: 0.25,
         threads: 0,
+        game: None,
         out: out.to_path_buf(),
         resume: false,
     }
@@ -265,7 +266,7 @@ fn training_games_keep_tables_and_evaluations_only_read_them() {
     }
     // Greedy evaluation games do not write: the tables stay as the last training game left them.
     let before = std::fs::read(dir_of_tables.join("builders.bin")).unwrap();
-    evaluate(&out, 4.0, &[PlayerKind::Scripted], 2, 2).unwrap();
+    evaluate(&out, 4.0, &[PlayerKind::Scripted], 2, 2, None).unwrap();
     assert_eq!(
         std::fs::read(dir_of_tables.join("builders.bin")).unwrap(),
         before
