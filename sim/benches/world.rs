@@ -2,10 +2,14 @@
 //! 20-minute games with brAIIn and the scripted opponents. A game frame is 1/30 s, so "x real time"
 //! = 33.3 ms / frame time.
 //!
+//! The Balanced Annihilation games (from `tests/data/ba_game.json`, a 4096-elmo map) print their
+//! real-time factor: game seconds over wall seconds, on one core.
+//!
 //! `cargo bench -p braiin-sim --bench world`
 
 use braiin_ai::game::{Game, Order, Pos};
-use braiin_sim::world::{play, PlayerKind, Simulation, WorldConfig};
+use braiin_ai::game_file::GameFile;
+use braiin_sim::world::{play, PlayerKind, Seat, Simulation, WorldConfig};
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use std::time::Duration;
 
@@ -96,5 +100,43 @@ fn games(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, frames, games);
+fn ba_game(file: &GameFile, first: PlayerKind, second: PlayerKind) -> WorldConfig {
+    WorldConfig::from_game_file(file, 1, vec![Seat::from(first), Seat::from(second)])
+        .expect("the BA file makes a world")
+        .minutes(20.0)
+}
+
+fn ba_games(c: &mut Criterion) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ba_game.json");
+    let file = GameFile::load(&path).expect("the BA game file");
+    let mut group = c.benchmark_group("BA 20 game minutes");
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(30));
+    for (name, first, second) in [
+        (
+            "brAIIn vs scripted",
+            PlayerKind::Braiin,
+            PlayerKind::Scripted,
+        ),
+        (
+            "attacker vs attacker",
+            PlayerKind::Attacker,
+            PlayerKind::Attacker,
+        ),
+    ] {
+        let summary = play(ba_game(&file, first, second));
+        eprintln!(
+            "BA {name}: {:.0} game s in {:.2} wall s: {:.0}x real time ({:?}, {} frames)",
+            summary.game_seconds,
+            summary.wall_seconds,
+            summary.game_seconds / summary.wall_seconds,
+            summary.end,
+            summary.frames
+        );
+        group.bench_function(name, |b| b.iter(|| play(ba_game(&file, first, second))));
+    }
+    group.finish();
+}
+
+criterion_group!(benches, frames, games, ba_games);
 criterion_main!(benches);

@@ -2,7 +2,7 @@
 //! and each team's side (its start commander).
 
 use super::defs::{TableError, UnitTable, UnitType};
-use super::map::{MetalSpot, SimMap};
+use super::map::{MetalSpot, SimMap, STANDARD_EXTRACTION};
 use super::{Seat, WorldConfig, WorldError, FRAMES_PER_SECOND};
 use crate::economy::Res;
 use crate::testgame::SPOT_METAL_PER_SECOND;
@@ -86,9 +86,10 @@ impl WorldConfig {
             .iter()
             .map(|p| MetalSpot {
                 pos: Pos::new(p.x, 0.0, p.z),
-                // The engine's spot query gives what a standard extractor makes there as y.
+                // The engine's spot query gives the metal under an extractor there as y; an extractor
+                // makes its extraction depth times that per second.
                 metal: if p.y.is_finite() && p.y > 0.0 {
-                    p.y
+                    p.y * STANDARD_EXTRACTION
                 } else {
                     SPOT_METAL_PER_SECOND
                 },

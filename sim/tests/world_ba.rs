@@ -1,0 +1,130 @@
+//! Balanced Annihilation in the world, from the game file the engine wrote (`tests/data/ba_game.json`,
+//! `braiin dump-game --game ba`): it loads, both factions play, and brAIIn against the scripted
+//! opponent builds a real base and army.
+
+use braiin_ai::ai::catalog::{Catalog, Role};
+use braiin_ai::game_file::GameFile;
+use braiin_sim::world::{PlayerKind, Seat, SimSummary, Simulation, WorldConfig};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+fn ba() -> GameFile {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/ba_game.json");
+    GameFile::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Units of each role a team completed.
+fn built_by_role(catalog: &Catalog, summary: &SimSummary, team: usize) -> BTreeMap<String, u32> {
+    let mut by_role = BTreeMap::new();
+    for (name, &n) in &summary.teams[team].units_built {
+        let def = catalog
+            .defs()
+            .values()
+            .find(|d| &d.name == name)
+            .expect("built units are the game's");
+        *by_role
+            .entry(format!("{:?}", catalog.role(def.id)))
+            .or_insert(0) += n;
+    }
+    by_role
+}
+
+#[test]
+fn the_ba_file_makes_a_world_of_both_factions() {
+    let file = ba();
+    let config = WorldConfig::from_game_file(
+        &file,
+        0,
+        vec![Seat::from(PlayerKind::Idle), Seat::from(PlayerKind::Idle)],
+    )
+    .unwrap();
+    assert_eq!(config.units.iter().count(), file.unit_defs.len());
+    let sides: Vec<&str> = config
+        .units
+        .start_commanders()
+        .iter()
+        .map(|t| t.def.name.as_str())
+        .collect();
+    assert_eq!(sides, ["armcom", "corcom"]);
+    assert_eq!(config.map.start_positions[0], file.map.info.start_pos);
+    assert!(config.map.heights.is_some());
+    let world = Simulation::new(config).unwrap();
+    let name = |team| {
+        let c = world.unit(world.commander(team).unwrap()).unwrap();
+        world.unit_types().get(c.def.unwrap()).unwrap().def.name.clone()
+    };
+    assert_eq!((name(0), name(1)), ("armcom".into(), "corcom".into()));
+    // A side chosen by name.
+    let config = WorldConfig::from_game_file(
+        &file,
+        0,
+        vec![
+            Seat::from(PlayerKind::Idle).with_side("corcom"),
+            Seat::from(PlayerKind::Idle).with_side("0"),
+        ],
+    )
+    .unwrap();
+    let world = Simulation::new(config).unwrap();
+    let c = world.unit(world.commander(0).unwrap()).unwrap();
+    assert_eq!(world.unit_types().get(c.def.unwrap()).unwrap().def.name, "corcom");
+}
+
+/// A 1v1 of `first` against `second`, checking every game second that every building stands
+/// where its type may (water buildings in water deep enough, land ones on land).
+fn play_checked(config: WorldConfig) -> SimSummary {
+    let mut world = Simulation::new(config).unwrap();
+    let mut checked = 0;
+    while world.step() {
+        if world.frame() % 30 != 0 {
+            continue;
+        }
+        for u in world.units() {
+            let ty = world.unit_types().get(u.def.unwrap()).unwrap();
+            if ty.is_building() {
+                checked += 1;
+                assert!(
+                    world.map().suits(&ty.def, u.pos.x, u.pos.z),
+                    "{} at {:?} (water depth {}) needs {}..{:?}",
+                    ty.def.name,
+                    u.pos,
+                    world.map().depth_at(u.pos.x, u.pos.z),
+                    ty.def.min_water_depth,
+                    ty.def.max_water_depth
+                );
+            }
+        }
+    }
+    assert!(checked > 0);
+    world.summary()
+}
+
+#[test]
+fn braiin_and_the_scripted_opponent_build_bases_and_armies_in_ba() {
+    let file = ba();
+    let catalog = file.catalog();
+    for (seed, braiin_side) in [(1, "armcom"), (2, "corcom")] {
+        let mut seats = vec![
+            Seat::from(PlayerKind::Braiin).with_side(braiin_side),
+            Seat::from(PlayerKind::Scripted),
+        ];
+        // The scripted opponent plays the other faction.
+        seats[1].side = Some(if braiin_side == "armcom" { "corcom" } else { "armcom" }.into());
+        let config = WorldConfig::from_game_file(&file, seed, seats)
+            .unwrap()
+            .minutes(20.0);
+        let summary = play_checked(config);
+        println!("{summary}");
+        let ours = built_by_role(&catalog, &summary, 0);
+        let theirs = built_by_role(&catalog, &summary, 1);
+        println!("brAIIn ({braiin_side}) built {ours:?}; scripted built {theirs:?}");
+        let n = |m: &BTreeMap<String, u32>, role: Role| m.get(&format!("{role:?}")).copied().unwrap_or(0);
+        assert!(n(&ours, Role::MetalExtractor) >= 4, "{ours:?}\n{summary}");
+        assert!(n(&ours, Role::EnergyProducer) >= 2, "{ours:?}\n{summary}");
+        assert!(n(&ours, Role::Factory) >= 1, "{ours:?}\n{summary}");
+        assert!(n(&ours, Role::Combat) >= 5, "{ours:?}\n{summary}");
+        assert!(n(&theirs, Role::MetalExtractor) >= 2, "{theirs:?}\n{summary}");
+        assert!(n(&theirs, Role::Factory) >= 1, "{theirs:?}\n{summary}");
+        assert!(n(&theirs, Role::Combat) >= 1, "{theirs:?}\n{summary}");
+        assert!(summary.teams[0].metal_produced > 1000.0, "{summary}");
+    }
+}
