@@ -14,8 +14,8 @@ const SIDE: f32 = 2048.0;
 /// The sea: x below this.
 const SHORE: f32 = 1024.0;
 
-/// The test game's seven defs and a tidal generator (id 8, needs 20 elmos of water) the
-/// commander builds; the west half of the map is 60 elmos deep, the east half 40 elmos high.
+/// The test game's seven defs (its buildings only on land) and a tidal generator (id 8, needs 20
+/// elmos of water) the commander builds; the west half of the map is 60 elmos deep, the east half 40 elmos high.
 fn sea_game() -> GameFile {
     let mut defs = UnitTable::test_game().defs();
     let tidal = UnitDef {
@@ -35,6 +35,10 @@ fn sea_game() -> GameFile {
     for d in &mut defs {
         if d.is_commander {
             d.build_options.push(tidal.id);
+        }
+        // Land buildings, as BA's: no water at all.
+        if d.speed <= 0.0 {
+            d.max_water_depth = Some(0.0);
         }
     }
     defs.push(tidal);
