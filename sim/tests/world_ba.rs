@@ -51,7 +51,13 @@ fn the_ba_file_makes_a_world_of_both_factions() {
     let world = Simulation::new(config).unwrap();
     let name = |team| {
         let c = world.unit(world.commander(team).unwrap()).unwrap();
-        world.unit_types().get(c.def.unwrap()).unwrap().def.name.clone()
+        world
+            .unit_types()
+            .get(c.def.unwrap())
+            .unwrap()
+            .def
+            .name
+            .clone()
     };
     assert_eq!((name(0), name(1)), ("armcom".into(), "corcom".into()));
     // A side chosen by name.
@@ -66,7 +72,10 @@ fn the_ba_file_makes_a_world_of_both_factions() {
     .unwrap();
     let world = Simulation::new(config).unwrap();
     let c = world.unit(world.commander(0).unwrap()).unwrap();
-    assert_eq!(world.unit_types().get(c.def.unwrap()).unwrap().def.name, "corcom");
+    assert_eq!(
+        world.unit_types().get(c.def.unwrap()).unwrap().def.name,
+        "corcom"
+    );
 }
 
 /// A 1v1 of `first` against `second`, checking every game second that every building stands
@@ -108,7 +117,14 @@ fn braiin_and_the_scripted_opponent_build_bases_and_armies_in_ba() {
             Seat::from(PlayerKind::Scripted),
         ];
         // The scripted opponent plays the other faction.
-        seats[1].side = Some(if braiin_side == "armcom" { "corcom" } else { "armcom" }.into());
+        seats[1].side = Some(
+            if braiin_side == "armcom" {
+                "corcom"
+            } else {
+                "armcom"
+            }
+            .into(),
+        );
         let config = WorldConfig::from_game_file(&file, seed, seats)
             .unwrap()
             .minutes(20.0);
@@ -117,12 +133,17 @@ fn braiin_and_the_scripted_opponent_build_bases_and_armies_in_ba() {
         let ours = built_by_role(&catalog, &summary, 0);
         let theirs = built_by_role(&catalog, &summary, 1);
         println!("brAIIn ({braiin_side}) built {ours:?}; scripted built {theirs:?}");
-        let n = |m: &BTreeMap<String, u32>, role: Role| m.get(&format!("{role:?}")).copied().unwrap_or(0);
+        let n = |m: &BTreeMap<String, u32>, role: Role| {
+            m.get(&format!("{role:?}")).copied().unwrap_or(0)
+        };
         assert!(n(&ours, Role::MetalExtractor) >= 4, "{ours:?}\n{summary}");
         assert!(n(&ours, Role::EnergyProducer) >= 2, "{ours:?}\n{summary}");
         assert!(n(&ours, Role::Factory) >= 1, "{ours:?}\n{summary}");
         assert!(n(&ours, Role::Combat) >= 5, "{ours:?}\n{summary}");
-        assert!(n(&theirs, Role::MetalExtractor) >= 2, "{theirs:?}\n{summary}");
+        assert!(
+            n(&theirs, Role::MetalExtractor) >= 2,
+            "{theirs:?}\n{summary}"
+        );
         assert!(n(&theirs, Role::Factory) >= 1, "{theirs:?}\n{summary}");
         assert!(n(&theirs, Role::Combat) >= 1, "{theirs:?}\n{summary}");
         assert!(summary.teams[0].metal_produced > 1000.0, "{summary}");

@@ -54,7 +54,12 @@ fn sea_game() -> GameFile {
             }
         })
         .collect();
-    let spots = [(1300.0, 300.0), (1400.0, 600.0), (1700.0, 1700.0), (1800.0, 1400.0)];
+    let spots = [
+        (1300.0, 300.0),
+        (1400.0, 600.0),
+        (1700.0, 1700.0),
+        (1800.0, 1400.0),
+    ];
     GameFile {
         format: GAME_FILE_FORMAT.into(),
         version: GAME_FILE_VERSION,
@@ -67,10 +72,7 @@ fn sea_game() -> GameFile {
             info: MapInfo {
                 width: SIDE,
                 height: SIDE,
-                metal_spots: spots
-                    .iter()
-                    .map(|&(x, z)| Pos::new(x, 1500.0, z))
-                    .collect(),
+                metal_spots: spots.iter().map(|&(x, z)| Pos::new(x, 1500.0, z)).collect(),
                 start_pos: Pos::new(1300.0, 0.0, 400.0),
                 min_wind: 0.0,
                 max_wind: 10.0,
@@ -143,15 +145,24 @@ fn a_water_building_stands_only_in_water_and_a_land_one_only_on_land() {
     let land = Pos::new(1500.0, 0.0, 1000.0);
     let sea = Pos::new(500.0, 0.0, 1000.0);
     let site = world.view(0).find_build_site(tidal, land, 1500.0).unwrap();
-    assert!(site.x < SHORE - 24.0, "tidal site {site:?} is not in the sea");
+    assert!(
+        site.x < SHORE - 24.0,
+        "tidal site {site:?} is not in the sea"
+    );
     assert!(world.place_unit(0, tidal, land).is_err());
     assert!(world.view(0).find_build_site(solar, sea, 300.0).is_none());
     let solar_site = world.view(0).find_build_site(solar, sea, 1500.0).unwrap();
-    assert!(solar_site.x > SHORE, "solar site {solar_site:?} is in the sea");
+    assert!(
+        solar_site.x > SHORE,
+        "solar site {solar_site:?} is in the sea"
+    );
     let id = world.place_unit(0, tidal, site).unwrap();
     // Finished at once: its energy comes from the tide (18 per second).
     world.step();
-    let before = world.view(0).economy(braiin_ai::game::Resource::Energy).unwrap();
+    let before = world
+        .view(0)
+        .economy(braiin_ai::game::Resource::Energy)
+        .unwrap();
     assert!(world.unit(id).is_some());
     assert!(
         before.income >= 18.0 + 25.0 - 0.01,
@@ -186,9 +197,14 @@ fn a_land_unit_does_not_walk_into_the_sea() {
         let p = world2.unit(unit).unwrap().pos;
         max_depth = max_depth.max(world2.map().depth_at(p.x, p.z));
     }
-    assert!(max_depth <= 10.0, "the kbot walked into water {max_depth} deep");
+    assert!(
+        max_depth <= 10.0,
+        "the kbot walked into water {max_depth} deep"
+    );
     // Without a limit (the test game's kbot) it walks in.
-    let unit = world.place_unit(0, id, Pos::new(1200.0, 0.0, 1000.0)).unwrap();
+    let unit = world
+        .place_unit(0, id, Pos::new(1200.0, 0.0, 1000.0))
+        .unwrap();
     world.step();
     world
         .view(0)
@@ -224,15 +240,21 @@ fn bad_files_and_sides_are_clear_errors() {
     for d in &mut no_commander.unit_defs {
         d.is_commander = false;
     }
-    let err = WorldConfig::from_game_file(&no_commander, 0, seats()).err().unwrap();
+    let err = WorldConfig::from_game_file(&no_commander, 0, seats())
+        .err()
+        .unwrap();
     assert!(matches!(err, GameSetupError::NoCommander), "{err}");
     let mut three = seats();
     three.push(recorded().1);
-    let err = WorldConfig::from_game_file(&sea_game(), 0, three).err().unwrap();
+    let err = WorldConfig::from_game_file(&sea_game(), 0, three)
+        .err()
+        .unwrap();
     assert!(matches!(err, GameSetupError::Players(3)), "{err}");
     let mut empty = sea_game();
     empty.map.info.width = 0.0;
-    let err = WorldConfig::from_game_file(&empty, 0, seats()).err().unwrap();
+    let err = WorldConfig::from_game_file(&empty, 0, seats())
+        .err()
+        .unwrap();
     assert!(matches!(err, GameSetupError::EmptyMap { .. }), "{err}");
     let mut sided = seats();
     sided[1].side = Some("tidal".into());

@@ -43,8 +43,8 @@ use crate::report::plot::{line_chart, line_chart_with_bands, Band, Chart, Series
 use crate::write_csv;
 use anyhow::{bail, Context, Result};
 use braiin_ai::ai::store;
-use braiin_ai::game_file::GameFile;
 use braiin_ai::game::Pos;
+use braiin_ai::game_file::GameFile;
 use braiin_learn::persist::{self, SavedTable};
 use braiin_sim::world::{try_play, PlayerKind, Seat, SimMap, SimSummary, WorldConfig};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -313,8 +313,7 @@ fn evaluate_counted(
                 .into_par_iter()
                 .map(|k| {
                     let seed = EVAL_SEED_BASE + k;
-                    let summary =
-                        try_play(config(seed, minutes, opponent, out, &greedy, game)?)?;
+                    let summary = try_play(config(seed, minutes, opponent, out, &greedy, game)?)?;
                     bar.inc(1);
                     Ok(GameRecord::of(&summary, opponent))
                 })

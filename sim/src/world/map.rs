@@ -130,6 +130,26 @@ impl SimMap {
         def.fits_depth(self.depth_at(x, z).max(0.0))
     }
 
+    /// Whether some sample of the height field within `radius` of `near` lies under at least
+    /// `depth` of water (never without a height field).
+    pub fn any_depth_within(&self, near: Pos, radius: f32, depth: f32) -> bool {
+        let Some(h) = self.heights.as_ref().filter(|h| h.step > 0.0) else {
+            return false;
+        };
+        let cells = |v: f32, n: usize| {
+            let lo = ((v - radius) / h.step - 1.0).floor().max(0.0) as usize;
+            let hi = (((v + radius) / h.step + 1.0).ceil().max(0.0) as usize).min(n);
+            lo..hi
+        };
+        cells(near.z, h.rows).any(|j| {
+            cells(near.x, h.columns).any(|i| {
+                h.heights
+                    .get(j * h.columns + i)
+                    .is_some_and(|&height| -height >= depth)
+            })
+        })
+    }
+
     /// Energy per second a wind generator taking at most `cap` makes on average here: the mean of
     /// the map's wind range, capped (the engine's wind changes at random within the range; the
     /// world blows the mean all the time).

@@ -232,7 +232,6 @@ impl ScriptedOpponent {
         }
     }
 
-
     fn rally_point(&self, unit: UnitId) -> Pos {
         let side = ((unit % 7) as f32 - 3.0) * 40.0;
         self.ahead(300.0, side)

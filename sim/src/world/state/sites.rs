@@ -122,6 +122,15 @@ impl State {
                 .into_iter()
                 .find_map(|s| self.check_site(def, s.pos, 0.0).ok());
         }
+        // A water type where no water within reach is deep enough: no site (without trying them).
+        if ty.def.min_water_depth > 0.0
+            && !(ty.def.can_fly || ty.def.can_hover)
+            && !self
+                .map
+                .any_depth_within(near, radius, ty.def.min_water_depth)
+        {
+            return None;
+        }
         let snap = |v: f32| (v / SITE_STEP).round() * SITE_STEP;
         let centre = Pos::new(snap(near.x), near.y, snap(near.z));
         let rings = (radius / SITE_STEP).ceil() as i32;
