@@ -401,7 +401,7 @@ pub fn train_world_timed(
     if work.exists() {
         std::fs::remove_dir_all(&work).with_context(|| format!("removing {}", work.display()))?;
     }
-    let shared = tables_dir(&args.out);
+    let shared = game_tables_dir(&args.out, game);
     let mut frozen = league(&args.out)?;
     let eval_games = u64::from(args.eval_games)
         * args.opponents.len() as u64
@@ -462,7 +462,7 @@ pub fn train_world_timed(
         records.extend(games.into_iter().map(|g| g.record));
         played = end;
         if args.snapshot_every > 0 && played % args.snapshot_every == 0 {
-            if let Some(copy) = freeze(&args.out, &frozen)? {
+            if let Some(copy) = freeze(&args.out, &frozen, game)? {
                 frozen.push(copy);
             }
         }
@@ -657,7 +657,8 @@ pub fn run(args: &TrainWorldOptions) -> Result<()> {
             e.mean_metal_per_minute
         );
     }
-    let tables = tables_dir(&args.out);
+    let game = args.game.as_deref().map(GameFile::load).transpose()?;
+    let tables = game_tables_dir(&args.out, game.as_ref());
     println!(
         "wrote {}/games.csv, eval.csv, eval_win_rate.svg/png, eval_win_minutes.svg/png",
         args.out.display()

@@ -16,9 +16,14 @@ type Tables = [Option<SavedTable>; 3];
 
 /// Where the AI keeps its tables for the test game under the data dir `data_dir`.
 pub fn tables_dir(data_dir: &Path) -> PathBuf {
-    data_dir
-        .join("learned")
-        .join(store::game_dir_name(&braiin_sim::testgame::game_type()))
+    game_tables_dir(data_dir, None)
+}
+
+/// Where the AI keeps its tables for the game of `game` (the test game without one) under the
+/// data dir `data_dir`: the directory it names after the game's name, as in a Spring write dir.
+pub fn game_tables_dir(data_dir: &Path, game: Option<&GameFile>) -> PathBuf {
+    let name = game.map_or_else(braiin_sim::testgame::game_type, |f| f.game.name.clone());
+    data_dir.join("learned").join(store::game_dir_name(&name))
 }
 
 pub(super) fn read_tables(dir: &Path) -> Result<Tables> {
@@ -122,8 +127,12 @@ pub(super) fn league(out: &Path) -> Result<Vec<Frozen>> {
 
 /// Freezes a copy of the tables in `out` into the league; `None` without tables (or when a copy of
 /// that many games is already there).
-pub(super) fn freeze(out: &Path, league: &[Frozen]) -> Result<Option<Frozen>> {
-    let tables = read_tables(&tables_dir(out))?;
+pub(super) fn freeze(
+    out: &Path,
+    league: &[Frozen],
+    game: Option<&GameFile>,
+) -> Result<Option<Frozen>> {
+    let tables = read_tables(&game_tables_dir(out, game))?;
     let Some(games) = tables[0].as_ref().map(|t| t.episodes) else {
         return Ok(None);
     };
@@ -131,7 +140,7 @@ pub(super) fn freeze(out: &Path, league: &[Frozen]) -> Result<Option<Frozen>> {
         return Ok(None);
     }
     let dir = out.join("league").join(format!("games-{games}"));
-    write_tables(&tables_dir(&dir), &tables)?;
+    write_tables(&game_tables_dir(&dir, game), &tables)?;
     Ok(Some(Frozen { games, dir }))
 }
 
@@ -178,7 +187,7 @@ pub(super) fn play_training_game(
             copies[i] = Some(copy);
         }
     }
-    write_tables(&tables_dir(&data_dir), &copies)?;
+    write_tables(&game_tables_dir(&data_dir, game), &copies)?;
     let training = [
         ("epsilon", args.epsilon.to_string()),
         ("builder_policy", args.builder_policy.clone()),
@@ -205,7 +214,7 @@ pub(super) fn play_training_game(
     )?)?;
     let mut record = GameRecord::of(&summary, kind);
     record.league = frozen_games;
-    let tables = read_tables(&tables_dir(&data_dir))?;
+    let tables = read_tables(&game_tables_dir(&data_dir, game))?;
     std::fs::remove_dir_all(&data_dir)
         .with_context(|| format!("removing {}", data_dir.display()))?;
     Ok(Played {
