@@ -150,40 +150,19 @@ pub(super) fn plan(
                 return Err("builds no energy building this map powers".into());
             }
             let near = towards(world.base(), at, 0.5);
-            let mut why = Vec::new();
-            for target in candidates {
-                if let Some(until) = cx.masks.masked(target, cx.frame) {
-                    why.push(format!("{} masked until frame {until}", name(target)));
-                    continue;
-                }
-                let needs_geo = catalog.def(target).is_some_and(|d| d.needs_geo);
-                let centre = if needs_geo {
-                    world
+            first_site(game, world, def, candidates, cx, |target| {
+                if catalog.def(target).is_some_and(|d| d.needs_geo) {
+                    let vent = world
                         .map
                         .geo_vents
                         .iter()
                         .copied()
-                        .min_by(|a, b| a.distance_2d(at).total_cmp(&b.distance_2d(at)))
-                        .unwrap_or(near)
+                        .min_by(|a, b| a.distance_2d(at).total_cmp(&b.distance_2d(at)));
+                    (vent.unwrap_or(near), 300.0)
                 } else {
-                    build_choice::search_centre(world, target, near)
-                };
-                let radius = if needs_geo { 300.0 } else { 800.0 };
-                match find_clear_site(game, world, target, centre, radius) {
-                    Some(p) if !commander_reaches(world, def, p) => {
-                        why.push(format!(
-                            "{} only placeable out of the commander's reach",
-                            name(target)
-                        ));
-                    }
-                    Some(p) => return Ok((target, p)),
-                    None => {
-                        cx.masks.mask(target, cx.frame);
-                        why.push(format!("no placeable site for {}", name(target)));
-                    }
+                    (build_choice::search_centre(world, target, near), 800.0)
                 }
-            }
-            Err(why.join(", "))
+            })
         }
         BuildAction::Factory => {
             let candidates = build_choice::factory_candidates(world, def, cx.metal, cx.energy);
@@ -193,30 +172,53 @@ pub(super) fn plan(
             // Factories go between the base and the map centre, so their units come out forwards.
             let centre = Pos::new(world.map.width / 2.0, 0.0, world.map.height / 2.0);
             let near = towards(world.base(), centre, 0.15);
-            let mut why = Vec::new();
-            for target in candidates {
-                if let Some(until) = cx.masks.masked(target, cx.frame) {
-                    why.push(format!("{} masked until frame {until}", name(target)));
-                    continue;
-                }
-                let at = build_choice::search_centre(world, target, near);
-                match find_clear_site(game, world, target, at, 1200.0) {
-                    Some(p) if !commander_reaches(world, def, p) => {
-                        why.push(format!(
-                            "{} only placeable out of the commander's reach",
-                            name(target)
-                        ));
-                    }
-                    Some(p) => return Ok((target, p)),
-                    None => {
-                        cx.masks.mask(target, cx.frame);
-                        why.push(format!("no placeable site for {}", name(target)));
-                    }
-                }
-            }
-            Err(why.join(", "))
+            first_site(game, world, def, candidates, cx, |target| {
+                (build_choice::search_centre(world, target, near), 1200.0)
+            })
         }
     }
+}
+
+/// The first of `candidates` (best first) that `builder` may build somewhere: each not masked is
+/// searched around the centre and within the radius `search` gives; a type with no placeable site
+/// is masked (so the next best is tried for a while), one placeable only out of the commander's
+/// reach is passed over. The error says why each was passed over.
+fn first_site(
+    game: &dyn Game,
+    world: &World,
+    builder: UnitDefId,
+    candidates: Vec<UnitDefId>,
+    cx: &mut PlanContext,
+    search: impl Fn(UnitDefId) -> (Pos, f32),
+) -> Result<(UnitDefId, Pos), String> {
+    let name = |d: UnitDefId| {
+        world
+            .catalog
+            .def(d)
+            .map_or(String::new(), |d| d.name.clone())
+    };
+    let mut why = Vec::new();
+    for target in candidates {
+        if let Some(until) = cx.masks.masked(target, cx.frame) {
+            why.push(format!("{} masked until frame {until}", name(target)));
+            continue;
+        }
+        let (centre, radius) = search(target);
+        match find_clear_site(game, world, target, centre, radius) {
+            Some(p) if !commander_reaches(world, builder, p) => {
+                why.push(format!(
+                    "{} only placeable out of the commander's reach",
+                    name(target)
+                ));
+            }
+            Some(p) => return Ok((target, p)),
+            None => {
+                cx.masks.mask(target, cx.frame);
+                why.push(format!("no placeable site for {}", name(target)));
+            }
+        }
+    }
+    Err(why.join(", "))
 }
 
 /// The commander builds energy and factories at most this far from the base: a tidal site in a
