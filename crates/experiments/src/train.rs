@@ -1,6 +1,6 @@
-//! `braiin train`: learns the builders' table offline, in the event-driven simulator, with exactly the
-//! state space, reward and learning settings the in-game AI uses (`braiin_ai::ai::builders::BuilderModel`),
-//! so the table is the AI's pre-trained start (AI option `pretrained`).
+//! `braiin train`: learns a builders' table offline, in the event-driven simulator (ch. 4's economy
+//! state with the thesis' economy reward, [`TrainModel`]). The simulator has no enemy, so its table
+//! is not the in-game AI's: that one learns whole games (`braiin train-world`).
 //!
 //! Writes into the output directory: `builders.bin` (the table, `braiin_learn::persist` format),
 //! `curves.csv`, `train.svg`/`train.png` (team reward per episode, smoothed), `policy.html` (one
@@ -8,12 +8,11 @@
 
 use crate::ch4::{Episode, EpisodeRules, Termination};
 use crate::report::plot::{line_chart, Chart, Series};
-use crate::tables::AiModel;
+use crate::tables::TrainModel;
+/// The most builders the AI's state counts (the default of `braiin train --builders`).
+pub use crate::tables::MAX_COUNTED_BUILDERS;
 use crate::{progress, smooth, thin, write_csv};
 use anyhow::{Context, Result};
-use braiin_ai::ai::builders::BuilderModel;
-/// The most builders the AI's state counts (the default of `braiin train --builders`).
-pub use braiin_ai::ai::builders::MAX_COUNTED_BUILDERS;
 use braiin_learn::persist::{self, SavedTable};
 use braiin_learn::{Hyperparameters, Learner};
 use braiin_sim::scenario::Scenario;
@@ -83,16 +82,16 @@ pub fn train(args: &TrainOptions, show_progress: bool) -> Result<TrainSummary> {
     scenario.validate()?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
-    let model = AiModel::standard();
+    let model = TrainModel::standard();
     // The AI's settings, except that the time penalty (per game second) is paid step by step,
     // discounted like any SMDP reward: paid as one lump discounted by gamma^tau it would make long,
     // starved actions look cheaper than short ones (tau * gamma^tau falls beyond 1/ln(1/gamma) s).
-    let ai_hp = BuilderModel::hyperparameters();
+    let ai_hp = TrainModel::hyperparameters();
     let hp = Hyperparameters {
         time_penalty: 0.0,
         ..ai_hp
     };
-    let mut learner = Learner::new(model.0.empty_table(), hp)?;
+    let mut learner = Learner::new(model.empty_table(), hp)?;
     let rules = EpisodeRules {
         termination: Termination::Cont,
         goal: scenario.goal_labs,
@@ -125,7 +124,7 @@ pub fn train(args: &TrainOptions, show_progress: bool) -> Result<TrainSummary> {
     let seconds = started.elapsed().as_secs_f64();
     let greedy = ep.run(&model, &mut learner, &rules, &mut rng, false, true)?;
     let table_path = args.out.join("builders.bin");
-    let mut saved = SavedTable::new(model.0.description(), hp, learner.table().clone());
+    let mut saved = SavedTable::new(model.description(), hp, learner.table().clone());
     saved.episodes = args.episodes as u64;
     persist::save(&table_path, &saved)
         .with_context(|| format!("saving {}", table_path.display()))?;
@@ -149,7 +148,7 @@ pub fn train(args: &TrainOptions, show_progress: bool) -> Result<TrainSummary> {
     let summary = TrainSummary {
         episodes: args.episodes,
         builders: args.builders,
-        states: model.0.state_count(),
+        states: model.description().state_count().unwrap_or(0),
         decisions,
         seconds,
         first_reward: mean(&rewards[..tail]),

@@ -38,8 +38,7 @@ use super::manager::{every, Context, Every, Manager};
 use super::threat::{ThreatLevel, ThreatMap};
 use super::world::World;
 use crate::game::{Game, Order, Pos, Resource, ResourceState, UnitDefId, UnitId};
-use braiin_learn::concurrency::{Approach, ConcurrencyEncoder};
-use braiin_learn::encode::{EncoderDescription, Intervals, ProductEncoder};
+use braiin_learn::encode::{EncoderDescription, ProductEncoder};
 use braiin_learn::{Agent, Hyperparameters, Learner, QTable, UpdateRule};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -82,42 +81,48 @@ pub struct Builders {
     pub visits: QTable,
     settings: LearningSettings,
     agents: BTreeMap<UnitId, BuilderAgent>,
+    /// Steps of builders that died during their action: they end with the game, so a lost game
+    /// reaches them too.
+    fallen: Vec<(Agent, f64)>,
     rng: ChaCha8Rng,
     /// Builders another manager holds (e.g. a retreating commander): no decisions for them.
     held: Vec<UnitId>,
     /// Sites where an order failed, and until which frame they are avoided.
     failed_sites: Vec<(Pos, i32)>,
+    /// The state of the game at the last round of decisions (steps that end between rounds end
+    /// in it).
+    state_now: usize,
     pub factories_finished: u32,
-    pub actions_started: [u32; 3],
-    pub defences_started: u32,
+    pub actions_started: [u32; 5],
     pub converters_started: u32,
-    /// Times a builder with nothing worth building was sent to help (assist, guard, patrol).
+    /// Times a builder was sent to help (assist, guard, patrol).
     pub assists: u32,
     /// Types whose site search failed lately.
     masks: Masks,
     /// Builder-frames without a task and not helping (waiting after a failure, or nothing to do).
     pub idle_frames: u64,
-    /// Builder-frames spent helping for want of anything to build.
+    /// Builder-frames spent helping.
     pub helping_frames: u64,
 }
 
 impl Builders {
     pub fn new(table: QTable, visits: QTable, settings: LearningSettings, seed: u64) -> Self {
-        let mut learner = Learner::new(table, BuilderModel::hyperparameters())
-            .expect("the builders' hyperparameters are valid");
+        let model = BuilderModel::standard();
+        let mut learner = model.learner(table);
         learner.set_epsilon(settings.epsilon);
         Builders {
-            model: BuilderModel::standard(),
+            model,
             learner,
             visits,
             settings,
             agents: BTreeMap::new(),
+            fallen: Vec::new(),
             rng: ChaCha8Rng::seed_from_u64(seed),
             held: Vec::new(),
             failed_sites: Vec::new(),
+            state_now: 0,
             factories_finished: 0,
-            actions_started: [0; 3],
-            defences_started: 0,
+            actions_started: [0; 5],
             converters_started: 0,
             assists: 0,
             masks: Masks::default(),
@@ -145,6 +150,8 @@ impl Builders {
                 self.held.push(builder);
                 if self.task(builder).is_some() {
                     self.end_task(game, world, builder, TaskEnd::Failed);
+                } else {
+                    self.settle(builder, game.frame());
                 }
             }
         } else {
@@ -196,31 +203,49 @@ impl Builders {
         }
     }
 
-    /// A factory was finished: every agent gets the economy reward, each at the end of its action.
-    fn factory_finished(&mut self, game: &dyn Game) {
-        self.factories_finished += 1;
-        let (metal, energy) = economy(game);
-        let reward = self.model.economy_reward(&metal, &energy);
-        for a in self.agents.values_mut() {
-            self.learner.defer_reward(&mut a.agent, reward);
+    /// The game ended: every builder's running step and those of the builders that died during
+    /// theirs end here, with the loss penalty if the game was lost. Returns the steps ended.
+    pub fn finish_game(&mut self, frame: i32, lost: bool) -> usize {
+        if !self.settings.learning {
+            return 0;
         }
-        log::info!(
-            "factory {} finished, economy reward {reward:.1}",
-            self.factories_finished
-        );
-    }
-
-    /// The other builders' running actions, counted per action.
-    fn others(&self, me: UnitId) -> [usize; 3] {
-        let mut counts = [0; 3];
-        let mut ids: Vec<&UnitId> = self.agents.keys().filter(|&&b| b != me).collect();
-        ids.sort_unstable();
-        for b in ids {
-            if let Some(TaskKind::Learned(action)) = self.agents[b].task.as_ref().map(|t| t.kind) {
-                counts[action.index()] += 1;
+        let time = frame as f64 / 30.0;
+        let outcome = if lost { LOSS_PENALTY } else { 0.0 };
+        let mut ended = 0;
+        let running = self.agents.values_mut().map(|a| (&mut a.agent, time));
+        let fallen = self.fallen.iter_mut().map(|(a, t)| (a, *t));
+        for (agent, end) in running.chain(fallen) {
+            if agent.pending().is_none() {
+                continue;
+            }
+            let paid = self.learner.reward(agent, outcome, time);
+            match paid.and_then(|_| self.learner.complete_terminal(agent, end)) {
+                Ok(_) => ended += 1,
+                Err(e) => log::warn!("builders: the game's end could not be learnt: {e}"),
             }
         }
-        counts
+        self.fallen.clear();
+        ended
+    }
+
+    /// A helping builder's step (it ends when the builder decides again) ends now.
+    fn settle(&mut self, builder: UnitId, frame: i32) {
+        let state = self.state_now;
+        let learning = self.settings.learning;
+        let Some(a) = self.agents.get_mut(&builder) else {
+            return;
+        };
+        if a.task.is_some() || a.agent.pending().is_none() {
+            return;
+        }
+        if !learning {
+            a.agent.abandon();
+        } else if let Err(e) = self
+            .learner
+            .complete(&mut a.agent, state, frame as f64 / 30.0)
+        {
+            log::warn!("builder {builder}: learning update failed: {e}");
+        }
     }
 
     fn end_task(&mut self, game: &mut dyn Game, world: &World, builder: UnitId, end: TaskEnd) {
@@ -231,23 +256,12 @@ impl Builders {
             return;
         };
         log::debug!("builder {builder}: {} {:?}", task.kind.name(), end);
-        let time = game.frame() as f64 / 30.0;
         if end == TaskEnd::Failed {
             a.wait_until = game.frame() + 45;
             self.failed_sites
                 .push((task.site, game.frame() + FAILED_SITE_MEMORY));
         }
-        if self.settings.learning && a.agent.pending().is_some() {
-            let (metal, energy) = economy(game);
-            let others = self.others(builder);
-            let state = self.model.encode(&metal, &energy, others);
-            let a = self.agents.get_mut(&builder).expect("agent exists");
-            if let Err(e) = self.learner.complete(&mut a.agent, state, time) {
-                log::warn!("builder {builder}: learning update failed: {e}");
-            }
-        } else {
-            a.agent.abandon();
-        }
+        self.settle(builder, game.frame());
         let _ = world;
     }
 
@@ -271,15 +285,18 @@ impl Builders {
             .collect();
         idle.sort_unstable();
         for b in idle {
-            if !self.defend(game, world, b, frame) && !self.convert(game, world, b, frame) {
+            self.settle(b, frame);
+            // A tower the rule wants comes before a converter, as the rule's choice has it first.
+            let towers_short = self.defences_had(world) < self.defences_wanted(world);
+            if towers_short || !self.convert(game, world, b, frame) {
                 self.decide(game, world, threat, b, frame);
             }
         }
     }
 
-    /// A builder with nothing to build helps for a while: it assists the nearest construction of
-    /// ours, else guards (assists) the nearest factory, else patrols towards the base (which
-    /// repairs and reclaims on the way).
+    /// A builder helps for a while: it assists the nearest construction of ours, else guards
+    /// (assists) the nearest factory, else patrols towards the base (which repairs and reclaims on
+    /// the way). False if the order was refused.
     fn help(
         &mut self,
         game: &mut dyn Game,
@@ -288,7 +305,7 @@ impl Builders {
         def: UnitDefId,
         at: Pos,
         frame: i32,
-    ) {
+    ) -> bool {
         let commander = world.catalog.role(def) == Role::Commander;
         let reach = |p: &Pos| !commander || p.distance_2d(world.base()) <= COMMANDER_RANGE;
         let nearest = |units: Vec<crate::game::UnitInfo>| {
@@ -328,20 +345,84 @@ impl Builders {
             let to = step_towards(at, world.base(), 300.0);
             (Order::Patrol(to), "patrols towards the base".to_string())
         };
-        if game.order(builder, order).is_ok() {
-            self.assists += 1;
-            log::debug!("builder {builder}: {what}");
-            let a = self.agents.get_mut(&builder).expect("agent");
-            a.helping_since = frame;
-            a.helping_until = frame + ASSIST_FRAMES;
+        let a = self.agents.get_mut(&builder).expect("agent");
+        a.wait_until = frame + ASSIST_FRAMES;
+        if game.order(builder, order).is_err() {
+            return false;
         }
-        self.agents.get_mut(&builder).expect("agent").wait_until = frame + ASSIST_FRAMES;
+        self.assists += 1;
+        log::debug!("builder {builder}: {what}");
+        let a = self.agents.get_mut(&builder).expect("agent");
+        a.helping_since = frame;
+        a.helping_until = frame + ASSIST_FRAMES;
+        true
     }
 
     fn recently_failed(&self, site: Pos) -> bool {
         self.failed_sites
             .iter()
             .any(|(p, _)| p.distance_2d(site) < SITE_MATCH)
+    }
+
+    /// Where each action would build, if it can at all and it is worth it; else why not.
+    fn plans(
+        &mut self,
+        game: &mut dyn Game,
+        world: &World,
+        threat: &ThreatMap,
+        builder: UnitId,
+        def: UnitDefId,
+        at: Pos,
+        frame: i32,
+    ) -> Vec<Result<(UnitDefId, Pos), String>> {
+        let (metal, energy) = economy(game);
+        let claimed: Vec<Pos> = self
+            .agents
+            .values()
+            .filter_map(|a| a.task.as_ref())
+            .filter(|t| t.kind == TaskKind::Action(BuildAction::MetalExtractor))
+            .map(|t| t.site)
+            .chain(self.failed_sites.iter().map(|&(p, _)| p))
+            .collect();
+        // One new factory at a time: builders sent to the same site would only get in each
+        // other's way (the host makes the later ones assist, and their orders end unreported).
+        let factory_underway = self.agents.iter().any(|(&b, a)| {
+            b != builder
+                && a.task
+                    .as_ref()
+                    .is_some_and(|t| t.kind == TaskKind::Action(BuildAction::Factory))
+        });
+        let mut plans = Vec::new();
+        for &action in &BuildAction::ALL {
+            let planned = match action {
+                BuildAction::Assist => Ok((def, at)),
+                BuildAction::Defence => self.defence_plan(game, world, builder),
+                BuildAction::Factory if factory_underway => {
+                    Err("another builder is starting one".into())
+                }
+                _ if !worth_it(world, def, action, &metal, &energy) => {
+                    Err("not worth it now".into())
+                }
+                _ => {
+                    let mut cx = PlanContext {
+                        metal: &metal,
+                        energy: &energy,
+                        frame,
+                        masks: &mut self.masks,
+                    };
+                    plan(game, world, threat, def, at, action, &claimed, &mut cx)
+                }
+            };
+            let planned = match planned {
+                Ok((_, site)) if action.builds() && self.recently_failed(site) => Err(format!(
+                    "an order at ({:.0}, {:.0}) failed lately",
+                    site.x, site.z
+                )),
+                other => other,
+            };
+            plans.push(planned);
+        }
+        plans
     }
 
     /// Choose and start the next action of one builder.
@@ -359,94 +440,63 @@ impl Builders {
         let Some(me) = game.unit(builder) else {
             return;
         };
-        let (metal, energy) = economy(game);
-        let state = self.model.encode(&metal, &energy, self.others(builder));
-        let claimed: Vec<Pos> = self
-            .agents
-            .values()
-            .filter_map(|a| a.task.as_ref())
-            .filter(|t| t.kind == TaskKind::Learned(BuildAction::MetalExtractor))
-            .map(|t| t.site)
-            .chain(self.failed_sites.iter().map(|&(p, _)| p))
-            .collect();
-        // Where each action would build, if it can at all and it is worth it; else why not.
-        let mut cx = PlanContext {
-            metal: &metal,
-            energy: &energy,
-            frame,
-            masks: &mut self.masks,
-        };
-        let mut why = Vec::new();
-        let mut plans: Vec<Option<(UnitDefId, Pos)>> = Vec::new();
-        // One new factory at a time: builders sent to the same site would only get in each
-        // other's way (the host makes the later ones assist, and their orders end unreported).
-        let factory_underway = self.agents.iter().any(|(&b, a)| {
-            b != builder
-                && a.task
-                    .as_ref()
-                    .is_some_and(|t| t.kind == TaskKind::Learned(BuildAction::Factory))
-        });
-        for &action in &BuildAction::ALL {
-            if action == BuildAction::Factory && factory_underway {
-                why.push("factory: another builder is starting one".into());
-                plans.push(None);
-                continue;
-            }
-            if !worth_it(world, def, action, &metal, &energy) {
-                why.push(format!("{}: not worth it now", action.name()));
-                plans.push(None);
-                continue;
-            }
-            let planned = plan(game, world, threat, def, me.pos, action, &claimed, &mut cx);
-            let planned = match planned {
-                Ok((_, site))
-                    if self
-                        .failed_sites
-                        .iter()
-                        .any(|(p, _)| p.distance_2d(site) < SITE_MATCH) =>
-                {
-                    Err(format!(
-                        "an order at ({:.0}, {:.0}) failed lately",
-                        site.x, site.z
-                    ))
-                }
-                other => other,
-            };
-            match planned {
-                Ok(p) => plans.push(Some(p)),
-                Err(e) => {
-                    why.push(format!("{}: {e}", action.name()));
-                    plans.push(None);
-                }
-            }
-        }
-        let valid: Vec<usize> = (0..plans.len()).filter(|&i| plans[i].is_some()).collect();
-        if valid.is_empty() {
+        let state = self.state_now;
+        let plans = self.plans(game, world, threat, builder, def, me.pos, frame);
+        let valid: Vec<usize> = (0..plans.len()).filter(|&i| plans[i].is_ok()).collect();
+        let builds = valid
+            .iter()
+            .any(|&i| BuildAction::ALL[i].builds() && BuildAction::ALL[i] != BuildAction::Defence);
+        if !builds {
+            let why: Vec<String> = BuildAction::ALL
+                .iter()
+                .zip(&plans)
+                .filter_map(|(a, p)| p.as_ref().err().map(|e| format!("{}: {e}", a.name())))
+                .collect();
             log::debug!("builder {builder}: nothing to build ({})", why.join("; "));
-            self.help(game, world, builder, def, me.pos, frame);
+        }
+        let wanted = self.rule_choice(game, world, &valid);
+        let action = BuildAction::ALL[self.choose(state, &valid, wanted)];
+        let started = if action == BuildAction::Assist {
+            self.help(game, world, builder, def, me.pos, frame)
+        } else {
+            let (target, site) = plans[action.index()].clone().expect("valid plan");
+            self.start_build(game, world, builder, action, target, site, frame)
+        };
+        if !started {
             return;
         }
-        let first_factory = build_choice::factories_owned(world).is_empty()
-            && !self.agents.values().any(|a| {
-                a.task
-                    .as_ref()
-                    .is_some_and(|t| t.kind == TaskKind::Learned(BuildAction::Factory))
-            });
-        let factories_energy_draw: f32 = world
-            .own
-            .values()
-            .filter(|u| world.catalog.role(u.def) == Role::Factory)
-            .map(|u| world.catalog.factory_energy_draw(u.def))
-            .sum();
-        let action = self.choose(
-            state,
-            &valid,
-            &metal,
-            &energy,
-            first_factory,
-            factories_energy_draw,
-        );
-        let (target, site) = plans[action].expect("valid plan");
+        self.actions_started[action.index()] += 1;
+        let a = self.agents.get_mut(&builder).expect("agent");
+        a.agent.abandon_if_pending();
+        match self
+            .learner
+            .start(&mut a.agent, state, action.index(), frame as f64 / 30.0)
+        {
+            Ok(()) if self.settings.learning => {
+                let seen = self.visits.get(state, action.index());
+                self.visits.set(state, action.index(), seen + 1.0);
+            }
+            Ok(()) => {}
+            Err(e) => log::warn!("builder {builder}: cannot start learning step: {e}"),
+        }
+    }
+
+    /// Order `builder` to build `target` at `site` for `action`; false if the order was refused.
+    #[allow(clippy::too_many_arguments)]
+    fn start_build(
+        &mut self,
+        game: &mut dyn Game,
+        world: &World,
+        builder: UnitId,
+        action: BuildAction,
+        target: UnitDefId,
+        site: Pos,
+        frame: i32,
+    ) -> bool {
+        let (Some(def), Some(me)) = (world.own.get(&builder).map(|u| u.def), game.unit(builder))
+        else {
+            return false;
+        };
         let facing = facing_towards(site, world.map.width, world.map.height);
         if let Err(e) = game.order(
             builder,
@@ -456,30 +506,14 @@ impl Builders {
                 facing,
             },
         ) {
-            log::warn!("builder {builder}: build order refused: {e}");
+            log::warn!("builder {builder}: {} order refused: {e}", action.name());
             self.agents.get_mut(&builder).expect("agent").wait_until = frame + 90;
-            return;
+            return false;
         }
-        let action = BuildAction::ALL[action];
-        self.actions_started[action.index()] += 1;
         let deadline =
             frame + deadline_frames(&world.catalog, def, target, me.pos.distance_2d(site));
-        let time = frame as f64 / 30.0;
-        let a = self.agents.get_mut(&builder).expect("agent");
-        a.agent.abandon_if_pending();
-        match self
-            .learner
-            .start(&mut a.agent, state, action.index(), time)
-        {
-            Ok(()) if self.settings.learning => {
-                let seen = self.visits.get(state, action.index());
-                self.visits.set(state, action.index(), seen + 1.0);
-            }
-            Ok(()) => {}
-            Err(e) => log::warn!("builder {builder}: cannot start learning step: {e}"),
-        }
-        a.task = Some(Task {
-            kind: TaskKind::Learned(action),
+        self.agents.get_mut(&builder).expect("agent").task = Some(Task {
+            kind: TaskKind::Action(action),
             def: target,
             site,
             sent_frame: frame,
@@ -492,61 +526,84 @@ impl Builders {
             site.x,
             site.z
         );
+        true
     }
 
-    /// Epsilon-greedy over the valid actions. In a state where some valid action was started fewer
-    /// than `EXPERIENCED` times, the greedy choice is a simple economic rule, so an untrained
-    /// table still plays sensibly:
-    /// energy when energy runs down or is gone, the first factory when its metal is at hand and the
-    /// metal income has begun, an extractor when metal is short or its income still low, else a
-    /// factory. Exploration tries the other actions; once all are experienced, the values decide.
-    fn choose(
-        &mut self,
-        state: usize,
-        valid: &[usize],
-        metal: &ResourceState,
-        energy: &ResourceState,
-        first_factory: bool,
-        factories_energy_draw: f32,
-    ) -> usize {
+    /// The rule's choice among the valid actions: a tower while fewer stand than the rule wants;
+    /// energy when energy runs down or is gone; the first factory when its metal is at hand and the
+    /// metal income has begun; an extractor when metal is short or its income still low; energy
+    /// when the factories would drain it; else a factory; help when nothing can be built.
+    fn rule_choice(&self, game: &dyn Game, world: &World, valid: &[usize]) -> usize {
+        let (metal, energy) = economy(game);
+        if valid.contains(&BuildAction::Defence.index())
+            && self.defences_had(world) < self.defences_wanted(world)
+        {
+            return BuildAction::Defence.index();
+        }
+        let first_factory = build_choice::factories_owned(world).is_empty()
+            && !self.agents.values().any(|a| {
+                a.task
+                    .as_ref()
+                    .is_some_and(|t| t.kind == TaskKind::Action(BuildAction::Factory))
+            });
+        let factories_energy_draw: f32 = world
+            .own
+            .values()
+            .filter(|u| world.catalog.role(u.def) == Role::Factory)
+            .map(|u| world.catalog.factory_energy_draw(u.def))
+            .sum();
+        // A store near empty means consumers are starved, whatever the gain reads.
+        let wanted =
+            if fullness(&energy) < STARVED || (energy.gain() < 0.0 && fullness(&energy) < 0.5) {
+                BuildAction::EnergyBuilding
+            } else if first_factory
+                && fullness(&metal) >= FIRST_FACTORY_METAL
+                && metal.income >= FIRST_FACTORY_INCOME
+            {
+                // No factory yet and the metal for one at hand: an army and constructors sooner are
+                // worth more than one more extractor first.
+                BuildAction::Factory
+            } else if fullness(&metal) < 0.3 || metal.income < OPENING_METAL_INCOME {
+                BuildAction::MetalExtractor
+            } else if energy.income < factories_energy_draw {
+                // The factories we have would drain the energy once they produce: energy before
+                // another factory.
+                BuildAction::EnergyBuilding
+            } else {
+                BuildAction::Factory
+            };
+        let economic = [
+            BuildAction::MetalExtractor,
+            BuildAction::EnergyBuilding,
+            BuildAction::Factory,
+        ];
+        if valid.contains(&wanted.index()) {
+            wanted.index()
+        } else {
+            economic
+                .iter()
+                .map(|a| a.index())
+                .find(|a| valid.contains(a))
+                .unwrap_or(BuildAction::Assist.index())
+        }
+    }
+
+    /// Epsilon-greedy over the valid actions. The greedy choice is the rule's (`wanted`) unless the
+    /// learned policy is asked for, and even then until every valid action of the state was
+    /// started `EXPERIENCED` times: values from one or two samples are noise. Exploration tries
+    /// the other actions; once all are experienced, the values decide.
+    fn choose(&mut self, state: usize, valid: &[usize], wanted: usize) -> usize {
         if self.rng.random::<f64>() < self.learner.epsilon() {
             return valid[self.rng.random_range(0..valid.len())];
         }
-        let row = self.learner.table().row(state);
-        // The rule decides unless the learned policy is asked for, and even then until every valid
-        // action of the state was started often enough: values from one or two samples are noise,
-        // and games carried over with them played worse.
         if self.settings.builder_policy == BuilderPolicy::Rule
             || valid
                 .iter()
                 .any(|&a| self.visits.get(state, a) < EXPERIENCED)
         {
-            // A store near empty means consumers are starved, whatever the gain reads.
-            let wanted =
-                if fullness(energy) < STARVED || (energy.gain() < 0.0 && fullness(energy) < 0.5) {
-                    BuildAction::EnergyBuilding
-                } else if first_factory
-                    && fullness(metal) >= FIRST_FACTORY_METAL
-                    && metal.income >= FIRST_FACTORY_INCOME
-                {
-                    // No factory yet and the metal for one at hand: an army and constructors
-                    // sooner are worth more than one more extractor first.
-                    BuildAction::Factory
-                } else if fullness(metal) < 0.3 || metal.income < OPENING_METAL_INCOME {
-                    BuildAction::MetalExtractor
-                } else if energy.income < factories_energy_draw {
-                    // The factories we have would drain the energy once they produce: energy
-                    // before another factory.
-                    BuildAction::EnergyBuilding
-                } else {
-                    BuildAction::Factory
-                };
-            return if valid.contains(&wanted.index()) {
-                wanted.index()
-            } else {
-                valid[0]
-            };
+            return wanted;
         }
+        let row = self.learner.table().row(state);
         let best = valid
             .iter()
             .map(|&a| row[a])
@@ -562,6 +619,10 @@ impl Manager for Builders {
             return;
         }
         let (game, world) = (&mut *ctx.game, ctx.world);
+        let (metal, energy) = economy(game);
+        self.state_now = self
+            .model
+            .encode(&Situation::of(world, ctx.threat, metal, energy));
         self.sync_agents(game, world);
         self.check_timeouts(game, world, frame);
         self.failed_sites.retain(|&(_, until)| until > frame);
@@ -579,7 +640,7 @@ impl Manager for Builders {
 
     fn on_unit_finished(&mut self, ctx: &mut Context, unit: UnitId) {
         if ctx.world.role_of(unit) == Some(Role::Factory) {
-            self.factory_finished(ctx.game);
+            self.factories_finished += 1;
         }
         if let Some(b) = self.builder_of(unit) {
             self.end_task(ctx.game, ctx.world, b, TaskEnd::Finished);
@@ -604,8 +665,10 @@ impl Manager for Builders {
     }
 
     fn on_unit_destroyed(&mut self, ctx: &mut Context, unit: UnitId, _attacker: Option<UnitId>) {
-        if let Some(mut a) = self.agents.remove(&unit) {
-            a.agent.abandon();
+        if let Some(a) = self.agents.remove(&unit) {
+            if a.agent.pending().is_some() {
+                self.fallen.push((a.agent, ctx.frame() as f64 / 30.0));
+            }
         }
         if let Some(b) = self.builder_of(unit) {
             self.end_task(ctx.game, ctx.world, b, TaskEnd::Failed);

@@ -33,7 +33,10 @@ pub mod world;
 
 use crate::game::{Event, Game, Pos, Resource, ResourceState};
 use crate::log_lines;
-use builders::Builders;
+use builders::{BuildAction, Builders};
+
+/// The host's release reason when our team died.
+const RELEASE_TEAM_DIED: i32 = 2;
 use catalog::Role;
 use factories::Factories;
 use military::Military;
@@ -99,7 +102,7 @@ impl Ai {
             Event::Init { team } => {
                 if let Some(old) = self.brain.take() {
                     log::warn!("a second EVENT_INIT: the game so far ends (and is saved) first");
-                    old.release(game);
+                    old.release(game, None);
                 }
                 let brain = Brain::new(game);
                 self.dump = crate::game_file::PendingDump::from_options(game);
@@ -114,7 +117,7 @@ impl Ai {
             }
             Event::Release { reason } => {
                 if let Some(brain) = self.brain.take() {
-                    brain.release(game);
+                    brain.release(game, Some(*reason));
                 }
                 log::info!("{}", self.cost.summary());
                 log::info!("{}reason {reason}", log_lines::RELEASE_TAG);
@@ -134,7 +137,7 @@ impl Ai {
     pub fn end(&mut self, game: &mut dyn Game) {
         if let Some(brain) = self.brain.take() {
             log::warn!("the instance ends without EVENT_RELEASE; saving what it learnt");
-            brain.release(game);
+            brain.release(game, None);
         }
     }
 
@@ -315,8 +318,25 @@ impl Brain {
         )
     }
 
-    fn release(mut self, game: &mut dyn Game) {
+    /// Whether the game is lost: the host says our team died (release reason 2), or the commander
+    /// and every factory are gone.
+    fn lost(&self, reason: Option<i32>) -> bool {
+        reason == Some(RELEASE_TEAM_DIED)
+            || (self.world.commander.is_none()
+                && self.world.count_finished(Role::Factory) == 0
+                && self.world.count_finished(Role::Commander) == 0)
+    }
+
+    /// The game ends (`reason`: the host's release reason, if it gave one): the builders learn
+    /// how it ended, what was learnt is saved, and the summary is logged.
+    fn release(mut self, game: &mut dyn Game, reason: Option<i32>) {
         self.tables.finish();
+        let lost = self.lost(reason);
+        let ended = self.builders.finish_game(game.frame(), lost);
+        log::info!(
+            "the game ends {}; {ended} builder steps learn it",
+            if lost { "lost" } else { "not lost" }
+        );
         let built: u32 = self.factories.built.values().sum();
         log::info!(
             "{}frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), defences {}, energy converters {}, factory assists {}, attacks {}, retreats {}, recalls {}, combat losses {:?} (forming: by units, by buildings; groups: by units, by buildings), learning updates {}, attack table episodes {}, idle builder-seconds {}, helping builder-seconds {}, idle factory-seconds {}",
@@ -325,8 +345,8 @@ impl Brain {
             self.builders.factories_finished,
             self.extractors_built,
             built,
-            self.builders.actions_started,
-            self.builders.defences_started,
+            &self.builders.actions_started[..3],
+            self.builders.actions_started[BuildAction::Defence.index()],
             self.builders.converters_started,
             self.builders.assists,
             self.military.attacks_started,
@@ -666,13 +686,19 @@ mod tests {
         game.metal.current = 100.0;
         game.energy.current = 500.0;
         let model = builders::BuilderModel::standard();
-        let state = model.encode(&game.metal, &game.energy, [0, 0, 0]);
+        let state = model.encode(&builders::Situation {
+            seconds: 0.0,
+            factories: 0,
+            base: threat::ThreatLevel::NoEnemyThreat,
+            army: threat::ThreatLevel::NoEnemyThreat,
+            metal: game.metal,
+            energy: game.energy,
+        });
         let mut table = model.empty_table();
-        table.set(state, 0, -5.0);
-        table.set(state, 1, 50.0);
-        table.set(state, 2, -5.0);
         let mut counts = model.empty_table();
-        for action in 0..3 {
+        for action in 0..model.action_count() {
+            let energy = action == BuildAction::EnergyBuilding.index();
+            table.set(state, action, if energy { 50.0 } else { -5.0 });
             counts.set(state, action, visits);
         }
         store::save_table(&game, &model, &table, 1);
@@ -774,25 +800,5 @@ mod tests {
         }
         // Frame 100 is still open; frames 0..99 are counted.
         assert_eq!(cost.stats(), Some((500, 980, 990, 100)));
-    }
-
-    #[test]
-    fn economy_reward_spans_zero_to_two_hundred() {
-        let model = builders::BuilderModel::standard();
-        let r = |current, storage, income, usage| ResourceState {
-            current,
-            storage,
-            income,
-            usage,
-        };
-        let best = model.economy_reward(
-            &r(1000.0, 1000.0, 30.0, 0.0),
-            &r(1000.0, 1000.0, 300.0, 0.0),
-        );
-        let worst = model.economy_reward(&r(0.0, 1000.0, 0.0, 30.0), &r(0.0, 1000.0, 0.0, 300.0));
-        assert_eq!((best, worst), (200.0, 0.0));
-        let half =
-            model.economy_reward(&r(500.0, 1000.0, 5.0, 0.0), &r(1000.0, 1000.0, 300.0, 0.0));
-        assert!((half - 100.0).abs() < 1e-3, "{half}");
     }
 }

@@ -3,6 +3,7 @@
 
 use crate::tables::TableModel;
 use anyhow::{Context, Result};
+use braiin_ai::ai::builders::BuildAction;
 use braiin_learn::persist;
 use braiin_learn::{ConcurrencyEncoder, ConcurrencyState, Intervals, ProductEncoder};
 use braiin_sim::scenario::{Build, Scenario};
@@ -65,6 +66,11 @@ enum Meaning {
 fn action_names(n: usize) -> Vec<String> {
     if n == Build::ALL.len() {
         Build::ALL.iter().map(|b| b.name().to_string()).collect()
+    } else if n == BuildAction::ALL.len() {
+        BuildAction::ALL
+            .iter()
+            .map(|b| b.name().to_string())
+            .collect()
     } else {
         (0..n).map(|a| format!("a{a}")).collect()
     }
@@ -74,8 +80,8 @@ fn meanings(enc: &ProductEncoder, model: Option<&TableModel>) -> Vec<Meaning> {
     let n = enc.variables().len();
     let mut out: Vec<Meaning> = (0..n).map(|_| Meaning::Plain).collect();
     match model {
-        Some(TableModel::Ai(m)) if n == 5 => {
-            let b = &m.0;
+        Some(TableModel::Train(m)) if n == 5 => {
+            let b = m.as_ref();
             out = vec![
                 Meaning::Interval(b.metal_stored),
                 Meaning::Interval(b.metal_gain),

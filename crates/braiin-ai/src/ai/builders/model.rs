@@ -1,7 +1,23 @@
-//! The builders' learning problem: the actions, the state (economy intervals × approach 3), the
-//! factory's economy reward and the learning settings of the shared table.
+//! The builders' learning problem: what a game's build decisions depend on (the state), what they
+//! choose among (the actions), and what they are paid for (the reward) — so that the table's
+//! optimum is the build order that wins, not the one with the best-looking economy.
+//!
+//! - **State**: the game phase, the factories we have, whether an enemy holds the base, how our
+//!   army compares with the enemy army we know of, the metal income, whether metal is at hand, and
+//!   the energy situation: seven small variables, 2,592 states, few enough that a few thousand
+//!   simulated games visit the ones a game reaches many times each.
+//! - **Actions**: metal extractor, energy building, factory (a tech-2 one once the economy carries
+//!   it), defence tower, and assisting a factory (the builder's build power goes into the army):
+//!   what the rules decide where a game is won or lost.
+//! - **Reward**: time-based reward shaping (a penalty per game second, ch. 4), so a quick win is
+//!   worth more than a long game; a large penalty when the game is lost, paid to every builder at
+//!   the end; and potential-based shaping (Eq. 2.4.3) by the state's factories, income and army,
+//!   which speeds learning without changing which policy is best. The thesis' economy reward of a
+//!   finished factory is gone: it paid for labs soon and full stores, which lost games (results.md).
 
 use super::*;
+use crate::ai::threat::{compare_threat, ThreatConfig};
+use braiin_learn::encode::Variable;
 
 /// The builders' actions, in table order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -9,13 +25,18 @@ pub enum BuildAction {
     MetalExtractor = 0,
     EnergyBuilding = 1,
     Factory = 2,
+    Defence = 3,
+    /// Help the factories (or a construction) for a while: build power into units.
+    Assist = 4,
 }
 
 impl BuildAction {
-    pub const ALL: [BuildAction; 3] = [
+    pub const ALL: [BuildAction; 5] = [
         BuildAction::MetalExtractor,
         BuildAction::EnergyBuilding,
         BuildAction::Factory,
+        BuildAction::Defence,
+        BuildAction::Assist,
     ];
 
     pub fn index(self) -> usize {
@@ -27,66 +48,130 @@ impl BuildAction {
             BuildAction::MetalExtractor => "metal extractor",
             BuildAction::EnergyBuilding => "energy building",
             BuildAction::Factory => "factory",
+            BuildAction::Defence => "defence",
+            BuildAction::Assist => "assist",
+        }
+    }
+
+    /// Whether the action builds something (a task with a site), not only helps.
+    pub fn builds(self) -> bool {
+        self != BuildAction::Assist
+    }
+}
+
+/// What a builder's decision sees of the game, before it is cut into intervals.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Situation {
+    pub seconds: f32,
+    /// Our factories, finished or under construction.
+    pub factories: usize,
+    /// The enemy against us at the base (threat map, Appendix B).
+    pub base: ThreatLevel,
+    /// Our combat units' damage against the enemy's mobile units we know of.
+    pub army: ThreatLevel,
+    pub metal: ResourceState,
+    pub energy: ResourceState,
+}
+
+impl Situation {
+    /// The situation of the game now, as `world` and `threat` know it.
+    pub fn of(
+        world: &World,
+        threat: &ThreatMap,
+        metal: ResourceState,
+        energy: ResourceState,
+    ) -> Self {
+        Situation {
+            seconds: world.frame as f32 / 30.0,
+            factories: build_choice::factories_owned(world).values().sum(),
+            base: threat.compare(world.base()),
+            army: army_balance(world),
+            metal,
+            energy,
         }
     }
 }
 
-/// The builders' state space and reward, shared by the AI and by offline training (`braiin train`
-/// uses this same type so its tables load here).
+/// Our combat units' ground damage per second against that of the enemy's mobile armed units known
+/// (seen in the last minutes), compared as the threat map compares a cell.
+pub fn army_balance(world: &World) -> ThreatLevel {
+    let dps = |def: Option<UnitDefId>| {
+        def.and_then(|d| world.catalog.def(d))
+            .map_or(0.0, |d| d.ground_dps())
+    };
+    let ours: f32 = world
+        .own
+        .values()
+        .filter(|u| u.finished && world.catalog.role(u.def) == Role::Combat)
+        .map(|u| dps(Some(u.def)))
+        .sum();
+    let theirs: f32 = world
+        .enemies
+        .values()
+        .filter(|e| world.is_mobile(e) && world.frame - e.seen_frame < ARMY_MEMORY)
+        .map(|e| dps(e.def))
+        .sum();
+    compare_threat(ours, theirs, &ThreatConfig::default())
+}
+
+/// Enemy units seen longer ago than this (frames) no longer count in the army balance.
+pub const ARMY_MEMORY: i32 = 30 * 180;
+
+/// Name of the builders' state space; part of the saved description, so a change refuses old tables.
+pub const BUILDER_STATE_SPACE: &str = "builders: game phase, factories, threat, economy, v3";
+
+/// The amount of a resource that counts as a full store.
+pub const FULL_STORE: f64 = 1000.0;
+
+/// Ends of the game phases, in seconds: opening, early, middle, late.
+const PHASES: [f32; 3] = [180.0, 360.0, 600.0];
+/// Ends of the metal income intervals (per second).
+const METAL_INCOMES: [f32; 3] = [4.0, 8.0, 16.0];
+/// Metal counts as at hand from this share of a full store.
+const METAL_AT_HAND: f64 = 0.3;
+/// Energy counts as full from this share of a full store.
+const ENERGY_FULL_SHARE: f64 = 0.8;
+
+/// The penalty (reward) of a lost game, paid to every builder at the end.
+pub const LOSS_PENALTY: f64 = -1000.0;
+
+/// The builders' state space and reward, shared by the AI and by offline training (`braiin
+/// train-world` plays the whole AI, so its tables load here).
 #[derive(Clone, Debug)]
 pub struct BuilderModel {
-    /// Metal stored, metal gain, energy stored, energy gain. Stored amounts are absolute: games give
-    /// storage from 1000 to a million, and what matters for building is the amount at hand.
-    pub metal_stored: Intervals,
-    pub metal_gain: Intervals,
-    pub energy_stored: Intervals,
-    pub energy_gain: Intervals,
-    pub concurrency: ConcurrencyEncoder,
     pub(super) encoder: ProductEncoder,
 }
 
-/// Name of the builders' state space; part of the saved description, so a change refuses old tables.
-pub const BUILDER_STATE_SPACE: &str = "builders: economy intervals x concurrency approach 3, v2";
-
-/// The amount of a resource that counts as a full store for the state and the reward.
-pub const FULL_STORE: f64 = 1000.0;
-
-/// Builders counted in the concurrency state (the agent itself and this many minus one others).
-pub const MAX_COUNTED_BUILDERS: usize = 4;
+/// Values of one state, variable by variable (see [`BuilderModel::variables`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StateValues {
+    pub phase: usize,
+    pub factories: usize,
+    pub base: usize,
+    pub army: usize,
+    pub metal_income: usize,
+    pub metal_at_hand: usize,
+    pub energy: usize,
+}
 
 impl BuilderModel {
-    /// The standard layout: 6 intervals per economy variable, approach 3 over up to 4 builders.
     pub fn standard() -> Self {
-        let iv = |low, high| Intervals::new(low, high, 6).expect("constant intervals are valid");
-        let metal_stored = iv(0.0, FULL_STORE);
-        let metal_gain = iv(-10.0, 20.0);
-        let energy_stored = iv(0.0, FULL_STORE);
-        let energy_gain = iv(-100.0, 200.0);
-        let concurrency = ConcurrencyEncoder::new(
-            Approach::Counts,
-            MAX_COUNTED_BUILDERS,
-            BuildAction::ALL.len(),
-        )
-        .expect("constant concurrency encoder is valid");
-        let encoder = ProductEncoder::new(
-            BUILDER_STATE_SPACE,
-            [
-                metal_stored.variable("metal stored [0,1000]"),
-                metal_gain.variable("metal gain [-10,20]/s"),
-                energy_stored.variable("energy stored [0,1000]"),
-                energy_gain.variable("energy gain [-100,200]/s"),
-                concurrency.variable("other builders per action"),
-            ],
-        )
-        .expect("constant encoder is valid");
-        BuilderModel {
-            metal_stored,
-            metal_gain,
-            energy_stored,
-            energy_gain,
-            concurrency,
-            encoder,
-        }
+        let encoder = ProductEncoder::new(BUILDER_STATE_SPACE, Self::variables())
+            .expect("constant encoder is valid");
+        BuilderModel { encoder }
+    }
+
+    /// The state variables, in encoding order.
+    pub fn variables() -> [Variable; 7] {
+        [
+            Variable::new("game phase: <3, <6, <10, 10+ min", 4),
+            Variable::new("factories: 0, 1, 2+", 3),
+            Variable::new("base: no enemy, held, enemy stronger", 3),
+            Variable::new("army vs known enemy: none known, not weaker, weaker", 3),
+            Variable::new("metal income: <4, <8, <16, 16+ /s", 4),
+            Variable::new("metal at hand: no, yes", 2),
+            Variable::new("energy: starved, ok, full", 3),
+        ]
     }
 
     pub fn description(&self) -> EncoderDescription {
@@ -101,57 +186,97 @@ impl BuilderModel {
         BuildAction::ALL.len()
     }
 
-    /// The state of an agent: the economy, and `others[a]` other builders running action `a`
-    /// (more builders than counted are cut off, the first actions' counts kept).
-    pub fn encode(
-        &self,
-        metal: &ResourceState,
-        energy: &ResourceState,
-        others: [usize; 3],
-    ) -> usize {
-        let mut counts = others;
-        let mut room = MAX_COUNTED_BUILDERS - 1;
-        for c in &mut counts {
-            *c = (*c).min(room);
-            room -= *c;
-        }
-        let values = [
-            self.metal_stored.index(metal.current as f64),
-            self.metal_gain.index(metal.gain() as f64),
-            self.energy_stored.index(energy.current as f64),
-            self.energy_gain.index(energy.gain() as f64),
-            self.concurrency
-                .encode_counts(&counts)
-                .expect("counts are clamped to the encoder's agents"),
-        ];
-        self.encoder
-            .encode(&values)
-            .expect("interval indices are in range")
-    }
-
-    /// The economy reward of a finished factory, in [0, 200]: the worse resource's gain on the gain
-    /// intervals' scale, [0, 100], plus the lower stored amount as a share of a full store, [0, 100].
-    pub fn economy_reward(&self, metal: &ResourceState, energy: &ResourceState) -> f64 {
-        let scale = |iv: &Intervals, x: f32| {
-            ((x as f64 - iv.low()) / (iv.high() - iv.low())).clamp(0.0, 1.0) * 100.0
+    /// The state's values, variable by variable.
+    pub fn values(&self, s: &Situation) -> StateValues {
+        let bucket = |x: f32, ends: &[f32]| ends.iter().filter(|&&e| x >= e).count();
+        let threat = |t: ThreatLevel| match t {
+            ThreatLevel::NoEnemyThreat => 0,
+            ThreatLevel::Superior | ThreatLevel::Equal => 1,
+            ThreatLevel::Inferior => 2,
         };
-        let gain =
-            scale(&self.metal_gain, metal.gain()).min(scale(&self.energy_gain, energy.gain()));
-        let stored = (fullness(metal).min(fullness(energy))).clamp(0.0, 1.0) * 100.0;
-        gain + stored
+        let energy = if fullness(&s.energy) < STARVED
+            || (s.energy.gain() < 0.0 && fullness(&s.energy) < 0.5)
+        {
+            0
+        } else if fullness(&s.energy) >= ENERGY_FULL_SHARE {
+            2
+        } else {
+            1
+        };
+        StateValues {
+            phase: bucket(s.seconds, &PHASES),
+            factories: s.factories.min(2),
+            base: threat(s.base),
+            army: threat(s.army),
+            metal_income: bucket(s.metal.income, &METAL_INCOMES),
+            metal_at_hand: usize::from(fullness(&s.metal) >= METAL_AT_HAND),
+            energy,
+        }
     }
 
-    /// The learning settings: SMDP Q-learning with time in game seconds, the thesis' alpha and
-    /// epsilon, a discount per second, and a time penalty of 1/5 per second (ch. 4's time factor).
+    pub fn encode(&self, s: &Situation) -> usize {
+        let v = self.values(s);
+        self.encoder
+            .encode(&[
+                v.phase,
+                v.factories,
+                v.base,
+                v.army,
+                v.metal_income,
+                v.metal_at_hand,
+                v.energy,
+            ])
+            .expect("state values are in range")
+    }
+
+    /// The values of state `index`.
+    pub fn decode(&self, index: usize) -> Option<StateValues> {
+        let v = self.encoder.decode(index).ok()?;
+        Some(StateValues {
+            phase: v[0],
+            factories: v[1],
+            base: v[2],
+            army: v[3],
+            metal_income: v[4],
+            metal_at_hand: v[5],
+            energy: v[6],
+        })
+    }
+
+    /// The shaping potential of a state (Eq. 2.4.3): factories, income, an army not weaker than
+    /// the enemy's and a base no enemy holds are each worth something towards a won game.
+    pub fn potential(&self, index: usize) -> f64 {
+        let Some(v) = self.decode(index) else {
+            return 0.0;
+        };
+        30.0 * v.factories as f64
+            + 20.0 * v.metal_income as f64
+            + if v.army == 2 { 0.0 } else { 20.0 }
+            + if v.base == 2 { 0.0 } else { 30.0 }
+    }
+
+    /// SMDP Q(λ) with time in game seconds: the thesis' alpha and epsilon, a discount per second
+    /// that still sees a game's end from its start (0.999^600 ≈ 0.55), traces that carry the end
+    /// of a game back along a builder's actions, and a time penalty of 1/5 per second.
     pub fn hyperparameters() -> Hyperparameters {
         Hyperparameters {
             rule: UpdateRule::Smdpq,
             alpha: 0.1,
-            gamma: 0.99,
+            gamma: 0.999,
+            lambda: 0.8,
             epsilon: DEFAULT_EPSILON,
             time_penalty: 0.2,
             ..Hyperparameters::default()
         }
+    }
+
+    /// A learner of this model on `table`, shaping included.
+    pub fn learner(&self, table: QTable) -> Learner {
+        let mut learner = Learner::new(table, Self::hyperparameters())
+            .expect("the builders' hyperparameters are valid");
+        let model = self.clone();
+        learner.set_potential(move |s| model.potential(s));
+        learner
     }
 
     pub fn empty_table(&self) -> QTable {

@@ -37,6 +37,7 @@ pub(super) fn worth_it(
                 .map_or(0.0, |f| world.catalog.factory_metal_draw(f));
             metal.income >= FACTORY_INCOME_MARGIN * draw * (factories + 1) as f32
         }
+        BuildAction::Defence | BuildAction::Assist => true,
     }
 }
 
@@ -175,6 +176,9 @@ pub(super) fn plan(
             first_site(game, world, def, candidates, cx, |target| {
                 (build_choice::search_centre(world, target, near), 1200.0)
             })
+        }
+        BuildAction::Defence | BuildAction::Assist => {
+            Err(format!("{} is planned by the builders", action.name()))
         }
     }
 }

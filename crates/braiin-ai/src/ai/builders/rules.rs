@@ -1,9 +1,12 @@
-//! The builders' rule tasks, taken before the learned choice: defence towers and energy
-//! converters. Neither is a learned action: both answer a condition the learner's state does not
-//! see (enemies near the base; energy going to waste while metal is short).
+//! The builders' rules beside the choice: how many defence towers the rule wants and where a tower
+//! goes (a tower is an action; the rule's choice builds one while fewer stand than it wants), and
+//! energy converters, which are no action: they answer a condition the state does not see (energy
+//! going to waste while metal is short).
 
 use super::*;
 
+/// A tower is offered at most this many beyond what the rule wants.
+pub(super) const EXTRA_DEFENCES: usize = 4;
 /// Energy converters are built only while the energy store is at least this full...
 const CONVERT_ENERGY_FULL: f64 = 0.9;
 /// ...the metal store at most this full...
@@ -44,25 +47,37 @@ impl Builders {
             + (raiders / 3).min(MAX_RAID_DEFENCES)
     }
 
-    /// Start a defence tower with `builder` if the rules want one; true if an order went out.
-    pub(super) fn defend(
-        &mut self,
-        game: &mut dyn Game,
-        world: &World,
-        builder: UnitId,
-        frame: i32,
-    ) -> bool {
+    /// Towers we have or have ordered.
+    pub(super) fn defences_had(&self, world: &World) -> usize {
         let planned = self
             .agents
             .values()
-            .filter(|a| a.task.as_ref().is_some_and(|t| t.kind == TaskKind::Defence))
+            .filter(|a| {
+                a.task
+                    .as_ref()
+                    .is_some_and(|t| t.kind == TaskKind::Action(BuildAction::Defence))
+            })
             .count();
-        let have = world.count_finished(Role::Defence) + planned;
-        if have >= self.defences_wanted(world) {
-            return false;
+        world.count_finished(Role::Defence) + planned
+    }
+
+    /// Which tower `builder` would build and where, if a tower may be built at all: once enemies
+    /// were seen, and never more than [`EXTRA_DEFENCES`] beyond what the rule wants.
+    pub(super) fn defence_plan(
+        &self,
+        game: &dyn Game,
+        world: &World,
+        builder: UnitId,
+    ) -> Result<(UnitDefId, Pos), String> {
+        if world.enemies_seen == 0 {
+            return Err("no enemy seen yet".into());
+        }
+        let have = self.defences_had(world);
+        if have >= self.defences_wanted(world) + EXTRA_DEFENCES {
+            return Err(format!("{have} towers are enough"));
         }
         let Some(def) = world.own.get(&builder).map(|u| u.def) else {
-            return false;
+            return Err("not our unit".into());
         };
         // Once enemy aircraft were seen, every third tower shoots at them.
         let anti_air_towers = world
@@ -78,13 +93,9 @@ impl Builders {
         let tower = [anti_air, false]
             .into_iter()
             .flat_map(|aa| world.catalog.defence_candidates(def, aa))
-            .find(|&t| build_choice::affordable(world, t, &metal));
-        let Some(tower) = tower else {
-            return false;
-        };
-        let Some(me) = game.unit(builder) else {
-            return false;
-        };
+            .find(|&t| build_choice::affordable(world, t, &metal))
+            .ok_or_else(|| "no affordable tower".to_string())?;
+        let me = game.unit(builder).ok_or_else(|| "unit gone".to_string())?;
         // The factory or extractor with the fewest towers by it, the nearest to this builder first.
         let towers: Vec<Pos> = world
             .own_positions(game, Role::Defence)
@@ -93,7 +104,7 @@ impl Builders {
                 self.agents
                     .values()
                     .filter_map(|a| a.task.as_ref())
-                    .filter(|t| t.kind == TaskKind::Defence)
+                    .filter(|t| t.kind == TaskKind::Action(BuildAction::Defence))
                     .map(|t| t.site),
             )
             .collect();
@@ -117,20 +128,17 @@ impl Builders {
             a.0.cmp(&b.0)
                 .then(a.1.distance_2d(me.pos).total_cmp(&b.1.distance_2d(me.pos)))
         });
-        let anchors = anchors.into_iter().map(|(_, p)| p);
         // In front of the anchor, towards where the enemy comes from.
-        let site = anchors.into_iter().take(3).find_map(|anchor| {
-            let near = step_towards(anchor, world.enemy_start_guess, 120.0);
-            find_clear_site(game, world, tower, near, 200.0).filter(|p| !self.recently_failed(*p))
-        });
-        let Some(site) = site else {
-            return false;
-        };
-        if !self.start_rule_task(game, world, builder, TaskKind::Defence, tower, site, frame) {
-            return false;
-        }
-        self.defences_started += 1;
-        true
+        anchors
+            .into_iter()
+            .take(3)
+            .find_map(|(_, anchor)| {
+                let near = step_towards(anchor, world.enemy_start_guess, 120.0);
+                find_clear_site(game, world, tower, near, 200.0)
+                    .filter(|p| !self.recently_failed(*p))
+            })
+            .map(|site| (tower, site))
+            .ok_or_else(|| "no site for a tower".to_string())
     }
 
     /// Start an energy converter with `builder` when energy goes to waste while metal is short;
@@ -227,7 +235,7 @@ impl Builders {
         let deadline =
             frame + deadline_frames(&world.catalog, def, target, me.pos.distance_2d(site));
         let a = self.agents.get_mut(&builder).expect("agent");
-        // A rule's task is no learning step; rewards meanwhile wait for the next one.
+        // A rule's task is no learning step.
         a.agent.abandon_if_pending();
         a.task = Some(Task {
             kind,

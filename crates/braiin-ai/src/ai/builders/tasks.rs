@@ -3,20 +3,17 @@
 
 use super::*;
 
-/// What a task builds: a learned action, or a defence tower or energy converter the rules asked
-/// for.
+/// What a task builds: one of the builders' actions, or an energy converter the rules asked for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TaskKind {
-    Learned(BuildAction),
-    Defence,
+    Action(BuildAction),
     Converter,
 }
 
 impl TaskKind {
     pub fn name(self) -> &'static str {
         match self {
-            TaskKind::Learned(a) => a.name(),
-            TaskKind::Defence => "defence",
+            TaskKind::Action(a) => a.name(),
             TaskKind::Converter => "energy converter",
         }
     }
