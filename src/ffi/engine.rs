@@ -704,6 +704,13 @@ impl Game for EngineGame {
         (!dir.is_empty()).then(|| PathBuf::from(dir))
     }
 
+    fn install_dir(&self) -> Option<PathBuf> {
+        let p = call!(self.cb, DataDirs_getConfigDir()).ok()?;
+        // SAFETY: the engine returns null or a path string it keeps for the game.
+        let dir = unsafe { rust_string(p) };
+        (!dir.is_empty()).then(|| PathBuf::from(dir))
+    }
+
     fn option(&self, key: &str) -> Option<String> {
         let key = c_text(key);
         let p = call!(self.cb, SkirmishAI_OptionValues_getValueByKey(key.as_ptr())).ok()?;

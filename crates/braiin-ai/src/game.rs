@@ -416,6 +416,11 @@ pub trait Game {
     fn say(&mut self, text: &str);
     /// A directory where this AI may keep files across games (learned tables); `None` if none.
     fn data_dir(&self) -> Option<std::path::PathBuf>;
+    /// The directory the AI was installed in (beside its library: the tables it ships with);
+    /// `None` if the host does not tell.
+    fn install_dir(&self) -> Option<std::path::PathBuf> {
+        None
+    }
     /// A lobby option (a key of AIOptions.lua) as text; `None` if unset.
     fn option(&self, key: &str) -> Option<String>;
 }

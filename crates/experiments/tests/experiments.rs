@@ -288,8 +288,8 @@ fn train_writes_table_plots_and_policy() {
         assert!(args.out.join(f).exists(), "{f} missing");
     }
     assert!(s.greedy_goal_time.is_finite());
-    // The table loads as the in-game AI's.
-    let model = braiin_ai::ai::builders::BuilderModel::standard();
+    // The table is of `braiin train`'s economy model.
+    let model = braiin_experiments::tables::TrainModel::standard();
     let saved = braiin_learn::persist::load_unchecked(&args.out.join("builders.bin")).unwrap();
     assert_eq!(saved.encoder, model.description());
     assert_eq!(saved.episodes, 300);

@@ -203,23 +203,33 @@ impl Builders {
         }
     }
 
-    /// The game ended: every builder's running step and those of the builders that died during
-    /// theirs end here, with the loss penalty if the game was lost. Returns the steps ended.
-    pub fn finish_game(&mut self, frame: i32, lost: bool) -> usize {
+    /// The game ended: every builder's running step, and those of the builders that died during
+    /// theirs, end here. A lost game is a terminal state with the loss penalty, a won one a
+    /// terminal state without it; a game stopped undecided (a time limit) is no terminal state:
+    /// the steps end in the state the game was in, whose value still counts (the penalty for
+    /// time goes on there), so a draw is not learnt as if it were a win. Returns the steps ended.
+    pub fn finish_game(&mut self, frame: i32, end: GameEnd) -> usize {
         if !self.settings.learning {
             return 0;
         }
         let time = frame as f64 / 30.0;
-        let outcome = if lost { LOSS_PENALTY } else { 0.0 };
+        let state = self.state_now;
         let mut ended = 0;
         let running = self.agents.values_mut().map(|a| (&mut a.agent, time));
         let fallen = self.fallen.iter_mut().map(|(a, t)| (a, *t));
-        for (agent, end) in running.chain(fallen) {
+        for (agent, at) in running.chain(fallen) {
             if agent.pending().is_none() {
                 continue;
             }
-            let paid = self.learner.reward(agent, outcome, time);
-            match paid.and_then(|_| self.learner.complete_terminal(agent, end)) {
+            let learnt = match end {
+                GameEnd::Lost => self
+                    .learner
+                    .reward(agent, LOSS_PENALTY, time)
+                    .and_then(|_| self.learner.complete_terminal(agent, at)),
+                GameEnd::Won => self.learner.complete_terminal(agent, at),
+                GameEnd::Undecided => self.learner.complete(agent, state, at),
+            };
+            match learnt {
                 Ok(_) => ended += 1,
                 Err(e) => log::warn!("builders: the game's end could not be learnt: {e}"),
             }
@@ -365,6 +375,7 @@ impl Builders {
     }
 
     /// Where each action would build, if it can at all and it is worth it; else why not.
+    #[allow(clippy::too_many_arguments)]
     fn plans(
         &mut self,
         game: &mut dyn Game,

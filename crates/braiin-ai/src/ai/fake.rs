@@ -17,6 +17,7 @@ pub struct FakeGame {
     pub metal: ResourceState,
     pub energy: ResourceState,
     pub data_dir: Option<std::path::PathBuf>,
+    pub install_dir: Option<std::path::PathBuf>,
     pub options: BTreeMap<String, String>,
     /// The game's name as the host reports it.
     pub name: String,
@@ -58,6 +59,7 @@ impl FakeGame {
             metal: full,
             energy: full,
             data_dir: None,
+            install_dir: None,
             options: BTreeMap::new(),
             name: "Fake Game".into(),
             heights: None,
@@ -183,6 +185,9 @@ impl Game for FakeGame {
     fn say(&mut self, _text: &str) {}
     fn data_dir(&self) -> Option<std::path::PathBuf> {
         self.data_dir.clone()
+    }
+    fn install_dir(&self) -> Option<std::path::PathBuf> {
+        self.install_dir.clone()
     }
     fn option(&self, key: &str) -> Option<String> {
         self.options.get(key).cloned()

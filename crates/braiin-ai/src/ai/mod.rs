@@ -318,25 +318,29 @@ impl Brain {
         )
     }
 
-    /// Whether the game is lost: the host says our team died (release reason 2), or the commander
-    /// and every factory are gone.
-    fn lost(&self, reason: Option<i32>) -> bool {
-        reason == Some(RELEASE_TEAM_DIED)
-            || (self.world.commander.is_none()
-                && self.world.count_finished(Role::Factory) == 0
-                && self.world.count_finished(Role::Commander) == 0)
+    /// How the game ended for us: lost when the host says our team died (release reason 2) or the
+    /// commander and every factory are gone; won when we saw an enemy commander destroyed (a game
+    /// of commanders ends with it); else undecided.
+    fn game_end(&self, reason: Option<i32>) -> builders::GameEnd {
+        let gone = self.world.commander.is_none()
+            && self.world.count_finished(Role::Factory) == 0
+            && self.world.count_finished(Role::Commander) == 0;
+        if reason == Some(RELEASE_TEAM_DIED) || gone {
+            builders::GameEnd::Lost
+        } else if self.world.enemy_commanders_destroyed > 0 {
+            builders::GameEnd::Won
+        } else {
+            builders::GameEnd::Undecided
+        }
     }
 
     /// The game ends (`reason`: the host's release reason, if it gave one): the builders learn
     /// how it ended, what was learnt is saved, and the summary is logged.
     fn release(mut self, game: &mut dyn Game, reason: Option<i32>) {
         self.tables.finish();
-        let lost = self.lost(reason);
-        let ended = self.builders.finish_game(game.frame(), lost);
-        log::info!(
-            "the game ends {}; {ended} builder steps learn it",
-            if lost { "lost" } else { "not lost" }
-        );
+        let end = self.game_end(reason);
+        let ended = self.builders.finish_game(game.frame(), end);
+        log::info!("the game ends {end:?}; {ended} builder steps learn it");
         let built: u32 = self.factories.built.values().sum();
         log::info!(
             "{}frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), defences {}, energy converters {}, factory assists {}, attacks {}, retreats {}, recalls {}, combat losses {:?} (forming: by units, by buildings; groups: by units, by buildings), learning updates {}, attack table episodes {}, idle builder-seconds {}, helping builder-seconds {}, idle factory-seconds {}",

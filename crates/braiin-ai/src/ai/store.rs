@@ -3,7 +3,8 @@
 //! The table lives at `<data dir>/learned/<game name>/builders.bin` (postcard, see
 //! `braiin_learn::persist`), one per game because unit costs differ between games. At init it is
 //! loaded from there; if there is none, from the pre-trained table the `pretrained` option names;
-//! else the AI starts fresh. A bad or mismatched file of our own is moved aside (as
+//! else from the table shipped beside the library (`<install dir>/pretrained/<game>/`, written by
+//! `braiin install`); else the AI starts fresh. A bad or mismatched file of our own is moved aside (as
 //! `<name>.corrupt-<time>`) and the AI starts fresh; a file an option names is only ever read (at
 //! most [`MAX_OPTION_FILE`] bytes of a regular file), never moved or changed. The table is saved
 //! atomically every few game minutes and whenever the instance ends. The army's attack table
@@ -108,6 +109,19 @@ pub fn learned_dir(game: &dyn Game) -> Option<PathBuf> {
         .map(|d| d.join("learned").join(game_dir_name(&game.game_name())))
 }
 
+/// Where the tables brAIIn ships with for this game would be:
+/// `<install dir>/pretrained/<game>/<file>` (`braiin install` puts them there).
+pub fn shipped_path(game: &dyn Game, file: &str) -> Option<PathBuf> {
+    game.install_dir().map(|d| {
+        d.join(PRETRAINED_DIR)
+            .join(game_dir_name(&game.game_name()))
+            .join(file)
+    })
+}
+
+/// The folder of shipped tables beside the installed library.
+pub const PRETRAINED_DIR: &str = "pretrained";
+
 /// Where this game's builders table is kept, if the host gives us a data dir.
 pub fn table_path(game: &dyn Game) -> Option<PathBuf> {
     learned_dir(game).map(|d| d.join(BUILDERS_FILE))
@@ -170,7 +184,10 @@ fn load_table_and_source(
         .filter(|p| p.exists())
         .map(|p| (p, Origin::Own));
     let pre = option_path(game, OPTION_PRETRAINED).map(|p| (p, Origin::Option));
-    for (path, origin) in own.into_iter().chain(pre) {
+    let shipped = shipped_path(game, BUILDERS_FILE)
+        .filter(|p| p.exists())
+        .map(|p| (p, Origin::Option));
+    for (path, origin) in own.into_iter().chain(pre).chain(shipped) {
         if let Some((table, games)) = load_from(&path, model, "builders table", origin) {
             return (table, games, Some((path, origin)));
         }
@@ -452,7 +469,10 @@ fn attack_space() -> AttackStateSpace {
 fn load_attack_unlocked(game: &dyn Game, settings: &LearningSettings) -> AttackLearner {
     let own = attack_table_path(game).map(|p| (p, Origin::Own));
     let pre = option_path(game, OPTION_PRETRAINED_ATTACK).map(|p| (p, Origin::Option));
-    for (path, origin) in own.into_iter().chain(pre) {
+    let shipped = shipped_path(game, ATTACK_FILE)
+        .filter(|p| p.exists())
+        .map(|p| (p, Origin::Option));
+    for (path, origin) in own.into_iter().chain(pre).chain(shipped) {
         if origin == Origin::Option {
             let space = attack_space();
             let loaded = persist::load_bounded(&path, &space.description(), 1, MAX_OPTION_FILE)

@@ -42,6 +42,8 @@ pub struct World {
     base: Option<Pos>,
     /// Aircraft among the enemies ever seen.
     pub enemy_aircraft_seen: u32,
+    /// Enemy commanders we saw destroyed (in a game of commanders, each one an enemy beaten).
+    pub enemy_commanders_destroyed: u32,
     /// The map's terrain around the base, sampled once the base is known.
     pub terrain: Terrain,
 }
@@ -78,6 +80,7 @@ impl World {
             enemies_seen: 0,
             base: None,
             enemy_aircraft_seen: 0,
+            enemy_commanders_destroyed: 0,
             terrain: Terrain::default(),
         };
         world.refresh_own(game);
@@ -220,7 +223,10 @@ impl World {
                 }
             }
             Event::EnemyDestroyed { enemy, .. } => {
-                self.enemies.remove(&enemy);
+                let def = self.enemies.remove(&enemy).and_then(|e| e.def);
+                if def.is_some_and(|d| self.catalog.role(d) == Role::Commander) {
+                    self.enemy_commanders_destroyed += 1;
+                }
             }
             _ => {}
         }

@@ -11,7 +11,9 @@
 //!   what the rules decide where a game is won or lost.
 //! - **Reward**: time-based reward shaping (a penalty per game second, ch. 4), so a quick win is
 //!   worth more than a long game; a large penalty when the game is lost, paid to every builder at
-//!   the end; and potential-based shaping (Eq. 2.4.3) by the state's factories, income and army,
+//!   the end. A won game ends the penalty; a game stopped by a time limit does not end it (the
+//!   last steps bootstrap from the state they reached), so drawing is worth less than winning; and
+//!   potential-based shaping (Eq. 2.4.3) by the state's factories, income and army,
 //!   which speeds learning without changing which policy is best. The thesis' economy reward of a
 //!   finished factory is gone: it paid for labs soon and full stores, which lost games (results.md).
 
@@ -131,6 +133,15 @@ const METAL_INCOMES: [f32; 3] = [4.0, 8.0, 16.0];
 const METAL_AT_HAND: f64 = 0.3;
 /// Energy counts as full from this share of a full store.
 const ENERGY_FULL_SHARE: f64 = 0.8;
+
+/// How a game ended, for the builders' last steps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GameEnd {
+    Lost,
+    Won,
+    /// Stopped before either side won (a time limit, or a host that ends the game early).
+    Undecided,
+}
 
 /// The penalty (reward) of a lost game, paid to every builder at the end.
 pub const LOSS_PENALTY: f64 = -1000.0;

@@ -245,3 +245,36 @@ fn parallel_saves_lose_no_update() {
         assert_eq!(visits.get(w, 1), saves as f64);
     }
 }
+
+#[test]
+fn a_game_without_tables_of_its_own_starts_from_the_shipped_ones_and_keeps_them_intact() {
+    let data = tempfile::tempdir().unwrap();
+    let install = tempfile::tempdir().unwrap();
+    let model = BuilderModel::standard();
+    let mut game = game_in(data.path());
+    game.install_dir = Some(install.path().to_path_buf());
+    let shipped = shipped_path(&game, BUILDERS_FILE).unwrap();
+    assert!(shipped.starts_with(install.path().join(PRETRAINED_DIR)));
+    std::fs::create_dir_all(shipped.parent().unwrap()).unwrap();
+    let mut table = model.empty_table();
+    table.set(7, 2, 12.5);
+    let mut visits = model.empty_table();
+    visits.set(7, 2, 9.0);
+    let write = |path: &Path, t: &QTable| {
+        persist::save(path, &saved_table(&model, t, 40)).unwrap();
+    };
+    write(&shipped, &table);
+    write(&shipped.with_file_name(VISITS_FILE), &visits);
+    let before = std::fs::read(&shipped).unwrap();
+    let (loaded, loaded_visits, games, _) = load_game(&game, &model, &LearningSettings::default());
+    assert_eq!(loaded.get(7, 2), 12.5);
+    assert_eq!(loaded_visits.get(7, 2), 9.0);
+    assert_eq!(games, 40);
+    // What the game learns is its own: saved in its data dir, the shipped files untouched.
+    let mut mine = loaded.clone();
+    mine.set(7, 2, 20.0);
+    save_table(&game, &model, &mine, 41);
+    assert_eq!(std::fs::read(&shipped).unwrap(), before);
+    let (again, _, games, _) = load_game(&game, &model, &LearningSettings::default());
+    assert_eq!((again.get(7, 2), games), (20.0, 41));
+}
