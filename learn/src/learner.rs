@@ -182,7 +182,7 @@ impl Learner {
     /// exploratory action or to break a tie.
     #[inline]
     pub fn choose<R: Rng + ?Sized>(&self, state: usize, rng: &mut R) -> Result<Choice, LearnError> {
-        self.check_state(state)?;
+        self.table.check_state(state)?;
         let action = if rng.random::<f64>() < self.epsilon {
             rng.random_range(0..self.table.action_count())
         } else {
@@ -199,7 +199,7 @@ impl Learner {
 
     /// The greedy action in `state` (ties to the lowest index), without exploration.
     pub fn best_action(&self, state: usize) -> Result<usize, LearnError> {
-        self.check_state(state)?;
+        self.table.check_state(state)?;
         Ok(self.table.greedy(state))
     }
 
@@ -213,8 +213,8 @@ impl Learner {
         action: usize,
         time: f64,
     ) -> Result<(), LearnError> {
-        self.check_state(state)?;
-        self.check_action(action)?;
+        self.table.check_state(state)?;
+        self.table.check_action(action)?;
         if agent.pending.is_some() {
             return Err(LearnError::ActionPending);
         }
@@ -269,7 +269,7 @@ impl Learner {
         next_state: usize,
         time: f64,
     ) -> Result<f64, LearnError> {
-        self.check_state(next_state)?;
+        self.table.check_state(next_state)?;
         self.apply(agent, Some(next_state), time)
     }
 
@@ -390,30 +390,6 @@ impl Learner {
     #[inline]
     fn is_exploratory(&self, state: usize, action: usize) -> bool {
         self.table.get(state, action) < self.table.max(state)
-    }
-
-    #[inline]
-    fn check_state(&self, state: usize) -> Result<(), LearnError> {
-        if state < self.table.state_count() {
-            Ok(())
-        } else {
-            Err(LearnError::StateOutOfRange {
-                state,
-                states: self.table.state_count(),
-            })
-        }
-    }
-
-    #[inline]
-    fn check_action(&self, action: usize) -> Result<(), LearnError> {
-        if action < self.table.action_count() {
-            Ok(())
-        } else {
-            Err(LearnError::ActionOutOfRange {
-                action,
-                actions: self.table.action_count(),
-            })
-        }
     }
 }
 

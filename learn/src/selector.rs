@@ -91,7 +91,7 @@ impl StateSelector {
 
     /// The value of `state`.
     pub fn value(&self, state: usize) -> Result<f64, LearnError> {
-        self.check(state)?;
+        self.values.check_state(state)?;
         Ok(self.values.get(state, 0))
     }
 
@@ -109,7 +109,7 @@ impl StateSelector {
         let mut best_value = f64::NEG_INFINITY;
         let mut ties = 0u32;
         for (k, &state) in candidates.iter().enumerate() {
-            self.check(state)?;
+            self.values.check_state(state)?;
             let v = self.values.get(state, 0);
             if v > best_value {
                 best = k;
@@ -140,7 +140,7 @@ impl StateSelector {
     /// Learns from the outcome of the chosen candidate, an atomic action that ended the episode:
     /// V(s) += alpha * (reward - V(s)). Only this state's value changes. Returns the error.
     pub fn update(&mut self, state: usize, reward: f64) -> Result<f64, LearnError> {
-        self.check(state)?;
+        self.values.check_state(state)?;
         let td = reward - self.values.get(state, 0);
         self.values.add(state, 0, self.alpha * td);
         Ok(td)
@@ -156,21 +156,10 @@ impl StateSelector {
         discount: f64,
         next_value: f64,
     ) -> Result<f64, LearnError> {
-        self.check(state)?;
+        self.values.check_state(state)?;
         let td = reward + discount * next_value - self.values.get(state, 0);
         self.values.add(state, 0, self.alpha * td);
         Ok(td)
-    }
-
-    fn check(&self, state: usize) -> Result<(), LearnError> {
-        if state < self.values.state_count() {
-            Ok(())
-        } else {
-            Err(LearnError::StateOutOfRange {
-                state,
-                states: self.values.state_count(),
-            })
-        }
     }
 }
 

@@ -17,6 +17,19 @@ pub struct QTable {
     values: Vec<f64>,
 }
 
+#[inline]
+fn below(
+    index: usize,
+    count: usize,
+    out_of_range: impl FnOnce(usize, usize) -> LearnError,
+) -> Result<(), LearnError> {
+    if index < count {
+        Ok(())
+    } else {
+        Err(out_of_range(index, count))
+    }
+}
+
 impl QTable {
     /// A table with every value set to `initial`.
     pub fn new(states: usize, actions: usize, initial: f64) -> Result<Self, LearnError> {
@@ -62,6 +75,22 @@ impl QTable {
 
     pub fn action_count(&self) -> usize {
         self.actions
+    }
+
+    /// `Ok` for a state index of this table, the learners' error for any other.
+    #[inline]
+    pub(crate) fn check_state(&self, state: usize) -> Result<(), LearnError> {
+        below(state, self.states, |state, states| {
+            LearnError::StateOutOfRange { state, states }
+        })
+    }
+
+    /// `Ok` for an action index of this table, the learners' error for any other.
+    #[inline]
+    pub(crate) fn check_action(&self, action: usize) -> Result<(), LearnError> {
+        below(action, self.actions, |action, actions| {
+            LearnError::ActionOutOfRange { action, actions }
+        })
     }
 
     /// All values, row by row.

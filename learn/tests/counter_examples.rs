@@ -88,23 +88,29 @@ fn one_decimal(x: f64) -> String {
     format!("{x:.1}")
 }
 
+/// `problem` learnt with TRS and with SMDPQ, each checked against what it should have learnt: the
+/// values of A1 and A2 at S (to one decimal) and the action it then prefers at S. The two
+/// learners, TRS's first.
+fn learn_and_check(
+    problem: &Smdp,
+    trs_learns: ([&str; 2], usize),
+    smdpq_learns: ([&str; 2], usize),
+) -> [Learner; 2] {
+    [(trs(), trs_learns), (smdpq(), smdpq_learns)].map(|(hp, (values, best))| {
+        let learner = learn(problem, hp);
+        let q = |a| one_decimal(learner.table().get(S, a));
+        assert_eq!([q(A1), q(A2)], values, "{:?}", hp.rule);
+        assert_eq!(learner.best_action(S).unwrap(), best, "{:?}", hp.rule);
+        learner
+    })
+}
+
 #[test]
 fn figure_3_1_rewards_in_non_terminal_states() {
     let problem = figure_3_1();
-    let with_trs = learn(&problem, trs());
-    let with_smdpq = learn(&problem, smdpq());
-    let q = |l: &Learner, a| one_decimal(l.table().get(S, a));
-    assert_eq!(
-        (q(&with_trs, A1), q(&with_trs, A2)),
-        ("98.0".into(), "96.5".into())
-    );
-    assert_eq!(
-        (q(&with_smdpq, A1), q(&with_smdpq, A2)),
-        ("99.0".into(), "108.3".into())
-    );
     // TRS goes straight to T, SMDPQ through S'.
-    assert_eq!(with_trs.best_action(S).unwrap(), A1);
-    assert_eq!(with_smdpq.best_action(S).unwrap(), A2);
+    let [with_trs, with_smdpq] =
+        learn_and_check(&problem, (["98.0", "96.5"], A1), (["99.0", "108.3"], A2));
     // Both agree with value iteration.
     for (l, hp) in [(&with_trs, trs()), (&with_smdpq, smdpq())] {
         let vi = problem.value_iteration(&hp, 10);
@@ -117,21 +123,12 @@ fn figure_3_1_rewards_in_non_terminal_states() {
 
 #[test]
 fn figure_3_2_different_rewards_in_terminal_states() {
-    let problem = figure_3_2();
-    let with_trs = learn(&problem, trs());
-    let with_smdpq = learn(&problem, smdpq());
-    let q = |l: &Learner, a| one_decimal(l.table().get(S, a));
-    assert_eq!(
-        (q(&with_trs, A1), q(&with_trs, A2)),
-        ("39.6".into(), "48.5".into())
-    );
-    assert_eq!(
-        (q(&with_smdpq, A1), q(&with_smdpq, A2)),
-        ("54.7".into(), "49.5".into())
-    );
     // TRS prefers the quick T2, SMDPQ the richer T1.
-    assert_eq!(with_trs.best_action(S).unwrap(), A2);
-    assert_eq!(with_smdpq.best_action(S).unwrap(), A1);
+    learn_and_check(
+        &figure_3_2(),
+        (["39.6", "48.5"], A2),
+        (["54.7", "49.5"], A1),
+    );
 }
 
 #[test]
