@@ -325,26 +325,23 @@ impl Catalog {
 
     /// Metal per second a factory of type `factory` draws while making its best combat unit.
     pub fn factory_metal_draw(&self, factory: UnitDefId) -> f32 {
-        let Some(f) = self.def(factory) else {
-            return 0.0;
-        };
-        self.best_combat(factory)
-            .and_then(|u| self.def(u))
-            .map_or(0.0, |u| {
-                u.metal_cost * f.worker_time / u.build_time.max(1.0)
-            })
+        self.factory_draw(factory, |u| u.metal_cost)
     }
 
     /// Energy per second a factory of type `factory` draws while making its best combat unit.
     pub fn factory_energy_draw(&self, factory: UnitDefId) -> f32 {
+        self.factory_draw(factory, |u| u.energy_cost)
+    }
+
+    /// One resource's draw per second (`cost` of the unit made) of a factory of type `factory`
+    /// making its best combat unit.
+    fn factory_draw(&self, factory: UnitDefId, cost: impl Fn(&UnitDef) -> f32) -> f32 {
         let Some(f) = self.def(factory) else {
             return 0.0;
         };
         self.best_combat(factory)
             .and_then(|u| self.def(u))
-            .map_or(0.0, |u| {
-                u.energy_cost * f.worker_time / u.build_time.max(1.0)
-            })
+            .map_or(0.0, |u| cost(u) * f.worker_time / u.build_time.max(1.0))
     }
 
     /// The construction unit `factory` builds: of those that can build extractors or energy
