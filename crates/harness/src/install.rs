@@ -43,22 +43,39 @@ pub fn default_data_dir() -> anyhow::Result<PathBuf> {
 /// The library to install when none is named: $BRAIIN_AI_LIB, else the one cargo built next to
 /// the running program (target/<profile>/, also from a test binary in target/<profile>/deps/).
 pub fn default_lib() -> anyhow::Result<PathBuf> {
-    if let Some(lib) = std::env::var_os(LIB_ENV) {
+    built_beside_program(LIB_FILE, LIB_ENV, "built AI library", "braiin", "--lib")
+}
+
+/// `$env` if set, else `file` as cargo built it next to the running program (target/<profile>/,
+/// also from a binary in target/<profile>/deps/). The error names `what` is missing, the cargo
+/// `package` that builds it and the command line's `flag` that names it.
+pub(crate) fn built_beside_program(
+    file: &str,
+    env: &str,
+    what: &str,
+    package: &str,
+    flag: &str,
+) -> anyhow::Result<PathBuf> {
+    if let Some(lib) = std::env::var_os(env) {
         return Ok(PathBuf::from(lib));
     }
     let exe = std::env::current_exe().context("cannot tell where this program is")?;
     let dir = exe.parent().context("the program has no directory")?;
     let candidates = [
-        dir.join(LIB_FILE),
-        dir.parent().map(|p| p.join(LIB_FILE)).unwrap_or_default(),
+        dir.join(file),
+        dir.parent().map(|p| p.join(file)).unwrap_or_default(),
     ];
-    candidates.iter().find(|p| p.is_file()).cloned().with_context(|| {
-        format!(
-            "no built AI library found (looked for {}); build it with `cargo build --release -p braiin` \
-             or name it with --lib or ${LIB_ENV}",
+    candidates
+        .iter()
+        .find(|p| p.is_file())
+        .cloned()
+        .with_context(|| {
+            format!(
+            "no {what} found (looked for {}); build it with `cargo build --release -p {package}` \
+             or name it with {flag} or ${env}",
             candidates.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
         )
-    })
+        })
 }
 
 /// For tests of the workspace: `$env` if set, else `file` in the release dir of the target dir the
@@ -77,18 +94,28 @@ pub fn release_artifact(file: &str, env: &str) -> PathBuf {
         .join(file)
 }
 
-/// For the engine tests of the workspace: installs the release library ([`release_artifact`], or
-/// `$BRAIIN_AI_LIB`) as BrAIIn under `data_dir`.
+/// For the engine tests of the workspace: the release library ([`release_artifact`], or
+/// `$BRAIIN_AI_LIB`).
 ///
 /// # Panics
-/// If the library is not built or cannot be installed, saying what to do.
-pub fn install_release_ai(data_dir: &Path) {
+/// If the library is not built, saying how to build it.
+pub fn release_ai_library() -> PathBuf {
     let lib = release_artifact(LIB_FILE, LIB_ENV);
     assert!(
         lib.is_file(),
         "{} is missing: build it with `cargo build --release -p braiin` (cargo xtask test does) or set {LIB_ENV}",
         lib.display()
     );
+    lib
+}
+
+/// For the engine tests of the workspace: installs the release library ([`release_ai_library`])
+/// as BrAIIn under `data_dir`.
+///
+/// # Panics
+/// If the library is not built or cannot be installed, saying what to do.
+pub fn install_release_ai(data_dir: &Path) {
+    let lib = release_ai_library();
     install_ai(&lib, data_dir).unwrap_or_else(|e| panic!("cannot install BrAIIn: {e:#}"));
 }
 
@@ -148,12 +175,18 @@ pub fn run(args: &InstallOptions) -> anyhow::Result<()> {
 mod tests {
     use super::*;
 
+    /// A temporary dir holding a file `name` with `bytes`, and the data dir to install into.
+    fn library_file(name: &str, bytes: &[u8]) -> (tempfile::TempDir, PathBuf, PathBuf) {
+        let tmp = tempfile::tempdir().unwrap();
+        let lib = tmp.path().join(name);
+        std::fs::write(&lib, bytes).unwrap();
+        let data = tmp.path().join("data");
+        (tmp, lib, data)
+    }
+
     #[test]
     fn installs_the_three_files_with_the_crate_version() {
-        let tmp = tempfile::tempdir().unwrap();
-        let lib = tmp.path().join("libfake.so");
-        std::fs::write(&lib, b"\x7fELF and the rest").unwrap();
-        let data = tmp.path().join("data");
+        let (_tmp, lib, data) = library_file("libfake.so", b"\x7fELF and the rest");
         let dir = install_ai(&lib, &data).unwrap();
         assert_eq!(
             dir,
@@ -196,10 +229,7 @@ mod tests {
 
     #[test]
     fn refuses_what_is_not_a_library_and_loses_nothing() {
-        let tmp = tempfile::tempdir().unwrap();
-        let lib = tmp.path().join("notes.txt");
-        std::fs::write(&lib, b"hello").unwrap();
-        let data = tmp.path().join("data");
+        let (tmp, lib, data) = library_file("notes.txt", b"hello");
         let e = install_ai(&lib, &data).unwrap_err();
         assert!(e.to_string().contains("not a shared library"), "{e}");
         assert!(!data.exists());

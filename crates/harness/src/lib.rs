@@ -195,30 +195,24 @@ impl MatchOptions {
     }
 }
 
+/// An error naming the first of `options` (given with `flag`) for a team past the last of `teams`.
+fn check_teams<T: std::fmt::Debug>(
+    flag: &str,
+    options: &[T],
+    team: impl Fn(&T) -> Option<usize>,
+    teams: usize,
+) -> anyhow::Result<()> {
+    match options.iter().find(|o| team(o).is_some_and(|t| t >= teams)) {
+        Some(bad) => anyhow::bail!("{flag} {bad:?}: there are only teams 0 to {}", teams - 1),
+        None => Ok(()),
+    }
+}
+
 /// `braiin match`: plays the match(es) and prints the summary; an engine failure is an error.
 pub fn run_match(args: &MatchOptions) -> anyhow::Result<()> {
-    if let Some(bad) = args
-        .ai_options
-        .iter()
-        .find(|o| o.team.is_some_and(|t| t >= args.ais.len()))
-    {
-        anyhow::bail!(
-            "--ai-option {:?}: there are only teams 0 to {}",
-            bad,
-            args.ais.len() - 1
-        );
-    }
-    if let Some(bad) = args
-        .sides
-        .iter()
-        .find(|o| o.team.is_some_and(|t| t >= args.ais.len()))
-    {
-        anyhow::bail!(
-            "--side {:?}: there are only teams 0 to {}",
-            bad,
-            args.ais.len() - 1
-        );
-    }
+    let teams = args.ais.len();
+    check_teams("--ai-option", &args.ai_options, |o| o.team, teams)?;
+    check_teams("--side", &args.sides, |o| o.team, teams)?;
     let game = args.game().map_err(anyhow::Error::msg)?;
     let mut per_minute = Vec::new();
     let mut failed = Vec::new();

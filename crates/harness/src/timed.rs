@@ -70,24 +70,13 @@ pub fn search_dirs(data_dirs: &[PathBuf]) -> Vec<PathBuf> {
 /// The wrapper library when none is named: $BRAIIN_TIMED_AI_LIB, else the one cargo built next to
 /// the running program (target/<profile>/, also from target/<profile>/deps/).
 pub fn default_wrapper() -> anyhow::Result<PathBuf> {
-    if let Some(lib) = std::env::var_os(WRAPPER_ENV) {
-        return Ok(PathBuf::from(lib));
-    }
-    let exe = std::env::current_exe().context("cannot tell where this program is")?;
-    let dir = exe.parent().context("the program has no directory")?;
-    let candidates = [
-        dir.join(WRAPPER_FILE),
-        dir.parent()
-            .map(|p| p.join(WRAPPER_FILE))
-            .unwrap_or_default(),
-    ];
-    candidates.iter().find(|p| p.is_file()).cloned().with_context(|| {
-        format!(
-            "no timing wrapper found (looked for {}); build it with `cargo build --release -p braiin-timed-ai` \
-             or name it with --wrapper or ${WRAPPER_ENV}",
-            candidates.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", ")
-        )
-    })
+    crate::install::built_beside_program(
+        WRAPPER_FILE,
+        WRAPPER_ENV,
+        "timing wrapper",
+        "braiin-timed-ai",
+        "--wrapper",
+    )
 }
 
 /// `AIInfo.lua` with the value of its `version` entry replaced.

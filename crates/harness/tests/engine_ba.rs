@@ -53,9 +53,16 @@ fn ba_match(
     config
 }
 
-fn install_braiin(config: &mut MatchConfig, data_dir: &Path) {
-    install_release_ai(data_dir);
-    config.data_dirs.push(data_dir.to_path_buf());
+/// A 20-minute match of BrAIIn (the release library) against `opponent` on BA's land map of 512
+/// squares, printed.
+fn braiin_against(game: &GameChoice, opponent: &str, seed: u64) -> MatchSummary {
+    let data = tempfile::tempdir().unwrap();
+    let mut config = ba_match(game, &["BrAIIn", opponent], 20.0, seed, MapKind::Land, 512);
+    install_release_ai(data.path());
+    config.data_dirs.push(data.path().to_path_buf());
+    let summary = play(&config).unwrap_or_else(|e| panic!("the match failed: {e}"));
+    println!("{summary}");
+    summary
 }
 
 fn built_total(summary: &MatchSummary, team: usize) -> u32 {
@@ -143,11 +150,7 @@ fn the_water_maps_load_in_ba_with_their_water_vents_and_tides() {
 #[test]
 fn braiin_beats_nullai_in_ba_within_20_minutes() {
     let Some(game) = ba() else { return };
-    let data = tempfile::tempdir().unwrap();
-    let mut config = ba_match(&game, &["BrAIIn", "NullAI"], 20.0, 1, MapKind::Land, 512);
-    install_braiin(&mut config, data.path());
-    let summary = play(&config).unwrap_or_else(|e| panic!("the match failed: {e}"));
-    println!("{summary}");
+    let summary = braiin_against(&game, "NullAI", 1);
     assert_eq!(
         summary.outcome,
         Outcome::Victory,
@@ -161,11 +164,7 @@ fn braiin_beats_nullai_in_ba_within_20_minutes() {
 #[ignore = "the bar is not met yet: in the series of docs/results.md brAIIn had KAIK's metal at 10 minutes in about half the games that reached 10 minutes; run with --ignored"]
 fn braiin_holds_its_own_against_kaik_in_ba() {
     let Some(game) = ba() else { return };
-    let data = tempfile::tempdir().unwrap();
-    let mut config = ba_match(&game, &["BrAIIn", "KAIK"], 20.0, 2, MapKind::Land, 512);
-    install_braiin(&mut config, data.path());
-    let summary = play(&config).unwrap_or_else(|e| panic!("the match failed: {e}"));
-    println!("{summary}");
+    let summary = braiin_against(&game, "KAIK", 2);
     // the game ran to an end: a victory, or the time limit
     assert!(summary.game_seconds >= 600.0, "{summary}");
     let at_10 = summary

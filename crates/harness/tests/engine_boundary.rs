@@ -9,25 +9,13 @@
 //! $BRAIIN_AI_LIB) and spring-headless (Debian's `spring`); without either it fails and says so.
 
 use braiin_ai::log_lines::{ECONOMY_TAG, INIT_TAG};
-use braiin_harness::install::{install_ai, release_artifact, LIB_ENV, LIB_FILE};
+use braiin_harness::install::{install_ai, release_ai_library};
 use braiin_harness::{play, MatchConfig};
-use std::path::PathBuf;
 
 /// Game minutes to play: the commander needs about two to build its first extractor.
 const MINUTES: f64 = 6.0;
 /// The frame whose UPDATE panics inside the AI (fault injection).
 const PANIC_FRAME: i32 = 450;
-
-/// The release library of the target dir this test was built in, or $BRAIIN_AI_LIB.
-fn release_library() -> PathBuf {
-    let lib = release_artifact(LIB_FILE, LIB_ENV);
-    assert!(
-        lib.is_file(),
-        "{} is missing: build it with `cargo build --release -p braiin` (cargo xtask test does) or set {LIB_ENV}",
-        lib.display()
-    );
-    lib
-}
 
 /// BrAIIn's own lines of the engine log, without the engine's prefix.
 fn braiin_lines(infolog: &str) -> Vec<String> {
@@ -41,7 +29,7 @@ fn braiin_lines(infolog: &str) -> Vec<String> {
 
 #[test]
 fn spring_headless_loads_braiin_and_it_plays_and_releases_cleanly() {
-    let lib = release_library();
+    let lib = release_ai_library();
     let data = tempfile::tempdir().unwrap();
     let installed = install_ai(&lib, data.path()).unwrap();
     assert!(installed.join("libSkirmishAI.so").is_file());
@@ -55,6 +43,7 @@ fn spring_headless_loads_braiin_and_it_plays_and_releases_cleanly() {
     let summary = play(&config).unwrap_or_else(|e| panic!("the match failed: {e}"));
     let lines = braiin_lines(&summary.infolog);
     let report = || format!("BrAIIn's log lines:\n{}", lines.join("\n"));
+    let logged = |prefix: &str| lines.iter().any(|l| l.starts_with(prefix));
     println!("{}", report());
 
     let init = lines
@@ -81,9 +70,7 @@ fn spring_headless_loads_braiin_and_it_plays_and_releases_cleanly() {
     );
 
     assert!(
-        lines
-            .iter()
-            .any(|l| l.starts_with("[info] built metal extractor unit ")),
+        logged("[info] built metal extractor unit "),
         "no finished metal extractor reported; {}",
         report()
     );
@@ -100,9 +87,7 @@ fn spring_headless_loads_braiin_and_it_plays_and_releases_cleanly() {
     );
 
     assert!(
-        lines
-            .iter()
-            .any(|l| l.starts_with("[info] BrAIIn release: reason ")),
+        logged("[info] BrAIIn release: reason "),
         "no release line; {}",
         report()
     );

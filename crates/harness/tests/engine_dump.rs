@@ -14,7 +14,7 @@ use std::path::Path;
 use braiin_ai::ai::catalog::Role;
 use braiin_ai::game_file::{GameFile, GAME_FILE_VERSION, HEIGHT_STEP};
 use braiin_harness::game::ba_archive;
-use braiin_harness::install::{install_ai, release_artifact, LIB_ENV, LIB_FILE};
+use braiin_harness::install::install_release_ai;
 use braiin_harness::{
     dump_game, engine_installed, DumpOptions, Dumped, GameChoice, MapChoice, MapKind, MapSpec,
     TerrainSpec, GAME_NAME, UNIT_NAMES,
@@ -26,13 +26,7 @@ fn dump(game: GameChoice, map: MapChoice, data_dir: &Path) -> Dumped {
         engine_installed(),
         "spring-headless is not installed: `cargo xtask setup` installs the Debian package `spring`"
     );
-    let lib = release_artifact(LIB_FILE, LIB_ENV);
-    assert!(
-        lib.is_file(),
-        "{} is missing: build it with `cargo build --release -p braiin` or set {LIB_ENV}",
-        lib.display()
-    );
-    install_ai(&lib, data_dir).unwrap_or_else(|e| panic!("cannot install BrAIIn: {e:#}"));
+    install_release_ai(data_dir);
     let mut options = DumpOptions::new(game, map, &data_dir.join("out/game.json"));
     options.data_dirs.push(data_dir.to_path_buf());
     let dumped = dump_game(&options).unwrap_or_else(|e| panic!("the dump failed: {e:#}"));

@@ -1,13 +1,31 @@
 //! Matches in the real engine (spring-headless from the Debian package `spring`) on the generated
 //! test game and map. Each test asserts on the match summary the game's rules write.
 
-use braiin_harness::{engine_installed, play, AiSpec, MatchConfig, MatchError, Outcome};
+use braiin_harness::{
+    engine_installed, play, AiSpec, MatchConfig, MatchError, MatchSummary, Outcome,
+};
 
 fn engine_present() {
     assert!(
         engine_installed(),
         "spring-headless is not installed: `cargo xtask setup` installs the Debian package `spring`"
     );
+}
+
+/// Team `team` is played by `ai` and built a kbot lab, at least `kbots` light kbots and at least
+/// `mexes` metal extractors.
+fn assert_built_lab_kbots_and_mexes(
+    summary: &MatchSummary,
+    team: usize,
+    ai: &str,
+    kbots: u32,
+    mexes: u32,
+) {
+    let played = &summary.teams[team];
+    assert!(played.ai.starts_with(ai), "{summary}");
+    assert!(played.built_of("kbotlab") >= 1, "{summary}");
+    assert!(played.built_of("lightkbot") >= kbots, "{summary}");
+    assert!(played.built_of("mex") >= mexes, "{summary}");
 }
 
 #[test]
@@ -50,11 +68,8 @@ fn kaik_builds_a_lab_and_light_kbots_and_attacks() {
     // KAIK attacks once its group outweighs the commander; it won every observed match in 8 to 10
     // game minutes, so 12 leave room
     let summary = play(&MatchConfig::new(&["KAIK", "NullAI"], 12.0, 1)).expect("match");
+    assert_built_lab_kbots_and_mexes(&summary, 0, "KAIK", 5, 3);
     let kaik = &summary.teams[0];
-    assert!(kaik.ai.starts_with("KAIK"));
-    assert!(kaik.built_of("kbotlab") >= 1, "{summary}");
-    assert!(kaik.built_of("lightkbot") >= 5, "{summary}");
-    assert!(kaik.built_of("mex") >= 3, "{summary}");
     assert!(
         kaik.metal_produced > summary.teams[1].metal_produced * 2.0,
         "{summary}"
@@ -70,11 +85,7 @@ fn kaik_builds_a_lab_and_light_kbots_and_attacks() {
 fn aai_builds_labs_and_light_kbots_with_its_config_for_the_game() {
     engine_present();
     let summary = play(&MatchConfig::new(&["NullAI", "AAI"], 10.0, 2)).expect("match");
-    let aai = &summary.teams[1];
-    assert!(aai.ai.starts_with("AAI"));
-    assert!(aai.built_of("kbotlab") >= 1, "{summary}");
-    assert!(aai.built_of("lightkbot") >= 3, "{summary}");
-    assert!(aai.built_of("mex") >= 2, "{summary}");
+    assert_built_lab_kbots_and_mexes(&summary, 1, "AAI", 3, 2);
 }
 
 #[test]

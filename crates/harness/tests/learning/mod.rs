@@ -36,16 +36,21 @@ pub fn games_recorded(write_dir: &Path, game_type: &str) -> (u64, u64) {
     (read("builders.bin"), read("builders_visits.bin"))
 }
 
-/// Files in the learned dir the AI set aside as torn (`.corrupt-<time>`).
-pub fn set_aside(write_dir: &Path, game_type: &str) -> Vec<String> {
-    std::fs::read_dir(learned_dir(write_dir, game_type))
-        .map(|dir| {
-            dir.flatten()
+/// The names of the files in `dir` that contain `marker` (none if `dir` cannot be read).
+fn names_containing<C: FromIterator<String> + Default>(dir: &Path, marker: &str) -> C {
+    std::fs::read_dir(dir)
+        .map(|d| {
+            d.flatten()
                 .map(|e| e.file_name().to_string_lossy().into_owned())
-                .filter(|n| n.contains(".corrupt-"))
+                .filter(|n| n.contains(marker))
                 .collect()
         })
         .unwrap_or_default()
+}
+
+/// Files in the learned dir the AI set aside as torn (`.corrupt-<time>`).
+pub fn set_aside(write_dir: &Path, game_type: &str) -> Vec<String> {
+    names_containing(&learned_dir(write_dir, game_type), ".corrupt-")
 }
 
 /// Two matches of `base` (its AIs: two brAIIn teams and maybe more) sharing one write dir, with
@@ -104,14 +109,7 @@ fn engines_of(write_dir: &Path) -> Vec<u32> {
 
 /// The temporary files of saves in `dir` (see `persist::write_atomically`).
 fn temp_files(dir: &Path) -> BTreeSet<String> {
-    std::fs::read_dir(dir)
-        .map(|d| {
-            d.flatten()
-                .map(|e| e.file_name().to_string_lossy().into_owned())
-                .filter(|n| n.contains(".tmp-"))
-                .collect()
-        })
-        .unwrap_or_default()
+    names_containing(dir, ".tmp-")
 }
 
 /// How a killed match ended.
