@@ -297,6 +297,15 @@ fn sides() -> Sides {
     }
 }
 
+/// The engine's declaration and ours, parsed.
+fn parse_both_sides() -> (Abi, Abi) {
+    load_libclang();
+    let sides = sides();
+    let engine = parse(&sides.engine_c, &sides.engine_args, &sides.engine_dir);
+    let ours = parse(&sides.ours_c, &sides.ours_args, &sides.ours_dir);
+    (engine, ours)
+}
+
 /// Every difference between the engine's declaration and ours, in words.
 fn differences(engine: &Abi, ours: &Abi) -> Vec<String> {
     let mut out = Vec::new();
@@ -379,10 +388,7 @@ fn assert_no_differences(differences: &[String]) {
 
 #[test]
 fn structs_fields_types_and_enums_match_the_engine() {
-    load_libclang();
-    let sides = sides();
-    let engine = parse(&sides.engine_c, &sides.engine_args, &sides.engine_dir);
-    let ours = parse(&sides.ours_c, &sides.ours_args, &sides.ours_dir);
+    let (engine, ours) = parse_both_sides();
 
     // The parse found what it should: a test that compares two empty lists proves nothing.
     let callback = &engine.structs["SSkirmishAICallback"];
@@ -404,10 +410,7 @@ fn structs_fields_types_and_enums_match_the_engine() {
 
 #[test]
 fn our_exported_functions_have_the_library_table_types() {
-    load_libclang();
-    let sides = sides();
-    let engine = parse(&sides.engine_c, &sides.engine_args, &sides.engine_dir);
-    let ours = parse(&sides.ours_c, &sides.ours_args, &sides.ours_dir);
+    let (engine, ours) = parse_both_sides();
     let library = &engine.structs["SSkirmishAILibrary"];
     assert_eq!(library.fields.len(), 4);
     for field in &library.fields {

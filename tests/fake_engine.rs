@@ -28,14 +28,7 @@ fn plays_through_the_exported_functions() {
         s.event(EVENT_UNIT_FINISHED, &SUnitFinishedEvent { unit: commander }),
         0
     );
-    assert!(
-        has_line(
-            &s.log(),
-            "[info] BrAIIn init: team 0, game 'Fake Game 1', 5 unit defs"
-        ),
-        "{:?}",
-        s.log()
-    );
+    s.assert_logged("[info] BrAIIn init: team 0, game 'Fake Game 1', 5 unit defs");
 
     // Metal is short, energy plentiful: a metal extractor on the spot nearest the commander.
     let frame = s.run_until_builds(1, 1, 900);
@@ -51,11 +44,7 @@ fn plays_through_the_exported_functions() {
     );
 
     s.construct(&first, 300);
-    assert!(
-        has_line(&s.log(), "[info] built metal extractor unit 300"),
-        "{:?}",
-        s.log()
-    );
+    s.assert_logged("[info] built metal extractor unit 300");
 
     // Energy now runs down: an energy building next.
     s.world(|w| w.economy[1] = [50.0, 5.0, 30.0, 1000.0]);
@@ -67,11 +56,7 @@ fn plays_through_the_exported_functions() {
         "second build order: {second:?}"
     );
     s.construct(&second, 301);
-    assert!(
-        has_line(&s.log(), "[info] built energy producer unit 301"),
-        "{:?}",
-        s.log()
-    );
+    s.assert_logged("[info] built energy producer unit 301");
 
     for f in frame + 1..=frame + 700 {
         assert_eq!(s.update(f), 0);
@@ -93,11 +78,7 @@ fn plays_through_the_exported_functions() {
     let wanted = format!(
         "[info] economy frame {last}: metal 100.0/1000.0 +1.5 -0.0, energy 50.0/1000.0 +5.0 -30.0"
     );
-    assert!(
-        has_line(&s.log(), &wanted),
-        "no `{wanted}` in {:?}",
-        s.log()
-    );
+    s.assert_logged(&wanted);
 
     let violations = s.world(|w| w.violations.clone());
     assert!(
@@ -127,16 +108,8 @@ fn two_instances_keep_to_their_own_log_and_units() {
         assert_eq!(a.update(frame), 0);
         assert_eq!(b.update(frame), 0);
     }
-    assert!(
-        has_line(&a.log(), "[info] BrAIIn init: team 0,"),
-        "{:?}",
-        a.log()
-    );
-    assert!(
-        has_line(&b.log(), "[info] BrAIIn init: team 1,"),
-        "{:?}",
-        b.log()
-    );
+    a.assert_logged("[info] BrAIIn init: team 0,");
+    b.assert_logged("[info] BrAIIn init: team 1,");
     assert!(
         !a.log().iter().any(|l| l.contains("team 1")),
         "team 1's lines in team 0's log"
@@ -183,12 +156,8 @@ fn each_instance_logs_at_its_own_level() {
         !quiet.world(|w| w.builds.is_empty()),
         "the warn-level instance gave no order"
     );
-    assert!(has_line(&chatty.log(), "[info] BrAIIn init: team 1,"));
-    assert!(
-        has_line(&chatty.log(), "[trace] event WEAPON_FIRED ignored"),
-        "{:?}",
-        chatty.log()
-    );
+    chatty.assert_logged("[info] BrAIIn init: team 1,");
+    chatty.assert_logged("[trace] event WEAPON_FIRED ignored");
     quiet.stop();
     chatty.stop();
 }

@@ -48,16 +48,8 @@ fn a_panic_is_logged_answered_non_zero_and_the_ai_plays_on() {
     for frame in 201..=700 {
         assert_eq!(s.update(frame), 0, "UPDATE {frame} after the panic");
     }
-    assert!(
-        has_line(&s.log(), "[info] economy frame 300: "),
-        "{:?}",
-        s.log()
-    );
-    assert!(
-        has_line(&s.log(), "[info] economy frame 600: "),
-        "{:?}",
-        s.log()
-    );
+    s.assert_logged("[info] economy frame 300: ");
+    s.assert_logged("[info] economy frame 600: ");
     assert!(
         !s.world(|w| w.builds.is_empty()),
         "no build order after the panic: {:?}",
@@ -92,19 +84,11 @@ fn bad_calls_are_answered_non_zero_without_harm() {
         0
     );
     assert_eq!(unsafe { (b.handle_event)(25, 4242, std::ptr::null()) }, 0);
-    assert!(
-        has_line(&s.log(), "[error] bad event 3: null data"),
-        "{:?}",
-        s.log()
-    );
+    s.assert_logged("[error] bad event 3: null data");
     for frame in 1..=300 {
         assert_eq!(s.update(frame), 0);
     }
-    assert!(
-        has_line(&s.log(), "[info] economy frame 300: "),
-        "{:?}",
-        s.log()
-    );
+    s.assert_logged("[info] economy frame 300: ");
     s.stop();
 }
 
@@ -126,11 +110,7 @@ fn refused_orders_become_logged_errors_not_crashes() {
         s.log()
     );
     let wanted = format!("[debug] order for unit {commander}: the host refused the order (build for unit {commander}: engine answered -1)");
-    assert!(
-        has_line(&s.log(), &wanted),
-        "no `{wanted}` in {:?}",
-        s.log()
-    );
+    s.assert_logged(&wanted);
     assert!(s.world(|w| w.builds.is_empty()));
     s.stop();
 }

@@ -680,6 +680,12 @@ impl Session {
         self.world(|w| w.log.clone())
     }
 
+    /// Fails, showing the whole log, unless a line of it starts with `prefix`.
+    pub fn assert_logged(&self, prefix: &str) {
+        let log = self.log();
+        assert!(has_line(&log, prefix), "no `{prefix}` in {log:?}");
+    }
+
     /// Finish the construction an order asked for: the unit appears, completes, the builder idles.
     pub fn construct(&self, order: &BuildOrder, id: c_int) {
         let team = self.world(|w| w.team);
