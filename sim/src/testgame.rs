@@ -128,11 +128,16 @@ impl TerrainSpec {
             MapKind::Lakes => "BraiinLakes",
             MapKind::Island => "BraiinIsland",
         };
-        if self.seed == 0 {
-            format!("{prefix}_{}", self.size)
-        } else {
-            format!("{prefix}_{}_{}", self.size, self.seed)
-        }
+        map_name(prefix, self.size, self.seed)
+    }
+}
+
+/// A generated map's name: `prefix`, its size and, unless 0, its relief's seed.
+fn map_name(prefix: &str, size: u32, seed: u64) -> String {
+    if seed == 0 {
+        format!("{prefix}_{size}")
+    } else {
+        format!("{prefix}_{size}_{seed}")
     }
 }
 
@@ -154,11 +159,7 @@ impl Default for MapSpec {
 impl MapSpec {
     /// The map's name as the engine and start scripts know it.
     pub fn name(&self) -> String {
-        if self.seed == 0 {
-            format!("BraiinMap_{}", self.size)
-        } else {
-            format!("BraiinMap_{}_{}", self.size, self.seed)
-        }
+        map_name("BraiinMap", self.size, self.seed)
     }
 }
 
