@@ -244,21 +244,14 @@ impl Run {
             63..=68 => words_of(SUnitIdleEvent { unit }).map_topic(EVENT_UNIT_IDLE),
             69..=70 => words_of(SUnitMoveFailedEvent { unit }).map_topic(EVENT_UNIT_MOVE_FAILED),
             71..=74 => {
-                let mut e = SUnitDamagedEvent {
+                let e = SUnitDamagedEvent {
                     unit,
                     attacker,
                     damage,
+                    weaponDefId: self.rng.random_range(-1..5),
                     ..Default::default()
                 };
-                e.weaponDefId = self.rng.random_range(-1..5);
-                let mut w = words_of(e);
-                // Any byte in the C bool.
-                set_byte(
-                    &mut w,
-                    std::mem::offset_of!(SUnitDamagedEvent, paralyzer),
-                    self.rng.random(),
-                );
-                (w, EVENT_UNIT_DAMAGED)
+                (damage_words(e, self.rng.random()), EVENT_UNIT_DAMAGED)
             }
             75..=77 => {
                 with(ai, |w| w.own.remove(&unit));
@@ -290,18 +283,13 @@ impl Run {
             87 => words_of(SEnemyEnterRadarEvent { enemy }).map_topic(EVENT_ENEMY_ENTER_RADAR),
             88 => words_of(SEnemyLeaveRadarEvent { enemy }).map_topic(EVENT_ENEMY_LEAVE_RADAR),
             89..=91 => {
-                let mut w = words_of(SEnemyDamagedEvent {
+                let e = SEnemyDamagedEvent {
                     enemy,
                     attacker: unit,
                     damage,
                     ..Default::default()
-                });
-                set_byte(
-                    &mut w,
-                    std::mem::offset_of!(SEnemyDamagedEvent, paralyzer),
-                    self.rng.random(),
-                );
-                (w, EVENT_ENEMY_DAMAGED)
+                };
+                (damage_words(e, self.rng.random()), EVENT_ENEMY_DAMAGED)
             }
             92..=93 => {
                 with(ai, |w| w.enemies.remove(&enemy));
@@ -331,11 +319,31 @@ impl Run {
     }
 }
 
-pub(crate) fn set_byte(words: &mut Words, at: usize, value: u8) {
+fn set_byte(words: &mut Words, at: usize, value: u8) {
     let (word, byte) = (at / 8, at % 8);
     let mut bytes = words[word].to_ne_bytes();
     bytes[byte] = value;
     words[word] = u64::from_ne_bytes(bytes);
+}
+
+/// The damage events, whose C bool `paralyzer` the fuzzer fills with any byte.
+pub(crate) trait DamageEvent: Copy {
+    const PARALYZER_OFFSET: usize;
+}
+
+impl DamageEvent for SUnitDamagedEvent {
+    const PARALYZER_OFFSET: usize = std::mem::offset_of!(SUnitDamagedEvent, paralyzer);
+}
+
+impl DamageEvent for SEnemyDamagedEvent {
+    const PARALYZER_OFFSET: usize = std::mem::offset_of!(SEnemyDamagedEvent, paralyzer);
+}
+
+/// `event` as words, its `paralyzer` holding `paralyzer` (a byte C's `_Bool` may never hold).
+pub(crate) fn damage_words<E: DamageEvent>(event: E, paralyzer: u8) -> Words {
+    let mut words = words_of(event);
+    set_byte(&mut words, E::PARALYZER_OFFSET, paralyzer);
+    words
 }
 
 trait MapTopic {

@@ -59,38 +59,24 @@ pub fn replay_paralyzer_bytes() -> (Vec<c_int>, u64) {
             init.as_ptr().cast(),
         ));
         for byte in 0..=255u8 {
-            let mut unit = words_of(SUnitDamagedEvent {
+            let unit = SUnitDamagedEvent {
                 unit: 10_001,
                 attacker: -1,
                 damage: 0.0,
                 ..Default::default()
-            });
-            set_byte(
-                &mut unit,
-                std::mem::offset_of!(SUnitDamagedEvent, paralyzer),
-                byte,
-            );
-            answers.push((e.handle_event)(
-                ai,
-                EVENT_UNIT_DAMAGED as c_int,
-                unit.as_ptr().cast(),
-            ));
-            let mut enemy = words_of(SEnemyDamagedEvent {
+            };
+            let enemy = SEnemyDamagedEvent {
                 enemy: 5,
                 attacker: 10_001,
                 damage: 0.0,
                 ..Default::default()
-            });
-            set_byte(
-                &mut enemy,
-                std::mem::offset_of!(SEnemyDamagedEvent, paralyzer),
-                byte,
-            );
-            answers.push((e.handle_event)(
-                ai,
-                EVENT_ENEMY_DAMAGED as c_int,
-                enemy.as_ptr().cast(),
-            ));
+            };
+            for (topic, words) in [
+                (EVENT_UNIT_DAMAGED, damage_words(unit, byte)),
+                (EVENT_ENEMY_DAMAGED, damage_words(enemy, byte)),
+            ] {
+                answers.push((e.handle_event)(ai, topic as c_int, words.as_ptr().cast()));
+            }
         }
         answers.push((e.release)(ai));
     }
