@@ -21,6 +21,22 @@ pub enum Role {
     Other,
 }
 
+/// Whether a type can be built where the water is `depth` deep (land types anywhere).
+fn fits_water_depth(def: &UnitDef, depth: f32) -> bool {
+    def.min_water_depth <= 0.0 || depth >= def.min_water_depth
+}
+
+/// Scored options, the best first (ties: the lower id first).
+fn sort_best_first(scored: &mut [(UnitDefId, f32)]) {
+    scored.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+}
+
+/// The ids of scored options, the best first.
+fn best_first(mut scored: Vec<(UnitDefId, f32)>) -> Vec<UnitDefId> {
+    sort_best_first(&mut scored);
+    scored.into_iter().map(|(o, _)| o).collect()
+}
+
 /// Energy a type produces per second without conditions: its `energy_make` plus a negative upkeep
 /// (TA-like games often declare solar collectors as units that "use" negative energy).
 pub fn energy_output(def: &UnitDef) -> f32 {
@@ -145,12 +161,21 @@ impl Catalog {
             .collect()
     }
 
+    /// The options of `role` that `builder` can build, with their types.
+    fn defs_with_role(
+        &self,
+        builder: UnitDefId,
+        role: Role,
+    ) -> impl Iterator<Item = (UnitDefId, &UnitDef)> + '_ {
+        self.options_with_role(builder, role)
+            .into_iter()
+            .filter_map(|o| self.def(o).map(|d| (o, d)))
+    }
+
     /// The metal extractor `builder` should build: the deepest extraction, then the cheapest (an
     /// advanced constructor builds the advanced extractor).
     pub fn best_extractor(&self, builder: UnitDefId) -> Option<UnitDefId> {
-        self.options_with_role(builder, Role::MetalExtractor)
-            .into_iter()
-            .filter_map(|o| self.def(o).map(|d| (o, d)))
+        self.defs_with_role(builder, Role::MetalExtractor)
             .filter(|(_, d)| d.min_water_depth <= 0.0)
             .max_by(|a, b| {
                 a.1.extracts_metal
@@ -174,17 +199,14 @@ impl Catalog {
         map: &MapInfo,
         water_depth_near_base: f32,
     ) -> Vec<UnitDefId> {
-        let mut scored: Vec<(UnitDefId, f32)> = self
-            .options_with_role(builder, Role::EnergyProducer)
-            .into_iter()
-            .filter_map(|o| self.def(o).map(|d| (o, d)))
+        let scored: Vec<(UnitDefId, f32)> = self
+            .defs_with_role(builder, Role::EnergyProducer)
             .filter(|(_, d)| !d.needs_geo || !map.geo_vents.is_empty())
-            .filter(|(_, d)| d.min_water_depth <= 0.0 || water_depth_near_base >= d.min_water_depth)
+            .filter(|(_, d)| fits_water_depth(d, water_depth_near_base))
             .map(|(o, d)| (o, expected_energy(d, map) / cost(d).max(1.0)))
             .filter(|&(_, score)| score > 0.0)
             .collect();
-        scored.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-        scored.into_iter().map(|(o, _)| o).collect()
+        best_first(scored)
     }
 
     /// The energy converters `builder` can build where the water near the base is this deep, the
@@ -194,15 +216,12 @@ impl Catalog {
         builder: UnitDefId,
         water_depth_near_base: f32,
     ) -> Vec<UnitDefId> {
-        let mut scored: Vec<(UnitDefId, f32)> = self
-            .options_with_role(builder, Role::Converter)
-            .into_iter()
-            .filter_map(|o| self.def(o).map(|d| (o, d)))
-            .filter(|(_, d)| d.min_water_depth <= 0.0 || water_depth_near_base >= d.min_water_depth)
+        let scored: Vec<(UnitDefId, f32)> = self
+            .defs_with_role(builder, Role::Converter)
+            .filter(|(_, d)| fits_water_depth(d, water_depth_near_base))
             .map(|(o, d)| (o, d.converted_metal() / cost(d).max(1.0)))
             .collect();
-        scored.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-        scored.into_iter().map(|(o, _)| o).collect()
+        best_first(scored)
     }
 
     /// The energy building `builder` should build: the most energy per unit of cost.
@@ -265,7 +284,7 @@ impl Catalog {
             .filter_map(|o| self.def(o).map(|d| (o, combat_score(d))))
             .filter(|&(_, s)| s > 0.0)
             .collect();
-        scored.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        sort_best_first(&mut scored);
         let best = scored.first().map_or(0.0, |&(_, s)| s);
         scored.retain(|&(_, s)| s >= best * MIX_SCORE_SHARE);
         scored.truncate(MIX_SIZE);
@@ -274,9 +293,7 @@ impl Catalog {
             scored.into_iter().map(|(u, s)| (u, s / total)).collect();
         if anti_air {
             let aa = self
-                .options_with_role(factory, Role::Combat)
-                .into_iter()
-                .filter_map(|o| self.def(o).map(|d| (o, d)))
+                .defs_with_role(factory, Role::Combat)
                 .filter(|(_, d)| d.is_anti_air())
                 .max_by(|a, b| aa_score(a.1).total_cmp(&aa_score(b.1)).then(b.0.cmp(&a.0)))
                 .map(|(o, _)| o);
@@ -302,10 +319,8 @@ impl Catalog {
 
     /// The defences `builder` can build, best first (see [`Catalog::best_defence`]).
     pub fn defence_candidates(&self, builder: UnitDefId, anti_air: bool) -> Vec<UnitDefId> {
-        let mut scored: Vec<(UnitDefId, f32)> = self
-            .options_with_role(builder, Role::Defence)
-            .into_iter()
-            .filter_map(|o| self.def(o).map(|d| (o, d)))
+        let scored: Vec<(UnitDefId, f32)> = self
+            .defs_with_role(builder, Role::Defence)
             .filter(|(_, d)| d.max_range() >= MIN_TOWER_RANGE)
             .map(|(o, d)| {
                 let dps = if anti_air {
@@ -319,8 +334,7 @@ impl Catalog {
             })
             .filter(|&(_, s)| s > 0.0)
             .collect();
-        scored.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
-        scored.into_iter().map(|(o, _)| o).collect()
+        best_first(scored)
     }
 
     /// Metal per second a factory of type `factory` draws while making its best combat unit.
@@ -359,9 +373,7 @@ impl Catalog {
                 })
                 .count()
         };
-        self.options_with_role(factory, Role::MobileBuilder)
-            .into_iter()
-            .filter_map(|o| self.def(o).map(|d| (o, d)))
+        self.defs_with_role(factory, Role::MobileBuilder)
             .filter(|(_, d)| economic(d) > 0)
             .max_by(|a, b| {
                 let power = |d: &UnitDef| d.worker_time / cost(d).max(1.0);
