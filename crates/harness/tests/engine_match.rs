@@ -12,6 +12,12 @@ fn engine_present() {
     );
 }
 
+/// A match of `ais` on the test game, played to its end.
+fn played(ais: &[&str], minutes: f64, seed: u64) -> MatchSummary {
+    engine_present();
+    play(&MatchConfig::new(ais, minutes, seed)).expect("match")
+}
+
 /// Team `team` is played by `ai` and built a kbot lab, at least `kbots` light kbots and at least
 /// `mexes` metal extractors.
 fn assert_built_lab_kbots_and_mexes(
@@ -21,17 +27,16 @@ fn assert_built_lab_kbots_and_mexes(
     kbots: u32,
     mexes: u32,
 ) {
-    let played = &summary.teams[team];
-    assert!(played.ai.starts_with(ai), "{summary}");
-    assert!(played.built_of("kbotlab") >= 1, "{summary}");
-    assert!(played.built_of("lightkbot") >= kbots, "{summary}");
-    assert!(played.built_of("mex") >= mexes, "{summary}");
+    let stats = &summary.teams[team];
+    assert!(stats.ai.starts_with(ai), "{summary}");
+    assert!(stats.built_of("kbotlab") >= 1, "{summary}");
+    assert!(stats.built_of("lightkbot") >= kbots, "{summary}");
+    assert!(stats.built_of("mex") >= mexes, "{summary}");
 }
 
 #[test]
 fn null_ais_play_to_the_time_limit_on_the_commanders_income() {
-    engine_present();
-    let summary = play(&MatchConfig::new(&["NullAI", "NullAI"], 2.0, 3)).expect("match");
+    let summary = played(&["NullAI", "NullAI"], 2.0, 3);
     assert_eq!(summary.outcome, Outcome::TimeLimit, "{summary}");
     assert_eq!(summary.winner, None);
     assert!(
@@ -64,10 +69,9 @@ fn null_ais_play_to_the_time_limit_on_the_commanders_income() {
 
 #[test]
 fn kaik_builds_a_lab_and_light_kbots_and_attacks() {
-    engine_present();
     // KAIK attacks once its group outweighs the commander; it won every observed match in 8 to 10
     // game minutes, so 12 leave room
-    let summary = play(&MatchConfig::new(&["KAIK", "NullAI"], 12.0, 1)).expect("match");
+    let summary = played(&["KAIK", "NullAI"], 12.0, 1);
     assert_built_lab_kbots_and_mexes(&summary, 0, "KAIK", 5, 3);
     let kaik = &summary.teams[0];
     assert!(
@@ -83,8 +87,7 @@ fn kaik_builds_a_lab_and_light_kbots_and_attacks() {
 
 #[test]
 fn aai_builds_labs_and_light_kbots_with_its_config_for_the_game() {
-    engine_present();
-    let summary = play(&MatchConfig::new(&["NullAI", "AAI"], 10.0, 2)).expect("match");
+    let summary = played(&["NullAI", "AAI"], 10.0, 2);
     assert_built_lab_kbots_and_mexes(&summary, 1, "AAI", 3, 2);
 }
 
