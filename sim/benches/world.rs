@@ -77,22 +77,25 @@ fn frames(c: &mut Criterion) {
     });
 }
 
+/// The games both game benches play: a name, team 0's player and team 1's.
+const MATCHUPS: [(&str, PlayerKind, PlayerKind); 2] = [
+    (
+        "brAIIn vs scripted",
+        PlayerKind::Braiin,
+        PlayerKind::Scripted,
+    ),
+    (
+        "attacker vs attacker",
+        PlayerKind::Attacker,
+        PlayerKind::Attacker,
+    ),
+];
+
 fn games(c: &mut Criterion) {
     let mut group = c.benchmark_group("20 game minutes");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(20));
-    for (name, first, second) in [
-        (
-            "brAIIn vs scripted",
-            PlayerKind::Braiin,
-            PlayerKind::Scripted,
-        ),
-        (
-            "attacker vs attacker",
-            PlayerKind::Attacker,
-            PlayerKind::Attacker,
-        ),
-    ] {
+    for (name, first, second) in MATCHUPS {
         group.bench_function(name, |b| {
             b.iter(|| play(WorldConfig::duel(1, first, second).minutes(20.0)))
         });
@@ -112,18 +115,7 @@ fn ba_games(c: &mut Criterion) {
     let mut group = c.benchmark_group("BA 20 game minutes");
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(30));
-    for (name, first, second) in [
-        (
-            "brAIIn vs scripted",
-            PlayerKind::Braiin,
-            PlayerKind::Scripted,
-        ),
-        (
-            "attacker vs attacker",
-            PlayerKind::Attacker,
-            PlayerKind::Attacker,
-        ),
-    ] {
+    for (name, first, second) in MATCHUPS {
         let summary = play(ba_game(&file, first, second));
         eprintln!(
             "BA {name}: {:.0} game s in {:.2} wall s: {:.0}x real time ({:?}, {} frames)",
