@@ -452,13 +452,11 @@ proptest! {
     }
 }
 
-#[test]
-fn safe_paths_go_round_superior_enemies() {
-    // 10×10 cells of 100. A wall of enemy towers down column 5, rows 0-7; the gap is at rows 8-9.
-    let mut map = ThreatMap::new(1000.0, 1000.0, 10, 10, ThreatConfig::default()).unwrap();
-    for row in 0..8 {
+/// Enemy towers (50 dps each) in column 5 of a grid of cells of 100, one per row of `rows`.
+fn put_towers_in_column_5(map: &mut ThreatMap, rows: std::ops::Range<UnitId>) {
+    for row in rows {
         put(
-            &mut map,
+            map,
             100 + row,
             Side::Enemy,
             at(550.0, 100.0 * row as f32 + 50.0),
@@ -466,6 +464,13 @@ fn safe_paths_go_round_superior_enemies() {
             50.0,
         );
     }
+}
+
+#[test]
+fn safe_paths_go_round_superior_enemies() {
+    // 10×10 cells of 100. A wall of enemy towers down column 5, rows 0-7; the gap is at rows 8-9.
+    let mut map = ThreatMap::new(1000.0, 1000.0, 10, 10, ThreatConfig::default()).unwrap();
+    put_towers_in_column_5(&mut map, 0..8);
     put(&mut map, 1, Side::Own, at(150.0, 150.0), 10.0, 10.0);
     let path = map
         .safe_path(&[1], at(150.0, 150.0), at(850.0, 150.0))
@@ -507,16 +512,7 @@ fn safe_paths_go_round_superior_enemies() {
     assert!(path.len() <= 5, "{path:?}");
 
     // Close the gap: no safe way.
-    for row in 8..10 {
-        put(
-            &mut map,
-            100 + row,
-            Side::Enemy,
-            at(550.0, 100.0 * row as f32 + 50.0),
-            10.0,
-            50.0,
-        );
-    }
+    put_towers_in_column_5(&mut map, 8..10);
     assert_eq!(
         map.safe_path(&[1], at(150.0, 150.0), at(850.0, 150.0))
             .unwrap(),
