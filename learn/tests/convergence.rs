@@ -41,40 +41,17 @@ fn train(problem: &Smdp, learner: &mut Learner, seed: u64, episodes: usize, max_
     }
 }
 
-/// A random deterministic chain: every action of every state leads to a random state or ends the
-/// episode, with a random reward; all actions take one step.
-fn chain() -> impl Strategy<Value = Smdp> {
-    (2usize..6, 2usize..4).prop_flat_map(|(states, actions)| {
-        let cell = (prop::option::weighted(0.7, 0..states), -10.0f64..10.0);
-        prop::collection::vec(prop::collection::vec(cell, actions), states).prop_map(move |rows| {
-            Smdp {
-                states,
-                actions,
-                moves: rows
-                    .into_iter()
-                    .map(|row| {
-                        row.into_iter()
-                            .enumerate()
-                            .map(|(action, (next, reward))| Transition {
-                                action,
-                                next,
-                                tau: 1.0,
-                                reward,
-                            })
-                            .collect()
-                    })
-                    .collect(),
-            }
-        })
-    })
-}
-
-/// A random SMDP with the three properties: reward only on termination, the same for every
-/// terminal, and time to minimise. Action 0 of state s moves on to s + 1 (or ends from the last
-/// state), so every state can terminate; the other actions go anywhere, cycles included.
-fn timed_problem() -> impl Strategy<Value = Smdp> {
-    (2usize..7, 2usize..4).prop_flat_map(|(states, actions)| {
-        let cell = (prop::option::weighted(0.7, 0..states), 1u32..9);
+/// Random SMDPs of 2 to `max_states - 1` states and 2 or 3 actions: each state's action `a` is
+/// `transition(states, s, a, cell)` for a random `cell` (its next state, drawn as a chance of
+/// ending, and a number) of `number`.
+fn random_smdp<N: Strategy + Clone + 'static>(
+    max_states: usize,
+    number: N,
+    transition: impl Fn(usize, usize, usize, (Option<usize>, N::Value)) -> Transition + Clone + 'static,
+) -> impl Strategy<Value = Smdp> {
+    (2usize..max_states, 2usize..4).prop_flat_map(move |(states, actions)| {
+        let cell = (prop::option::weighted(0.7, 0..states), number.clone());
+        let transition = transition.clone();
         prop::collection::vec(prop::collection::vec(cell, actions), states).prop_map(move |rows| {
             Smdp {
                 states,
@@ -85,24 +62,44 @@ fn timed_problem() -> impl Strategy<Value = Smdp> {
                     .map(|(s, row)| {
                         row.into_iter()
                             .enumerate()
-                            .map(|(action, (next, tau))| {
-                                let next = if action == 0 {
-                                    (s + 1 < states).then_some(s + 1)
-                                } else {
-                                    next
-                                };
-                                Transition {
-                                    action,
-                                    next,
-                                    tau: tau as f64,
-                                    reward: if next.is_none() { 100.0 } else { 0.0 },
-                                }
-                            })
+                            .map(|(action, cell)| transition(states, s, action, cell))
                             .collect()
                     })
                     .collect(),
             }
         })
+    })
+}
+
+/// A random deterministic chain: every action of every state leads to a random state or ends the
+/// episode, with a random reward; all actions take one step.
+fn chain() -> impl Strategy<Value = Smdp> {
+    random_smdp(6, -10.0f64..10.0, |_, _, action, (next, reward)| {
+        Transition {
+            action,
+            next,
+            tau: 1.0,
+            reward,
+        }
+    })
+}
+
+/// A random SMDP with the three properties: reward only on termination, the same for every
+/// terminal, and time to minimise. Action 0 of state s moves on to s + 1 (or ends from the last
+/// state), so every state can terminate; the other actions go anywhere, cycles included.
+fn timed_problem() -> impl Strategy<Value = Smdp> {
+    random_smdp(7, 1u32..9, |states, s, action, (next, tau)| {
+        let next = if action == 0 {
+            (s + 1 < states).then_some(s + 1)
+        } else {
+            next
+        };
+        Transition {
+            action,
+            next,
+            tau: tau as f64,
+            reward: if next.is_none() { 100.0 } else { 0.0 },
+        }
     })
 }
 
