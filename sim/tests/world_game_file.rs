@@ -170,6 +170,19 @@ fn a_water_building_stands_only_in_water_and_a_land_one_only_on_land() {
     );
 }
 
+/// A unit of type `id` placed on land at x 1200 and ordered west to x 200, into the sea.
+fn send_towards_the_sea(world: &mut Simulation, id: UnitDefId) -> UnitId {
+    let unit = world
+        .place_unit(0, id, Pos::new(1200.0, 0.0, 1000.0))
+        .unwrap();
+    world.step();
+    world
+        .view(0)
+        .order(unit, Order::Move(Pos::new(200.0, 0.0, 1000.0)))
+        .unwrap();
+    unit
+}
+
 #[test]
 fn a_land_unit_does_not_walk_into_the_sea() {
     let mut world = sea_world(0);
@@ -184,14 +197,7 @@ fn a_land_unit_does_not_walk_into_the_sea() {
     let (_, b) = recorded();
     let mut world2 =
         Simulation::new(WorldConfig::from_game_file(&file, 0, vec![a, b]).unwrap()).unwrap();
-    let unit = world2
-        .place_unit(0, id, Pos::new(1200.0, 0.0, 1000.0))
-        .unwrap();
-    world2.step();
-    world2
-        .view(0)
-        .order(unit, Order::Move(Pos::new(200.0, 0.0, 1000.0)))
-        .unwrap();
+    let unit = send_towards_the_sea(&mut world2, id);
     for _ in 0..600 {
         world2.step();
         let p = world2.unit(unit).unwrap().pos;
@@ -202,14 +208,7 @@ fn a_land_unit_does_not_walk_into_the_sea() {
         "the kbot walked into water {max_depth} deep"
     );
     // Without a limit (the test game's kbot) it walks in.
-    let unit = world
-        .place_unit(0, id, Pos::new(1200.0, 0.0, 1000.0))
-        .unwrap();
-    world.step();
-    world
-        .view(0)
-        .order(unit, Order::Move(Pos::new(200.0, 0.0, 1000.0)))
-        .unwrap();
+    let unit = send_towards_the_sea(&mut world, id);
     world.run_until(world.frame() + 600);
     assert!(world.unit(unit).unwrap().pos.x < SHORE);
 }

@@ -55,20 +55,7 @@ fn main() {
             let source = source.expect("setup(true) yields the engine source");
             let env = [("SPRING_SOURCE_DIR", source.display().to_string())];
             // the real-engine tests load these release libraries
-            cargo(
-                &[
-                    "build",
-                    "--release",
-                    "-p",
-                    "braiin",
-                    "-p",
-                    "braiin-cli",
-                    "-p",
-                    "braiin-timed-ai",
-                ],
-                &[],
-                &env,
-            )?;
+            build_release(&["braiin", "braiin-cli", "braiin-timed-ai"], &env)?;
             cargo(
                 &[
                     "test",
@@ -99,12 +86,7 @@ fn main() {
                 &[],
             )
         }),
-        "install" => cargo(
-            &["build", "--release", "-p", "braiin", "-p", "braiin-cli"],
-            &[],
-            &[],
-        )
-        .and_then(|_| {
+        "install" => build_release(&["braiin", "braiin-cli"], &[]).and_then(|_| {
             let braiin = target_dir().join("release").join("braiin");
             run(Command::new(braiin).arg("install").args(&rest))
         }),
@@ -130,18 +112,7 @@ fn fuzz(args: &[String]) -> Result<(), String> {
         .filter(|a| *a != "--release-only")
         .cloned()
         .collect();
-    cargo(
-        &[
-            "build",
-            "--release",
-            "-p",
-            "braiin",
-            "-p",
-            "braiin-fuzz-boundary",
-        ],
-        &[],
-        &[],
-    )?;
+    build_release(&["braiin", "braiin-fuzz-boundary"], &[])?;
     let fuzzer = target_dir().join("release").join("braiin-fuzz-boundary");
     let mut profiles = vec!["release"];
     if !release_only {
@@ -165,11 +136,7 @@ fn memcheck(args: &[String]) -> Result<(), String> {
         _ => return Err(format!("memcheck [--events N], not {args:?}")),
     };
     cargo(&["build", "-p", "braiin"], &[], &[])?;
-    cargo(
-        &["build", "--release", "-p", "braiin-fuzz-boundary"],
-        &[],
-        &[],
-    )?;
+    build_release(&["braiin-fuzz-boundary"], &[])?;
     // Cargo runs the test binaries through the target's runner.
     let runner = format!(
         "CARGO_TARGET_{}_RUNNER",
@@ -388,6 +355,15 @@ fn write_root_file(path: &Path, text: &str) -> Result<(), String> {
             .then_some(())
             .ok_or_else(|| format!("cannot write {}", path.display()))
     }
+}
+
+/// `cargo build --release` of `packages`.
+fn build_release(packages: &[&str], env: &[(&str, String)]) -> Result<(), String> {
+    let mut args = vec!["build", "--release"];
+    for package in packages {
+        args.extend(["-p", package]);
+    }
+    cargo(&args, &[], env)
 }
 
 fn cargo(args: &[&str], extra: &[String], env: &[(&str, String)]) -> Result<(), String> {
