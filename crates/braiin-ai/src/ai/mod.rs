@@ -459,13 +459,19 @@ mod tests {
         (ai, cmd)
     }
 
-    #[test]
-    fn commander_builds_extractor_on_nearest_spot_then_energy() {
+    /// The commander alone on 100 metal, 20 frames into the game.
+    fn commander_short_of_metal() -> (FakeGame, Ai, crate::game::UnitId) {
         let mut game = FakeGame::new(catalog::tests::test_defs());
-        // Short of metal: an extractor first.
         game.metal.current = 100.0;
         let (mut ai, cmd) = start_commander(&mut game);
         game.run_to(&mut ai, 20);
+        (game, ai, cmd)
+    }
+
+    #[test]
+    fn commander_builds_extractor_on_nearest_spot_then_energy() {
+        // Short of metal: an extractor first.
+        let (mut game, mut ai, cmd) = commander_short_of_metal();
         let orders = game.build_orders();
         assert_eq!(orders.len(), 1, "{orders:?}");
         assert_eq!(orders[0], (cmd, UnitDefId(4), Pos::new(600.0, 0.0, 500.0)));
@@ -509,10 +515,7 @@ mod tests {
 
     #[test]
     fn a_spot_where_the_order_failed_is_left_alone_for_a_while() {
-        let mut game = FakeGame::new(catalog::tests::test_defs());
-        game.metal.current = 100.0;
-        let (mut ai, cmd) = start_commander(&mut game);
-        game.run_to(&mut ai, 20);
+        let (mut game, mut ai, cmd) = commander_short_of_metal();
         assert_eq!(game.build_orders()[0].2, Pos::new(600.0, 0.0, 500.0));
         // The order is dropped without a construction (say, an unseen enemy extractor is there).
         game.run_to(&mut ai, 60);
