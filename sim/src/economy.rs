@@ -620,6 +620,11 @@ impl Economy {
 mod tests {
     use super::*;
 
+    /// A kbot lab (650 M, `energy` E, 6500 work) built by a construction kbot (workertime 80).
+    fn lab_construction(energy: f64) -> EconomyActivity {
+        EconomyActivity::construction(Res::new(650.0, energy), 6500.0, 80.0)
+    }
+
     #[test]
     fn construction_draws_cost_times_workertime_over_buildtime() {
         // A lab (650 M, 1200 E, 6500 work) by a construction kbot (workertime 80): 8 M/s, 14.77 E/s, 81.25 s.
@@ -628,11 +633,7 @@ mod tests {
             Res::new(1000.0, 1000.0),
             Res::new(0.0, 25.0),
         );
-        let id = e.add_activity(EconomyActivity::construction(
-            Res::new(650.0, 1200.0),
-            6500.0,
-            80.0,
-        ));
+        let id = e.add_activity(lab_construction(1200.0));
         let f = e.flows();
         assert!((f.usage.metal - 8.0).abs() < 1e-12);
         assert!((f.usage.energy - 1200.0 * 80.0 / 6500.0).abs() < 1e-12);
@@ -651,16 +652,8 @@ mod tests {
     fn shortage_slows_all_consumers_by_the_same_ratio() {
         // No stock, 2 M/s income, two constructions wanting 8 M/s each: ratio 2/16, both run at 1/8.
         let mut e = Economy::new(Res::ZERO, Res::new(1000.0, 1000.0), Res::new(2.0, 0.0));
-        e.add_activity(EconomyActivity::construction(
-            Res::new(650.0, 0.0),
-            6500.0,
-            80.0,
-        ));
-        e.add_activity(EconomyActivity::construction(
-            Res::new(650.0, 0.0),
-            6500.0,
-            80.0,
-        ));
+        e.add_activity(lab_construction(0.0));
+        e.add_activity(lab_construction(0.0));
         let f = e.flows();
         assert!((f.ratio.metal - 0.125).abs() < 1e-12);
         assert_eq!(f.speed, vec![0.125, 0.125]);
@@ -711,11 +704,7 @@ mod tests {
             Res::new(1000.0, 1000.0),
             Res::new(2.0, 0.0),
         );
-        e.add_activity(EconomyActivity::construction(
-            Res::new(650.0, 0.0),
-            6500.0,
-            80.0,
-        ));
+        e.add_activity(lab_construction(0.0));
         let (t, k) = e.next_event().unwrap();
         assert_eq!(k, EventKind::Empty(Resource::Metal));
         assert!((t - 100.0 / 6.0).abs() < 1e-12);
@@ -732,11 +721,7 @@ mod tests {
     #[test]
     fn frames_and_event_jumps_agree() {
         let build = |e: &mut Economy| {
-            e.add_activity(EconomyActivity::construction(
-                Res::new(650.0, 1200.0),
-                6500.0,
-                80.0,
-            ));
+            e.add_activity(lab_construction(1200.0));
             e.add_activity(EconomyActivity::construction(
                 Res::new(53.0, 560.0),
                 1800.0,
