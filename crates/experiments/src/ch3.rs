@@ -79,12 +79,7 @@ pub struct Ch3Options {
     pub scenario: Option<PathBuf>,
     /// Output directory for CSV, JSON and plots.
     pub out: PathBuf,
-    /// Print the summary as JSON on stdout.
-    pub json: bool,
-    /// Worker threads (0: all cores). Results do not depend on it.
-    pub threads: usize,
-    /// Exponential smoothing factor of the plotted curves.
-    pub smoothing: f64,
+    pub run: crate::RunOptions,
     /// Game seconds per time step of the time penalty and of SMDP discounting (default: the
     /// scenario's `reward.time_step`).
     pub time_step: Option<f64>,
@@ -427,13 +422,13 @@ pub fn run(args: &Ch3Options) -> Result<()> {
         &args.algorithms,
         args.seed..args.seed + args.seeds,
         args.episodes,
-        args.threads,
+        args.run.threads,
         Some(&bar),
     )?;
     bar.finish_and_clear();
     let summary = summarise(&scenario, args, &opt, &runs);
     write_outputs(args, &opt, &runs, &summary)?;
-    if args.json {
+    if args.run.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         print_table(&summary);
@@ -516,7 +511,7 @@ fn write_outputs(
             .collect();
         let refs: Vec<&[f64]> = rewards.iter().map(|v| v.as_slice()).collect();
         let mean = mean_curve(&refs);
-        let curve = smooth(&mean, args.smoothing);
+        let curve = smooth(&mean, args.run.smoothing);
         let greedy: Vec<Vec<f64>> = runs
             .iter()
             .filter(|r| r.0 == alg)

@@ -134,22 +134,25 @@ pub struct Setting {
 
 impl Setting {
     pub fn name(&self) -> String {
-        format!(
-            "{}x{} {} tf{}",
-            self.approach.key(),
-            self.builders,
-            self.termination.key(),
-            fmt_factor(self.time_factor)
-        )
+        let (approach, builders, termination, factor) = self.name_parts();
+        format!("{approach}x{builders} {termination} tf{factor}")
     }
 
     pub fn file_stem(&self) -> String {
+        let (approach, builders, termination, factor) = self.name_parts();
         format!(
-            "{}_x{}_{}_tf{}",
+            "{approach}_x{builders}_{termination}_tf{}",
+            factor.replace('/', "-")
+        )
+    }
+
+    /// What the name and the file stem say, in their order.
+    fn name_parts(&self) -> (&'static str, usize, &'static str, String) {
+        (
             self.approach.key(),
             self.builders,
             self.termination.key(),
-            fmt_factor(self.time_factor).replace('/', "-")
+            fmt_factor(self.time_factor),
         )
     }
 }

@@ -135,6 +135,17 @@ pub fn cell(v: Option<f64>) -> String {
     v.map_or_else(String::new, |x| format!("{x}"))
 }
 
+/// How a learning experiment of ch. 3 or 4 runs and reports, beyond what it learns.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Print the summary as JSON on stdout.
+    pub json: bool,
+    /// Worker threads (0: all cores). Results do not depend on it.
+    pub threads: usize,
+    /// Exponential smoothing factor of the plotted curves.
+    pub smoothing: f64,
+}
+
 /// Runs `f` on a thread pool of `threads` threads (0: all cores).
 pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> Result<T> {
     let pool = rayon::ThreadPoolBuilder::new()

@@ -62,6 +62,18 @@ options_args! {
         /// Output directory for CSV, JSON and plots.
         #[arg(long, default_value = "out/ch3")]
         pub out: PathBuf,
+        #[command(flatten)]
+        pub run: RunArgs,
+        /// Game seconds per time step of the time penalty and of SMDP discounting (default: the
+        /// scenario's `reward.time_step`).
+        #[arg(long)]
+        pub time_step: Option<f64>,
+    }
+}
+
+options_args! {
+    /// How a ch. 3 or 4 experiment runs and reports.
+    pub struct RunArgs => braiin_experiments::RunOptions {
         /// Print the summary as JSON on stdout.
         #[arg(long)]
         pub json: bool,
@@ -71,10 +83,6 @@ options_args! {
         /// Exponential smoothing factor of the plotted curves.
         #[arg(long, default_value_t = 0.02)]
         pub smoothing: f64,
-        /// Game seconds per time step of the time penalty and of SMDP discounting (default: the
-        /// scenario's `reward.time_step`).
-        #[arg(long)]
-        pub time_step: Option<f64>,
     }
 }
 
@@ -158,14 +166,8 @@ options_args! {
         pub scenario: Option<PathBuf>,
         #[arg(long, default_value = "out/ch4")]
         pub out: PathBuf,
-        /// Print the summary as JSON on stdout.
-        #[arg(long)]
-        pub json: bool,
-        /// Worker threads (0: all cores). Results do not depend on it.
-        #[arg(long, default_value_t = 0)]
-        pub threads: usize,
-        #[arg(long, default_value_t = 0.02)]
-        pub smoothing: f64,
+        #[command(flatten)]
+        pub run: RunArgs,
         /// Convergence band, as a share of the curve's rise.
         #[arg(long, default_value_t = 0.05)]
         pub band: f64,

@@ -57,11 +57,7 @@ pub struct Ch4Options {
     /// Scenario file (TOML or JSON) overriding the built-in ch. 4 scenario.
     pub scenario: Option<PathBuf>,
     pub out: PathBuf,
-    /// Print the summary as JSON on stdout.
-    pub json: bool,
-    /// Worker threads (0: all cores). Results do not depend on it.
-    pub threads: usize,
-    pub smoothing: f64,
+    pub run: crate::RunOptions,
     /// Convergence band, as a share of the curve's rise.
     pub band: f64,
     /// Also save each setting's learnt table (first seed) under `<out>/tables/` for `braiin policy`
@@ -249,7 +245,7 @@ pub fn run(args: &Ch4Options) -> Result<()> {
         .flat_map(|(i, _)| (0..args.seeds).map(move |k| (i, k)))
         .collect();
     let bar = progress(runnable.len() as u64 * args.episodes as u64, "ch4");
-    let results: Vec<((usize, u64), Ch4Run)> = with_threads(args.threads, || {
+    let results: Vec<((usize, u64), Ch4Run)> = with_threads(args.run.threads, || {
         runnable
             .par_iter()
             .map(|&(i, k)| {
@@ -307,7 +303,7 @@ pub fn run(args: &Ch4Options) -> Result<()> {
         };
         let rewards: Vec<Vec<f64>> = mine.iter().map(|r| fill_nan(&r.rewards)).collect();
         let refs: Vec<&[f64]> = rewards.iter().map(|v| v.as_slice()).collect();
-        curves[i] = Some(smooth(&mean_curve(&refs), args.smoothing));
+        curves[i] = Some(smooth(&mean_curve(&refs), args.run.smoothing));
         summaries.push(SettingSummary {
             setting: *s,
             states: *sizes[i].as_ref().unwrap_or(&0),
@@ -372,7 +368,7 @@ pub fn run(args: &Ch4Options) -> Result<()> {
         args.out.join("summary.json"),
         serde_json::to_string_pretty(&summary)?,
     )?;
-    if args.json {
+    if args.run.json {
         println!("{}", serde_json::to_string_pretty(&summary)?);
     } else {
         println!(
