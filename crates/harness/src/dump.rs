@@ -96,11 +96,7 @@ pub fn dump_game(options: &DumpOptions) -> anyhow::Result<Dumped> {
         anyhow::bail!(
             "BrAIIn did not write the game file {} (its log: {}):\n{}",
             out.display(),
-            if failure.is_empty() {
-                "nothing about the game file".to_string()
-            } else {
-                failure.join("\n")
-            },
+            crate::game::joined_or(&failure, "\n", "nothing about the game file"),
             relevant_lines(&summary.infolog)
         );
     }

@@ -275,11 +275,7 @@ pub fn resolve_game(text: &str) -> Result<GameChoice, String> {
     Err(format!(
         "no game {text:?} in {} (it has: {}); name `test`, `ba`, a game's name or an archive's path",
         dir.display(),
-        if names.is_empty() {
-            "none".to_string()
-        } else {
-            names.join(", ")
-        }
+        joined_or(&names, ", ", "none")
     ))
 }
 
@@ -527,6 +523,19 @@ pub fn generated_map(
         // the test map, exactly as it always was
         MapKind::Plain => MapChoice::Generated(MapSpec { size, seed }),
         kind => MapChoice::Terrain(TerrainSpec { kind, size, seed }),
+    }
+}
+
+/// `items` joined with `separator`, or `none` when there are none (for error messages).
+pub(crate) fn joined_or<S: std::borrow::Borrow<str>>(
+    items: &[S],
+    separator: &str,
+    none: &str,
+) -> String {
+    if items.is_empty() {
+        none.to_string()
+    } else {
+        items.join(separator)
     }
 }
 
