@@ -126,10 +126,7 @@ fn build_order_gives_created_finished_command_finished_and_idle() {
 
 #[test]
 fn factory_builds_units_that_walk_out_and_report_idle() {
-    let (mut world, log, _) = recorded_world();
-    world.step();
-    let kbot_def = def(&world, "lightkbot");
-    let lab = place_near_start(&mut world, 0, "kbotlab");
+    let (mut world, log, kbot_def, lab) = world_with_a_lab();
     // Enough energy for both kbots at full speed (938 E each over 14.2 s).
     for _ in 0..3 {
         place_near_start(&mut world, 0, "solar");

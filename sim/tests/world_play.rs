@@ -226,10 +226,7 @@ fn construction_slows_to_what_the_team_can_pay() {
 
 #[test]
 fn a_unit_ordered_while_built_carries_the_order_out_after_finishing() {
-    let (mut world, log, _) = recorded_world();
-    world.step();
-    let kbot_def = def(&world, "lightkbot");
-    let lab = place_near_start(&mut world, 0, "kbotlab");
+    let (mut world, log, kbot_def, lab) = world_with_a_lab();
     let lab_pos = world.unit(lab).unwrap().pos;
     order_build(&mut world, 0, lab, kbot_def, lab_pos);
     world.run_until(world.frame() + 30);

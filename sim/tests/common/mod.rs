@@ -38,6 +38,16 @@ pub fn recorded_world() -> (Simulation, Log, Log) {
     (world, a, b)
 }
 
+/// A duel between two recorders one frame in, with a finished kbot lab of team 0 near its start:
+/// the world, team 0's log, the light kbot's type and the lab.
+pub fn world_with_a_lab() -> (Simulation, Log, UnitDefId, UnitId) {
+    let (mut world, log, _) = recorded_world();
+    world.step();
+    let kbot_def = def(&world, "lightkbot");
+    let lab = place_near_start(&mut world, 0, "kbotlab");
+    (world, log, kbot_def, lab)
+}
+
 /// `d` elmos from `p` towards the map's centre (stays on the map from any start position).
 pub fn toward_centre(world: &Simulation, p: Pos, d: f32) -> Pos {
     let (cx, cz) = (world.map().width / 2.0, world.map().height / 2.0);
