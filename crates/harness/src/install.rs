@@ -5,10 +5,28 @@
 //! <data dir>/AI/Skirmish/BrAIIn/<version>/libSkirmishAI.so
 //!                                         AIInfo.lua      (version from Cargo.toml)
 //!                                         AIOptions.lua
+//!                                         pretrained/<game>/builders.bin, builders_visits.bin,
+//!                                                           attack.json
 //! ```
+//!
+//! The pretrained tables are the ones `braiin train-world` learnt for each game (checked in under
+//! `crates/harness/pretrained/`, built into this program); a game that has no learnt tables of its
+//! own yet starts from them.
 
 use anyhow::{bail, Context};
+use braiin_ai::ai::store::PRETRAINED_DIR;
 use std::path::{Path, PathBuf};
+
+/// One shipped table file, from `crates/harness/pretrained/<game>/<file>`.
+macro_rules! shipped {
+    ($game:literal, $file:literal) => {
+        (
+            $game,
+            $file,
+            include_bytes!(concat!("../pretrained/", $game, "/", $file)),
+        )
+    };
+}
 
 /// The library file cargo builds for the `braiin` package.
 pub const LIB_FILE: &str = "libbraiin.so";
@@ -23,6 +41,13 @@ pub struct InstallOptions {
     /// The built AI library (default: $BRAIIN_AI_LIB, else libbraiin.so next to this program).
     pub lib: Option<PathBuf>,
 }
+
+/// The tables brAIIn ships with: game directory (as the AI names it), file, contents.
+pub const SHIPPED_TABLES: &[(&str, &str, &[u8])] = &[
+    shipped!("BraiinBA_1", "builders.bin"),
+    shipped!("BraiinBA_1", "builders_visits.bin"),
+    shipped!("BraiinBA_1", "attack.json"),
+];
 
 /// Where the AI of this version goes in `data_dir`.
 pub fn ai_dir(data_dir: &Path) -> PathBuf {
@@ -138,6 +163,12 @@ pub fn install_ai(lib: &Path, data_dir: &Path) -> anyhow::Result<PathBuf> {
         &dir.join("AIOptions.lua"),
         braiin_ai::AI_OPTIONS_LUA.as_bytes(),
     )?;
+    for (game, file, bytes) in SHIPPED_TABLES {
+        let tables = dir.join(PRETRAINED_DIR).join(game);
+        std::fs::create_dir_all(&tables)
+            .with_context(|| format!("cannot create {}", tables.display()))?;
+        write_atomically(&tables.join(file), bytes)?;
+    }
     Ok(dir)
 }
 
@@ -225,6 +256,48 @@ mod tests {
             std::fs::read(dir.join("libSkirmishAI.so")).unwrap(),
             b"\x7fELF newer"
         );
+    }
+
+    /// Every shipped table is installed, is of the AI's current layout (a change of the state space
+    /// without new tables fails here), and is what a game without tables of its own starts from.
+    #[test]
+    fn the_shipped_tables_are_installed_and_a_new_game_starts_from_them() {
+        use braiin_ai::ai::builders::BuilderModel;
+        use braiin_ai::ai::store;
+        let (_tmp, lib, data) = library_file("libfake.so", b"\x7fELF");
+        let dir = install_ai(&lib, &data).unwrap();
+        let model = BuilderModel::standard();
+        for (game, file, bytes) in SHIPPED_TABLES {
+            let path = dir.join(PRETRAINED_DIR).join(game).join(file);
+            assert_eq!(&std::fs::read(&path).unwrap(), bytes, "{}", path.display());
+            if *file != store::ATTACK_FILE {
+                braiin_learn::persist::load(&path, &model.description(), model.action_count())
+                    .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            }
+        }
+        let games: std::collections::BTreeSet<&str> =
+            SHIPPED_TABLES.iter().map(|(g, _, _)| *g).collect();
+        for game in games {
+            use braiin_ai::game::Game;
+            use braiin_sim::world::{PlayerKind, Seat, Simulation, WorldConfig};
+            let player = Seat::new(Box::new(braiin_ai::ai::Ai::new()))
+                .with_data_dir(data.join("write"))
+                .with_install_dir(&dir);
+            let mut world =
+                Simulation::new(WorldConfig::duel(1, player, PlayerKind::Idle)).unwrap();
+            let fake = world.view(0);
+            assert_eq!(
+                store::game_dir_name(&fake.game_name()),
+                game,
+                "the world plays {game}"
+            );
+            let (table, visits, played, attack) =
+                store::load_game(&fake, &model, &Default::default());
+            assert!(played > 0, "{game}: the shipped table counts its games");
+            assert!(table.values().iter().any(|&v| v != 0.0), "{game}");
+            assert!(visits.values().iter().any(|&v| v > 0.0), "{game}");
+            assert!(attack.episodes > 0, "{game}: the shipped attack table");
+        }
     }
 
     #[test]

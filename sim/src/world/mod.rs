@@ -93,6 +93,8 @@ pub struct Seat {
     pub player: Box<dyn Player>,
     /// What [`Game::data_dir`] answers (where an AI keeps learned tables); `None` by default.
     pub data_dir: Option<PathBuf>,
+    /// What [`Game::install_dir`] answers (where shipped tables are); `None` by default.
+    pub install_dir: Option<PathBuf>,
     /// What [`Game::option`] answers (lobby options).
     pub options: BTreeMap<String, String>,
     /// The side the team plays: the name of its start commander's def (e.g. `corcom`) or its
@@ -106,6 +108,7 @@ impl Seat {
         Seat {
             player,
             data_dir: None,
+            install_dir: None,
             options: BTreeMap::new(),
             side: None,
         }
@@ -114,6 +117,11 @@ impl Seat {
     /// Plays the side of this start commander (def name or index, see [`Seat::side`]).
     pub fn with_side(mut self, side: &str) -> Self {
         self.side = Some(side.to_string());
+        self
+    }
+
+    pub fn with_install_dir(mut self, dir: impl Into<PathBuf>) -> Self {
+        self.install_dir = Some(dir.into());
         self
     }
 
@@ -419,6 +427,7 @@ impl Simulation {
             team,
             game_name: &self.game_name,
             data_dir: player.data_dir.as_deref(),
+            install_dir: player.install_dir.as_deref(),
             options: &player.options,
         }
     }
@@ -430,6 +439,7 @@ impl Simulation {
         let Seat {
             player,
             data_dir,
+            install_dir,
             options,
             ..
         } = &mut self.players[team];
@@ -438,6 +448,7 @@ impl Simulation {
             team: team as i32,
             game_name: &self.game_name,
             data_dir: data_dir.as_deref(),
+            install_dir: install_dir.as_deref(),
             options,
         };
         player.handle_event(&mut view, event);

@@ -14,6 +14,7 @@ pub struct TeamView<'a> {
     pub(super) team: i32,
     pub(super) game_name: &'a str,
     pub(super) data_dir: Option<&'a Path>,
+    pub(super) install_dir: Option<&'a Path>,
     pub(super) options: &'a BTreeMap<String, String>,
 }
 
@@ -101,6 +102,10 @@ impl Game for TeamView<'_> {
 
     fn data_dir(&self) -> Option<PathBuf> {
         self.data_dir.map(Path::to_path_buf)
+    }
+
+    fn install_dir(&self) -> Option<PathBuf> {
+        self.install_dir.map(Path::to_path_buf)
     }
 
     fn option(&self, key: &str) -> Option<String> {

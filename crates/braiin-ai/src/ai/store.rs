@@ -283,13 +283,13 @@ fn save_single(
 }
 
 /// The file names in `learned/<game>/`.
-const BUILDERS_FILE: &str = "builders.bin";
-const ATTACK_FILE: &str = "attack.json";
+pub const BUILDERS_FILE: &str = "builders.bin";
+pub const ATTACK_FILE: &str = "attack.json";
 const MANIFEST_FILE: &str = "tables.manifest";
 const LOCK_FILE: &str = ".lock";
 
 /// The visit counts' file name, beside the builders' table.
-const VISITS_FILE: &str = "builders_visits.bin";
+pub const VISITS_FILE: &str = "builders_visits.bin";
 
 /// Where this game's visit counts are kept: beside the builders' table, in the same layout.
 pub fn visits_path(game: &dyn Game) -> Option<PathBuf> {
