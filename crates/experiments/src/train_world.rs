@@ -93,6 +93,9 @@ pub struct TrainWorldOptions {
     pub out: PathBuf,
     /// Go on from the tables already in OUT instead of removing them first.
     pub resume: bool,
+    /// Evaluate a third way too: the learned builders with the rule choosing the attack targets
+    /// (the ablation of the attack learner).
+    pub eval_attack_rule: bool,
 }
 
 /// How one game went for brAIIn (team 0).
@@ -107,6 +110,7 @@ pub struct GameRecord {
     pub game_seconds: f64,
     pub metal_produced: f64,
     pub enemy_buildings_destroyed: u32,
+    pub enemies_killed: u32,
     pub units_lost: u32,
 }
 
@@ -122,6 +126,7 @@ impl GameRecord {
             game_seconds: summary.game_seconds,
             metal_produced: us.metal_produced,
             enemy_buildings_destroyed: us.enemy_buildings_destroyed,
+            enemies_killed: us.enemies_killed,
             units_lost: us.units_lost,
         }
     }
@@ -143,15 +148,41 @@ impl GameRecord {
     }
 }
 
-/// Who decides for the builders in an evaluation (the AI's `builder_policy` option).
-pub const EVAL_POLICIES: [&str; 2] = ["learned", "rule"];
+/// One way brAIIn plays the evaluation games: who decides for the builders (the AI's
+/// `builder_policy` option) and who chooses the attack targets (`attack_selector`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct EvalArm {
+    /// How `eval.csv` and the plots name it.
+    pub label: &'static str,
+    pub builder_policy: &'static str,
+    pub attack_selector: &'static str,
+}
+
+/// The learned builders and the rule's, both with the learned attack selector; with
+/// `attack_ablation`, also the learned builders with the rule choosing the attack targets.
+pub fn eval_arms(attack_ablation: bool) -> Vec<EvalArm> {
+    let arm = |label, builder_policy, attack_selector| EvalArm {
+        label,
+        builder_policy,
+        attack_selector,
+    };
+    let mut arms = vec![
+        arm("learned", "learned", "learned"),
+        arm("rule", "rule", "learned"),
+    ];
+    if attack_ablation {
+        arms.push(arm("learned+nearest-attack", "learned", "nearest"));
+    }
+    arms
+}
 
 /// One evaluation against one opponent.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Evaluation {
     pub after_games: u32,
     pub opponent: PlayerKind,
-    /// `learned` or `rule`: the builders' policy.
+    /// The arm's label ([`EvalArm::label`]): `learned` or `rule` (the builders' policy), or
+    /// `learned+nearest-attack`.
     pub builders: &'static str,
     pub games: usize,
     pub wins: usize,
@@ -159,6 +190,8 @@ pub struct Evaluation {
     /// Mean game minutes of the wins (NaN without a win).
     pub mean_win_minutes: f64,
     pub mean_metal_per_minute: f64,
+    /// Finished enemy units destroyed per finished unit of ours lost, over all the games.
+    pub kills_per_loss: f64,
 }
 
 impl Evaluation {
@@ -186,6 +219,8 @@ impl Evaluation {
             losses: records.iter().filter(|r| r.lost).count(),
             mean_win_minutes: mean(&win_minutes),
             mean_metal_per_minute: mean(&metal_per_minute),
+            kills_per_loss: records.iter().map(|r| r.enemies_killed).sum::<u32>() as f64
+                / records.iter().map(|r| r.units_lost).sum::<u32>().max(1) as f64,
         }
     }
 
@@ -276,37 +311,40 @@ pub fn evaluate(
     games: u32,
     after_games: u32,
     game: Option<&GameFile>,
+    arms: &[EvalArm],
 ) -> Result<Vec<Evaluation>> {
     evaluate_counted(
         out,
         minutes,
         opponents,
-        games,
-        after_games,
+        (games, after_games),
         game,
+        arms,
         &ProgressBar::hidden(),
     )
 }
 
 /// [`evaluate`], counting every game on `bar`.
+/// `games` held-out games per opponent and arm, after `after_games` training games.
 fn evaluate_counted(
     out: &Path,
     minutes: f64,
     opponents: &[PlayerKind],
-    games: u32,
-    after_games: u32,
+    (games, after_games): (u32, u32),
     game: Option<&GameFile>,
+    arms: &[EvalArm],
     bar: &ProgressBar,
 ) -> Result<Vec<Evaluation>> {
     let mut evaluations = Vec::new();
     if games == 0 {
         return Ok(evaluations);
     }
-    for builders in EVAL_POLICIES {
+    for arm in arms {
         let greedy = [
             ("learning", "off".to_string()),
             ("epsilon", "0".to_string()),
-            ("builder_policy", builders.to_string()),
+            ("builder_policy", arm.builder_policy.to_string()),
+            ("attack_selector", arm.attack_selector.to_string()),
         ];
         for &opponent in opponents {
             let records = (0..games as u64)
@@ -318,7 +356,7 @@ fn evaluate_counted(
                     Ok(GameRecord::of(&summary, opponent))
                 })
                 .collect::<Result<Vec<_>>>()?;
-            evaluations.push(Evaluation::of(after_games, opponent, builders, &records));
+            evaluations.push(Evaluation::of(after_games, opponent, arm.label, &records));
         }
     }
     Ok(evaluations)
@@ -403,9 +441,10 @@ pub fn train_world_timed(
     }
     let shared = game_tables_dir(&args.out, game);
     let mut frozen = league(&args.out)?;
+    let arms = eval_arms(args.eval_attack_rule);
     let eval_games = u64::from(args.eval_games)
         * args.opponents.len() as u64
-        * EVAL_POLICIES.len() as u64
+        * arms.len() as u64
         * evaluation_count(args.games, args.eval_every);
     let bar = progress_bar(u64::from(args.games) + eval_games);
     bar.set_message("evaluating");
@@ -414,9 +453,9 @@ pub fn train_world_timed(
         &args.out,
         args.minutes,
         &args.opponents,
-        args.eval_games,
-        0,
+        (args.eval_games, 0),
         game,
+        &arms,
         &bar,
     )?;
     timing.evaluation += clock.elapsed();
@@ -474,9 +513,9 @@ pub fn train_world_timed(
                 &args.out,
                 args.minutes,
                 &args.opponents,
-                args.eval_games,
-                played,
+                (args.eval_games, played),
                 game,
+                &arms,
                 &bar,
             )?);
             timing.evaluation += clock.elapsed();
@@ -535,6 +574,7 @@ fn write_outputs(out: &Path, records: &[GameRecord], evaluations: &[Evaluation])
                 format!("{:.3}", e.win_rate_interval().1),
                 format!("{:.2}", e.mean_win_minutes),
                 format!("{:.1}", e.mean_metal_per_minute),
+                format!("{:.2}", e.kills_per_loss),
             ]
         })
         .collect();
@@ -552,6 +592,7 @@ fn write_outputs(out: &Path, records: &[GameRecord], evaluations: &[Evaluation])
             "win_rate_high95",
             "mean_win_minutes",
             "metal_per_minute",
+            "kills_per_loss",
         ],
         &rows,
     )?;
@@ -641,12 +682,12 @@ pub fn run(args: &TrainWorldOptions) -> Result<()> {
         args.eval_games
     );
     println!(
-        "after_games opponent  builders wins losses win_rate [95% interval] win_minutes metal/min"
+        "after_games opponent  builders                wins losses win_rate [95% interval] win_minutes metal/min kills/loss"
     );
     for e in &evaluations {
         let (low, high) = e.win_rate_interval();
         println!(
-            "{:>11} {:<9} {:<8} {:>4} {:>6} {:>8.2} [{low:.2}, {high:.2}] {:>11.2} {:>9.1}",
+            "{:>11} {:<9} {:<23} {:>4} {:>6} {:>8.2} [{low:.2}, {high:.2}] {:>11.2} {:>9.1} {:>10.2}",
             e.after_games,
             name(e.opponent),
             e.builders,
@@ -654,7 +695,8 @@ pub fn run(args: &TrainWorldOptions) -> Result<()> {
             e.losses,
             e.win_rate(),
             e.mean_win_minutes,
-            e.mean_metal_per_minute
+            e.mean_metal_per_minute,
+            e.kills_per_loss
         );
     }
     let game = args.game.as_deref().map(GameFile::load).transpose()?;

@@ -239,6 +239,7 @@ mod tests {
             "learning",
             "epsilon",
             "builder_policy",
+            "attack_selector",
             "pretrained",
             "pretrained_attack",
             "dump_game",

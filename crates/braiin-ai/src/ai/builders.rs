@@ -1,19 +1,19 @@
 //! The builders (thesis ch. 4): every mobile builder, the commander included, is an agent; all
-//! share one Q-table. An agent's state is the team's economy in intervals and how many of the other
-//! builders run each action (approach 3); its actions are metal extractor, energy building and
-//! factory. Decisions are taken per agent when its own action ends (tau_cont), the economy reward
-//! of a finished factory goes to every agent and is picked up at the end of each one's action, and
-//! every action costs its duration (time-based reward).
+//! share one Q-table. The learning problem (state, actions, reward) is in `model.rs`: a state that
+//! sees the game (phase, factories, threat at the base, army balance, economy), actions extractor,
+//! energy, factory, defence tower and assist, a time penalty per second, a loss penalty at the
+//! game's end and potential-based shaping. Decisions are taken per agent when its own action ends
+//! (an assist ends when the builder decides again); the game's end reaches every agent's last step
+//! (`finish_game`).
 //!
 //! Orders are asynchronous, so each agent tracks its own task: the order was sent at a frame; the
 //! unit it started arrives as `UnitCreated` with this builder; the task ends when that unit is
 //! finished or destroyed, when the builder reports idle well after the order, or on a timeout.
 //!
-//! The greedy (non-exploring) choice is a rule by default (`BuilderPolicy::Rule`: learnt tables
-//! played worse than it); with `BuilderPolicy::Learned` the table's values make it in states where
-//! every offered action was started five times, the rule elsewhere (see `Builders::choose`). The
-//! table learns from every game either way. Around the choice, a few rules keep a game playable by
-//! narrowing what is offered:
+//! The greedy (non-exploring) choice follows the table (`BuilderPolicy::Learned`, the default) in
+//! states where every offered action was started five times, the rule elsewhere (`rule_choice`);
+//! `BuilderPolicy::Rule` makes the rule decide everywhere, the table learning all the same. Around
+//! the choice, a few rules keep a game playable by narrowing what is offered:
 //! - an action is offered only where it can build: a free metal spot that no superior enemy threat
 //!   covers and where no order failed in the last two minutes; a site for energy or a factory that
 //!   leaves every factory's exit lane free (and, for a factory, whose own lane is free);
@@ -22,13 +22,12 @@
 //!   factory draws making its best combat unit (the builders need metal too), unless the metal
 //!   store is more than half full, and never while the energy store is empty; the first factory is
 //!   always offered;
-//! - a builder offered nothing assists the nearest factory for a while;
-//! - defence towers are not a learned action: once enemies have been seen, an idle builder first
-//!   builds a tower by the factory or extractor with the fewest towers, one for every three of
-//!   them, and one more for every three enemy units known near the base (at most six more);
-//! - energy converters (metal makers) are not a learned action either: while the energy store is
-//!   nearly full, metal is short and the spare energy income would keep one running, an idle
-//!   builder builds one (see `rules.rs`).
+//! - a tower is offered once enemies were seen, up to four beyond what the rule wants (one for
+//!   every three factories and extractors, and one more for every three enemy units known near the
+//!   base, at most six more);
+//! - energy converters (metal makers) are not an action: while the energy store is nearly full,
+//!   metal is short and the spare energy income would keep one running, an idle builder builds one
+//!   (see `rules.rs`).
 
 use super::build_choice::{self, Masks};
 use super::catalog::{Catalog, Role};

@@ -18,14 +18,14 @@ impl Default for LearningSettings {
         LearningSettings {
             learning: true,
             epsilon: DEFAULT_EPSILON,
-            builder_policy: BuilderPolicy::Rule,
+            builder_policy: BuilderPolicy::Learned,
         }
     }
 }
 
-/// Who makes the builders' greedy (non-exploring) choice. The rule is the default: tables learnt
-/// with the economy reward played worse than the rule, in the simulator (`braiin train-world`)
-/// and in the engine (README, "Learning whole games in the simulator").
+/// Who makes the builders' greedy (non-exploring) choice. The learned table is the default: trained
+/// in the simulator (`braiin train-world`) it wins at least as often as the rule against each
+/// scripted opponent (docs/results.md, "Learning whole games in the simulator").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BuilderPolicy {
     /// The table's values, in states where every offered action is experienced; the rule elsewhere.

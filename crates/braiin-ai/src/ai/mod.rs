@@ -170,11 +170,33 @@ impl Brain {
         let loaded = store::Snapshot::of(&table, &visits, games, Some(&attack));
         let tables = store::TableStore::new(game, &model, loaded);
         let seed = (game.team() as u64) << 32 ^ games;
-        let selector = targeting::LearnedSelector::new(attack, settings.learning, seed ^ 0x5eed);
+        let selector: Box<dyn targeting::TargetSelector> = match game
+            .option(store::OPTION_ATTACK_SELECTOR)
+            .as_deref()
+            .map(str::trim)
+        {
+            Some("nearest") => {
+                log::info!("attack groups choose the nearest valuable target (the rule)");
+                Box::<targeting::NearestValuable>::default()
+            }
+            other => {
+                if let Some(v) = other.filter(|v| *v != "learned") {
+                    log::warn!(
+                        "option {}: '{v}' is not learned or nearest; keeping learned",
+                        store::OPTION_ATTACK_SELECTOR
+                    );
+                }
+                Box::new(targeting::LearnedSelector::new(
+                    attack,
+                    settings.learning,
+                    seed ^ 0x5eed,
+                ))
+            }
+        };
         Brain {
             builders: Builders::new(table, visits, settings, seed),
             factories: Factories::new(),
-            military: Military::new(Box::new(selector)),
+            military: Military::new(selector),
             world,
             threat,
             radar_weapons,
@@ -723,20 +745,20 @@ mod tests {
             first_order_with_visits(store::EXPERIENCED - 1.0, learned),
             UnitDefId(4)
         );
-        // Five: the learnt values do (energy).
-        assert_eq!(
-            first_order_with_visits(store::EXPERIENCED, learned),
-            UnitDefId(5)
-        );
-        // With the rule policy (the default) the rule decides however experienced the state is;
-        // an unreadable value keeps the default.
-        for policy in [Some("rule"), None, Some("sometimes")] {
+        // Five: the learnt values do (energy), also by default and when the value is unreadable
+        // (the default is kept).
+        for policy in [learned, None, Some("sometimes")] {
             assert_eq!(
                 first_order_with_visits(store::EXPERIENCED, policy),
-                UnitDefId(4),
+                UnitDefId(5),
                 "{policy:?}"
             );
         }
+        // With the rule policy the rule decides however experienced the state is.
+        assert_eq!(
+            first_order_with_visits(store::EXPERIENCED, Some("rule")),
+            UnitDefId(4)
+        );
     }
 
     #[test]

@@ -40,6 +40,9 @@ pub const OPTION_LEARNING: &str = "learning";
 pub const OPTION_EPSILON: &str = "epsilon";
 pub const OPTION_PRETRAINED: &str = "pretrained";
 pub const OPTION_BUILDER_POLICY: &str = "builder_policy";
+/// Who chooses the attack groups' targets: `learned` (the parametrised state selector, ch. 5; the
+/// default) or `nearest` (the most valuable known enemy per distance, a rule).
+pub const OPTION_ATTACK_SELECTOR: &str = "attack_selector";
 
 /// Frames between two saves during play (three game minutes).
 pub const SAVE_INTERVAL: i32 = 30 * 60 * 3;

@@ -77,5 +77,9 @@ options_args! {
         /// Go on from the tables already in OUT instead of removing them first.
         #[arg(long)]
         pub resume: bool,
+        /// Evaluate a third way too: the learned builders with the rule choosing the attack
+        /// targets (the ablation of the attack learner).
+        #[arg(long)]
+        pub eval_attack_rule: bool,
     }
 }

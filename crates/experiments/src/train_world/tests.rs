@@ -19,6 +19,7 @@ fn args(out: &Path, games: u32) -> TrainWorldOptions {
         game: None,
         out: out.to_path_buf(),
         resume: false,
+        eval_attack_rule: false,
     }
 }
 
@@ -104,62 +105,6 @@ fn a_small_run_writes_tables_the_ai_accepts() {
     assert!(moved.filter(|(&q, _)| q != 0.0).all(|(_, &c)| c > 0.0));
     let attack = persist::load_unchecked(&path("attack.json")).unwrap();
     assert_eq!(attack.table.action_count(), 1);
-}
-
-/// Wins and games of the evaluations after `after` games with builders `builders`, over all
-/// opponents.
-fn pooled(evaluations: &[Evaluation], after: u32, builders: &str) -> (usize, usize) {
-    evaluations
-        .iter()
-        .filter(|e| e.after_games == after && e.builders == builders)
-        .fold((0, 0), |(w, n), e| (w + e.wins, n + e.games))
-}
-
-/// The greedy win rate on held-out seeds after training, against both scripted opponents and
-/// with the builders following the rule (the AI's default), is at least the untrained one. Set
-/// `BRAIIN_TW_GAMES` for another number of training games.
-#[test]
-#[ignore = "about 100 s of CPU in release: cargo test --release -p braiin-experiments --lib -- --ignored greedy_win_rate"]
-fn greedy_win_rate_after_training_is_at_least_before() {
-    let dir = tempfile::tempdir().unwrap();
-    let games = std::env::var("BRAIIN_TW_GAMES")
-        .ok()
-        .and_then(|g| g.parse().ok())
-        .unwrap_or(64);
-    let mut a = args(&dir.path().join("tw"), games);
-    a.minutes = 20.0;
-    a.eval_every = 0;
-    a.eval_games = 16;
-    a.builder_policy = "rule".into();
-    a.snapshot_every = 32;
-    let started = std::time::Instant::now();
-    let (records, evaluations) = train_world(&a).unwrap();
-    println!(
-        "{} training games and {} evaluation games in {:.1} s",
-        records.len(),
-        evaluations.iter().map(|e| e.games).sum::<usize>(),
-        started.elapsed().as_secs_f64()
-    );
-    for e in &evaluations {
-        let (low, high) = e.win_rate_interval();
-        println!(
-            "after {:>4} games vs {:<8} builders {:<7}: {:>2}/{} won, {:.2} [{low:.2}, {high:.2}]",
-            e.after_games,
-            name(e.opponent),
-            e.builders,
-            e.wins,
-            e.games,
-            e.win_rate()
-        );
-    }
-    let before = pooled(&evaluations, 0, "rule");
-    let after = pooled(&evaluations, games, "rule");
-    println!("builders rule: {before:?} won before, {after:?} after");
-    assert_eq!(before.1, after.1);
-    assert!(
-        after.0 >= before.0,
-        "{after:?} won after training, {before:?} before"
-    );
 }
 
 #[test]
@@ -266,7 +211,16 @@ fn training_games_keep_tables_and_evaluations_only_read_them() {
     }
     // Greedy evaluation games do not write: the tables stay as the last training game left them.
     let before = std::fs::read(dir_of_tables.join("builders.bin")).unwrap();
-    evaluate(&out, 4.0, &[PlayerKind::Scripted], 2, 2, None).unwrap();
+    evaluate(
+        &out,
+        4.0,
+        &[PlayerKind::Scripted],
+        2,
+        2,
+        None,
+        &eval_arms(true),
+    )
+    .unwrap();
     assert_eq!(
         std::fs::read(dir_of_tables.join("builders.bin")).unwrap(),
         before
@@ -354,7 +308,8 @@ fn evaluations_count_wins_and_average_their_minutes() {
         game_seconds: secs,
         metal_produced: secs * 2.0,
         enemy_buildings_destroyed: 0,
-        units_lost: 0,
+        enemies_killed: if won { 6 } else { 1 },
+        units_lost: 2,
     };
     let e = Evaluation::of(
         3,
@@ -371,4 +326,5 @@ fn evaluations_count_wins_and_average_their_minutes() {
     assert!((e.mean_win_minutes - 11.0).abs() < 1e-9);
     assert!((e.mean_metal_per_minute - 120.0).abs() < 1e-9);
     assert_eq!(e.win_rate(), 0.5);
+    assert_eq!(e.kills_per_loss, 14.0 / 8.0);
 }

@@ -36,6 +36,16 @@ pub fn games_recorded(write_dir: &Path, game_type: &str) -> (u64, u64) {
     (read("builders.bin"), read("builders_visits.bin"))
 }
 
+/// Games the tables shipped for `game_type` in the install under `data_dir` learnt from (0 if none
+/// are shipped): a game without tables of its own starts from them and counts on from there.
+pub fn shipped_games(data_dir: &Path, game_type: &str) -> u64 {
+    let path = braiin_harness::install::ai_dir(data_dir)
+        .join(store::PRETRAINED_DIR)
+        .join(store::game_dir_name(game_type))
+        .join(store::BUILDERS_FILE);
+    persist::load_unchecked(&path).map_or(0, |t| t.episodes)
+}
+
 /// The names of the files in `dir` that contain `marker` (none if `dir` cannot be read).
 fn names_containing<C: FromIterator<String> + Default>(dir: &Path, marker: &str) -> C {
     std::fs::read_dir(dir)
@@ -82,8 +92,12 @@ pub fn braiin_teams_count_their_games(base: &MatchConfig, game_type: &str) -> Ve
         }
         summaries.push(summary);
     }
-    // two instances, two games each
-    assert_eq!(games_recorded(write.path(), game_type), (4, 4));
+    // two instances, two games each, on top of the shipped tables' games
+    let shipped = shipped_games(data.path(), game_type);
+    assert_eq!(
+        games_recorded(write.path(), game_type),
+        (shipped + 4, shipped + 4)
+    );
     let aside = set_aside(write.path(), game_type);
     assert!(aside.is_empty(), "tables were set aside: {aside:?}");
     summaries
@@ -190,7 +204,11 @@ pub fn killed_matches_leave_tables_the_next_game_loads(
     let summary: MatchSummary = play(&with_dirs(whole_minutes, 3))
         .unwrap_or_else(|e| panic!("the first match failed: {e}"));
     println!("{summary}");
-    assert_eq!(games_recorded(write.path(), game_type), (1, 1));
+    let shipped = shipped_games(data.path(), game_type);
+    assert_eq!(
+        games_recorded(write.path(), game_type),
+        (shipped + 1, shipped + 1)
+    );
 
     let mut landed = 0;
     for i in 0..kills {
@@ -198,7 +216,10 @@ pub fn killed_matches_leave_tables_the_next_game_loads(
         println!("kill {i}: {kill:?}");
         landed += u64::from(kill.during_save);
         let (table, visits) = games_recorded(write.path(), game_type);
-        assert!(table >= 1 && visits >= 1, "tables lost: {table}, {visits}");
+        assert!(
+            table > shipped && visits > shipped,
+            "tables lost: {table}, {visits}"
+        );
     }
     assert!(landed > 0, "no kill landed while a save was in progress");
 
