@@ -295,7 +295,8 @@ mod tests {
             let (table, visits, played, attack) =
                 store::load_game(&fake, &model, &Default::default());
             assert!(played > 0, "{game}: the shipped table counts its games");
-            assert!(table.values().iter().any(|&v| v != 0.0), "{game}");
+            let learnt = |v: &f64| *v != braiin_ai::ai::builders::INITIAL_VALUE;
+            assert!(table.values().iter().any(learnt), "{game}");
             assert!(visits.values().iter().any(|&v| v > 0.0), "{game}");
             assert!(attack.episodes > 0, "{game}: the shipped attack table");
         }

@@ -640,7 +640,7 @@ mod tests {
         let path = store::table_path(&game).unwrap();
         std::fs::write(&path, b"not a table").unwrap();
         let (fresh, games) = store::load_table(&game, &model);
-        assert_eq!((fresh.get(5, 2), games), (0.0, 0));
+        assert_eq!((fresh.get(5, 2), games), (builders::INITIAL_VALUE, 0));
         let kept: Vec<_> = std::fs::read_dir(path.parent().unwrap())
             .unwrap()
             .filter_map(|e| e.ok())
@@ -655,7 +655,7 @@ mod tests {
         let model = builders::BuilderModel::standard();
         let mut table = model.empty_table();
         let attack = store::load_attack(&game, &builders::LearningSettings::default());
-        let loaded = store::Snapshot::of(&table, &table, 3, Some(&attack));
+        let loaded = store::Snapshot::of(&table, &model.empty_counts(), 3, Some(&attack));
         let mut saver = store::TableStore::new(&game, &model, loaded);
         table.set(7, 1, -3.5);
         assert!(saver.start(store::Snapshot::of(&table, &table, 4, Some(&attack))));
@@ -724,7 +724,7 @@ mod tests {
             energy: game.energy,
         });
         let mut table = model.empty_table();
-        let mut counts = model.empty_table();
+        let mut counts = model.empty_counts();
         for action in 0..model.action_count() {
             let energy = action == BuildAction::EnergyBuilding.index();
             table.set(state, action, if energy { 50.0 } else { -5.0 });
@@ -765,7 +765,7 @@ mod tests {
     fn visits_are_counted_saved_and_taken_as_experienced_for_offline_tables() {
         let (_dir, mut game) = game_with_data_dir();
         let model = builders::BuilderModel::standard();
-        // A table without a visits file (as `braiin train` writes one): its learnt values count as
+        // A table without a visits file (one kept from before counts were saved): its learnt values count as
         // experienced, the rest as never tried.
         let mut table = model.empty_table();
         table.set(3, 1, 7.0);
@@ -804,7 +804,7 @@ mod tests {
         let (_trained_dir, trained) = game_with_data_dir();
         let mut table = model.empty_table();
         table.set(3, 1, 7.0);
-        let mut counts = model.empty_table();
+        let mut counts = model.empty_counts();
         counts.set(3, 1, 2.0);
         store::save_table(&trained, &model, &table, 9);
         store::save_visits(&trained, &model, &counts, 9);

@@ -24,7 +24,7 @@
 //! mixed: each file is whole, and the load says which one is from another save).
 
 use super::attack::{AttackLearner, AttackStateConfig, AttackStateSpace};
-use super::builders::BuilderModel;
+use super::builders::{BuilderModel, INITIAL_VALUE};
 use super::learning::{BuilderPolicy, LearningSettings};
 use crate::game::Game;
 use braiin_learn::persist::{self, LoadOutcome, SavedTable};
@@ -321,10 +321,10 @@ fn load_visits_at(
     if let Some((visits, _)) = saved {
         return visits;
     }
-    let mut visits = model.empty_table();
+    let mut visits = model.empty_counts();
     for state in 0..table.state_count() {
         for action in 0..table.action_count() {
-            if table.get(state, action) != 0.0 {
+            if table.get(state, action) != INITIAL_VALUE {
                 visits.set(state, action, EXPERIENCED);
             }
         }

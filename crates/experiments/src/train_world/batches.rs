@@ -4,11 +4,17 @@
 use super::*;
 
 /// The table files brAIIn keeps in `<data dir>/learned/<game>/`, how a batch's changes of each are
-/// merged, and whether the file carries the builders' games count (which seeds the AI's choices).
-pub(super) const TABLE_FILES: [(&str, MergeRule, bool); 3] = [
-    ("builders.bin", MergeRule::MeanChange, true),
-    ("builders_visits.bin", MergeRule::SumChange, true),
-    ("attack.json", MergeRule::MeanChange, false),
+/// merged, whether the file carries the builders' games count (which seeds the AI's choices), and
+/// the value a fresh table of it starts at.
+pub(super) const TABLE_FILES: [(&str, MergeRule, bool, f64); 3] = [
+    (
+        "builders.bin",
+        MergeRule::MeanChange,
+        true,
+        braiin_ai::ai::builders::INITIAL_VALUE,
+    ),
+    ("builders_visits.bin", MergeRule::SumChange, true, 0.0),
+    ("attack.json", MergeRule::MeanChange, false, 0.0),
 ];
 
 /// The tables of [`TABLE_FILES`] in one data dir (`None`: no such file).
@@ -45,7 +51,7 @@ pub(super) fn read_tables(dir: &Path) -> Result<Tables> {
 
 pub(super) fn write_tables(dir: &Path, tables: &Tables) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    for ((file, _, _), table) in TABLE_FILES.iter().zip(tables) {
+    for ((file, _, _, _), table) in TABLE_FILES.iter().zip(tables) {
         if let Some(saved) = table {
             let path = dir.join(file);
             persist::save(&path, saved).with_context(|| format!("writing {}", path.display()))?;
@@ -177,7 +183,7 @@ pub(super) fn play_training_game(
     }
     let mut start_episodes = [0; 3];
     let mut copies: Tables = [None, None, None];
-    for (i, (&(_, _, counts_games), table)) in TABLE_FILES.iter().zip(snapshot).enumerate() {
+    for (i, (&(_, _, counts_games, _), table)) in TABLE_FILES.iter().zip(snapshot).enumerate() {
         if let Some(saved) = table {
             let mut copy = saved.clone();
             if counts_games {
@@ -228,7 +234,7 @@ pub(super) fn play_training_game(
 /// order.
 pub(super) fn merge_batch(snapshot: &Tables, played: &[Played]) -> Result<Tables> {
     let mut merged: Tables = [None, None, None];
-    for (i, &(file, rule, _)) in TABLE_FILES.iter().enumerate() {
+    for (i, &(file, rule, _, fresh)) in TABLE_FILES.iter().enumerate() {
         let games: Vec<GameTable> = played
             .iter()
             .filter_map(|p| {
@@ -238,7 +244,7 @@ pub(super) fn merge_batch(snapshot: &Tables, played: &[Played]) -> Result<Tables
                 })
             })
             .collect();
-        merged[i] = merge_tables(snapshot[i].as_ref(), &games, rule)
+        merged[i] = merge_tables(snapshot[i].as_ref(), &games, rule, fresh)
             .map_err(|e| anyhow::anyhow!("merging {file}: {e}"))?;
     }
     Ok(merged)

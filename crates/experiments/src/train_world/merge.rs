@@ -62,12 +62,13 @@ pub struct GameTable<'a> {
 }
 
 /// The merged table: the snapshot's description and hyperparameters (the first game's without a
-/// snapshot, when every value started at 0, as the AI's fresh tables do), values by `rule`, and the
-/// games counted. `None` if there is neither a snapshot nor a game's table.
+/// snapshot, when every value started at `fresh`, as the AI's fresh table of this kind does), values
+/// by `rule`, and the games counted. `None` if there is neither a snapshot nor a game's table.
 pub fn merge_tables(
     snapshot: Option<&SavedTable>,
     games: &[GameTable],
     rule: MergeRule,
+    fresh: f64,
 ) -> Result<Option<SavedTable>, String> {
     let Some(base) = snapshot.or(games.first().map(|g| g.table)) else {
         return Ok(None);
@@ -84,12 +85,12 @@ pub fn merge_tables(
             return Err("a game's table has another size than the snapshot".into());
         }
     }
-    let zeros;
+    let fresh_values;
     let start: &[f64] = match snapshot {
         Some(s) => s.table.values(),
         None => {
-            zeros = vec![0.0; states * actions];
-            &zeros
+            fresh_values = vec![fresh; states * actions];
+            &fresh_values
         }
     };
     let values: Vec<&[f64]> = games.iter().map(|g| g.table.table.values()).collect();
@@ -204,7 +205,7 @@ mod tests {
         let a = saved(vec![1.0, 1.0, 2.0, 3.0], 11);
         let b = saved(vec![3.0, 1.0, 2.0, 5.0], 12);
         let games = [game(10, &a), game(11, &b)];
-        let merged = merge_tables(Some(&snapshot), &games, MergeRule::MeanChange)
+        let merged = merge_tables(Some(&snapshot), &games, MergeRule::MeanChange, 0.0)
             .unwrap()
             .unwrap();
         assert_eq!(merged.table.values(), &[2.0, 1.0, 2.0, 5.0]);
@@ -212,7 +213,7 @@ mod tests {
         assert_eq!(merged.encoder, snapshot.encoder);
         let reversed = [games[1], games[0]];
         assert_eq!(
-            merge_tables(Some(&snapshot), &reversed, MergeRule::MeanChange).unwrap(),
+            merge_tables(Some(&snapshot), &reversed, MergeRule::MeanChange, 0.0).unwrap(),
             Some(merged)
         );
     }
@@ -222,12 +223,15 @@ mod tests {
         let a = saved(vec![0.0, 4.0, 0.0, 0.0], 1);
         let b = saved(vec![0.0, 2.0, 0.0, 1.0], 1);
         let games = [game(0, &a), game(0, &b)];
-        let merged = merge_tables(None, &games, MergeRule::SumChange)
+        let merged = merge_tables(None, &games, MergeRule::SumChange, 0.0)
             .unwrap()
             .unwrap();
         assert_eq!(merged.table.values(), &[0.0, 6.0, 0.0, 1.0]);
         assert_eq!(merged.episodes, 2);
-        assert_eq!(merge_tables(None, &[], MergeRule::SumChange).unwrap(), None);
+        assert_eq!(
+            merge_tables(None, &[], MergeRule::SumChange, 0.0).unwrap(),
+            None
+        );
     }
 
     #[test]
@@ -235,6 +239,6 @@ mod tests {
         let snapshot = saved(vec![0.0; 4], 0);
         let other = saved(vec![0.0; 6], 1);
         let games = [game(0, &other)];
-        assert!(merge_tables(Some(&snapshot), &games, MergeRule::MeanChange).is_err());
+        assert!(merge_tables(Some(&snapshot), &games, MergeRule::MeanChange, 0.0).is_err());
     }
 }

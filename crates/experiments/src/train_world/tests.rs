@@ -1,6 +1,7 @@
 //! Tests of `braiin train-world`: batches, the league, evaluations, outputs, resuming.
 
 use super::*;
+use braiin_ai::ai::builders::INITIAL_VALUE;
 
 fn args(out: &Path, games: u32) -> TrainWorldOptions {
     TrainWorldOptions {
@@ -99,10 +100,12 @@ fn a_small_run_writes_tables_the_ai_accepts() {
     // A value only moves where an action was started.
     let moved = table.table.values().iter().zip(counts);
     assert!(
-        moved.clone().any(|(&q, _)| q != 0.0),
+        moved.clone().any(|(&q, _)| q != INITIAL_VALUE),
         "the games were learnt from"
     );
-    assert!(moved.filter(|(&q, _)| q != 0.0).all(|(_, &c)| c > 0.0));
+    assert!(moved
+        .filter(|(&q, _)| q != INITIAL_VALUE)
+        .all(|(_, &c)| c > 0.0));
     let attack = persist::load_unchecked(&path("attack.json")).unwrap();
     assert_eq!(attack.table.action_count(), 1);
 }

@@ -143,6 +143,15 @@ pub enum GameEnd {
     Undecided,
 }
 
+/// The value every entry of a fresh table starts at: below what any action is worth in a game
+/// that is not lost (a 20-minute game costs about 140 in time penalty, the shaping potential is
+/// at most 160). Values move by a tenth of the error per update and a batch of games moves them
+/// once, so an action tried only a few times would keep most of its starting value: started at 0
+/// it looked better than every well-tried action and the greedy policy chose it, which lost every
+/// game after 512 training games. Started low, an action must earn its place by evidence, and
+/// until then the greedy choice stays with the well-tried ones.
+pub const INITIAL_VALUE: f64 = -600.0;
+
 /// The penalty (reward) of a lost game, paid to every builder at the end.
 pub const LOSS_PENALTY: f64 = -1000.0;
 
@@ -290,8 +299,15 @@ impl BuilderModel {
         learner
     }
 
-    pub fn empty_table(&self) -> QTable {
+    /// A table of counts per state and action (the visits), all 0.
+    pub fn empty_counts(&self) -> QTable {
         QTable::new(self.state_count(), self.action_count(), 0.0).expect("non-empty table")
+    }
+
+    /// A fresh table: every value at [`INITIAL_VALUE`].
+    pub fn empty_table(&self) -> QTable {
+        QTable::new(self.state_count(), self.action_count(), INITIAL_VALUE)
+            .expect("non-empty table")
     }
 }
 

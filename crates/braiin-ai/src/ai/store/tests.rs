@@ -120,7 +120,7 @@ fn the_visits_file_is_checked_even_when_the_table_starts_fresh() {
     let (table, counts, games) = load_learned(&game, &model);
     assert_eq!(
         (table, counts, games),
-        (model.empty_table(), model.empty_table(), 0)
+        (model.empty_table(), model.empty_counts(), 0)
     );
     assert!(!visits.exists(), "the bad visits file was kept aside");
     let names = files_in(visits.parent().unwrap());
@@ -224,9 +224,9 @@ fn parallel_saves_lose_no_update() {
             let (path, model) = (data.path(), &model);
             scope.spawn(move || {
                 let game = game_in(path);
-                let loaded = Snapshot::of(&model.empty_table(), &model.empty_table(), 0, None);
+                let loaded = Snapshot::of(&model.empty_table(), &model.empty_counts(), 0, None);
                 let mut store = TableStore::new(&game, model, loaded);
-                let mut visits = model.empty_table();
+                let mut visits = model.empty_counts();
                 for k in 0..saves {
                     visits.add(w, 1, 1.0);
                     visits.add(500, 0, 1.0);
@@ -258,7 +258,7 @@ fn a_game_without_tables_of_its_own_starts_from_the_shipped_ones_and_keeps_them_
     std::fs::create_dir_all(shipped.parent().unwrap()).unwrap();
     let mut table = model.empty_table();
     table.set(7, 2, 12.5);
-    let mut visits = model.empty_table();
+    let mut visits = model.empty_counts();
     visits.set(7, 2, 9.0);
     let write = |path: &Path, t: &QTable| {
         persist::save(path, &saved_table(&model, t, 40)).unwrap();
