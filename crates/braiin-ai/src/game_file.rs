@@ -120,7 +120,9 @@ impl HeightField {
         if self.columns == 0 || self.rows == 0 || self.step <= 0.0 {
             return None;
         }
-        let index = |v: f32, n: usize| ((v / self.step).floor().max(0.0) as usize).min(n - 1);
+        // The cast truncates, which is the floor for the non-negative; negatives and NaN give 0
+        // (as `floor().max(0.0)` would), without a call to `floorf`.
+        let index = |v: f32, n: usize| ((v / self.step) as usize).min(n - 1);
         let (i, j) = (index(x, self.columns), index(z, self.rows));
         self.heights.get(j * self.columns + i).copied()
     }
