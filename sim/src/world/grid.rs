@@ -10,6 +10,8 @@ pub const CELL: f32 = 256.0;
 pub struct Entry {
     pub id: UnitId,
     pub pos: Pos,
+    /// The unit's line-of-sight radius in the teams' unit grids (0 in the buildings grid).
+    pub los: f32,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -34,12 +36,6 @@ impl Grid {
         let c = ((x / CELL).max(0.0) as usize).min(self.columns - 1);
         let r = ((z / CELL).max(0.0) as usize).min(self.rows - 1);
         (c, r)
-    }
-
-    pub fn clear(&mut self) {
-        for cell in &mut self.cells {
-            cell.clear();
-        }
     }
 
     pub fn insert(&mut self, entry: Entry) {
@@ -69,4 +65,120 @@ impl Grid {
             }
         }
     }
+}
+
+/// Buckets for units that are all re-bucketed every frame, with a bit per occupied cell in each row
+/// (a row's bits in one word), so that a query skips empty cells, and a query away from every
+/// entry stops after a few word tests. It visits the entries in the order [`Grid::for_each_within`]
+/// would (rows, then columns, then insertion).
+#[derive(Clone, Debug)]
+pub struct FrameGrid {
+    /// Cell side in elmos: [`CELL`], doubled as often as a row needs to fit in a mask.
+    cell: f32,
+    /// 1 / `cell`: a power of two, so multiplying by it is exactly dividing by `cell`.
+    inv_cell: f32,
+    columns: usize,
+    rows: usize,
+    cells: Vec<Vec<Entry>>,
+    /// Bit `c` of `occupied[r]`: cell (c, r) has entries.
+    occupied: Vec<u64>,
+}
+
+impl FrameGrid {
+    pub fn new(width: f32, height: f32) -> Self {
+        let mut cell = CELL;
+        while (width / cell).ceil() + 1.0 > 64.0 {
+            cell *= 2.0;
+        }
+        let columns = (width / cell).ceil().max(1.0) as usize + 1;
+        let rows = (height / cell).ceil().max(1.0) as usize + 1;
+        FrameGrid {
+            cell,
+            inv_cell: 1.0 / cell,
+            columns,
+            rows,
+            cells: vec![Vec::new(); columns * rows],
+            occupied: vec![0; rows],
+        }
+    }
+
+    /// Column and row of (x, z), clamped to the grid: the cells of
+    /// `((x / cell).max(0.0) as usize).min(columns - 1)`, with cheaper conversions.
+    fn cell_of(&self, x: f32, z: f32) -> (usize, usize) {
+        let clamp = |v: f32, n: usize| ((v * self.inv_cell) as i32).clamp(0, n as i32 - 1) as usize;
+        (clamp(x, self.columns), clamp(z, self.rows))
+    }
+
+    /// Empties the grid (only the cells that hold entries are visited).
+    pub fn clear(&mut self) {
+        for r in 0..self.rows {
+            let mut bits = std::mem::take(&mut self.occupied[r]);
+            while bits != 0 {
+                let c = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                self.cells[r * self.columns + c].clear();
+            }
+        }
+    }
+
+    pub fn insert(&mut self, entry: Entry) {
+        let (c, r) = self.cell_of(entry.pos.x, entry.pos.z);
+        self.cells[r * self.columns + c].push(entry);
+        self.occupied[r] |= 1 << c;
+    }
+
+    /// The rows and the column mask of the cells a query of `radius` around `centre` looks at.
+    fn window(&self, centre: Pos, radius: f32) -> (usize, usize, u64) {
+        let (c0, r0) = self.cell_of(centre.x - radius, centre.z - radius);
+        let (c1, r1) = self.cell_of(centre.x + radius, centre.z + radius);
+        (r0, r1, columns_mask(c0, c1))
+    }
+
+    /// Whether some entry lies in a cell that a query of `radius` around `centre` would look at.
+    pub fn any_near(&self, centre: Pos, radius: f32) -> bool {
+        let (r0, r1, mask) = self.window(centre, radius);
+        r0 <= r1 && self.occupied[r0..=r1].iter().any(|&bits| bits & mask != 0)
+    }
+
+    /// Calls `f` for every entry within `radius` of `centre`, with its distance.
+    pub fn for_each_within(&self, centre: Pos, radius: f32, mut f: impl FnMut(&Entry, f32)) {
+        let (r0, r1, mask) = self.window(centre, radius);
+        let r2 = radius * radius;
+        for r in r0..=r1 {
+            let mut bits = self.occupied[r] & mask;
+            while bits != 0 {
+                let c = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                for e in &self.cells[r * self.columns + c] {
+                    let d2 = (e.pos.x - centre.x).powi(2) + (e.pos.z - centre.z).powi(2);
+                    if d2 <= r2 {
+                        f(e, d2.sqrt());
+                    }
+                }
+            }
+        }
+    }
+
+    /// Each occupied cell's entries, with the centre and the half side of the cell, in row order.
+    pub fn for_each_cell(&self, mut f: impl FnMut(&[Entry], Pos, f32)) {
+        let half = self.cell / 2.0;
+        for r in 0..self.rows {
+            let mut bits = self.occupied[r];
+            while bits != 0 {
+                let c = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let centre = Pos::new(
+                    c as f32 * self.cell + half,
+                    0.0,
+                    r as f32 * self.cell + half,
+                );
+                f(&self.cells[r * self.columns + c], centre, half);
+            }
+        }
+    }
+}
+
+/// Bits `c0..=c1` (none if `c0 > c1`); both below 64.
+fn columns_mask(c0: usize, c1: usize) -> u64 {
+    (u64::MAX >> (63 - c1)) & (u64::MAX << c0)
 }

@@ -2,7 +2,7 @@
 //! economy, combat, deaths, line of sight and the events each team's AI receives.
 
 use super::defs::{UnitTable, UnitType};
-use super::grid::{Entry, Grid};
+use super::grid::{Entry, FrameGrid, Grid};
 use super::map::{SimMap, STANDARD_EXTRACTION};
 use crate::economy::{ActivityId, Economy, EconomyActivity, Res};
 use braiin_ai::game::{Event, GameError, Order, Pos, UnitDefId, UnitId, UnitInfo};
@@ -136,7 +136,9 @@ pub struct State {
     pending: Vec<(i32, UnitId, Order)>,
     /// Each team's living units at the positions of the end of the last frame (per team, so that
     /// looking for enemies never walks through a crowd of friends).
-    grids: Vec<Grid>,
+    grids: Vec<FrameGrid>,
+    /// Scratch of [`State::update_los`]: who sees each unit slot.
+    los_masks: Vec<u32>,
     /// Buildings (finished or not), kept up to date at once for placement.
     buildings: Grid,
     /// Extractor standing on each metal spot.
@@ -208,7 +210,8 @@ impl State {
             live: Vec::new(),
             teams,
             pending: Vec::new(),
-            grids: vec![grid.clone(); teams_len],
+            grids: vec![FrameGrid::new(map.width, map.height); teams_len],
+            los_masks: Vec::new(),
             buildings: grid,
             spot_owner,
             map,
@@ -337,7 +340,7 @@ impl State {
             anchor: None,
         };
         if is_building {
-            self.buildings.insert(Entry { id, pos });
+            self.buildings.insert(Entry { id, pos, los: 0.0 });
         }
         if extracts {
             if let Some(i) = self.spot_at(pos) {

@@ -13,24 +13,23 @@ impl State {
             if !u.is_finished() || u.reloads.is_empty() {
                 continue;
             }
-            let ty = self.unit_type(u.def);
+            let def = u.def;
             let team = u.team;
             let explicit = match u.queue.front() {
                 // The world fires a manual-fire weapon as it fires the others.
                 Some(Order::Attack(t) | Order::ManualFire(t)) => Some(*t),
                 _ => None,
             };
-            let weapons: Vec<(f32, f32, f32)> = ty
-                .def
-                .weapons
-                .iter()
-                .map(|w| (w.range, w.damage, w.reload_time))
-                .collect();
             let pos = u.pos;
-            let mut reloads = u.reloads.clone();
-            for (w, &(range, damage, reload)) in weapons.iter().enumerate() {
+            // The longest range at which no enemy was found this frame: a weapon of no more reach
+            // finds none either (targets only lose health while the unit fires).
+            let mut none_within = f32::NEG_INFINITY;
+            for w in 0..u.reloads.len() {
+                let weapon = &self.unit_type(def).def.weapons[w];
+                let (range, damage, reload) = (weapon.range, weapon.damage, weapon.reload_time);
+                let mut left = self.units[id as usize].as_ref().expect("live").reloads[w];
                 // Ready when the reload has run down (a little slack for float steps of 1/30 s).
-                if reloads[w] <= 1e-4 {
+                if left <= 1e-4 {
                     let target = explicit
                         .filter(|&t| {
                             self.unit(t).is_some_and(|v| {
@@ -39,9 +38,18 @@ impl State {
                                     && v.pos.distance_2d(pos) <= range
                             })
                         })
-                        .or_else(|| self.nearest_enemy(id, range).map(|(t, _)| t));
+                        .or_else(|| {
+                            if range <= none_within {
+                                return None;
+                            }
+                            let found = self.nearest_enemy(id, range).map(|(t, _)| t);
+                            if found.is_none() {
+                                none_within = range;
+                            }
+                            found
+                        });
                     if let Some(t) = target {
-                        reloads[w] = reloads[w].max(0.0) + reload.max(DT);
+                        left = left.max(0.0) + reload.max(DT);
                         hits.push((id, t, damage));
                         // Damage lands now, so later shooters this frame see the wound.
                         if let Some(v) = self.unit_mut(t) {
@@ -49,10 +57,9 @@ impl State {
                         }
                     }
                 }
-                reloads[w] = (reloads[w] - DT).max(0.0);
-            }
-            if let Some(u) = self.unit_mut(id) {
-                u.reloads = reloads;
+                if let Some(u) = self.unit_mut(id) {
+                    u.reloads[w] = (left - DT).max(0.0);
+                }
             }
         }
         for (attacker, victim, damage) in hits {
@@ -198,18 +205,30 @@ impl State {
 
     /// Recomputes which team sees which unit; `report` sends EnemyEnterLos/EnemyLeaveLos.
     pub(super) fn update_los(&mut self, report: bool) {
-        let mut masks: Vec<u32> = vec![0; self.units.len()];
+        let mut masks = std::mem::take(&mut self.los_masks);
+        masks.clear();
+        masks.resize(self.units.len(), 0);
         for &id in &self.live {
             let u = self.units[id as usize].as_ref().expect("live");
-            let los = self.unit_type(u.def).los_radius;
-            let team = u.team;
-            let b = bit(team);
-            masks[id as usize] |= b;
-            for (other, grid) in self.grids.iter().enumerate() {
-                if other as i32 != team {
-                    grid.for_each_within(u.pos, los, |e, _| masks[e.id as usize] |= b);
+            masks[id as usize] |= bit(u.team);
+        }
+        // The grids hold every live unit where it is now (rebuilt just before). The units of a
+        // cell are looked at together: when no enemy is in the cells around it within the cell's
+        // widest sight, none of its units sees one.
+        for (team, seers) in self.grids.iter().enumerate() {
+            let b = bit(team as i32);
+            seers.for_each_cell(|entries, centre, half| {
+                let widest = entries.iter().map(|e| e.los).fold(0.0, f32::max);
+                for (other, grid) in self.grids.iter().enumerate() {
+                    // One elmo of slack covers the rounding of the sums.
+                    if other == team || !grid.any_near(centre, half + widest + 1.0) {
+                        continue;
+                    }
+                    for e in entries {
+                        grid.for_each_within(e.pos, e.los, |v, _| masks[v.id as usize] |= b);
+                    }
                 }
-            }
+            });
         }
         let teams = self.teams.len() as i32;
         for i in 0..self.live.len() {
@@ -230,6 +249,7 @@ impl State {
                 }
             }
         }
+        self.los_masks = masks;
     }
 
     pub(super) fn report_idle(&mut self) {

@@ -30,7 +30,12 @@ impl State {
         }
         for &id in &self.live {
             if let Some(u) = self.units[id as usize].as_ref() {
-                self.grids[u.team as usize].insert(Entry { id, pos: u.pos });
+                let los = self.types.get(u.def).map_or(0.0, |t| t.los_radius);
+                self.grids[u.team as usize].insert(Entry {
+                    id,
+                    pos: u.pos,
+                    los,
+                });
             }
         }
     }
@@ -160,16 +165,16 @@ impl State {
                             me.anchor = Some(pos);
                         }
                     }
-                    let chase = self
-                        .nearest_enemy(id, range + ENGAGE_MARGIN)
-                        .filter(|_| pos.distance_2d(anchor) < LEASH);
+                    let near = self.nearest_enemy(id, range + ENGAGE_MARGIN);
+                    let chase = near.filter(|_| pos.distance_2d(anchor) < LEASH);
                     match chase {
                         Some((enemy, d)) if d > range * 0.9 => {
                             let goal = self.unit(enemy).map_or(pos, |e| e.pos);
                             self.move_towards(id, goal, range * 0.9);
                         }
                         Some(_) => {}
-                        None if self.nearest_enemy(id, range).is_none() => {
+                        // Nothing within the wider reach means nothing within the weapon's.
+                        None if near.is_none() || self.nearest_enemy(id, range).is_none() => {
                             self.move_towards(id, anchor, 0.0);
                         }
                         None => {}
