@@ -508,11 +508,14 @@ impl Economy {
     }
 
     /// [`Economy::advance`] appending the completions to `done` (no allocation in the hot loop).
-    pub fn advance_into(&mut self, dt: f64, done: &mut Vec<ActivityId>) {
+    /// Returns the income in force at the start (what [`Economy::flows`] said before the step).
+    pub fn advance_into(&mut self, dt: f64, done: &mut Vec<ActivityId>) -> Res {
         let mut flows = std::mem::take(&mut self.scratch);
         let mut left = dt;
+        let mut start_income = None;
         while left > 0.0 {
             self.flows_into(&mut flows);
+            start_income.get_or_insert(flows.income);
             match self.next_event_with(&flows) {
                 Some((t, kind)) if t <= left => {
                     self.move_linear(t, &flows);
@@ -526,6 +529,7 @@ impl Economy {
             }
         }
         self.scratch = flows;
+        start_income.unwrap_or_else(|| self.flows().income)
     }
 
     /// Jump to the next event (if any within `max_dt`), returning the time jumped. For event-driven

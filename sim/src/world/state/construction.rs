@@ -50,11 +50,9 @@ impl State {
                     u.work_this_frame = 0.0;
                 }
             }
-            let economy = &mut self.teams[team].economy;
-            let flows = economy.flows();
-            self.teams[team].stats.produced += flows.income.scale(DT as f64);
             done.clear();
-            self.teams[team].economy.advance_into(DT as f64, &mut done);
+            let income = self.teams[team].economy.advance_into(DT as f64, &mut done);
+            self.teams[team].stats.produced += income.scale(DT as f64);
             for &id in frames {
                 let Some(a) = self.unit(id).and_then(|u| u.activity) else {
                     continue;
