@@ -67,7 +67,7 @@ impl Grid {
     }
 }
 
-/// Buckets for units that are all re-bucketed every frame, with a bit per occupied cell in each row
+/// Buckets for units, with a bit per occupied cell in each row
 /// (a row's bits in one word), so that a query skips empty cells, and a query away from every
 /// entry stops after a few word tests. It visits the entries in the order [`Grid::for_each_within`]
 /// would (rows, then columns, then insertion).
@@ -82,7 +82,12 @@ pub struct FrameGrid {
     cells: Vec<Vec<Entry>>,
     /// Bit `c` of `occupied[r]`: cell (c, r) has entries.
     occupied: Vec<u64>,
+    /// The entries' positions lie within x `bounds.0..=bounds.1`, z `bounds.2..=bounds.3` (an
+    /// empty range without entries).
+    bounds: (f32, f32, f32, f32),
 }
+
+const NO_BOUNDS: (f32, f32, f32, f32) = (f32::MAX, f32::MIN, f32::MAX, f32::MIN);
 
 impl FrameGrid {
     pub fn new(width: f32, height: f32) -> Self {
@@ -99,7 +104,16 @@ impl FrameGrid {
             rows,
             cells: vec![Vec::new(); columns * rows],
             occupied: vec![0; rows],
+            bounds: NO_BOUNDS,
         }
+    }
+
+    /// Whether the square of side `2 * radius` around `centre` misses every entry, so that a query
+    /// there finds nothing (one elmo of slack covers the rounding of the sums; NaN never misses).
+    fn misses_all(&self, centre: Pos, radius: f32) -> bool {
+        let (x0, x1, z0, z1) = self.bounds;
+        let r = radius + 1.0;
+        centre.x + r < x0 || centre.x - r > x1 || centre.z + r < z0 || centre.z - r > z1
     }
 
     /// Column and row of (x, z), clamped to the grid: the cells of
@@ -111,6 +125,7 @@ impl FrameGrid {
 
     /// Empties the grid (only the cells that hold entries are visited).
     pub fn clear(&mut self) {
+        self.bounds = NO_BOUNDS;
         for r in 0..self.rows {
             let mut bits = std::mem::take(&mut self.occupied[r]);
             while bits != 0 {
@@ -121,10 +136,25 @@ impl FrameGrid {
         }
     }
 
+    #[inline]
     pub fn insert(&mut self, entry: Entry) {
         let (c, r) = self.cell_of(entry.pos.x, entry.pos.z);
         self.cells[r * self.columns + c].push(entry);
         self.occupied[r] |= 1 << c;
+        // (A NaN coordinate is left out: no distance to it is ever within a radius.)
+        let (x, z) = (entry.pos.x, entry.pos.z);
+        let b = &mut self.bounds;
+        *b = (b.0.min(x), b.1.max(x), b.2.min(z), b.3.max(z));
+    }
+
+    /// Removes one unit (searching the cell of `pos`, where it was inserted); the bounds stay.
+    pub fn remove(&mut self, id: UnitId, pos: Pos) {
+        let (c, r) = self.cell_of(pos.x, pos.z);
+        let cell = &mut self.cells[r * self.columns + c];
+        cell.retain(|e| e.id != id);
+        if cell.is_empty() {
+            self.occupied[r] &= !(1 << c);
+        }
     }
 
     /// The rows and the column mask of the cells a query of `radius` around `centre` looks at.
@@ -136,12 +166,19 @@ impl FrameGrid {
 
     /// Whether some entry lies in a cell that a query of `radius` around `centre` would look at.
     pub fn any_near(&self, centre: Pos, radius: f32) -> bool {
+        if self.misses_all(centre, radius) {
+            return false;
+        }
         let (r0, r1, mask) = self.window(centre, radius);
         r0 <= r1 && self.occupied[r0..=r1].iter().any(|&bits| bits & mask != 0)
     }
 
     /// Calls `f` for every entry within `radius` of `centre`, with its distance.
+    #[inline]
     pub fn for_each_within(&self, centre: Pos, radius: f32, mut f: impl FnMut(&Entry, f32)) {
+        if self.misses_all(centre, radius) {
+            return;
+        }
         let (r0, r1, mask) = self.window(centre, radius);
         let r2 = radius * radius;
         for r in r0..=r1 {

@@ -135,8 +135,13 @@ pub struct State {
     /// Orders given this frame, applied at the start of the next one.
     pending: Vec<(i32, UnitId, Order)>,
     /// Each team's living units at the positions of the end of the last frame (per team, so that
-    /// looking for enemies never walks through a crowd of friends).
+    /// looking for enemies never walks through a crowd of friends): team `t`'s mobile units in
+    /// `grids[2 * t]`, rebuilt every frame, and its buildings, which never move, in
+    /// `grids[2 * t + 1]`, where they are added at the first rebuild after their creation and
+    /// removed when they die. See [`State::enemy_grids`].
     grids: Vec<FrameGrid>,
+    /// Buildings created since the last rebuild of the grids.
+    new_buildings: Vec<UnitId>,
     /// Scratch of [`State::update_los`]: who sees each unit slot.
     los_masks: Vec<u32>,
     /// Buildings (finished or not), kept up to date at once for placement.
@@ -210,7 +215,8 @@ impl State {
             live: Vec::new(),
             teams,
             pending: Vec::new(),
-            grids: vec![FrameGrid::new(map.width, map.height); teams_len],
+            grids: vec![FrameGrid::new(map.width, map.height); 2 * teams_len],
+            new_buildings: Vec::new(),
             los_masks: Vec::new(),
             buildings: grid,
             spot_owner,
@@ -226,6 +232,15 @@ impl State {
         state.rebuild_grid();
         state.update_los(false);
         state
+    }
+
+    /// The grids of the teams other than `team`.
+    fn enemy_grids(&self, team: i32) -> impl Iterator<Item = &FrameGrid> {
+        self.grids
+            .iter()
+            .enumerate()
+            .filter(move |&(i, _)| (i / 2) as i32 != team)
+            .map(|(_, g)| g)
     }
 
     pub fn unit(&self, id: UnitId) -> Option<&Unit> {
@@ -341,6 +356,7 @@ impl State {
         };
         if is_building {
             self.buildings.insert(Entry { id, pos, los: 0.0 });
+            self.new_buildings.push(id);
         }
         if extracts {
             if let Some(i) = self.spot_at(pos) {

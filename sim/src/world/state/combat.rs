@@ -114,6 +114,7 @@ impl State {
             let is_building = ty.is_building();
             if is_building {
                 self.buildings.remove(id, u.pos);
+                self.grids[2 * u.team as usize + 1].remove(id, u.pos);
             }
             if let Some(s) = u.spot {
                 self.spot_owner[s] = None;
@@ -215,13 +216,14 @@ impl State {
         // The grids hold every live unit where it is now (rebuilt just before). The units of a
         // cell are looked at together: when no enemy is in the cells around it within the cell's
         // widest sight, none of its units sees one.
-        for (team, seers) in self.grids.iter().enumerate() {
-            let b = bit(team as i32);
+        for (i, seers) in self.grids.iter().enumerate() {
+            let team = (i / 2) as i32;
+            let b = bit(team);
             seers.for_each_cell(|entries, centre, half| {
                 let widest = entries.iter().map(|e| e.los).fold(0.0, f32::max);
-                for (other, grid) in self.grids.iter().enumerate() {
+                for grid in self.enemy_grids(team) {
                     // One elmo of slack covers the rounding of the sums.
-                    if other == team || !grid.any_near(centre, half + widest + 1.0) {
+                    if !grid.any_near(centre, half + widest + 1.0) {
                         continue;
                     }
                     for e in entries {

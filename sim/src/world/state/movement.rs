@@ -25,13 +25,29 @@ impl State {
     }
 
     pub(super) fn rebuild_grid(&mut self) {
-        for grid in &mut self.grids {
+        for grid in self.grids.iter_mut().step_by(2) {
             grid.clear();
         }
         for &id in &self.live {
             if let Some(u) = self.units[id as usize].as_ref() {
-                let los = self.types.get(u.def).map_or(0.0, |t| t.los_radius);
-                self.grids[u.team as usize].insert(Entry {
+                let Some(ty) = self.types.get(u.def) else {
+                    continue;
+                };
+                // Buildings stay in their grid from the rebuild after their creation on.
+                if !ty.is_building() {
+                    self.grids[2 * u.team as usize].insert(Entry {
+                        id,
+                        pos: u.pos,
+                        los: ty.los_radius,
+                    });
+                }
+            }
+        }
+        for id in std::mem::take(&mut self.new_buildings) {
+            // (One that died meanwhile never enters.)
+            if let Some(u) = self.units[id as usize].as_ref() {
+                let los = self.unit_type(u.def).los_radius;
+                self.grids[2 * u.team as usize + 1].insert(Entry {
                     id,
                     pos: u.pos,
                     los,
@@ -70,8 +86,12 @@ impl State {
         } else {
             // Where it stands now may not suit it (a ship that left its yard on the shore): any
             // move is allowed from there.
-            let here = self.map.suits(def, from.x, from.z);
-            let ok = |p: &(f32, f32)| !here || self.map.suits(def, p.0, p.1);
+            // `here` is looked up only for a step onto ground that does not suit the unit.
+            let mut here = None;
+            let ok = |p: &(f32, f32)| {
+                self.map.suits(def, p.0, p.1)
+                    || !*here.get_or_insert_with(|| self.map.suits(def, from.x, from.z))
+            };
             let sign = |v: f32| if v >= 0.0 { 1.0 } else { -1.0 };
             [
                 to(dx, dz),
@@ -97,10 +117,7 @@ impl State {
         let u = self.unit(id)?;
         let mask = bit(u.team);
         let mut best: Option<(UnitId, f32)> = None;
-        for (team, grid) in self.grids.iter().enumerate() {
-            if team as i32 == u.team {
-                continue;
-            }
+        for grid in self.enemy_grids(u.team) {
             grid.for_each_within(u.pos, radius + 8.0, |e, _| {
                 if let Some(v) = self.unit(e.id) {
                     let d = v.pos.distance_2d(u.pos);
