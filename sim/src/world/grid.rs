@@ -82,12 +82,7 @@ pub struct FrameGrid {
     cells: Vec<Vec<Entry>>,
     /// Bit `c` of `occupied[r]`: cell (c, r) has entries.
     occupied: Vec<u64>,
-    /// The entries' positions lie within x `bounds.0..=bounds.1`, z `bounds.2..=bounds.3` (an
-    /// empty range without entries).
-    bounds: (f32, f32, f32, f32),
 }
-
-const NO_BOUNDS: (f32, f32, f32, f32) = (f32::MAX, f32::MIN, f32::MAX, f32::MIN);
 
 impl FrameGrid {
     pub fn new(width: f32, height: f32) -> Self {
@@ -104,16 +99,7 @@ impl FrameGrid {
             rows,
             cells: vec![Vec::new(); columns * rows],
             occupied: vec![0; rows],
-            bounds: NO_BOUNDS,
         }
-    }
-
-    /// Whether the square of side `2 * radius` around `centre` misses every entry, so that a query
-    /// there finds nothing (one elmo of slack covers the rounding of the sums; NaN never misses).
-    fn misses_all(&self, centre: Pos, radius: f32) -> bool {
-        let (x0, x1, z0, z1) = self.bounds;
-        let r = radius + 1.0;
-        centre.x + r < x0 || centre.x - r > x1 || centre.z + r < z0 || centre.z - r > z1
     }
 
     /// Column and row of (x, z), clamped to the grid: the cells of
@@ -125,7 +111,6 @@ impl FrameGrid {
 
     /// Empties the grid (only the cells that hold entries are visited).
     pub fn clear(&mut self) {
-        self.bounds = NO_BOUNDS;
         for r in 0..self.rows {
             let mut bits = std::mem::take(&mut self.occupied[r]);
             while bits != 0 {
@@ -141,13 +126,9 @@ impl FrameGrid {
         let (c, r) = self.cell_of(entry.pos.x, entry.pos.z);
         self.cells[r * self.columns + c].push(entry);
         self.occupied[r] |= 1 << c;
-        // (A NaN coordinate is left out: no distance to it is ever within a radius.)
-        let (x, z) = (entry.pos.x, entry.pos.z);
-        let b = &mut self.bounds;
-        *b = (b.0.min(x), b.1.max(x), b.2.min(z), b.3.max(z));
     }
 
-    /// Removes one unit (searching the cell of `pos`, where it was inserted); the bounds stay.
+    /// Removes one unit (searching the cell of `pos`, where it was inserted).
     pub fn remove(&mut self, id: UnitId, pos: Pos) {
         let (c, r) = self.cell_of(pos.x, pos.z);
         let cell = &mut self.cells[r * self.columns + c];
@@ -166,9 +147,6 @@ impl FrameGrid {
 
     /// Whether some entry lies in a cell that a query of `radius` around `centre` would look at.
     pub fn any_near(&self, centre: Pos, radius: f32) -> bool {
-        if self.misses_all(centre, radius) {
-            return false;
-        }
         let (r0, r1, mask) = self.window(centre, radius);
         r0 <= r1 && self.occupied[r0..=r1].iter().any(|&bits| bits & mask != 0)
     }
@@ -176,9 +154,6 @@ impl FrameGrid {
     /// Calls `f` for every entry within `radius` of `centre`, with its distance.
     #[inline]
     pub fn for_each_within(&self, centre: Pos, radius: f32, mut f: impl FnMut(&Entry, f32)) {
-        if self.misses_all(centre, radius) {
-            return;
-        }
         let (r0, r1, mask) = self.window(centre, radius);
         let r2 = radius * radius;
         for r in r0..=r1 {
@@ -218,4 +193,73 @@ impl FrameGrid {
 /// Bits `c0..=c1` (none if `c0 > c1`); both below 64.
 fn columns_mask(c0: usize, c1: usize) -> u64 {
     (u64::MAX >> (63 - c1)) & (u64::MAX << c0)
+}
+
+/// Where some entry of a set of [`FrameGrid`]s (of one shape) is near: for each `k` up to a
+/// limit, a bit per cell telling whether an occupied cell lies within `k` cells of it along
+/// both axes. A query whose cells all lie that close to its centre's cell finds nothing where
+/// the bit is clear, which costs two conversions instead of a walk over the grids.
+#[derive(Clone, Debug, Default)]
+pub struct Presence {
+    inv_cell: f32,
+    columns: usize,
+    rows: usize,
+    /// Row `r` of level `k` at `levels[k * rows + r]`.
+    levels: Vec<u64>,
+    /// Queries of up to this many cells (radius / cell) are decided: the levels' count minus 2.
+    decided: f32,
+}
+
+impl Presence {
+    /// Presence in `grids` (all of one shape) up to `max_k` cells away.
+    pub fn rebuild<'a>(&mut self, mut grids: impl Iterator<Item = &'a FrameGrid>, max_k: usize) {
+        let Some(first) = grids.next() else {
+            *self = Presence::default();
+            return;
+        };
+        let (rows, columns) = (first.rows, first.columns);
+        self.inv_cell = first.inv_cell;
+        self.columns = columns;
+        self.rows = rows;
+        self.decided = max_k as f32 - 1.0;
+        self.levels.resize((max_k + 1) * rows, 0);
+        self.levels[..rows].copy_from_slice(&first.occupied);
+        for g in grids {
+            debug_assert_eq!((g.rows, g.columns), (rows, columns));
+            for (m, &bits) in self.levels.iter_mut().zip(&g.occupied) {
+                *m |= bits;
+            }
+        }
+        let all = u64::MAX >> (64 - columns);
+        for k in 1..=max_k {
+            let (near, next) = self.levels[(k - 1) * rows..(k + 1) * rows].split_at_mut(rows);
+            for r in 0..rows {
+                let mut m = near[r];
+                if r > 0 {
+                    m |= near[r - 1];
+                }
+                if r + 1 < rows {
+                    m |= near[r + 1];
+                }
+                next[r] = (m | m << 1 | m >> 1) & all;
+            }
+        }
+    }
+
+    /// True when a [`FrameGrid::for_each_within`] of `radius` around `centre` in one of the grids
+    /// cannot find anything; false when it may.
+    #[inline]
+    pub fn none_near(&self, centre: Pos, radius: f32) -> bool {
+        // The query's cells lie within ceil(radius / cell) of the centre's (one more covers the
+        // rounding of `centre - radius`), at most the truncation plus 2; a NaN, negative or huge
+        // radius is not decided here (nor anything before the first rebuild).
+        let cells = radius * self.inv_cell;
+        if !(cells >= 0.0 && cells < self.decided) {
+            return false;
+        }
+        let k = cells as i32 as usize + 2;
+        let clamp = |v: f32, n: usize| ((v * self.inv_cell) as i32).clamp(0, n as i32 - 1) as usize;
+        let (c, r) = (clamp(centre.x, self.columns), clamp(centre.z, self.rows));
+        self.levels[k * self.rows + r] & (1 << c) == 0
+    }
 }

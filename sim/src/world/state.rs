@@ -2,7 +2,7 @@
 //! economy, combat, deaths, line of sight and the events each team's AI receives.
 
 use super::defs::{UnitTable, UnitType};
-use super::grid::{Entry, FrameGrid, Grid};
+use super::grid::{Entry, FrameGrid, Grid, Presence, CELL};
 use super::map::{SimMap, STANDARD_EXTRACTION};
 use crate::economy::{ActivityId, Economy, EconomyActivity, Res};
 use braiin_ai::game::{Event, GameError, Order, Pos, UnitDefId, UnitId, UnitInfo};
@@ -142,6 +142,12 @@ pub struct State {
     grids: Vec<FrameGrid>,
     /// Buildings created since the last rebuild of the grids.
     new_buildings: Vec<UnitId>,
+    /// Where each team's enemies are in the grids (rebuilt with them; deaths before the next
+    /// rebuild only leave it claiming more than there is).
+    presence: Vec<Presence>,
+    /// How many cells around its own [`Presence`] reaches: enough for the widest weapon query
+    /// and sight of the unit types, within a limit.
+    presence_reach: usize,
     /// Scratch of [`State::update_los`]: who sees each unit slot.
     los_masks: Vec<u32>,
     /// Buildings (finished or not), kept up to date at once for placement.
@@ -206,6 +212,13 @@ impl State {
             .filter(|t| t.def.extracts_metal > 0.0)
             .map(half)
             .fold(0.0, f32::max);
+        // The widest query: a weapon's reach plus the engage margin and the grid slack, or a
+        // cell's sight (see `update_los`).
+        let widest = types
+            .iter()
+            .map(|t| (t.def.max_range() + ENGAGE_MARGIN + 8.0).max(t.los_radius + CELL))
+            .fold(0.0, f32::max);
+        let presence_reach = ((widest / CELL) as usize + 2).min(6);
         let mut state = State {
             largest_half_extent,
             extractor_half_extent,
@@ -217,6 +230,8 @@ impl State {
             pending: Vec::new(),
             grids: vec![FrameGrid::new(map.width, map.height); 2 * teams_len],
             new_buildings: Vec::new(),
+            presence: vec![Presence::default(); teams_len],
+            presence_reach,
             los_masks: Vec::new(),
             buildings: grid,
             spot_owner,

@@ -221,9 +221,13 @@ impl State {
             let b = bit(team);
             seers.for_each_cell(|entries, centre, half| {
                 let widest = entries.iter().map(|e| e.los).fold(0.0, f32::max);
+                // One elmo of slack covers the rounding of the sums.
+                let reach = half + widest + 1.0;
+                if self.presence[team as usize].none_near(centre, reach) {
+                    return;
+                }
                 for grid in self.enemy_grids(team) {
-                    // One elmo of slack covers the rounding of the sums.
-                    if !grid.any_near(centre, half + widest + 1.0) {
+                    if !grid.any_near(centre, reach) {
                         continue;
                     }
                     for e in entries {

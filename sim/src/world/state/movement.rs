@@ -54,6 +54,15 @@ impl State {
                 });
             }
         }
+        for team in 0..self.presence.len() {
+            let enemies = self
+                .grids
+                .iter()
+                .enumerate()
+                .filter(|&(i, _)| i / 2 != team)
+                .map(|(_, g)| g);
+            self.presence[team].rebuild(enemies, self.presence_reach);
+        }
     }
 
     /// Moves `id` towards `goal` at its speed, stopping `keep` elmos short; true once there.
@@ -115,6 +124,9 @@ impl State {
     /// The nearest enemy `id`'s team sees within `radius`.
     pub(super) fn nearest_enemy(&self, id: UnitId, radius: f32) -> Option<(UnitId, f32)> {
         let u = self.unit(id)?;
+        if self.presence[u.team as usize].none_near(u.pos, radius + 8.0) {
+            return None;
+        }
         let mask = bit(u.team);
         let mut best: Option<(UnitId, f32)> = None;
         for grid in self.enemy_grids(u.team) {
