@@ -145,6 +145,8 @@ pub struct State {
     /// Where each team's enemies are in the grids (rebuilt with them; deaths before the next
     /// rebuild only leave it claiming more than there is).
     presence: Vec<Presence>,
+    /// Each unit type's longest weapon range (by def id - 1), looked up every frame.
+    max_ranges: Vec<f32>,
     /// How many cells around its own [`Presence`] reaches: enough for the widest weapon query
     /// and sight of the unit types, within a limit.
     presence_reach: usize,
@@ -219,6 +221,7 @@ impl State {
             .map(|t| (t.def.max_range() + ENGAGE_MARGIN + 8.0).max(t.los_radius + CELL))
             .fold(0.0, f32::max);
         let presence_reach = ((widest / CELL) as usize + 2).min(6);
+        let max_ranges = types.iter().map(|t| t.def.max_range()).collect();
         let mut state = State {
             largest_half_extent,
             extractor_half_extent,
@@ -232,6 +235,7 @@ impl State {
             new_buildings: Vec::new(),
             presence: vec![Presence::default(); teams_len],
             presence_reach,
+            max_ranges,
             los_masks: Vec::new(),
             buildings: grid,
             spot_owner,

@@ -173,7 +173,7 @@ impl State {
             return;
         }
         let ty = self.unit_type(u.def);
-        let range = ty.def.max_range();
+        let range = self.max_ranges[(u.def.0 - 1) as usize];
         let mobile = ty.def.can_move && ty.def.speed > 0.0;
         let build_reach = ty.build_distance;
         let is_factory = ty.is_factory();
