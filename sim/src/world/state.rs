@@ -2,7 +2,7 @@
 //! economy, combat, deaths, line of sight and the events each team's AI receives.
 
 use super::defs::{UnitTable, UnitType};
-use super::grid::{Entry, Grid};
+use super::grid::{Entry, FrameGrid, Grid, Presence, CELL};
 use super::map::{SimMap, STANDARD_EXTRACTION};
 use crate::economy::{ActivityId, Economy, EconomyActivity, Res};
 use braiin_ai::game::{Event, GameError, Order, Pos, UnitDefId, UnitId, UnitInfo};
@@ -135,8 +135,23 @@ pub struct State {
     /// Orders given this frame, applied at the start of the next one.
     pending: Vec<(i32, UnitId, Order)>,
     /// Each team's living units at the positions of the end of the last frame (per team, so that
-    /// looking for enemies never walks through a crowd of friends).
-    grids: Vec<Grid>,
+    /// looking for enemies never walks through a crowd of friends): team `t`'s mobile units in
+    /// `grids[2 * t]`, rebuilt every frame, and its buildings, which never move, in
+    /// `grids[2 * t + 1]`, where they are added at the first rebuild after their creation and
+    /// removed when they die. See [`State::enemy_grids`].
+    grids: Vec<FrameGrid>,
+    /// Buildings created since the last rebuild of the grids.
+    new_buildings: Vec<UnitId>,
+    /// Where each team's enemies are in the grids (rebuilt with them; deaths before the next
+    /// rebuild only leave it claiming more than there is).
+    presence: Vec<Presence>,
+    /// Each unit type's longest weapon range (by def id - 1), looked up every frame.
+    max_ranges: Vec<f32>,
+    /// How many cells around its own [`Presence`] reaches: enough for the widest weapon query
+    /// and sight of the unit types, within a limit.
+    presence_reach: usize,
+    /// Scratch of [`State::update_los`]: who sees each unit slot.
+    los_masks: Vec<u32>,
     /// Buildings (finished or not), kept up to date at once for placement.
     buildings: Grid,
     /// Extractor standing on each metal spot.
@@ -199,6 +214,14 @@ impl State {
             .filter(|t| t.def.extracts_metal > 0.0)
             .map(half)
             .fold(0.0, f32::max);
+        // The widest query: a weapon's reach plus the engage margin and the grid slack, or a
+        // cell's sight (see `update_los`).
+        let widest = types
+            .iter()
+            .map(|t| (t.def.max_range() + ENGAGE_MARGIN + 8.0).max(t.los_radius + CELL))
+            .fold(0.0, f32::max);
+        let presence_reach = ((widest / CELL) as usize + 2).min(6);
+        let max_ranges = types.iter().map(|t| t.def.max_range()).collect();
         let mut state = State {
             largest_half_extent,
             extractor_half_extent,
@@ -208,7 +231,12 @@ impl State {
             live: Vec::new(),
             teams,
             pending: Vec::new(),
-            grids: vec![grid.clone(); teams_len],
+            grids: vec![FrameGrid::new(map.width, map.height); 2 * teams_len],
+            new_buildings: Vec::new(),
+            presence: vec![Presence::default(); teams_len],
+            presence_reach,
+            max_ranges,
+            los_masks: Vec::new(),
             buildings: grid,
             spot_owner,
             map,
@@ -223,6 +251,15 @@ impl State {
         state.rebuild_grid();
         state.update_los(false);
         state
+    }
+
+    /// The grids of the teams other than `team`.
+    fn enemy_grids(&self, team: i32) -> impl Iterator<Item = &FrameGrid> {
+        self.grids
+            .iter()
+            .enumerate()
+            .filter(move |&(i, _)| (i / 2) as i32 != team)
+            .map(|(_, g)| g)
     }
 
     pub fn unit(&self, id: UnitId) -> Option<&Unit> {
@@ -337,7 +374,8 @@ impl State {
             anchor: None,
         };
         if is_building {
-            self.buildings.insert(Entry { id, pos });
+            self.buildings.insert(Entry { id, pos, los: 0.0 });
+            self.new_buildings.push(id);
         }
         if extracts {
             if let Some(i) = self.spot_at(pos) {

@@ -25,13 +25,43 @@ impl State {
     }
 
     pub(super) fn rebuild_grid(&mut self) {
-        for grid in &mut self.grids {
+        for grid in self.grids.iter_mut().step_by(2) {
             grid.clear();
         }
         for &id in &self.live {
             if let Some(u) = self.units[id as usize].as_ref() {
-                self.grids[u.team as usize].insert(Entry { id, pos: u.pos });
+                let Some(ty) = self.types.get(u.def) else {
+                    continue;
+                };
+                // Buildings stay in their grid from the rebuild after their creation on.
+                if !ty.is_building() {
+                    self.grids[2 * u.team as usize].insert(Entry {
+                        id,
+                        pos: u.pos,
+                        los: ty.los_radius,
+                    });
+                }
             }
+        }
+        for id in std::mem::take(&mut self.new_buildings) {
+            // (One that died meanwhile never enters.)
+            if let Some(u) = self.units[id as usize].as_ref() {
+                let los = self.unit_type(u.def).los_radius;
+                self.grids[2 * u.team as usize + 1].insert(Entry {
+                    id,
+                    pos: u.pos,
+                    los,
+                });
+            }
+        }
+        for team in 0..self.presence.len() {
+            let enemies = self
+                .grids
+                .iter()
+                .enumerate()
+                .filter(|&(i, _)| i / 2 != team)
+                .map(|(_, g)| g);
+            self.presence[team].rebuild(enemies, self.presence_reach);
         }
     }
 
@@ -65,8 +95,12 @@ impl State {
         } else {
             // Where it stands now may not suit it (a ship that left its yard on the shore): any
             // move is allowed from there.
-            let here = self.map.suits(def, from.x, from.z);
-            let ok = |p: &(f32, f32)| !here || self.map.suits(def, p.0, p.1);
+            // `here` is looked up only for a step onto ground that does not suit the unit.
+            let mut here = None;
+            let ok = |p: &(f32, f32)| {
+                self.map.suits(def, p.0, p.1)
+                    || !*here.get_or_insert_with(|| self.map.suits(def, from.x, from.z))
+            };
             let sign = |v: f32| if v >= 0.0 { 1.0 } else { -1.0 };
             [
                 to(dx, dz),
@@ -90,12 +124,12 @@ impl State {
     /// The nearest enemy `id`'s team sees within `radius`.
     pub(super) fn nearest_enemy(&self, id: UnitId, radius: f32) -> Option<(UnitId, f32)> {
         let u = self.unit(id)?;
+        if self.presence[u.team as usize].none_near(u.pos, radius + 8.0) {
+            return None;
+        }
         let mask = bit(u.team);
         let mut best: Option<(UnitId, f32)> = None;
-        for (team, grid) in self.grids.iter().enumerate() {
-            if team as i32 == u.team {
-                continue;
-            }
+        for grid in self.enemy_grids(u.team) {
             grid.for_each_within(u.pos, radius + 8.0, |e, _| {
                 if let Some(v) = self.unit(e.id) {
                     let d = v.pos.distance_2d(u.pos);
@@ -139,7 +173,7 @@ impl State {
             return;
         }
         let ty = self.unit_type(u.def);
-        let range = ty.def.max_range();
+        let range = self.max_ranges[(u.def.0 - 1) as usize];
         let mobile = ty.def.can_move && ty.def.speed > 0.0;
         let build_reach = ty.build_distance;
         let is_factory = ty.is_factory();
@@ -160,16 +194,16 @@ impl State {
                             me.anchor = Some(pos);
                         }
                     }
-                    let chase = self
-                        .nearest_enemy(id, range + ENGAGE_MARGIN)
-                        .filter(|_| pos.distance_2d(anchor) < LEASH);
+                    let near = self.nearest_enemy(id, range + ENGAGE_MARGIN);
+                    let chase = near.filter(|_| pos.distance_2d(anchor) < LEASH);
                     match chase {
                         Some((enemy, d)) if d > range * 0.9 => {
                             let goal = self.unit(enemy).map_or(pos, |e| e.pos);
                             self.move_towards(id, goal, range * 0.9);
                         }
                         Some(_) => {}
-                        None if self.nearest_enemy(id, range).is_none() => {
+                        // Nothing within the wider reach means nothing within the weapon's.
+                        None if near.is_none() || self.nearest_enemy(id, range).is_none() => {
                             self.move_towards(id, anchor, 0.0);
                         }
                         None => {}
