@@ -3,7 +3,9 @@
 //!
 //! - `setup [--engine]`: libclang (the ABI tests read C headers with it); with `--engine` also the
 //!   Spring engine and its source package's AI interface headers (for the ABI test).
-//! - `train [ARGS…]`: the main job: offline learning in the simulator (`braiin train ARGS…`).
+//! - `train [ARGS…]`: the main job: offline learning in the simulators, `braiin train ARGS…` (the
+//!   thesis' builders in the event-driven base) then `braiin train-world` (the whole AI in the
+//!   frame-stepped world, its tables the game's).
 //! - `test [ARGS…]`: the whole test suite, real-engine tests included (`cargo test` ARGS…), then
 //!   `memcheck`.
 //! - `lint`: `cargo fmt --check` and `cargo clippy -D warnings`.
@@ -46,11 +48,19 @@ fn main() {
     let rest: Vec<String> = args.collect();
     let result = match task.as_str() {
         "setup" => setup(rest.iter().any(|a| a == "--engine")).map(|_| ()),
+        // The thesis' offline training, then the whole AI's (its tables are the game's).
         "train" => cargo(
             &["run", "--release", "-p", "braiin-cli", "--", "train"],
             &rest,
             &[],
-        ),
+        )
+        .and_then(|_| {
+            cargo(
+                &["run", "--release", "-p", "braiin-cli", "--", "train-world"],
+                &[],
+                &[],
+            )
+        }),
         "test" => setup(true).and_then(|source| {
             let source = source.expect("setup(true) yields the engine source");
             let env = [("SPRING_SOURCE_DIR", source.display().to_string())];
