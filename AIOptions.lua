@@ -23,7 +23,7 @@ local options = {
 		name = 'Builders Follow',
 		desc = 'Who decides what the builders build when they do not explore: the learned table (where its states are experienced) or the built-in rule. With the rule the table still learns from the game.\nkey: builder_policy',
 		type = 'list',
-		def  = 'learned',
+		def  = 'rule',
 		items = {
 			{ key = 'learned', name = 'Learned Table', desc = 'The learned values, where every offered action was tried five times; the rule elsewhere.' },
 			{ key = 'rule',    name = 'Rule',          desc = 'The built-in rule everywhere.' },

@@ -10,9 +10,10 @@
 //! unit it started arrives as `UnitCreated` with this builder; the task ends when that unit is
 //! finished or destroyed, when the builder reports idle well after the order, or on a timeout.
 //!
-//! The greedy (non-exploring) choice follows the table (`BuilderPolicy::Learned`, the default) in
-//! states where every offered action was started five times, the rule elsewhere (`rule_choice`);
-//! `BuilderPolicy::Rule` makes the rule decide everywhere, the table learning all the same. Around
+//! The greedy (non-exploring) choice is the rule's (`rule_choice`) by default (`BuilderPolicy::Rule`:
+//! the trained table beats it in the simulator but not in the engine against KAIK); with
+//! `BuilderPolicy::Learned` the table decides in states where every offered action was started five
+//! times, the rule elsewhere. The table learns from every game either way. Around
 //! the choice, a few rules keep a game playable by narrowing what is offered:
 //! - an action is offered only where it can build: a free metal spot that no superior enemy threat
 //!   covers and where no order failed in the last two minutes; a site for energy or a factory that

@@ -18,14 +18,15 @@ impl Default for LearningSettings {
         LearningSettings {
             learning: true,
             epsilon: DEFAULT_EPSILON,
-            builder_policy: BuilderPolicy::Learned,
+            builder_policy: BuilderPolicy::Rule,
         }
     }
 }
 
-/// Who makes the builders' greedy (non-exploring) choice. The learned table is the default: trained
-/// in the simulator (`braiin train-world`) it wins at least as often as the rule against each
-/// scripted opponent (docs/results.md, "Learning whole games in the simulator").
+/// Who makes the builders' greedy (non-exploring) choice. The rule is the default: the table trained
+/// in the simulator (`braiin train-world`) beats the rule there against both scripted opponents,
+/// but in the engine against KAIK it won none of 8 games where the rule won 4 (docs/results.md,
+/// "Learning whole games in the simulator").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BuilderPolicy {
     /// The table's values, in states where every offered action is experienced; the rule elsewhere.

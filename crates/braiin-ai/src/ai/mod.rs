@@ -745,20 +745,20 @@ mod tests {
             first_order_with_visits(store::EXPERIENCED - 1.0, learned),
             UnitDefId(4)
         );
-        // Five: the learnt values do (energy), also by default and when the value is unreadable
-        // (the default is kept).
-        for policy in [learned, None, Some("sometimes")] {
+        // Five: the learnt values do (energy).
+        assert_eq!(
+            first_order_with_visits(store::EXPERIENCED, learned),
+            UnitDefId(5)
+        );
+        // With the rule policy (the default) the rule decides however experienced the state is;
+        // an unreadable value keeps the default.
+        for policy in [Some("rule"), None, Some("sometimes")] {
             assert_eq!(
                 first_order_with_visits(store::EXPERIENCED, policy),
-                UnitDefId(5),
+                UnitDefId(4),
                 "{policy:?}"
             );
         }
-        // With the rule policy the rule decides however experienced the state is.
-        assert_eq!(
-            first_order_with_visits(store::EXPERIENCED, Some("rule")),
-            UnitDefId(4)
-        );
     }
 
     #[test]
