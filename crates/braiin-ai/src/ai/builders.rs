@@ -470,8 +470,8 @@ impl Builders {
         let started = if action == BuildAction::Assist {
             self.help(game, world, builder, def, me.pos, frame)
         } else {
-            let (target, site) = plans[action.index()].clone().expect("valid plan");
-            self.start_build(game, world, builder, action, target, site, frame)
+            let plan = plans[action.index()].clone().expect("valid plan");
+            self.start_build(game, world, builder, TaskKind::Action(action), plan, frame)
         };
         if !started {
             return;
@@ -492,16 +492,15 @@ impl Builders {
         }
     }
 
-    /// Order `builder` to build `target` at `site` for `action`; false if the order was refused.
-    #[allow(clippy::too_many_arguments)]
+    /// Order `builder` to build `target` at `site` as a task of `kind`; false if the order was
+    /// refused (the builder then waits 3 seconds).
     fn start_build(
         &mut self,
         game: &mut dyn Game,
         world: &World,
         builder: UnitId,
-        action: BuildAction,
-        target: UnitDefId,
-        site: Pos,
+        kind: TaskKind,
+        (target, site): (UnitDefId, Pos),
         frame: i32,
     ) -> bool {
         let (Some(def), Some(me)) = (world.own.get(&builder).map(|u| u.def), game.unit(builder))
@@ -517,14 +516,14 @@ impl Builders {
                 facing,
             },
         ) {
-            log::warn!("builder {builder}: {} order refused: {e}", action.name());
+            log::warn!("builder {builder}: {} order refused: {e}", kind.name());
             self.agents.get_mut(&builder).expect("agent").wait_until = frame + 90;
             return false;
         }
         let deadline =
             frame + deadline_frames(&world.catalog, def, target, me.pos.distance_2d(site));
         self.agents.get_mut(&builder).expect("agent").task = Some(Task {
-            kind: TaskKind::Action(action),
+            kind,
             def: target,
             site,
             sent_frame: frame,
@@ -533,7 +532,7 @@ impl Builders {
         });
         log::debug!(
             "builder {builder}: {} at ({:.0}, {:.0})",
-            action.name(),
+            kind.name(),
             site.x,
             site.z
         );

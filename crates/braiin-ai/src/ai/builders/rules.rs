@@ -193,8 +193,7 @@ impl Builders {
             world,
             builder,
             TaskKind::Converter,
-            converter,
-            site,
+            (converter, site),
             frame,
         ) {
             return false;
@@ -203,54 +202,22 @@ impl Builders {
         true
     }
 
-    /// Order `builder` to build `target` at `site` as a rule's task; false if the order was
-    /// refused.
-    #[allow(clippy::too_many_arguments)]
+    /// Order `builder` to build `target` at `site` as a rule's task (no learning step); false if
+    /// the order was refused.
     fn start_rule_task(
         &mut self,
         game: &mut dyn Game,
         world: &World,
         builder: UnitId,
         kind: TaskKind,
-        target: UnitDefId,
-        site: Pos,
+        (target, site): (UnitDefId, Pos),
         frame: i32,
     ) -> bool {
-        let (Some(def), Some(me)) = (world.own.get(&builder).map(|u| u.def), game.unit(builder))
-        else {
-            return false;
-        };
-        let facing = facing_towards(site, world.map.width, world.map.height);
-        if let Err(e) = game.order(
-            builder,
-            Order::Build {
-                def: target,
-                pos: site,
-                facing,
-            },
-        ) {
-            log::warn!("builder {builder}: {} order refused: {e}", kind.name());
+        if !self.start_build(game, world, builder, kind, (target, site), frame) {
             return false;
         }
-        let deadline =
-            frame + deadline_frames(&world.catalog, def, target, me.pos.distance_2d(site));
         let a = self.agents.get_mut(&builder).expect("agent");
-        // A rule's task is no learning step.
         a.agent.abandon_if_pending();
-        a.task = Some(Task {
-            kind,
-            def: target,
-            site,
-            sent_frame: frame,
-            building: None,
-            deadline,
-        });
-        log::debug!(
-            "builder {builder}: {} at ({:.0}, {:.0})",
-            kind.name(),
-            site.x,
-            site.z
-        );
         true
     }
 }
