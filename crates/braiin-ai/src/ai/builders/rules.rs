@@ -188,36 +188,14 @@ impl Builders {
         else {
             return false;
         };
-        if !self.start_rule_task(
-            game,
-            world,
-            builder,
-            TaskKind::Converter,
-            (converter, site),
-            frame,
-        ) {
+        let task = (converter, site);
+        if !self.start_build(game, world, builder, TaskKind::Converter, task, frame) {
             return false;
         }
-        self.converters_started += 1;
-        true
-    }
-
-    /// Order `builder` to build `target` at `site` as a rule's task (no learning step); false if
-    /// the order was refused.
-    fn start_rule_task(
-        &mut self,
-        game: &mut dyn Game,
-        world: &World,
-        builder: UnitId,
-        kind: TaskKind,
-        (target, site): (UnitDefId, Pos),
-        frame: i32,
-    ) -> bool {
-        if !self.start_build(game, world, builder, kind, (target, site), frame) {
-            return false;
-        }
+        // A rule's task is no learning step.
         let a = self.agents.get_mut(&builder).expect("agent");
         a.agent.abandon_if_pending();
+        self.converters_started += 1;
         true
     }
 }
