@@ -25,8 +25,8 @@ impl Default for LearningSettings {
 
 /// Who makes the builders' greedy (non-exploring) choice. The rule is the default: the table trained
 /// in the simulator (`braiin train-world`) beats the rule there against both scripted opponents,
-/// but in the engine against KAIK it won none of 8 games where the rule won 4 (docs/results.md,
-/// "Learning whole games in the simulator").
+/// but in the engine it won fewer games than the rule (5 against 7 of 16 against KAIK, 3 against 5
+/// of 8 against AAI; docs/results.md, "Learning whole games in the simulator").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BuilderPolicy {
     /// The table's values, in states where every offered action is experienced; the rule elsewhere.
