@@ -384,9 +384,9 @@ impl Builders {
         builder: UnitId,
         def: UnitDefId,
         at: Pos,
+        (metal, energy): &(ResourceState, ResourceState),
         frame: i32,
     ) -> Vec<Result<(UnitDefId, Pos), String>> {
-        let (metal, energy) = economy(game);
         let claimed: Vec<Pos> = self
             .agents
             .values()
@@ -411,13 +411,11 @@ impl Builders {
                 BuildAction::Factory if factory_underway => {
                     Err("another builder is starting one".into())
                 }
-                _ if !worth_it(world, def, action, &metal, &energy) => {
-                    Err("not worth it now".into())
-                }
+                _ if !worth_it(world, def, action, metal, energy) => Err("not worth it now".into()),
                 _ => {
                     let mut cx = PlanContext {
-                        metal: &metal,
-                        energy: &energy,
+                        metal,
+                        energy,
                         frame,
                         masks: &mut self.masks,
                     };
@@ -452,7 +450,9 @@ impl Builders {
             return;
         };
         let state = self.state_now;
-        let plans = self.plans(game, world, threat, builder, def, me.pos, frame);
+        // One reading of the economy for what is offered and for the rule's choice.
+        let now = economy(game);
+        let plans = self.plans(game, world, threat, builder, def, me.pos, &now, frame);
         let valid: Vec<usize> = (0..plans.len()).filter(|&i| plans[i].is_ok()).collect();
         let builds = valid
             .iter()
@@ -465,7 +465,7 @@ impl Builders {
                 .collect();
             log::debug!("builder {builder}: nothing to build ({})", why.join("; "));
         }
-        let wanted = self.rule_choice(game, world, &valid);
+        let wanted = self.rule_choice(world, &now, &valid);
         let action = BuildAction::ALL[self.choose(state, &valid, wanted)];
         let started = if action == BuildAction::Assist {
             self.help(game, world, builder, def, me.pos, frame)
@@ -543,8 +543,12 @@ impl Builders {
     /// energy when energy runs down or is gone; the first factory when its metal is at hand and the
     /// metal income has begun; an extractor when metal is short or its income still low; energy
     /// when the factories would drain it; else a factory; help when nothing can be built.
-    fn rule_choice(&self, game: &dyn Game, world: &World, valid: &[usize]) -> usize {
-        let (metal, energy) = economy(game);
+    fn rule_choice(
+        &self,
+        world: &World,
+        (metal, energy): &(ResourceState, ResourceState),
+        valid: &[usize],
+    ) -> usize {
         if valid.contains(&BuildAction::Defence.index())
             && self.defences_had(world) < self.defences_wanted(world)
         {
@@ -564,16 +568,16 @@ impl Builders {
             .sum();
         // A store near empty means consumers are starved, whatever the gain reads.
         let wanted =
-            if fullness(&energy) < STARVED || (energy.gain() < 0.0 && fullness(&energy) < 0.5) {
+            if fullness(energy) < STARVED || (energy.gain() < 0.0 && fullness(energy) < 0.5) {
                 BuildAction::EnergyBuilding
             } else if first_factory
-                && fullness(&metal) >= FIRST_FACTORY_METAL
+                && fullness(metal) >= FIRST_FACTORY_METAL
                 && metal.income >= FIRST_FACTORY_INCOME
             {
                 // No factory yet and the metal for one at hand: an army and constructors sooner are
                 // worth more than one more extractor first.
                 BuildAction::Factory
-            } else if fullness(&metal) < 0.3 || metal.income < OPENING_METAL_INCOME {
+            } else if fullness(metal) < 0.3 || metal.income < OPENING_METAL_INCOME {
                 BuildAction::MetalExtractor
             } else if energy.income < factories_energy_draw {
                 // The factories we have would drain the energy once they produce: energy before
