@@ -62,6 +62,25 @@ local options = {
 		def  = '',
 	},
 	{
+		key  = 'script',
+		name = 'Play A Script',
+		desc = 'Play a fixed script instead of the learning AI: the simulator\'s scripted base (braiin fidelity plays it in the engine and in the simulator to compare them), or the one that also attacks in waves; empty for the AI itself.\nkey: script',
+		type = 'list',
+		def  = 'none',
+		items = {
+			{ key = 'none',     name = 'None',     desc = 'The AI itself.' },
+			{ key = 'scripted', name = 'Scripted', desc = 'Extractors, energy, a factory, towers; the army defends the base.' },
+			{ key = 'attacker', name = 'Attacker', desc = 'The same base; every eight combat units attack the enemy start.' },
+		},
+	},
+	{
+		key  = 'trace',
+		name = 'Write Trace',
+		desc = 'A path where the AI writes its economy once a second and every unit it finished, as JSON (braiin fidelity sets it), or empty for none.\nkey: trace',
+		type = 'string',
+		def  = '',
+	},
+	{
 		key  = 'log_level',
 		name = 'Log Level',
 		desc = 'How much the AI writes into the engine log (infolog.txt).\nkey: log_level',

@@ -2,6 +2,7 @@
 //! times from damage, reload and health, line of sight, refused orders, game end, determinism.
 
 mod common;
+use braiin_sim::world::BUILD_STANCE_FRAMES;
 use common::*;
 
 #[test]
@@ -103,14 +104,15 @@ fn build_order_gives_created_finished_command_finished_and_idle() {
     assert_eq!(command, finished);
     // No idle at the start (the order came first), once when the build is done.
     assert_eq!(idle_frames, vec![finished]);
-    // It walked there first at its speed (37.5 elmos/s), stopping within build distance.
+    // It walked there first at its speed (37.5 elmos/s), stopping within build distance, then
+    // took its build stance.
     let types = world.unit_types();
     let reach = types.commander().unwrap().build_distance + types.get(mex).unwrap().half_extent().0;
     let walk = start.distance_2d(site) - reach;
-    let walk_frames = (walk.max(0.0) / 37.5 * 30.0) as i32;
+    let walk_frames = (walk.max(0.0) / 37.5 * 30.0) as i32 + BUILD_STANCE_FRAMES;
     assert!(
         (created_frame - 1 - walk_frames).abs() <= 2,
-        "started at {created_frame}, walk {walk_frames}"
+        "started at {created_frame}, walk and stance {walk_frames}"
     );
     let info = world.unit(extractor).unwrap();
     assert!(info.is_finished());

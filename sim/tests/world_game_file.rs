@@ -78,6 +78,7 @@ fn sea_game() -> GameFile {
                 max_wind: 10.0,
                 tidal_strength: 18.0,
                 geo_vents: Vec::new(),
+                spot_yields: Vec::new(),
             },
             heights: HeightField {
                 step,

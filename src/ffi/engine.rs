@@ -17,11 +17,13 @@ use crate::game::{
     UnitInfo, WeaponDef,
 };
 use std::cell::OnceCell;
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ffi::{c_char, c_int, c_short, c_void, CStr, CString};
 use std::path::PathBuf;
 
 /// Elmos per map square: the engine gives map sizes in squares.
 const SQUARE: f32 = 8.0;
+/// Elmos along one side of a metal-map square (two map squares).
+const METAL_SQUARE: f32 = 2.0 * SQUARE;
 /// Unit ids fetched at most per list query, if the engine does not say how many units exist.
 const FALLBACK_MAX_UNITS: usize = 32_000;
 /// Longest list we make room for, whatever count the engine announces (a garbled count must not
@@ -182,6 +184,7 @@ pub(crate) struct EngineGame {
     vtol_flag: c_int,
     max_units: usize,
     defs: OnceCell<Vec<UnitDef>>,
+    spot_yields: OnceCell<Vec<f32>>,
 }
 
 impl EngineGame {
@@ -212,6 +215,7 @@ impl EngineGame {
                 .filter(|&n| n > 0)
                 .unwrap_or(FALLBACK_MAX_UNITS),
             defs: OnceCell::new(),
+            spot_yields: OnceCell::new(),
         };
         let count = call!(cb, getUnitDefs(std::ptr::null_mut(), 0))?;
         let mut ids = game.fetch_ids(cb.table().getUnitDefs, room(count));
@@ -521,6 +525,55 @@ impl EngineGame {
             .collect()
     }
 
+    /// What an extractor of depth 1 makes on each spot (see [`MapInfo::spot_yields`]), from the
+    /// raw metal map; empty if the engine does not give it.
+    fn read_spot_yields(&self, spots: &[Pos], columns: usize, rows: usize) -> Vec<f32> {
+        let (Some(raw), Some(metal)) = (self.cb.table().Map_getResourceMapRaw, self.metal) else {
+            return Vec::new();
+        };
+        let radius = num(
+            call!(self.cb, Map_getExtractorRadius(metal)).unwrap_or(0.0),
+            false,
+        );
+        let scale = num(
+            call!(self.cb, Map_getMaxResource(metal)).unwrap_or(0.0),
+            false,
+        );
+        let cells = columns * rows;
+        if cells == 0 || cells > MAX_LIST || radius <= 0.0 {
+            return Vec::new();
+        }
+        let mut map = vec![0 as c_short; cells];
+        // SAFETY: `map` has room for `cells` shorts, the count passed.
+        let got = unsafe { raw(self.cb.id, metal, map.as_mut_ptr(), cells as c_int) };
+        if usize::try_from(got).ok() != Some(cells) {
+            return Vec::new();
+        }
+        spots
+            .iter()
+            .map(|s| {
+                let span = |centre: f32, n: usize| {
+                    let lo = ((centre - radius) / METAL_SQUARE).floor().max(0.0) as usize;
+                    let hi = (((centre + radius) / METAL_SQUARE) as usize).min(n - 1);
+                    lo..=hi
+                };
+                let mut sum = 0.0;
+                for z in span(s.z, rows) {
+                    for x in span(s.x, columns) {
+                        let (cx, cz) = (
+                            (x as f32 + 0.5) * METAL_SQUARE,
+                            (z as f32 + 0.5) * METAL_SQUARE,
+                        );
+                        if (cx - s.x).powi(2) + (cz - s.z).powi(2) < radius * radius {
+                            sum += f32::from(map[z * columns + x].max(0)) * scale;
+                        }
+                    }
+                }
+                sum
+            })
+            .collect()
+    }
+
     fn resource(&self, resource: Resource) -> Option<c_int> {
         match resource {
             Resource::Metal => self.metal,
@@ -605,9 +658,21 @@ impl Game for EngineGame {
         // SAFETY: `start` holds the three floats the engine writes.
         let _ = call!(self.cb, Map_getStartPos(start.as_mut_ptr()));
         let side = |n: Result<c_int, GameError>| n.unwrap_or(0).clamp(0, MAX_MAP_SQUARES) as f32;
+        let (columns, rows) = (
+            side(call!(self.cb, Map_getWidth())),
+            side(call!(self.cb, Map_getHeight())),
+        );
+        let spot_yields = self
+            .spot_yields
+            .get_or_init(|| {
+                let per_square = (columns / 2.0) as usize;
+                self.read_spot_yields(&metal_spots, per_square, (rows / 2.0) as usize)
+            })
+            .clone();
         MapInfo {
-            width: side(call!(self.cb, Map_getWidth())) * SQUARE,
-            height: side(call!(self.cb, Map_getHeight())) * SQUARE,
+            width: columns * SQUARE,
+            height: rows * SQUARE,
+            spot_yields,
             metal_spots,
             start_pos: safe_pos(start[0], start[1], start[2]),
             min_wind: num(call!(self.cb, Map_getMinWind()).unwrap_or(0.0), false),

@@ -255,6 +255,11 @@ pub struct MapInfo {
     /// Geothermal vents known at start.
     #[serde(default)]
     pub geo_vents: Vec<Pos>,
+    /// Metal per second an extractor of extraction depth 1 makes on each of `metal_spots`, by the
+    /// engine's own rule (the metal of every metal-map square whose centre lies within the
+    /// map's extractor radius); empty when the host does not tell.
+    #[serde(default)]
+    pub spot_yields: Vec<f32>,
 }
 
 /// An order to one of our units. Orders are asynchronous: a successful [`Game::order`] means the host

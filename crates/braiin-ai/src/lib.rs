@@ -12,6 +12,8 @@ pub mod game;
 pub mod game_file;
 pub mod log_lines;
 mod player;
+pub mod scripted;
+pub mod trace;
 
 pub use player::Player;
 

@@ -26,6 +26,9 @@ enum Command {
     /// Write a game file: run the engine for a few frames and let BrAIIn write the unit defs, the
     /// map and the start resources it reads into a versioned JSON file.
     DumpGame(DumpGameArgs),
+    /// Play the simulator's scripted opening in the real engine and in the frame-stepped world, and
+    /// compare when each building finished and the metal and energy at each game minute.
+    Fidelity(FidelityArgs),
     /// Install the built AI library into a Spring data dir as the Skirmish AI BrAIIn.
     Install(harness::InstallArgs),
     /// Install Skirmish AIs behind the timing wrapper, as <ShortName>:<version>-timed.
@@ -55,6 +58,7 @@ fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Match(args) => braiin_harness::run_match(&args.into()),
         Command::DumpGame(args) => dump_game(&args),
+        Command::Fidelity(args) => fidelity(&args),
         Command::Install(args) => braiin_harness::install::run(&args.into()),
         Command::InstallTimed(args) => braiin_harness::timed::run_install(&args.into()),
         Command::Cost(args) => braiin_harness::timed::run_cost(&args.into()),
@@ -126,5 +130,71 @@ fn dump_game(args: &DumpGameArgs) -> anyhow::Result<()> {
     options.write_dir = args.write_dir.clone();
     let dumped = braiin_harness::dump_game(&options)?;
     println!("{}", braiin_harness::dump::describe(&dumped));
+    Ok(())
+}
+
+/// Arguments of `braiin fidelity`.
+#[derive(clap::Args, Debug)]
+struct FidelityArgs {
+    /// The game, as for `braiin dump-game --game` (`test` by default, `ba`, a name or an .sdz path).
+    #[arg(long)]
+    game: Option<String>,
+    /// Play on this installed map instead of a generated one.
+    #[arg(long)]
+    map: Option<String>,
+    /// The kind of generated map (plain, land, lakes, island; default: the game's).
+    #[arg(long)]
+    map_kind: Option<braiin_sim::testgame::MapKind>,
+    /// Side length of the generated map in squares of 8 elmos (a multiple of 128).
+    #[arg(long)]
+    map_size: Option<u32>,
+    /// Seed of the generated map's relief.
+    #[arg(long, default_value_t = 0)]
+    map_seed: u64,
+    /// The engine match's seed (start positions).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// The scripted team's side in games that have several (ARM or CORE).
+    #[arg(long, default_value = "ARM")]
+    side: braiin_harness::Side,
+    /// Game minutes compared.
+    #[arg(long, default_value_t = 5)]
+    minutes: u32,
+    /// Where the game file, both traces, the engine's write dir and fidelity.json go.
+    #[arg(long, default_value = "fidelity")]
+    out: PathBuf,
+    /// Another data dir to read, e.g. one holding BrAIIn under AI/Skirmish/ (repeatable).
+    #[arg(long = "data-dir")]
+    data_dirs: Vec<PathBuf>,
+    /// The spring-headless binary.
+    #[arg(long)]
+    engine: Option<PathBuf>,
+    /// Print the comparison as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+fn fidelity(args: &FidelityArgs) -> anyhow::Result<()> {
+    use braiin_harness::{game, FidelityOptions, MapChoice};
+    let choice = match &args.game {
+        Some(name) => game::resolve_game(name).map_err(anyhow::Error::msg)?,
+        None => game::GameChoice::Test,
+    };
+    let map = match &args.map {
+        Some(name) => MapChoice::Installed(name.clone()),
+        None => braiin_harness::generated_map(&choice, args.map_kind, args.map_size, args.map_seed),
+    };
+    let mut options = FidelityOptions::new(choice, map, &args.out);
+    options.seed = args.seed;
+    options.side = args.side;
+    options.minutes = args.minutes;
+    options.data_dirs = args.data_dirs.clone();
+    options.engine = args.engine.clone();
+    let run = braiin_harness::run_fidelity(&options)?;
+    if args.json {
+        println!("{}", run.report.to_json());
+    } else {
+        println!("{}", run.report);
+    }
     Ok(())
 }

@@ -11,6 +11,7 @@
 
 pub mod content;
 pub mod dump;
+pub mod fidelity;
 pub mod game;
 pub mod install;
 pub mod map;
@@ -26,6 +27,7 @@ use std::time::Duration;
 pub use braiin_sim::testgame::{MapKind, MapLayout, MapSpec, TerrainSpec};
 pub use content::{generate_content, generate_content_with_map, Content, GAME_NAME, UNIT_NAMES};
 pub use dump::{dump_game, DumpOptions, Dumped};
+pub use fidelity::{run_fidelity, Fidelity, FidelityOptions, FidelityReport};
 pub use game::{
     default_map_kind, default_map_size, generated_map, GameArchive, GameChoice, MapChoice, Side,
     SideOption,

@@ -81,18 +81,24 @@ impl WorldConfig {
                 geo_vents.push(m);
             }
         }
+        // What an extractor makes there: the engine's own sum over the metal map where the file
+        // has it, else the spot query's estimate (its y), which our maps showed 20% too high.
+        let yields =
+            (info.spot_yields.len() == info.metal_spots.len()).then_some(&info.spot_yields);
         let metal_spots = info
             .metal_spots
             .iter()
-            .map(|p| MetalSpot {
-                pos: Pos::new(p.x, 0.0, p.z),
-                // The engine's spot query gives the metal under an extractor there as y; an extractor
-                // makes its extraction depth times that per second.
-                metal: if p.y.is_finite() && p.y > 0.0 {
-                    p.y * STANDARD_EXTRACTION
-                } else {
-                    SPOT_METAL_PER_SECOND
-                },
+            .enumerate()
+            .map(|(i, p)| {
+                let per_depth = yields.map_or(p.y, |y| y[i]);
+                MetalSpot {
+                    pos: Pos::new(p.x, 0.0, p.z),
+                    metal: if per_depth.is_finite() && per_depth > 0.0 {
+                        per_depth * STANDARD_EXTRACTION
+                    } else {
+                        SPOT_METAL_PER_SECOND
+                    },
+                }
             })
             .collect();
         let heights = (!file.map.heights.heights.is_empty()).then(|| file.map.heights.clone());

@@ -21,15 +21,15 @@ pub mod defs;
 mod game;
 mod grid;
 pub mod map;
-mod opponents;
 mod state;
 mod view;
 
+pub use braiin_ai::scripted::{IdleOpponent, ScriptedOpponent};
+pub use braiin_ai::Player;
 pub use defs::{TableError, UnitTable, UnitType};
 pub use game::GameSetupError;
 pub use map::{MapError, MetalSpot, SimMap};
-pub use opponents::{IdleOpponent, Player, ScriptedOpponent};
-pub use state::{command_id, FRAMES_PER_SECOND};
+pub use state::{command_id, BUILD_STANCE_FRAMES, FRAMES_PER_SECOND};
 pub use view::TeamView;
 
 use crate::economy::Res;
@@ -82,7 +82,9 @@ impl PlayerKind {
         match self {
             PlayerKind::Braiin => Box::new(braiin_ai::ai::Ai::new()),
             PlayerKind::Scripted => Box::new(ScriptedOpponent::new()),
-            PlayerKind::Attacker => Box::new(ScriptedOpponent::attacking(8)),
+            PlayerKind::Attacker => Box::new(ScriptedOpponent::attacking(
+                braiin_ai::scripted::ATTACK_WAVE,
+            )),
             PlayerKind::Idle => Box::new(IdleOpponent),
         }
     }

@@ -11,6 +11,7 @@ use std::collections::{BTreeMap, VecDeque};
 mod combat;
 mod construction;
 mod movement;
+pub use movement::BUILD_STANCE_FRAMES;
 mod orders;
 mod sites;
 
@@ -84,6 +85,9 @@ pub struct Unit {
     pub last_attacker_team: Option<i32>,
     /// Idle: where the unit stopped, which it does not stray far from.
     pub anchor: Option<Pos>,
+    /// Mobile builder: frames it has stood in range of its current build order's site, turning
+    /// to it and taking up its build stance (see `BUILD_STANCE_FRAMES`).
+    pub stance: i32,
 }
 
 impl Unit {
@@ -372,6 +376,7 @@ impl State {
             last_attacker: None,
             last_attacker_team: None,
             anchor: None,
+            stance: 0,
         };
         if is_building {
             self.buildings.insert(Entry { id, pos, los: 0.0 });

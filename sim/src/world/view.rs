@@ -59,6 +59,11 @@ impl Game for TeamView<'_> {
             max_wind: map.max_wind,
             tidal_strength: map.tidal_strength,
             geo_vents: map.geo_vents.clone(),
+            spot_yields: map
+                .metal_spots
+                .iter()
+                .map(|s| s.metal / crate::world::map::STANDARD_EXTRACTION)
+                .collect(),
         }
     }
 

@@ -33,6 +33,7 @@ pub mod world;
 
 use crate::game::{Event, Game, Pos, Resource, ResourceState};
 use crate::log_lines;
+use crate::Player as _;
 use builders::{BuildAction, Builders};
 
 /// The host's release reason when our team died.
@@ -72,6 +73,10 @@ pub struct Ai {
     cost: FrameCost,
     /// The game file the `dump_game` option asks for, until it is written.
     dump: crate::game_file::PendingDump,
+    /// The fixed script the `script` option asks for, played instead of the brain.
+    script: Option<crate::scripted::ScriptedOpponent>,
+    /// The trace the `trace` option asks for.
+    trace: Option<crate::trace::Recorder>,
 }
 
 /// Everything the AI knows and does once the game started.
@@ -104,27 +109,48 @@ impl Ai {
                     log::warn!("a second EVENT_INIT: the game so far ends (and is saved) first");
                     old.release(game, None);
                 }
-                let brain = Brain::new(game);
                 self.dump = crate::game_file::PendingDump::from_options(game);
+                self.trace = crate::trace::Recorder::from_options(game);
+                self.script = crate::scripted::from_options(game);
+                let defs = match self.script.as_mut() {
+                    Some(script) => {
+                        script.handle_event(game, event);
+                        game.unit_defs().len()
+                    }
+                    None => {
+                        let brain = Brain::new(game);
+                        let defs = brain.world.catalog.len();
+                        self.brain = Some(brain);
+                        defs
+                    }
+                };
                 log::info!(
                     "{}team {}, game '{}', {} unit defs",
                     log_lines::INIT_TAG,
                     team,
                     game.game_name(),
-                    brain.world.catalog.len()
+                    defs
                 );
-                self.brain = Some(brain);
             }
             Event::Release { reason } => {
                 if let Some(brain) = self.brain.take() {
                     brain.release(game, Some(*reason));
+                }
+                self.script = None;
+                if let Some(mut trace) = self.trace.take() {
+                    trace.write();
                 }
                 log::info!("{}", self.cost.summary());
                 log::info!("{}reason {reason}", log_lines::RELEASE_TAG);
             }
             _ => {
                 self.dump.on_event(game, event);
-                if let Some(brain) = self.brain.as_mut() {
+                if let Some(trace) = self.trace.as_mut() {
+                    trace.on_event(game, event);
+                }
+                if let Some(script) = self.script.as_mut() {
+                    script.handle_event(game, event);
+                } else if let Some(brain) = self.brain.as_mut() {
                     brain.handle(game, event);
                 }
             }
@@ -143,7 +169,7 @@ impl Ai {
 
     /// Whether the game started (EVENT_INIT) and has not ended.
     pub fn is_playing(&self) -> bool {
-        self.brain.is_some()
+        self.brain.is_some() || self.script.is_some()
     }
 }
 

@@ -2,6 +2,11 @@
 
 use super::*;
 
+/// Frames a mobile builder stands at a new site before its nanoframe appears: the engine's
+/// builders turn to the site and take up their build stance first (measured with
+/// `braiin fidelity`: about 1.5 s on the test game and BA).
+pub const BUILD_STANCE_FRAMES: i32 = 45;
+
 impl State {
     /// One frame of the world.
     pub fn step(&mut self) {
@@ -152,6 +157,7 @@ impl State {
             Some(u) => {
                 u.queue.pop_front();
                 u.working_on = None;
+                u.stance = 0;
                 u.idle_due = u.queue.is_empty();
                 u.team
             }
@@ -302,6 +308,12 @@ impl State {
                     self.move_towards(id, site, build_reach + extent - 1.0);
                     return;
                 }
+                if self.unit(id).map_or(0, |u| u.stance) < BUILD_STANCE_FRAMES {
+                    if let Some(me) = self.unit_mut(id) {
+                        me.stance += 1;
+                    }
+                    return;
+                }
                 let place = if target_is_building {
                     match self.check_site(def, site, 0.0) {
                         Ok(p) => Ok(p),
@@ -339,6 +351,7 @@ impl State {
         let frame = self.spawn(team, def, pos, 0.0);
         if let Some(me) = self.unit_mut(id) {
             me.working_on = Some(frame);
+            me.stance = 0;
         }
         self.push_event(
             team,

@@ -1,9 +1,37 @@
-//! Who plays a team: brAIIn itself, a scripted opponent, or nobody.
+//! Players with fixed scripts: the simulator's opponents, and the opening `braiin fidelity` plays
+//! in the engine and in the simulator alike (brAIIn plays it with its `script` option).
 
-use braiin_ai::ai::catalog::{cost, Catalog, Role};
-use braiin_ai::game::{Event, Game, Order, Pos, UnitDefId, UnitId};
-pub use braiin_ai::Player;
+use crate::ai::catalog::{cost, Catalog, Role};
+use crate::ai::world::SPOT_TAKEN_DISTANCE;
+use crate::game::{Event, Game, Order, Pos, UnitDefId, UnitId};
+use crate::Player;
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
+
+/// The AIOptions key that asks the AI to play a script instead: `scripted` or `attacker`.
+pub const OPTION_SCRIPT: &str = "script";
+
+/// The script the option asks for, if any; an unknown value is said and ignored.
+pub fn from_options(game: &dyn Game) -> Option<ScriptedOpponent> {
+    let value = game.option(OPTION_SCRIPT)?;
+    match value.trim() {
+        "" | "none" => None,
+        "scripted" => {
+            log::info!("playing the scripted base instead of the learning AI");
+            Some(ScriptedOpponent::new())
+        }
+        "attacker" => {
+            log::info!("playing the scripted attacker instead of the learning AI");
+            Some(ScriptedOpponent::attacking(ATTACK_WAVE))
+        }
+        other => {
+            log::warn!("option {OPTION_SCRIPT}: '{other}' is not none, scripted or attacker; playing the AI");
+            None
+        }
+    }
+}
+
+/// Combat units at home that make the attacker's wave.
+pub const ATTACK_WAVE: usize = 8;
 
 /// Does nothing at all, like the engine's NullAI.
 #[derive(Clone, Debug, Default)]
@@ -45,6 +73,11 @@ const BUILD_PLAN: [Step; 14] = [
     Step::Tower,
 ];
 
+/// Metal spots farther than this from the start are left alone.
+const EXTRACTOR_RANGE: f32 = 1200.0;
+/// How far from a spot's centre its extractor may stand.
+const SPOT_SEARCH: f32 = 64.0;
+
 /// Frames between two looks for intruders.
 const DEFENCE_INTERVAL: i32 = 30;
 /// Enemies closer than this to the start position are attacked.
@@ -66,6 +99,8 @@ pub struct ScriptedOpponent {
     /// Unit length vector from the base towards the map's centre (where enemies come from).
     forward: (f32, f32),
     catalog: Catalog,
+    /// The map's metal spots.
+    spots: Vec<Pos>,
     extractor: Option<UnitDefId>,
     /// Candidates, best first: the first one with a site is built.
     energy: Vec<UnitDefId>,
@@ -74,6 +109,8 @@ pub struct ScriptedOpponent {
     /// The combat unit each factory type makes.
     fighter: BTreeMap<UnitDefId, Option<UnitDefId>>,
     commander: Option<UnitId>,
+    /// Whether a commander was taken or looked for among our units.
+    commander_seen: bool,
     commander_busy: bool,
     plan: VecDeque<Step>,
     towers_placed: u32,
@@ -112,16 +149,32 @@ impl ScriptedOpponent {
     fn init(&mut self, game: &mut dyn Game) {
         self.catalog = Catalog::new(game.unit_defs());
         let map = game.map();
-        self.base = map.start_pos;
+        self.spots = map.metal_spots.clone();
         self.centre = Pos::new(map.width / 2.0, 0.0, map.height / 2.0);
-        let (dx, dz) = (
-            map.width / 2.0 - self.base.x,
-            map.height / 2.0 - self.base.z,
-        );
-        let len = (dx * dx + dz * dz).sqrt().max(1.0);
-        self.forward = (dx / len, dz / len);
+        self.set_base(map.start_pos);
         self.plan = BUILD_PLAN.iter().copied().collect();
         self.started = true;
+    }
+
+    /// The base is here; "forward" points from it to the map's centre.
+    fn set_base(&mut self, base: Pos) {
+        self.base = base;
+        let (dx, dz) = (self.centre.x - base.x, self.centre.z - base.z);
+        let len = (dx * dx + dz * dz).sqrt().max(1.0);
+        self.forward = (dx / len, dz / len);
+    }
+
+    fn take_commander(&mut self, game: &mut dyn Game, unit: UnitId, def: UnitDefId) {
+        self.commander = Some(unit);
+        self.commander_seen = true;
+        // Some hosts answer no start position before the game starts: the commander is the base.
+        if let Some(u) = game.unit(unit) {
+            if u.pos.distance_2d(self.base) > 1.0 {
+                self.set_base(u.pos);
+            }
+        }
+        self.choose_buildings(game, def);
+        self.next_build(game);
     }
 
     /// What the commander of type `commander` builds, from its build options.
@@ -168,6 +221,40 @@ impl ScriptedOpponent {
             .find_map(|&def| game.find_build_site(def, near, radius).map(|p| (def, p)))
     }
 
+    /// The free metal spot nearest the base within [`EXTRACTOR_RANGE`] where an extractor fits.
+    /// The spot is chosen here: the engine's build-site search knows nothing of metal.
+    fn extractor_site(&self, game: &dyn Game, def: UnitDefId) -> Option<(UnitDefId, Pos)> {
+        let is_extractor = |u: &crate::game::UnitInfo| {
+            u.def
+                .is_some_and(|d| self.catalog.role(d) == Role::MetalExtractor)
+        };
+        let taken: Vec<Pos> = game
+            .own_units()
+            .iter()
+            .chain(game.enemy_units().iter())
+            .filter(|u| is_extractor(u))
+            .map(|u| u.pos)
+            .collect();
+        let mut spots: Vec<Pos> = self
+            .spots
+            .iter()
+            .copied()
+            .filter(|s| s.distance_2d(self.base) <= EXTRACTOR_RANGE)
+            .filter(|s| {
+                taken
+                    .iter()
+                    .all(|t| t.distance_2d(*s) > SPOT_TAKEN_DISTANCE)
+            })
+            .collect();
+        spots.sort_by(|a, b| {
+            a.distance_2d(self.base)
+                .total_cmp(&b.distance_2d(self.base))
+        });
+        spots
+            .into_iter()
+            .find_map(|s| game.find_build_site(def, s, SPOT_SEARCH).map(|p| (def, p)))
+    }
+
     /// Orders `factory` (of type `def`) to make its combat unit.
     fn produce(&mut self, game: &mut dyn Game, factory: UnitId, def: UnitDefId) {
         if let Some(fighter) = self.fighter_of(def) {
@@ -201,7 +288,7 @@ impl ScriptedOpponent {
             let site = match step {
                 Step::Extractor => {
                     let Some(def) = self.extractor else { continue };
-                    Self::site(game, &[def], self.base, 1200.0)
+                    self.extractor_site(game, def)
                 }
                 Step::Energy => Self::site(game, &self.energy, self.ahead(-200.0, 0.0), 700.0),
                 Step::Factory => Self::site(game, &self.factory, self.ahead(220.0, 0.0), 700.0),
@@ -304,9 +391,7 @@ impl Player for ScriptedOpponent {
                 };
                 match self.catalog.role(def) {
                     Role::Commander if self.commander.is_none() => {
-                        self.commander = Some(unit);
-                        self.choose_buildings(game, def);
-                        self.next_build(game);
+                        self.take_commander(game, unit, def);
                     }
                     Role::Factory => {
                         self.factories.insert(unit, def);
@@ -333,6 +418,19 @@ impl Player for ScriptedOpponent {
                 self.factories.remove(&unit);
                 if Some(unit) == self.commander {
                     self.commander = None;
+                }
+            }
+            // A host that had the commander on the map before the player started (the engine)
+            // may never report it finished.
+            Event::Update { .. } if self.commander.is_none() && !self.commander_seen => {
+                self.commander_seen = true;
+                let commander = game.own_units().into_iter().find_map(|u| {
+                    let def = u.def?;
+                    (u.is_finished() && self.catalog.role(def) == Role::Commander)
+                        .then_some((u.id, def))
+                });
+                if let Some((unit, def)) = commander {
+                    self.take_commander(game, unit, def);
                 }
             }
             Event::Update { frame } if frame % DEFENCE_INTERVAL == 0 => {

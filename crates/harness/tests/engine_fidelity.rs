@@ -1,0 +1,108 @@
+//! `braiin fidelity` in the real engine: the simulator's scripted base played by BrAIIn in
+//! spring-headless and in the frame-stepped world, on the generated test game and on Balanced
+//! Annihilation V15.8.2 (`../shared/games/` or $BRAIIN_GAMES_DIR).
+//!
+//! The project's bar (every finish time and every minute's resources within 10% over the first
+//! five minutes) is not met yet: the world's builders walk between sites sooner than the engine's
+//! (see docs/results.md). These tests hold what is met, so that it stays so: the world builds
+//! the same things in the same order, each construction takes the same time once started, and
+//! the metal and the finish times stay within the margins measured.
+//!
+//! Needs spring-headless and the release library (`cargo build --release -p braiin`, or
+//! $BRAIIN_AI_LIB); without them, or without the BA archive, the tests fail and say what is
+//! missing.
+
+use braiin_harness::game::ba_archive;
+use braiin_harness::install::install_release_ai;
+use braiin_harness::{
+    engine_installed, generated_map, run_fidelity, Fidelity, FidelityOptions, GameChoice,
+};
+
+/// Finish times may be off by this share at most (measured: at most 18% on both games).
+const FINISH_MARGIN: f64 = 0.25;
+/// Metal produced by a minute may be off by this share at most (measured: at most 18%).
+const METAL_MARGIN: f64 = 0.25;
+
+fn fidelity(game: GameChoice) -> Fidelity {
+    assert!(
+        engine_installed(),
+        "spring-headless is not installed: `cargo xtask setup` installs the Debian package `spring`"
+    );
+    let data = tempfile::tempdir().unwrap();
+    install_release_ai(data.path());
+    let map = generated_map(&game, None, None, 0);
+    let mut options = FidelityOptions::new(game, map, &data.path().join("fidelity"));
+    options.data_dirs.push(data.path().to_path_buf());
+    let run = run_fidelity(&options).unwrap_or_else(|e| panic!("fidelity failed: {e:#}"));
+    println!("{}", run.report);
+    run
+}
+
+fn check(run: &Fidelity) {
+    let report = &run.report;
+    // the opening: extractors, energy, the factory, its units and towers
+    assert!(report.buildings.len() >= 12, "{report}");
+    assert_eq!(report.resources.len(), 5, "{report}");
+    for b in &report.buildings {
+        let world = b.world_seconds.unwrap_or_else(|| {
+            panic!(
+                "{} #{} never finished in the world\n{report}",
+                b.def,
+                b.nth + 1
+            )
+        });
+        let off = (world - b.engine_seconds) / b.engine_seconds.max(1.0);
+        assert!(
+            off.abs() <= FINISH_MARGIN,
+            "{} #{} finished at {world:.1} s in the world, {:.1} s in the engine\n{report}",
+            b.def,
+            b.nth + 1,
+            b.engine_seconds
+        );
+    }
+    // the same order for the first six (the commander's opening up to the factory), and each
+    // construction as long once started
+    let firsts = |t: &braiin_ai::trace::Trace| -> Vec<String> {
+        t.finished
+            .iter()
+            .filter(|f| f.frame > 0)
+            .take(6)
+            .map(|f| f.def.clone())
+            .collect()
+    };
+    assert_eq!(firsts(&run.engine), firsts(&run.world), "{report}");
+    for (e, w) in run.engine.finished.iter().zip(&run.world.finished).take(10) {
+        if e.frame == 0 || e.def != w.def {
+            continue;
+        }
+        let (de, dw) = (
+            f64::from(e.frame - e.started),
+            f64::from(w.frame - w.started),
+        );
+        assert!(
+            (dw - de).abs() <= 0.1 * de.max(30.0),
+            "{} took {de} frames to build in the engine, {dw} in the world",
+            e.def
+        );
+    }
+    for r in &report.resources {
+        assert!(
+            r.metal_produced.off.abs() <= METAL_MARGIN,
+            "metal by minute {}: {:?}\n{report}",
+            r.minute,
+            r.metal_produced
+        );
+    }
+}
+
+#[test]
+fn the_world_plays_the_test_games_scripted_opening_as_the_engine_does() {
+    check(&fidelity(GameChoice::Test));
+}
+
+#[test]
+fn the_world_plays_balanced_annihilations_scripted_opening_as_the_engine_does() {
+    let archive = ba_archive()
+        .unwrap_or_else(|e| panic!("the Balanced Annihilation fidelity needs the archive: {e}"));
+    check(&fidelity(GameChoice::Archive(archive)));
+}
