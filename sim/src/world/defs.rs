@@ -148,21 +148,8 @@ impl UnitTable {
     /// a construction kbot, a light kbot, a kbot lab, a metal extractor, a solar collector and a
     /// light laser tower, with the same names, costs, health, speeds, sight and weapons.
     pub fn test_game() -> Self {
-        // Ids as the engine numbers them: the game's unit names in alphabetical order.
-        const COMMANDER: i32 = 1;
-        const CONSTRUCTOR: i32 = 2;
-        const LAB: i32 = 3;
-        const LIGHT_KBOT: i32 = 4;
-        const TOWER: i32 = 5;
-        const EXTRACTOR: i32 = 6;
-        const SOLAR: i32 = 7;
-        // Build options in id order, as the engine lists them.
-        let base_options = vec![
-            UnitDefId(LAB),
-            UnitDefId(TOWER),
-            UnitDefId(EXTRACTOR),
-            UnitDefId(SOLAR),
-        ];
+        // What the commander and the construction kbot build.
+        const BASE_OPTIONS: &[&str] = &["kbotlab", "llt", "mex", "solar"];
         let weapon = |name: &str, range: f32, reload_time: f32, damage: f32| WeaponDef {
             name: name.to_string(),
             range,
@@ -170,134 +157,126 @@ impl UnitTable {
             reload_time,
             ..WeaponDef::default()
         };
-        let blank = |id: i32, name: &str, human: &str| UnitDef {
-            id: UnitDefId(id),
+        // What every type has: names, costs (metal, energy, build time; whole numbers in the unit
+        // files), health and the side of its square footprint in map squares (the unit files'
+        // footprint × 2).
+        let unit = |name: &str, human: &str, cost: [u32; 3], max_health: f32, side: i32| UnitDef {
             name: name.to_string(),
             human_name: human.to_string(),
+            metal_cost: cost[0] as f32,
+            energy_cost: cost[1] as f32,
+            build_time: cost[2] as f32,
+            max_health,
+            footprint: (side, side),
             ..UnitDef::default()
         };
-        // Speeds: the engine reports elmos per second (the unit files' per-frame maxvelocity × 30);
-        // footprints in map squares (the unit files' footprint × 2).
-        let types = vec![
-            UnitType {
-                def: UnitDef {
-                    metal_cost: 2667.0,
-                    energy_cost: 26667.0,
-                    build_time: 75000.0,
+        // Each type with the simulator's own numbers (sight radius, build distance, self-repair) and
+        // the names of the types it builds. Speeds: the engine reports elmos per second (the unit
+        // files' per-frame maxvelocity × 30).
+        let mut types: Vec<(UnitDef, [f32; 3], &[&str])> = vec![
+            (
+                UnitDef {
                     worker_time: 300.0,
-                    max_health: 3000.0,
                     speed: 1.25 * 30.0,
                     metal_make: 1.5,
                     energy_make: 25.0,
                     is_builder: true,
                     can_move: true,
                     is_commander: true,
-                    build_options: base_options.clone(),
                     weapons: vec![weapon("commander_laser", 300.0, 0.9, 70.0)],
-                    footprint: (4, 4),
-                    ..blank(COMMANDER, "commander", "Commander")
+                    ..unit("commander", "Commander", [2667, 26667, 75000], 3000.0, 4)
                 },
-                los_radius: 450.0,
-                build_distance: 120.0,
-                auto_heal: 2.5,
-            },
-            UnitType {
-                def: UnitDef {
-                    metal_cost: 109.0,
-                    energy_cost: 1622.0,
-                    build_time: 3453.0,
+                [450.0, 120.0, 2.5],
+                BASE_OPTIONS,
+            ),
+            (
+                UnitDef {
                     worker_time: 80.0,
-                    max_health: 290.0,
                     speed: 1.2 * 30.0,
                     is_builder: true,
                     can_move: true,
-                    build_options: base_options,
-                    footprint: (4, 4),
-                    ..blank(CONSTRUCTOR, "conkbot", "Construction Kbot")
+                    ..unit("conkbot", "Construction Kbot", [109, 1622, 3453], 290.0, 4)
                 },
-                los_radius: 400.0,
-                build_distance: 90.0,
-                auto_heal: 0.0,
-            },
-            UnitType {
-                def: UnitDef {
-                    metal_cost: 650.0,
-                    energy_cost: 1200.0,
-                    build_time: 6500.0,
+                [400.0, 90.0, 0.0],
+                BASE_OPTIONS,
+            ),
+            (
+                UnitDef {
                     worker_time: 100.0,
-                    max_health: 2900.0,
                     is_builder: true,
-                    // As in the test game: "can move" so its units take the lab's move orders, speed 0.
+                    // As in the test game: "can move" so its units take the lab's move orders,
+                    // speed 0.
                     can_move: true,
-                    build_options: vec![UnitDefId(CONSTRUCTOR), UnitDefId(LIGHT_KBOT)],
-                    footprint: (12, 12),
-                    ..blank(LAB, "kbotlab", "Kbot Lab")
+                    ..unit("kbotlab", "Kbot Lab", [650, 1200, 6500], 2900.0, 12)
                 },
-                los_radius: 250.0,
-                build_distance: 100.0,
-                auto_heal: 0.0,
-            },
-            UnitType {
-                def: UnitDef {
-                    metal_cost: 47.0,
-                    energy_cost: 938.0,
-                    build_time: 1420.0,
-                    max_health: 300.0,
+                [250.0, 100.0, 0.0],
+                &["conkbot", "lightkbot"],
+            ),
+            (
+                UnitDef {
                     speed: 2.8 * 30.0,
                     can_move: true,
                     weapons: vec![weapon("kbot_laser", 180.0, 0.6, 18.0)],
-                    footprint: (4, 4),
-                    ..blank(LIGHT_KBOT, "lightkbot", "Light Kbot")
+                    ..unit("lightkbot", "Light Kbot", [47, 938, 1420], 300.0, 4)
                 },
-                los_radius: 400.0,
-                build_distance: 0.0,
-                auto_heal: 0.0,
-            },
-            UnitType {
-                def: UnitDef {
-                    metal_cost: 86.0,
-                    energy_cost: 679.0,
-                    build_time: 2662.0,
-                    max_health: 560.0,
+                [400.0, 0.0, 0.0],
+                &[],
+            ),
+            (
+                UnitDef {
                     weapons: vec![weapon("tower_laser", 430.0, 1.2, 75.0)],
-                    footprint: (4, 4),
-                    ..blank(TOWER, "llt", "Light Laser Tower")
+                    ..unit("llt", "Light Laser Tower", [86, 679, 2662], 560.0, 4)
                 },
-                los_radius: 470.0,
-                build_distance: 0.0,
-                auto_heal: 0.0,
-            },
-            UnitType {
-                def: UnitDef {
-                    metal_cost: 53.0,
-                    energy_cost: 560.0,
-                    build_time: 1800.0,
-                    max_health: 280.0,
+                [470.0, 0.0, 0.0],
+                &[],
+            ),
+            (
+                UnitDef {
                     extracts_metal: 0.001,
                     metal_storage: 50.0,
-                    footprint: (6, 6),
-                    ..blank(EXTRACTOR, "mex", "Metal Extractor")
+                    ..unit("mex", "Metal Extractor", [53, 560, 1800], 280.0, 6)
                 },
-                los_radius: 250.0,
-                build_distance: 0.0,
-                auto_heal: 0.0,
-            },
-            UnitType {
-                def: UnitDef {
-                    metal_cost: 150.0,
-                    energy_cost: 0.0,
-                    build_time: 2800.0,
-                    max_health: 500.0,
+                [250.0, 0.0, 0.0],
+                &[],
+            ),
+            (
+                UnitDef {
                     energy_make: 20.0,
                     energy_storage: 50.0,
-                    footprint: (8, 8),
-                    ..blank(SOLAR, "solar", "Solar Collector")
+                    ..unit("solar", "Solar Collector", [150, 0, 2800], 500.0, 8)
                 },
-                los_radius: 250.0,
-                build_distance: 0.0,
-                auto_heal: 0.0,
-            },
+                [250.0, 0.0, 0.0],
+                &[],
+            ),
         ];
+        // Ids as the engine numbers them: the game's unit names in alphabetical order, from 1; build
+        // options in id order, as the engine lists them.
+        types.sort_by(|a, b| a.0.name.cmp(&b.0.name));
+        let id_of = |name: &str| {
+            let at = types.iter().position(|(def, ..)| def.name == name);
+            UnitDefId(at.expect("a unit of the test game") as i32 + 1)
+        };
+        let types = types
+            .iter()
+            .enumerate()
+            .map(|(i, (def, sim, builds))| {
+                let [los_radius, build_distance, auto_heal] = *sim;
+                let mut build_options: Vec<UnitDefId> = builds.iter().map(|n| id_of(n)).collect();
+                build_options.sort();
+                let id = UnitDefId(i as i32 + 1);
+                let def = UnitDef {
+                    id,
+                    build_options,
+                    ..def.clone()
+                };
+                UnitType {
+                    def,
+                    los_radius,
+                    build_distance,
+                    auto_heal,
+                }
+            })
+            .collect();
         UnitTable::new(types)
     }
 }
