@@ -5,6 +5,8 @@
 // Each test file uses a part of it.
 #![allow(dead_code)]
 
+use braiin_callback_table::{DefFlag, DefNumber, Host, Stat, Strings};
+pub use braiin_callback_table::{ENERGY, METAL};
 use libloading::Library;
 use spring_ai_sys::*;
 use std::collections::BTreeMap;
@@ -78,8 +80,6 @@ pub const SOLAR: c_int = 3;
 pub const LAB: c_int = 4;
 pub const KBOT: c_int = 5;
 pub const DEFS: [c_int; 5] = [COMMANDER, MEX, SOLAR, LAB, KBOT];
-pub const METAL: c_int = 0;
-pub const ENERGY: c_int = 1;
 pub const SPOTS: [[f32; 3]; 3] = [
     [900.0, 10.0, 1500.0],
     [480.0, 10.0, 560.0],
@@ -186,12 +186,6 @@ pub fn check_def(w: &mut World, def: c_int, call: &str) -> bool {
     ok
 }
 
-pub unsafe fn write3(out: *mut f32, v: [f32; 3]) {
-    if !out.is_null() {
-        std::ptr::copy_nonoverlapping(v.as_ptr(), out, 3);
-    }
-}
-
 pub unsafe fn read3(p: *const f32) -> [f32; 3] {
     if p.is_null() {
         [f32::NAN; 3]
@@ -210,35 +204,6 @@ pub unsafe fn fill(ids: &[c_int], out: *mut c_int, max: c_int) -> c_int {
     n as c_int
 }
 
-// --- the callbacks ---
-
-unsafe extern "C" fn log_log(ai: c_int, text: *const c_char) {
-    let text = CStr::from_ptr(text).to_string_lossy().into_owned();
-    with(ai, |w| w.log.push(text));
-}
-unsafe extern "C" fn my_team(ai: c_int) -> c_int {
-    with(ai, |w| w.team)
-}
-unsafe extern "C" fn frame(ai: c_int) -> c_int {
-    with(ai, |w| w.frame)
-}
-unsafe extern "C" fn game_name(ai: c_int) -> *const c_char {
-    with(ai, |w| Some(w.game_name.as_ptr())).unwrap_or(std::ptr::null())
-}
-unsafe extern "C" fn resource_by_name(_ai: c_int, name: *const c_char) -> c_int {
-    match CStr::from_ptr(name).to_bytes() {
-        b"Metal" => METAL,
-        b"Energy" => ENERGY,
-        _ => -1,
-    }
-}
-unsafe extern "C" fn option_value(ai: c_int, key: *const c_char) -> *const c_char {
-    let key = CStr::from_ptr(key).to_string_lossy().into_owned();
-    with(ai, |w| w.options.get(key.as_str()).map(|v| v.as_ptr())).unwrap_or(std::ptr::null())
-}
-unsafe extern "C" fn writable_dir(ai: c_int) -> *const c_char {
-    with(ai, |w| Some(w.data_dir.as_ptr())).unwrap_or(std::ptr::null())
-}
 pub fn economy_value(ai: c_int, res: c_int, index: usize) -> f32 {
     with(ai, |w| match res {
         METAL | ENERGY => w.economy[res as usize][index],
@@ -248,38 +213,9 @@ pub fn economy_value(ai: c_int, res: c_int, index: usize) -> f32 {
         }
     })
 }
-unsafe extern "C" fn eco_current(ai: c_int, res: c_int) -> f32 {
-    economy_value(ai, res, 0)
-}
-unsafe extern "C" fn eco_income(ai: c_int, res: c_int) -> f32 {
-    economy_value(ai, res, 1)
-}
-unsafe extern "C" fn eco_usage(ai: c_int, res: c_int) -> f32 {
-    economy_value(ai, res, 2)
-}
-unsafe extern "C" fn eco_storage(ai: c_int, res: c_int) -> f32 {
-    economy_value(ai, res, 3)
-}
-unsafe extern "C" fn unit_defs(_ai: c_int, ids: *mut c_int, max: c_int) -> c_int {
-    fill(&DEFS, ids, max)
-}
-unsafe extern "C" fn weapon_defs(_ai: c_int) -> c_int {
-    0
-}
-unsafe extern "C" fn unit_max(_ai: c_int) -> c_int {
-    500
-}
-unsafe extern "C" fn def_name(ai: c_int, def: c_int) -> *const c_char {
-    with(ai, |w| {
-        if check_def(w, def, "UnitDef_getName") {
-            Some(w.def_names[&def].as_ptr())
-        } else {
-            None
-        }
-    })
-    .unwrap_or(std::ptr::null())
-}
-/// Per def: metal, energy, build time, worker time, health, speed, extracts, metal make, energy make.
+
+/// Per def, in the columns of [`DefNumber::column`]: metal, energy, build time, worker time,
+/// health, speed, extracts, metal make, energy make.
 pub fn def_numbers(def: c_int) -> [f32; 9] {
     match def {
         COMMANDER => [
@@ -291,6 +227,7 @@ pub fn def_numbers(def: c_int) -> [f32; 9] {
         _ => [47.0, 938.0, 1420.0, 0.0, 300.0, 84.0, 0.0, 0.0, 0.0],
     }
 }
+
 pub fn def_number(ai: c_int, def: c_int, index: usize, call: &str) -> f32 {
     if with(ai, |w| check_def(w, def, call)) {
         def_numbers(def)[index]
@@ -298,36 +235,7 @@ pub fn def_number(ai: c_int, def: c_int, index: usize, call: &str) -> f32 {
         0.0
     }
 }
-unsafe extern "C" fn def_cost(ai: c_int, def: c_int, res: c_int) -> f32 {
-    def_number(ai, def, if res == METAL { 0 } else { 1 }, "UnitDef_getCost")
-}
-unsafe extern "C" fn def_build_time(ai: c_int, def: c_int) -> f32 {
-    def_number(ai, def, 2, "UnitDef_getBuildTime")
-}
-unsafe extern "C" fn def_build_speed(ai: c_int, def: c_int) -> f32 {
-    def_number(ai, def, 3, "UnitDef_getBuildSpeed")
-}
-unsafe extern "C" fn def_health(ai: c_int, def: c_int) -> f32 {
-    def_number(ai, def, 4, "UnitDef_getHealth")
-}
-unsafe extern "C" fn def_speed(ai: c_int, def: c_int) -> f32 {
-    def_number(ai, def, 5, "UnitDef_getSpeed")
-}
-unsafe extern "C" fn def_extracts(ai: c_int, def: c_int, res: c_int) -> f32 {
-    if res == METAL {
-        def_number(ai, def, 6, "UnitDef_getExtractsResource")
-    } else {
-        0.0
-    }
-}
-unsafe extern "C" fn def_make(ai: c_int, def: c_int, res: c_int) -> f32 {
-    def_number(
-        ai,
-        def,
-        if res == METAL { 7 } else { 8 },
-        "UnitDef_getResourceMake",
-    )
-}
+
 /// A C `bool` answer as the byte the world gives for true (0 for false).
 fn c_bool(ai: c_int, yes: bool) -> u8 {
     if yes {
@@ -336,262 +244,231 @@ fn c_bool(ai: c_int, yes: bool) -> u8 {
         0
     }
 }
-unsafe extern "C" fn def_is_builder(ai: c_int, def: c_int) -> u8 {
-    let yes =
-        with(ai, |w| check_def(w, def, "UnitDef_isBuilder")) && matches!(def, COMMANDER | LAB);
-    c_bool(ai, yes)
-}
-unsafe extern "C" fn def_can_move(ai: c_int, def: c_int) -> u8 {
-    let yes =
-        with(ai, |w| check_def(w, def, "UnitDef_isAbleToMove")) && matches!(def, COMMANDER | KBOT);
-    c_bool(ai, yes)
-}
 
-/// The slot type of a C `bool` callback by def id, as the bindings declare it.
-type BoolById = unsafe extern "C" fn(c_int, c_int) -> bool;
-
-/// A byte-returning callback in a slot declared to return C `bool`. The slot is only called by
-/// the library, through the C ABI, where `_Bool` and `unsigned char` are returned alike (the low
-/// byte of the return register); the byte may be one C's `_Bool` never holds.
-fn bool_slot(f: unsafe extern "C" fn(c_int, c_int) -> u8) -> Option<BoolById> {
-    // SAFETY: the two function pointer types have the same size and calling convention; the
-    // pointer is never called from Rust as returning `bool`.
-    Some(unsafe { std::mem::transmute::<unsafe extern "C" fn(c_int, c_int) -> u8, BoolById>(f) })
-}
-unsafe extern "C" fn def_size(ai: c_int, def: c_int) -> c_int {
-    if with(ai, |w| check_def(w, def, "UnitDef_getXSize")) {
-        match def {
-            LAB => 6,
-            COMMANDER | KBOT => 2,
-            _ => 3,
-        }
-    } else {
-        0
-    }
-}
-unsafe extern "C" fn def_build_options(
-    ai: c_int,
-    def: c_int,
-    ids: *mut c_int,
-    max: c_int,
-) -> c_int {
-    if !with(ai, |w| check_def(w, def, "UnitDef_getBuildOptions")) {
-        return 0;
-    }
-    match def {
-        COMMANDER => fill(&[MEX, SOLAR, LAB], ids, max),
-        LAB => fill(&[KBOT], ids, max),
-        _ => 0,
-    }
-}
-unsafe extern "C" fn def_category(ai: c_int, def: c_int) -> *const c_char {
-    with(ai, |w| {
-        check_def(w, def, "UnitDef_getCategoryString").then(|| {
-            if def == COMMANDER {
-                w.commander_category.as_ptr()
-            } else {
-                w.empty.as_ptr()
-            }
-        })
-    })
-    .unwrap_or(std::ptr::null())
-}
-unsafe extern "C" fn def_custom_params(
-    ai: c_int,
-    def: c_int,
-    keys: *mut *const c_char,
-    values: *mut *const c_char,
-) -> c_int {
-    with(ai, |w| {
-        if !check_def(w, def, "UnitDef_getCustomParams") || def != COMMANDER {
-            return 0;
-        }
-        if !keys.is_null() && !values.is_null() {
-            *keys = w.commander_key.as_ptr();
-            *values = w.commander_value.as_ptr();
-        }
-        1
-    })
-}
-unsafe extern "C" fn map_width(_ai: c_int) -> c_int {
-    256
-}
-unsafe extern "C" fn map_start(ai: c_int, out: *mut f32) {
-    let team = with(ai, |w| w.team);
-    write3(
-        out,
-        if team == 0 {
-            [600.0, 10.0, 600.0]
-        } else {
-            [1500.0, 10.0, 1500.0]
-        },
-    );
-}
-unsafe extern "C" fn resource_spots(_ai: c_int, res: c_int, out: *mut f32, max: c_int) -> c_int {
-    if res != METAL {
-        return 0;
-    }
-    let floats: Vec<f32> = SPOTS.iter().flatten().copied().collect();
-    if out.is_null() {
-        return floats.len() as c_int;
-    }
-    let n = floats.len().min(max.max(0) as usize);
-    std::ptr::copy_nonoverlapping(floats.as_ptr(), out, n);
-    n as c_int
-}
-unsafe extern "C" fn team_units(ai: c_int, ids: *mut c_int, max: c_int) -> c_int {
-    let own: Vec<c_int> = with(ai, |w| {
-        w.units
-            .iter()
-            .filter(|(_, u)| u.team == w.team)
-            .map(|(id, _)| *id)
-            .collect()
-    });
-    if ids.is_null() {
-        // As the engine: no room, nothing counted.
-        return 0;
-    }
-    fill(&own, ids, max)
-}
-unsafe extern "C" fn enemy_units(_ai: c_int, _ids: *mut c_int, _max: c_int) -> c_int {
-    0
-}
 pub fn unit_field<T: Default>(ai: c_int, unit: c_int, f: impl FnOnce(&Unit) -> T) -> T {
     with(ai, |w| w.units.get(&unit).map(f).unwrap_or_default())
 }
-unsafe extern "C" fn unit_def(ai: c_int, unit: c_int) -> c_int {
-    with(ai, |w| w.units.get(&unit).map(|u| u.def).unwrap_or(-1))
-}
-unsafe extern "C" fn unit_pos(ai: c_int, unit: c_int, out: *mut f32) {
-    write3(out, unit_field(ai, unit, |u| u.pos));
-}
-unsafe extern "C" fn unit_progress(ai: c_int, unit: c_int) -> f32 {
-    with(ai, |w| {
-        w.units.get(&unit).map(|u| u.progress).unwrap_or(-1.0)
-    })
-}
-unsafe extern "C" fn unit_health(ai: c_int, unit: c_int) -> f32 {
-    unit_field(ai, unit, |u| def_numbers(u.def)[4])
-}
-unsafe extern "C" fn unit_team(ai: c_int, unit: c_int) -> c_int {
-    unit_field(ai, unit, |u| u.team)
-}
-unsafe extern "C" fn closest_site(
-    ai: c_int,
-    def: c_int,
-    pos: *mut f32,
-    _radius: f32,
-    _min: c_int,
-    _facing: c_int,
-    out: *mut f32,
-) {
-    let ok = with(ai, |w| check_def(w, def, "Map_findClosestBuildSite"));
-    let at = read3(pos);
-    if !ok || at.iter().any(|v| !v.is_finite()) {
-        write3(out, [-1.0, 0.0, 0.0]);
-        return;
+
+// --- the callbacks ---
+
+/// The answers of the callback table: the fake world of the calling AI id.
+pub struct FakeWorld;
+
+impl Host for FakeWorld {
+    unsafe fn command(ai: c_int, to: c_int, _id: c_int, topic: c_int, data: *mut c_void) -> c_int {
+        with(ai, |w| {
+            if to != COMMAND_TO_ID_ENGINE || data.is_null() {
+                w.violations
+                    .push(format!("command {topic} to {to} with data {data:?}"));
+                return -1;
+            }
+            // Every unit order starts with the unit id.
+            let unit = *data.cast::<c_int>();
+            let ours = w.units.get(&unit).is_some_and(|u| u.team == w.team);
+            if topic == COMMAND_SEND_TEXT_MESSAGE as c_int {
+                return 0;
+            }
+            if !ours {
+                return -1; // the engine refuses orders to units not ours
+            }
+            if w.refuse_orders {
+                w.refused += 1;
+                return -1;
+            }
+            if topic == COMMAND_UNIT_BUILD as c_int {
+                let c = *data.cast::<SBuildUnitCommand>();
+                if !check_def(w, c.toBuildUnitDefId, "COMMAND_UNIT_BUILD") {
+                    return -1;
+                }
+                w.builds.push(BuildOrder {
+                    unit,
+                    def: c.toBuildUnitDefId,
+                    pos: read3(c.buildPos_posF3),
+                });
+            } else {
+                w.other_orders.push((topic, unit));
+            }
+            0
+        })
     }
-    // Snap to the 16-elmo build grid, as the engine does.
-    write3(
-        out,
+    fn option(ai: c_int, key: &str) -> *const c_char {
+        with(ai, |w| w.options.get(key).map(|v| v.as_ptr())).unwrap_or(std::ptr::null())
+    }
+    fn log(ai: c_int, text: &CStr) {
+        let text = text.to_string_lossy().into_owned();
+        with(ai, |w| w.log.push(text));
+    }
+    fn writable_dir(ai: c_int) -> *const c_char {
+        with(ai, |w| Some(w.data_dir.as_ptr())).unwrap_or(std::ptr::null())
+    }
+    fn frame(ai: c_int) -> c_int {
+        with(ai, |w| w.frame)
+    }
+    fn team(ai: c_int) -> c_int {
+        with(ai, |w| w.team)
+    }
+    fn resource(_ai: c_int, name: Option<&CStr>) -> c_int {
+        match name.map(CStr::to_bytes) {
+            Some(b"Metal") => METAL,
+            Some(b"Energy") => ENERGY,
+            _ => -1,
+        }
+    }
+    fn economy(ai: c_int, res: c_int, stat: Stat) -> f32 {
+        economy_value(ai, res, stat as usize)
+    }
+    unsafe fn unit_defs(_ai: c_int, ids: *mut c_int, max: c_int) -> c_int {
+        fill(&DEFS, ids, max)
+    }
+    fn weapon_defs(_ai: c_int) -> c_int {
+        0
+    }
+    fn def_name(ai: c_int, def: c_int) -> *const c_char {
+        with(ai, |w| {
+            if check_def(w, def, "UnitDef_getName") {
+                Some(w.def_names[&def].as_ptr())
+            } else {
+                None
+            }
+        })
+        .unwrap_or(std::ptr::null())
+    }
+    fn def_number(ai: c_int, def: c_int, what: DefNumber) -> f32 {
+        what.column()
+            .map_or(0.0, |column| def_number(ai, def, column, what.call()))
+    }
+    fn def_flag(ai: c_int, def: c_int, flag: DefFlag) -> u8 {
+        let has = match flag {
+            DefFlag::Builder => matches!(def, COMMANDER | LAB),
+            DefFlag::CanMove => matches!(def, COMMANDER | KBOT),
+        };
+        let yes = with(ai, |w| check_def(w, def, flag.call())) && has;
+        c_bool(ai, yes)
+    }
+    fn def_size(ai: c_int, def: c_int) -> c_int {
+        if with(ai, |w| check_def(w, def, "UnitDef_getXSize")) {
+            match def {
+                LAB => 6,
+                COMMANDER | KBOT => 2,
+                _ => 3,
+            }
+        } else {
+            0
+        }
+    }
+    unsafe fn build_options(ai: c_int, def: c_int, ids: *mut c_int, max: c_int) -> c_int {
+        if !with(ai, |w| check_def(w, def, "UnitDef_getBuildOptions")) {
+            return 0;
+        }
+        match def {
+            COMMANDER => fill(&[MEX, SOLAR, LAB], ids, max),
+            LAB => fill(&[KBOT], ids, max),
+            _ => 0,
+        }
+    }
+    fn category(ai: c_int, def: c_int) -> *const c_char {
+        with(ai, |w| {
+            check_def(w, def, "UnitDef_getCategoryString").then(|| {
+                if def == COMMANDER {
+                    w.commander_category.as_ptr()
+                } else {
+                    w.empty.as_ptr()
+                }
+            })
+        })
+        .unwrap_or(std::ptr::null())
+    }
+    unsafe fn custom_params(ai: c_int, def: c_int, keys: Strings, values: Strings) -> c_int {
+        with(ai, |w| {
+            if !check_def(w, def, "UnitDef_getCustomParams") || def != COMMANDER {
+                return 0;
+            }
+            if !keys.is_null() && !values.is_null() {
+                *keys = w.commander_key.as_ptr();
+                *values = w.commander_value.as_ptr();
+            }
+            1
+        })
+    }
+    fn unit_max(_ai: c_int) -> c_int {
+        500
+    }
+    unsafe fn team_units(ai: c_int, ids: *mut c_int, max: c_int) -> c_int {
+        let own: Vec<c_int> = with(ai, |w| {
+            w.units
+                .iter()
+                .filter(|(_, u)| u.team == w.team)
+                .map(|(id, _)| *id)
+                .collect()
+        });
+        if ids.is_null() {
+            // As the engine: no room, nothing counted.
+            return 0;
+        }
+        fill(&own, ids, max)
+    }
+    unsafe fn enemy_units(_ai: c_int, _ids: *mut c_int, _max: c_int) -> c_int {
+        0
+    }
+    fn unit_def(ai: c_int, unit: c_int) -> c_int {
+        with(ai, |w| w.units.get(&unit).map(|u| u.def).unwrap_or(-1))
+    }
+    fn unit_pos(ai: c_int, unit: c_int) -> [f32; 3] {
+        unit_field(ai, unit, |u| u.pos)
+    }
+    fn unit_progress(ai: c_int, unit: c_int) -> f32 {
+        with(ai, |w| {
+            w.units.get(&unit).map(|u| u.progress).unwrap_or(-1.0)
+        })
+    }
+    fn unit_health(ai: c_int, unit: c_int) -> f32 {
+        unit_field(ai, unit, |u| def_numbers(u.def)[4])
+    }
+    fn unit_team(ai: c_int, unit: c_int) -> c_int {
+        unit_field(ai, unit, |u| u.team)
+    }
+    fn game_name(ai: c_int) -> *const c_char {
+        with(ai, |w| Some(w.game_name.as_ptr())).unwrap_or(std::ptr::null())
+    }
+    fn start_pos(ai: c_int) -> [f32; 3] {
+        if with(ai, |w| w.team) == 0 {
+            [600.0, 10.0, 600.0]
+        } else {
+            [1500.0, 10.0, 1500.0]
+        }
+    }
+    fn map_size(_ai: c_int) -> c_int {
+        256
+    }
+    unsafe fn resource_spots(_ai: c_int, res: c_int, out: *mut f32, max: c_int) -> c_int {
+        if res != METAL {
+            return 0;
+        }
+        let floats: Vec<f32> = SPOTS.iter().flatten().copied().collect();
+        if out.is_null() {
+            return floats.len() as c_int;
+        }
+        let n = floats.len().min(max.max(0) as usize);
+        std::ptr::copy_nonoverlapping(floats.as_ptr(), out, n);
+        n as c_int
+    }
+    fn build_site(ai: c_int, def: c_int, pos: Option<[f32; 3]>) -> [f32; 3] {
+        let ok = with(ai, |w| check_def(w, def, "Map_findClosestBuildSite"));
+        let at = pos.unwrap_or([f32::NAN; 3]);
+        if !ok || at.iter().any(|v| !v.is_finite()) {
+            return [-1.0, 0.0, 0.0];
+        }
+        // Snap to the 16-elmo build grid, as the engine does.
         [
             (at[0] / 16.0).round() * 16.0,
             at[1],
             (at[2] / 16.0).round() * 16.0,
-        ],
-    );
-}
-unsafe extern "C" fn handle_command(
-    ai: c_int,
-    to: c_int,
-    _id: c_int,
-    topic: c_int,
-    data: *mut c_void,
-) -> c_int {
-    with(ai, |w| {
-        if to != COMMAND_TO_ID_ENGINE || data.is_null() {
-            w.violations
-                .push(format!("command {topic} to {to} with data {data:?}"));
-            return -1;
-        }
-        // Every unit order starts with the unit id.
-        let unit = *data.cast::<c_int>();
-        let ours = w.units.get(&unit).is_some_and(|u| u.team == w.team);
-        if topic == COMMAND_SEND_TEXT_MESSAGE as c_int {
-            return 0;
-        }
-        if !ours {
-            return -1; // the engine refuses orders to units not ours
-        }
-        if w.refuse_orders {
-            w.refused += 1;
-            return -1;
-        }
-        if topic == COMMAND_UNIT_BUILD as c_int {
-            let c = *data.cast::<SBuildUnitCommand>();
-            if !check_def(w, c.toBuildUnitDefId, "COMMAND_UNIT_BUILD") {
-                return -1;
-            }
-            w.builds.push(BuildOrder {
-                unit,
-                def: c.toBuildUnitDefId,
-                pos: read3(c.buildPos_posF3),
-            });
-        } else {
-            w.other_orders.push((topic, unit));
-        }
-        0
-    })
+        ]
+    }
 }
 
 pub fn callback_table() -> SSkirmishAICallback {
-    SSkirmishAICallback {
-        Engine_handleCommand: Some(handle_command),
-        SkirmishAI_OptionValues_getValueByKey: Some(option_value),
-        Log_log: Some(log_log),
-        DataDirs_getWriteableDir: Some(writable_dir),
-        Game_getCurrentFrame: Some(frame),
-        Game_getMyTeam: Some(my_team),
-        getResourceByName: Some(resource_by_name),
-        Economy_getCurrent: Some(eco_current),
-        Economy_getIncome: Some(eco_income),
-        Economy_getUsage: Some(eco_usage),
-        Economy_getStorage: Some(eco_storage),
-        getUnitDefs: Some(unit_defs),
-        UnitDef_getName: Some(def_name),
-        UnitDef_getHumanName: Some(def_name),
-        UnitDef_getCost: Some(def_cost),
-        UnitDef_getBuildTime: Some(def_build_time),
-        UnitDef_getBuildSpeed: Some(def_build_speed),
-        UnitDef_getHealth: Some(def_health),
-        UnitDef_getSpeed: Some(def_speed),
-        UnitDef_getExtractsResource: Some(def_extracts),
-        UnitDef_getResourceMake: Some(def_make),
-        UnitDef_isBuilder: bool_slot(def_is_builder),
-        UnitDef_isAbleToMove: bool_slot(def_can_move),
-        UnitDef_getXSize: Some(def_size),
-        UnitDef_getZSize: Some(def_size),
-        UnitDef_getBuildOptions: Some(def_build_options),
-        UnitDef_getCategoryString: Some(def_category),
-        UnitDef_getCustomParams: Some(def_custom_params),
-        Unit_getMax: Some(unit_max),
-        getTeamUnits: Some(team_units),
-        getEnemyUnitsInRadarAndLos: Some(enemy_units),
-        Unit_getDef: Some(unit_def),
-        Unit_getPos: Some(unit_pos),
-        Unit_getBuildProgress: Some(unit_progress),
-        Unit_getHealth: Some(unit_health),
-        Unit_getMaxHealth: Some(unit_health),
-        Unit_getTeam: Some(unit_team),
-        Mod_getHumanName: Some(game_name),
-        Map_getStartPos: Some(map_start),
-        Map_getWidth: Some(map_width),
-        Map_getHeight: Some(map_width),
-        Map_getResourceMapSpotsPositions: Some(resource_spots),
-        Map_findClosestBuildSite: Some(closest_site),
-        getWeaponDefs: Some(weapon_defs),
-        ..Default::default()
-    }
+    braiin_callback_table::callback_table::<FakeWorld>()
 }
 
 // ---------------------------------------------------------------------------------------------

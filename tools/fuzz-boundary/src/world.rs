@@ -10,8 +10,7 @@ use std::sync::{Mutex, MutexGuard, PoisonError};
 
 /// The AI ids of a run: 0 alone, 1 and 2 sharing a data dir.
 pub(crate) const IDS: [c_int; 3] = [0, 1, 2];
-pub(crate) const METAL: c_int = 0;
-pub(crate) const ENERGY: c_int = 1;
+pub(crate) use braiin_callback_table::{ENERGY, METAL};
 /// Unit defs: 1 commander, 2 builder, 3 extractor, 4 solar, 5 lab, 6 combat unit, 7 tower.
 pub(crate) const DEFS: [c_int; 7] = [1, 2, 3, 4, 5, 6, 7];
 pub(crate) const WEAPON_DEFS: c_int = 3;
