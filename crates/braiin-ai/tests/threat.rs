@@ -26,6 +26,20 @@ fn put(map: &mut ThreatMap, id: UnitId, side: Side, pos: Pos, range: f32, dps: f
     map.set_unit(id, side, pos, &gun(range, dps)).unwrap();
 }
 
+/// A unit type with one laser.
+fn with_laser(range: f32, damage: f32, reload_time: f32) -> UnitDef {
+    UnitDef {
+        weapons: vec![WeaponDef {
+            name: "laser".into(),
+            range,
+            damage,
+            reload_time,
+            ..WeaponDef::default()
+        }],
+        ..UnitDef::default()
+    }
+}
+
 fn at(x: f32, z: f32) -> Pos {
     Pos::new(x, 0.0, z)
 }
@@ -147,16 +161,7 @@ fn weapons_and_units_add_up() {
 
 #[test]
 fn weapon_dps_comes_from_damage_and_reload() {
-    let def = UnitDef {
-        weapons: vec![WeaponDef {
-            name: "laser".into(),
-            range: 430.0,
-            damage: 75.0,
-            reload_time: 1.5,
-            ..WeaponDef::default()
-        }],
-        ..UnitDef::default()
-    };
+    let def = with_laser(430.0, 75.0, 1.5);
     assert_eq!(ThreatWeapon::of_unit(&def), gun(430.0, 50.0));
 }
 
@@ -182,20 +187,29 @@ fn reads_average_the_cell_and_its_in_grid_neighbours() {
 
 #[test]
 fn the_25_percent_rule_at_its_boundaries() {
+    use ThreatLevel::*;
     let c = ThreatConfig::default(); // margin 0.25, minimum 1 dps
-    assert_eq!(compare_threat(0.0, 0.0, &c), ThreatLevel::NoEnemyThreat);
-    assert_eq!(compare_threat(50.0, 0.0, &c), ThreatLevel::NoEnemyThreat);
-    assert_eq!(compare_threat(125.0, 100.0, &c), ThreatLevel::Superior);
-    assert_eq!(compare_threat(124.9, 100.0, &c), ThreatLevel::Equal);
-    assert_eq!(compare_threat(100.0, 100.0, &c), ThreatLevel::Equal);
-    assert_eq!(compare_threat(100.0, 124.9, &c), ThreatLevel::Equal);
-    assert_eq!(compare_threat(100.0, 125.0, &c), ThreatLevel::Inferior);
-    assert_eq!(compare_threat(0.0, 10.0, &c), ThreatLevel::Inferior);
-    // The minimum: 1.25 times stronger but below 1 dps is still equal.
-    assert_eq!(compare_threat(0.9, 0.5, &c), ThreatLevel::Equal);
-    assert_eq!(compare_threat(1.0, 0.8, &c), ThreatLevel::Superior);
-    assert_eq!(compare_threat(0.0, 0.9, &c), ThreatLevel::Equal);
-    assert_eq!(compare_threat(0.0, 1.0, &c), ThreatLevel::Inferior);
+                                     // (own dps, enemy dps, level): the margin...
+    let margin = [
+        (0.0, 0.0, NoEnemyThreat),
+        (50.0, 0.0, NoEnemyThreat),
+        (125.0, 100.0, Superior),
+        (124.9, 100.0, Equal),
+        (100.0, 100.0, Equal),
+        (100.0, 124.9, Equal),
+        (100.0, 125.0, Inferior),
+        (0.0, 10.0, Inferior),
+    ];
+    // ...and the minimum: 1.25 times stronger but below 1 dps is still equal.
+    let minimum = [
+        (0.9, 0.5, Equal),
+        (1.0, 0.8, Superior),
+        (0.0, 0.9, Equal),
+        (0.0, 1.0, Inferior),
+    ];
+    for (own, enemy, level) in margin.into_iter().chain(minimum) {
+        assert_eq!(compare_threat(own, enemy, &c), level, "{own} vs {enemy}");
+    }
     let strict = ThreatConfig {
         margin: 0.5,
         min_damage: 20.0,
@@ -610,14 +624,7 @@ fn info(id: UnitId, def: Option<i32>, x: f32, z: f32, team: i32) -> UnitInfo {
 fn host_events_keep_the_map_current() {
     let tower = UnitDef {
         id: UnitDefId(2),
-        weapons: vec![WeaponDef {
-            name: "laser".into(),
-            range: 10.0,
-            damage: 20.0,
-            reload_time: 2.0,
-            ..WeaponDef::default()
-        }],
-        ..UnitDef::default()
+        ..with_laser(10.0, 20.0, 2.0)
     };
     let solar = UnitDef {
         id: UnitDefId(3),
