@@ -11,6 +11,15 @@ fn learner(states: usize, actions: usize, hp: Hyperparameters) -> Learner {
 
 const G: f64 = 0.9;
 
+/// What one action of `tau` time units that ends the episode earns in a one-state table.
+fn terminal_value(hp: Hyperparameters, tau: f64) -> f64 {
+    let mut l = learner(1, 1, hp);
+    let mut agent = Agent::new();
+    l.start(&mut agent, 0, 0, 0.0).unwrap();
+    l.complete_terminal(&mut agent, tau).unwrap();
+    l.table().get(0, 0)
+}
+
 fn smdpq() -> Hyperparameters {
     Hyperparameters {
         rule: UpdateRule::Smdpq,
@@ -112,10 +121,7 @@ fn time_penalty_is_trs() {
             time_penalty: 0.2,
             ..Default::default()
         };
-        let mut l = learner(1, 1, hp);
-        let mut agent = Agent::new();
-        l.start(&mut agent, 0, 0, 0.0).unwrap();
-        l.complete_terminal(&mut agent, 5.0).unwrap();
+        let value = terminal_value(hp, 5.0);
         // One-step Q-learning: the thesis' lump -0.2 * 5, discounted by gamma like any completion
         // reward. SMDPQ: 0.2 per time unit while the action runs, each discounted to its start.
         let expected = match rule {
@@ -123,9 +129,8 @@ fn time_penalty_is_trs() {
             UpdateRule::Smdpq => -0.2 * (1.0 + G + G * G + G.powi(3) + G.powi(4)),
         };
         assert!(
-            (l.table().get(0, 0) - expected).abs() < 1e-12,
-            "{rule:?}: {} vs {expected}",
-            l.table().get(0, 0)
+            (value - expected).abs() < 1e-12,
+            "{rule:?}: {value} vs {expected}"
         );
     }
 }
@@ -143,11 +148,7 @@ fn under_smdpq_a_longer_action_always_costs_more_time_penalty() {
     };
     let mut previous = 0.0;
     for tau in [10.0, 50.0, 100.0, 200.0, 400.0, 1000.0] {
-        let mut l = learner(1, 1, hp);
-        let mut agent = Agent::new();
-        l.start(&mut agent, 0, 0, 0.0).unwrap();
-        l.complete_terminal(&mut agent, tau).unwrap();
-        let value = l.table().get(0, 0);
+        let value = terminal_value(hp, tau);
         assert!(
             value < previous,
             "tau {tau}: {value} is not below {previous}"
