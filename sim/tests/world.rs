@@ -6,8 +6,7 @@ use common::*;
 
 #[test]
 fn start_events_come_in_engine_order() {
-    let (mut world, log, _) = recorded_world();
-    world.step();
+    let (mut world, log, _) = started_duel();
     world.step();
     let commander = world.commander(0).unwrap();
     let events: Vec<Event> = log.borrow().iter().map(|(_, e)| e.clone()).collect();
@@ -45,8 +44,7 @@ fn start_events_come_in_engine_order() {
 
 #[test]
 fn build_order_gives_created_finished_command_finished_and_idle() {
-    let (mut world, log, _) = recorded_world();
-    world.step();
+    let (mut world, log, _) = started_duel();
     let commander = world.commander(0).unwrap();
     let mex = def(&world, "mex");
     let start = world.map().start_positions[0];
@@ -164,8 +162,7 @@ fn factory_builds_units_that_walk_out_and_report_idle() {
 
 #[test]
 fn refused_orders_are_errors_and_change_nothing() {
-    let (mut world, _, _) = recorded_world();
-    world.step();
+    let (mut world, _, _) = started_duel();
     let ours = world.commander(0).unwrap();
     let theirs = world.commander(1).unwrap();
     let mex = def(&world, "mex");

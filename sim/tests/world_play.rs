@@ -6,8 +6,7 @@ use common::*;
 
 #[test]
 fn a_tower_kills_a_light_kbot_in_the_time_its_damage_and_reload_give() {
-    let (mut world, log0, log1) = recorded_world();
-    world.step();
+    let (mut world, log0, log1) = started_duel();
     let tower_def = def(&world, "llt");
     let kbot_def = def(&world, "lightkbot");
     let tower_type = world.unit_types().get(tower_def).unwrap().def.clone();
@@ -69,8 +68,7 @@ fn a_tower_kills_a_light_kbot_in_the_time_its_damage_and_reload_give() {
 
 #[test]
 fn line_of_sight_events_follow_distance() {
-    let (mut world, log0, log1) = recorded_world();
-    world.step();
+    let (mut world, log0, log1) = started_duel();
     let kbot_def = def(&world, "lightkbot");
     let sight = world.unit_types().get(kbot_def).unwrap().los_radius;
     // An enemy building in the middle, far from both bases; a kbot walks up to it and away again.
@@ -115,8 +113,7 @@ fn line_of_sight_events_follow_distance() {
 
 #[test]
 fn killing_the_commander_ends_the_game() {
-    let (mut world, log0, log1) = recorded_world();
-    world.step();
+    let (mut world, log0, log1) = started_duel();
     let kbot_def = def(&world, "lightkbot");
     let enemy_commander = world.commander(1).unwrap();
     let target = world.unit(enemy_commander).unwrap().pos;
@@ -258,8 +255,7 @@ fn a_unit_ordered_while_built_carries_the_order_out_after_finishing() {
 
 #[test]
 fn an_attack_order_walks_into_reach_and_ends_with_the_target() {
-    let (mut world, log0, log1) = recorded_world();
-    world.step();
+    let (mut world, log0, log1) = started_duel();
     let kbot_def = def(&world, "lightkbot");
     let kbot_type = world.unit_types().get(kbot_def).unwrap().def.clone();
     let centre = Pos::new(world.map().width / 2.0, 0.0, world.map().height / 2.0);
@@ -317,8 +313,7 @@ fn an_attack_order_walks_into_reach_and_ends_with_the_target() {
 #[test]
 fn builders_assisting_one_site_add_their_build_power() {
     let lab_time = |assist: bool| {
-        let (mut world, log, _) = recorded_world();
-        world.step();
+        let (mut world, log, _) = started_duel();
         let commander = world.commander(0).unwrap();
         let lab = def(&world, "kbotlab");
         let start = world.map().start_positions[0];
@@ -357,8 +352,7 @@ fn builders_assisting_one_site_add_their_build_power() {
 
 #[test]
 fn build_site_search_is_bounded_and_rejects_bad_input() {
-    let (mut world, _, _) = recorded_world();
-    world.step();
+    let (mut world, _, _) = started_duel();
     let lab = def(&world, "kbotlab");
     let mex = def(&world, "mex");
     let start = world.map().start_positions[0];
@@ -384,8 +378,7 @@ fn build_site_search_is_bounded_and_rejects_bad_input() {
 
 #[test]
 fn enemies_in_sight_hear_when_a_unit_is_finished() {
-    let (mut world, log0, log1) = recorded_world();
-    world.step();
+    let (mut world, log0, log1) = started_duel();
     let mex = def(&world, "mex");
     let enemy_start = world.map().start_positions[1];
     let enemy_commander = world.commander(1).unwrap();

@@ -38,11 +38,18 @@ pub fn recorded_world() -> (Simulation, Log, Log) {
     (world, a, b)
 }
 
+/// A duel between two recorders one frame in: the start units exist and the AIs have had their
+/// first events.
+pub fn started_duel() -> (Simulation, Log, Log) {
+    let (mut world, a, b) = recorded_world();
+    world.step();
+    (world, a, b)
+}
+
 /// A duel between two recorders one frame in, with a finished kbot lab of team 0 near its start:
 /// the world, team 0's log, the light kbot's type and the lab.
 pub fn world_with_a_lab() -> (Simulation, Log, UnitDefId, UnitId) {
-    let (mut world, log, _) = recorded_world();
-    world.step();
+    let (mut world, log, _) = started_duel();
     let kbot_def = def(&world, "lightkbot");
     let lab = place_near_start(&mut world, 0, "kbotlab");
     (world, log, kbot_def, lab)
