@@ -271,6 +271,14 @@ fn save_single(
     games: u64,
     what: &str,
 ) {
+    save_locked(game, what, |dir| {
+        write_table(&dir.join(file), &saved_table(model, table, games), what)
+    });
+}
+
+/// Write into this game's learned directory (made if missing) under its exclusive lock; `write`
+/// says how it went, which is logged.
+fn save_locked(game: &dyn Game, what: &str, write: impl FnOnce(&Path) -> (log::Level, String)) {
     let Some(dir) = learned_dir(game) else { return };
     let (level, message) = match create_dir_synced(&dir) {
         Err(e) => (
@@ -279,7 +287,7 @@ fn save_single(
         ),
         Ok(()) => {
             let _lock = DirLock::exclusive(&dir);
-            write_table(&dir.join(file), &saved_table(model, table, games), what)
+            write(&dir)
         }
     };
     log::log!(level, "{message}");
@@ -421,17 +429,17 @@ impl DirLock {
 
     /// For loading: other instances may read at the same time, none writes.
     fn shared(dir: &Path) -> Option<DirLock> {
-        let file = Self::open(dir)?;
-        fs4::fs_std::FileExt::lock_shared(&file)
-            .map_err(|e| log::warn!("tables: cannot lock {} ({e})", dir.display()))
-            .ok()?;
-        Some(DirLock(file))
+        Self::take(dir, fs4::fs_std::FileExt::lock_shared)
     }
 
     /// For saving: no other instance reads or writes meanwhile.
     fn exclusive(dir: &Path) -> Option<DirLock> {
+        Self::take(dir, fs4::fs_std::FileExt::lock_exclusive)
+    }
+
+    fn take(dir: &Path, lock: fn(&std::fs::File) -> std::io::Result<()>) -> Option<DirLock> {
         let file = Self::open(dir)?;
-        fs4::fs_std::FileExt::lock_exclusive(&file)
+        lock(&file)
             .map_err(|e| log::warn!("tables: cannot lock {} ({e})", dir.display()))
             .ok()?;
         Some(DirLock(file))
@@ -530,18 +538,9 @@ fn load_attack_unlocked(game: &dyn Game, settings: &LearningSettings) -> AttackL
 /// Save the attack table atomically next to the builders' table, replacing what is there (under
 /// the directory's lock); failures are logged.
 pub fn save_attack(game: &dyn Game, learner: &AttackLearner) {
-    let Some(dir) = learned_dir(game) else { return };
-    let (level, message) = match create_dir_synced(&dir) {
-        Err(e) => (
-            log::Level::Warn,
-            format!("attack table: cannot create {} ({e})", dir.display()),
-        ),
-        Ok(()) => {
-            let _lock = DirLock::exclusive(&dir);
-            write_attack(&dir.join(ATTACK_FILE), &learner.to_saved())
-        }
-    };
-    log::log!(level, "{message}");
+    save_locked(game, "attack table", |dir| {
+        write_attack(&dir.join(ATTACK_FILE), &learner.to_saved())
+    });
 }
 
 fn write_attack(path: &Path, saved: &SavedTable) -> (log::Level, String) {
