@@ -10,7 +10,7 @@
 
 use super::catalog::Role;
 use super::manager::{every, Context, Every, Manager};
-use super::targeting::{group_level, Target, TargetSelector};
+use super::targeting::{group_level, Query, Target, TargetSelector};
 use super::threat::{Side, ThreatLevel, ThreatMap};
 use super::world::World;
 use crate::game::{Event, Game, Order, Pos, UnitDefId, UnitId};
@@ -185,7 +185,9 @@ impl Military {
                         g.target = None;
                     }
                     if g.target.is_none() {
-                        g.target = self.selector.select(game, world, threat, &g.units, centre);
+                        g.target = self
+                            .selector
+                            .select(&Query::new(game, world, threat, &g.units, centre));
                         g.last_order = 0;
                         if g.target.is_none() {
                             // Too weak for anything known: regroup with the next units.

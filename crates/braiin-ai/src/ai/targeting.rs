@@ -55,16 +55,38 @@ pub struct Target {
     pub pos: Pos,
 }
 
-/// Picks a target for a group at `at` made of `units`.
-pub trait TargetSelector: Send {
-    fn select(
-        &mut self,
-        game: &dyn Game,
-        world: &World,
-        threat: &ThreatMap,
-        units: &[UnitId],
+/// What a selector is asked: a target for the group of `units` at `at`, from what the host shows,
+/// what the AI knows and the threat map.
+#[derive(Clone, Copy)]
+pub struct Query<'a> {
+    pub game: &'a dyn Game,
+    pub world: &'a World,
+    pub threat: &'a ThreatMap,
+    pub units: &'a [UnitId],
+    pub at: Pos,
+}
+
+impl<'a> Query<'a> {
+    pub fn new(
+        game: &'a dyn Game,
+        world: &'a World,
+        threat: &'a ThreatMap,
+        units: &'a [UnitId],
         at: Pos,
-    ) -> Option<Target>;
+    ) -> Self {
+        Query {
+            game,
+            world,
+            threat,
+            units,
+            at,
+        }
+    }
+}
+
+/// Picks a target for a group.
+pub trait TargetSelector: Send {
+    fn select(&mut self, query: &Query) -> Option<Target>;
     /// Every event, before the army handles it (learned selectors credit kills here).
     fn on_event(&mut self, _game: &dyn Game, _event: &Event) {}
     /// An attack on `target` ended (`success`: the target died; else the group retreated or was
@@ -86,16 +108,11 @@ pub struct NearestValuable {
 }
 
 impl TargetSelector for NearestValuable {
-    fn select(
-        &mut self,
-        _game: &dyn Game,
-        world: &World,
-        threat: &ThreatMap,
-        units: &[UnitId],
-        at: Pos,
-    ) -> Option<Target> {
+    fn select(&mut self, query: &Query) -> Option<Target> {
+        let Query { world, threat, .. } = *query;
         // What-if queries need units the map knows (armed and finished).
-        let units: Vec<UnitId> = units
+        let units: Vec<UnitId> = query
+            .units
             .iter()
             .copied()
             .filter(|&u| threat.contains(u))
@@ -116,7 +133,7 @@ impl TargetSelector for NearestValuable {
                 if level == ThreatLevel::Inferior {
                     return None;
                 }
-                let score = value / (1.0 + at.distance_2d(e.pos) / 1000.0);
+                let score = value / (1.0 + query.at.distance_2d(e.pos) / 1000.0);
                 Some((
                     score,
                     Target {
@@ -233,14 +250,13 @@ impl LearnedSelector {
     }
 
     /// The hierarchy's pick for `units` at `at`; `None` if it has nothing.
-    fn decide(
-        &mut self,
-        game: &dyn Game,
-        world: &World,
-        threat: &ThreatMap,
-        units: &[UnitId],
-        at: Pos,
-    ) -> Option<Target> {
+    fn decide(&mut self, query: &Query) -> Option<Target> {
+        let Query {
+            game,
+            world,
+            threat,
+            ..
+        } = *query;
         let mut resources = Vec::new();
         let mut production = Vec::new();
         let mut army = Vec::new();
@@ -261,11 +277,12 @@ impl LearnedSelector {
         army.sort_by_key(|t| t.id);
         // Raiding resources is for small groups: a big one goes for the base (the hierarchy's
         // production node) and the army.
-        if units.len() >= BIG_GROUP {
+        if query.units.len() >= BIG_GROUP {
             resources.clear();
         }
         let groups = cluster_buildings(&resources, LINK_DISTANCE);
-        let speed = units
+        let speed = query
+            .units
             .iter()
             .filter_map(|u| world.own.get(u))
             .filter_map(|u| world.catalog.def(u.def))
@@ -273,8 +290,8 @@ impl LearnedSelector {
             .fold(f32::INFINITY, f32::min);
         let situation = AttackSituation {
             group: AttackGroup {
-                units,
-                pos: at,
+                units: query.units,
+                pos: query.at,
                 speed: if speed.is_finite() { speed } else { 0.0 },
             },
             start: world.base(),
@@ -299,8 +316,8 @@ impl LearnedSelector {
                 let group: &BuildingGroup = &groups[choice.group];
                 let first = group.members[0];
                 self.active.push(ActiveAttack {
-                    record: AttackRecord::new(choice.state, group, health(game, units)),
-                    units: units.to_vec(),
+                    record: AttackRecord::new(choice.state, group, health(game, query.units)),
+                    units: query.units.to_vec(),
                     current: first.id,
                 });
                 log::debug!(
@@ -333,26 +350,23 @@ fn health(game: &dyn Game, units: &[UnitId]) -> f32 {
 }
 
 impl TargetSelector for LearnedSelector {
-    fn select(
-        &mut self,
-        game: &dyn Game,
-        world: &World,
-        threat: &ThreatMap,
-        units: &[UnitId],
-        at: Pos,
-    ) -> Option<Target> {
+    fn select(&mut self, query: &Query) -> Option<Target> {
+        let Query { game, world, .. } = *query;
         // A group still on a resource attack goes on to the next building of that group.
         if let Some(i) = self
             .active
             .iter()
-            .position(|a| a.units.iter().any(|u| units.contains(u)))
+            .position(|a| a.units.iter().any(|u| query.units.contains(u)))
         {
             let next = self.active[i]
                 .record
                 .remaining
                 .iter()
                 .filter_map(|id| world.enemies.get(id).map(|e| (*id, e.pos)))
-                .min_by(|a, b| a.1.distance_2d(at).total_cmp(&b.1.distance_2d(at)));
+                .min_by(|a, b| {
+                    a.1.distance_2d(query.at)
+                        .total_cmp(&b.1.distance_2d(query.at))
+                });
             match next {
                 Some((id, pos)) => {
                     self.active[i].current = id;
@@ -376,8 +390,7 @@ impl TargetSelector for LearnedSelector {
                 return Some(self.fallback.scout(world));
             }
         }
-        self.decide(game, world, threat, units, at)
-            .or_else(|| self.fallback.select(game, world, threat, units, at))
+        self.decide(query).or_else(|| self.fallback.select(query))
     }
 
     fn on_event(&mut self, game: &dyn Game, event: &Event) {
@@ -518,7 +531,9 @@ mod tests {
         let (mut game, world, threat, units, mexes) = scene();
         let mut sel = LearnedSelector::new(fresh_learner(0.1), true, 1);
         let at = Pos::new(710.0, 0.0, 700.0);
-        let first = sel.select(&game, &world, &threat, &units, at).unwrap();
+        let first = sel
+            .select(&Query::new(&game, &world, &threat, &units, at))
+            .unwrap();
         assert!(mexes.contains(&first.unit.unwrap()), "{first:?}");
         assert_eq!(sel.running(), 1);
         let state = sel.active[0].record.state;
@@ -533,7 +548,9 @@ mod tests {
         sel.attack_ended(&game, &first, true);
         let mut world = world;
         world.enemies.remove(&killed);
-        let next = sel.select(&game, &world, &threat, &units, at).unwrap();
+        let next = sel
+            .select(&Query::new(&game, &world, &threat, &units, at))
+            .unwrap();
         let other = mexes.into_iter().find(|&m| m != killed).unwrap();
         assert_eq!(next.unit, Some(other));
         assert_eq!(sel.attacks_learnt, 0);
@@ -564,7 +581,9 @@ mod tests {
                 assert_eq!(sel.learner().selector().epsilon(), 0.0);
             }
             let at = Pos::new(710.0, 0.0, 700.0);
-            let t = sel.select(&game, &world, &threat, &units, at).unwrap();
+            let t = sel
+                .select(&Query::new(&game, &world, &threat, &units, at))
+                .unwrap();
             let state = sel.active[0].record.state;
             sel.attack_ended(&game, &t, false);
             assert_eq!(sel.running(), 0);
@@ -580,7 +599,9 @@ mod tests {
         let (game, world, threat, units, mexes) = scene_with_base(false);
         let mut sel = LearnedSelector::new(fresh_learner(0.0), true, 3);
         let at = Pos::new(710.0, 0.0, 700.0);
-        let first = sel.select(&game, &world, &threat, &units, at).unwrap();
+        let first = sel
+            .select(&Query::new(&game, &world, &threat, &units, at))
+            .unwrap();
         assert_eq!(
             first,
             Target {
@@ -588,13 +609,17 @@ mod tests {
                 pos: world.enemy_start_guess
             }
         );
-        let second = sel.select(&game, &world, &threat, &units, at).unwrap();
+        let second = sel
+            .select(&Query::new(&game, &world, &threat, &units, at))
+            .unwrap();
         assert!(mexes.contains(&second.unit.unwrap()), "{second:?}");
         // With the base known, no group scouts while there is something to attack.
         let (game, world, threat, units, _) = scene();
         let mut sel = LearnedSelector::new(fresh_learner(0.0), true, 3);
         for _ in 0..2 {
-            let t = sel.select(&game, &world, &threat, &units, at).unwrap();
+            let t = sel
+                .select(&Query::new(&game, &world, &threat, &units, at))
+                .unwrap();
             assert!(t.unit.is_some(), "{t:?}");
         }
     }
