@@ -12,19 +12,20 @@ pub fn test_defs() -> Vec<UnitDef> {
         reload_time: 1.0,
         ..WeaponDef::default()
     };
-    let base = |id: i32, name: &str| UnitDef {
+    // Costs: metal, energy, build time.
+    let base = |id: i32, name: &str, [metal_cost, energy_cost, build_time]: [f32; 3]| UnitDef {
         id: UnitDefId(id),
         name: name.into(),
         human_name: name.into(),
+        metal_cost,
+        energy_cost,
+        build_time,
         max_health: 100.0,
         footprint: (2, 2),
         ..UnitDef::default()
     };
     vec![
         UnitDef {
-            metal_cost: 2500.0,
-            energy_cost: 25000.0,
-            build_time: 75000.0,
             worker_time: 300.0,
             speed: 1.25,
             can_move: true,
@@ -35,60 +36,43 @@ pub fn test_defs() -> Vec<UnitDef> {
             build_options: vec![UnitDefId(3), UnitDefId(4), UnitDefId(5), UnitDefId(7)],
             weapons: vec![weapon(300.0, 100.0)],
             max_health: 3000.0,
-            ..base(1, "boss")
+            ..base(1, "boss", [2500.0, 25000.0, 75000.0])
         },
         UnitDef {
-            metal_cost: 110.0,
-            energy_cost: 1600.0,
-            build_time: 3450.0,
             worker_time: 80.0,
             speed: 1.2,
             can_move: true,
             is_builder: true,
             build_options: vec![UnitDefId(3), UnitDefId(4), UnitDefId(5), UnitDefId(7)],
-            ..base(2, "worker")
+            ..base(2, "worker", [110.0, 1600.0, 3450.0])
         },
         UnitDef {
-            metal_cost: 650.0,
-            energy_cost: 1200.0,
-            build_time: 6500.0,
             worker_time: 100.0,
             is_builder: true,
             build_options: vec![UnitDefId(2), UnitDefId(6)],
             footprint: (6, 6),
-            ..base(3, "lab")
+            ..base(3, "lab", [650.0, 1200.0, 6500.0])
         },
         UnitDef {
-            metal_cost: 50.0,
-            energy_cost: 520.0,
-            build_time: 1800.0,
             extracts_metal: 0.001,
             energy_upkeep: 3.0,
-            ..base(4, "drill")
+            ..base(4, "drill", [50.0, 520.0, 1800.0])
         },
         UnitDef {
-            metal_cost: 150.0,
-            build_time: 2800.0,
             energy_upkeep: -20.0,
-            ..base(5, "sun")
+            ..base(5, "sun", [150.0, 0.0, 2800.0])
         },
         UnitDef {
-            metal_cost: 47.0,
-            energy_cost: 900.0,
-            build_time: 1420.0,
             speed: 2.8,
             can_move: true,
             weapons: vec![weapon(180.0, 12.0)],
             max_health: 300.0,
-            ..base(6, "grunt")
+            ..base(6, "grunt", [47.0, 900.0, 1420.0])
         },
         UnitDef {
-            metal_cost: 86.0,
-            energy_cost: 680.0,
-            build_time: 2660.0,
             weapons: vec![weapon(430.0, 40.0)],
             max_health: 560.0,
-            ..base(7, "tower")
+            ..base(7, "tower", [86.0, 680.0, 2660.0])
         },
     ]
 }
@@ -179,9 +163,24 @@ pub fn ba_defs() -> Vec<UnitDef> {
             options,
         )
     };
+    // An extractor of `rate` per spot that takes `upkeep` energy per second.
+    let extractor = |id, name, metal, energy, build_time, rate, upkeep| UnitDef {
+        extracts_metal: rate,
+        energy_upkeep: upkeep,
+        footprint: (3, 3),
+        ..base(id, name, metal, energy, build_time)
+    };
+    // One weapon, and the health to carry it.
+    let armed = |d: UnitDef, weapon: WeaponDef, max_health: f32| UnitDef {
+        weapons: vec![weapon],
+        max_health,
+        ..d
+    };
     let land_eco = [
         EXTRACTOR, SOLAR, WIND, TIDAL, GEO, TOWER, AA_TOWER, CONVERTER,
     ];
+    let mut com_options = vec![KBOT_LAB, VEHICLE_PLANT, SHIPYARD, AIR_PLANT];
+    com_options.extend(land_eco);
     let mut con_kbot_options = vec![KBOT_LAB, VEHICLE_PLANT, ADV_KBOT_LAB];
     con_kbot_options.extend(land_eco);
     vec![
@@ -200,20 +199,7 @@ pub fn ba_defs() -> Vec<UnitDef> {
             ..builder(
                 mobile(base(COMMANDER, "com", 2500.0, 25000.0, 75000.0), 37.0),
                 300.0,
-                &[
-                    KBOT_LAB,
-                    VEHICLE_PLANT,
-                    SHIPYARD,
-                    AIR_PLANT,
-                    EXTRACTOR,
-                    SOLAR,
-                    WIND,
-                    TIDAL,
-                    GEO,
-                    TOWER,
-                    AA_TOWER,
-                    CONVERTER,
-                ],
+                &com_options,
             )
         },
         factory(
@@ -233,12 +219,7 @@ pub fn ba_defs() -> Vec<UnitDef> {
             ..factory(SHIPYARD, "yard", 453.0, &[CON_SHIP, BOAT])
         },
         factory(AIR_PLANT, "aplant", 907.0, &[AIR_CON, FIGHTER]),
-        UnitDef {
-            extracts_metal: 0.001,
-            energy_upkeep: 3.0,
-            footprint: (3, 3),
-            ..base(EXTRACTOR, "mex", 50.0, 520.0, 1800.0)
-        },
+        extractor(EXTRACTOR, "mex", 50.0, 520.0, 1800.0, 0.001, 3.0),
         UnitDef {
             energy_upkeep: -20.0,
             ..base(SOLAR, "solar", 150.0, 0.0, 2800.0)
@@ -270,16 +251,16 @@ pub fn ba_defs() -> Vec<UnitDef> {
             90.0,
             &con_kbot_options,
         ),
-        UnitDef {
-            weapons: vec![gun(180.0, 12.0, 0.2)],
-            max_health: 300.0,
-            ..mobile(base(RAIDER, "raider", 47.0, 900.0, 1400.0), 80.0)
-        },
-        UnitDef {
-            weapons: vec![gun(300.0, 80.0, 1.2)],
-            max_health: 900.0,
-            ..mobile(base(ASSAULT, "assault", 130.0, 1300.0, 2600.0), 45.0)
-        },
+        armed(
+            mobile(base(RAIDER, "raider", 47.0, 900.0, 1400.0), 80.0),
+            gun(180.0, 12.0, 0.2),
+            300.0,
+        ),
+        armed(
+            mobile(base(ASSAULT, "assault", 130.0, 1300.0, 2600.0), 45.0),
+            gun(300.0, 80.0, 1.2),
+            900.0,
+        ),
         UnitDef {
             weapons: vec![aa(700.0, 100.0)],
             ..mobile(base(AA_KBOT, "aakbot", 100.0, 1100.0, 2100.0), 50.0)
@@ -303,11 +284,11 @@ pub fn ba_defs() -> Vec<UnitDef> {
                 TOWER,
             ],
         ),
-        UnitDef {
-            weapons: vec![gun(200.0, 15.0, 0.3)],
-            max_health: 600.0,
-            ..mobile(base(FAST_TANK, "tank", 100.0, 1000.0, 1800.0), 110.0)
-        },
+        armed(
+            mobile(base(FAST_TANK, "tank", 100.0, 1000.0, 1800.0), 110.0),
+            gun(200.0, 15.0, 0.3),
+            600.0,
+        ),
         UnitDef {
             min_water_depth: 15.0,
             ..builder(
@@ -346,17 +327,12 @@ pub fn ba_defs() -> Vec<UnitDef> {
             footprint: (1, 1),
             ..base(MINE, "mine", 10.0, 100.0, 300.0)
         },
-        UnitDef {
-            weapons: vec![gun(500.0, 300.0, 1.5)],
-            max_health: 3000.0,
-            ..mobile(base(ADV_KBOT, "advkbot", 600.0, 9000.0, 15000.0), 40.0)
-        },
-        UnitDef {
-            extracts_metal: 0.004,
-            energy_upkeep: 20.0,
-            footprint: (3, 3),
-            ..base(MOHO, "moho", 600.0, 7000.0, 14000.0)
-        },
+        armed(
+            mobile(base(ADV_KBOT, "advkbot", 600.0, 9000.0, 15000.0), 40.0),
+            gun(500.0, 300.0, 1.5),
+            3000.0,
+        ),
+        extractor(MOHO, "moho", 600.0, 7000.0, 14000.0, 0.004, 20.0),
         UnitDef {
             energy_make: 1000.0,
             ..base(FUSION, "fusion", 3500.0, 17000.0, 60000.0)
@@ -382,14 +358,9 @@ fn ba_like_roles_tech_and_constructors() {
     assert_eq!(role(SHIPYARD), Role::Factory);
     assert_eq!(role(CONVERTER), Role::Converter);
     // The construction vehicle, not the cheaper minelayer.
-    assert_eq!(
-        c.best_constructor(UnitDefId(VEHICLE_PLANT)),
-        Some(UnitDefId(CON_VEHICLE))
-    );
-    assert_eq!(
-        c.best_constructor(UnitDefId(KBOT_LAB)),
-        Some(UnitDefId(CON_KBOT))
-    );
+    let constructor = |i| c.best_constructor(UnitDefId(i));
+    assert_eq!(constructor(VEHICLE_PLANT), Some(UnitDefId(CON_VEHICLE)));
+    assert_eq!(constructor(KBOT_LAB), Some(UnitDefId(CON_KBOT)));
     // Tech levels from the build tree.
     let tech = |i| c.tech(UnitDefId(i));
     assert_eq!(
@@ -404,14 +375,9 @@ fn ba_like_roles_tech_and_constructors() {
     );
     assert!(c.is_advanced(UnitDefId(FUSION)) && !c.is_advanced(UnitDefId(SOLAR)));
     // An advanced constructor builds the advanced extractor; a basic one the basic.
-    assert_eq!(
-        c.best_extractor(UnitDefId(ADV_CON_KBOT)),
-        Some(UnitDefId(MOHO))
-    );
-    assert_eq!(
-        c.best_extractor(UnitDefId(CON_KBOT)),
-        Some(UnitDefId(EXTRACTOR))
-    );
+    let extractor = |i| c.best_extractor(UnitDefId(i));
+    assert_eq!(extractor(ADV_CON_KBOT), Some(UnitDefId(MOHO)));
+    assert_eq!(extractor(CON_KBOT), Some(UnitDefId(EXTRACTOR)));
     // Mines are no towers; the anti-air tower is for aircraft only.
     assert_eq!(c.best_defence(UnitDefId(COMMANDER)), Some(UnitDefId(TOWER)));
     assert_eq!(
