@@ -624,6 +624,17 @@ impl Economy {
 mod tests {
     use super::*;
 
+    /// An economy from (metal, energy) pairs: start stock, storage, income.
+    fn economy(start: (f64, f64), storage: (f64, f64), income: (f64, f64)) -> Economy {
+        let res = |(metal, energy)| Res::new(metal, energy);
+        Economy::new(res(start), res(storage), res(income))
+    }
+
+    /// `count` extractors: 2 M/s each for 3 E/s of upkeep.
+    fn extractors(count: u32) -> EconomyActivity {
+        EconomyActivity::upkeep(Res::new(0.0, 3.0), Res::new(2.0, 0.0), count)
+    }
+
     /// A kbot lab (650 M, `energy` E, 6500 work) built by a construction kbot (workertime 80).
     fn lab_construction(energy: f64) -> EconomyActivity {
         EconomyActivity::construction(Res::new(650.0, energy), 6500.0, 80.0)
@@ -632,11 +643,7 @@ mod tests {
     #[test]
     fn construction_draws_cost_times_workertime_over_buildtime() {
         // A lab (650 M, 1200 E, 6500 work) by a construction kbot (workertime 80): 8 M/s, 14.77 E/s, 81.25 s.
-        let mut e = Economy::new(
-            Res::new(1000.0, 1000.0),
-            Res::new(1000.0, 1000.0),
-            Res::new(0.0, 25.0),
-        );
+        let mut e = economy((1000.0, 1000.0), (1000.0, 1000.0), (0.0, 25.0));
         let id = e.add_activity(lab_construction(1200.0));
         let f = e.flows();
         assert!((f.usage.metal - 8.0).abs() < 1e-12);
@@ -671,11 +678,7 @@ mod tests {
     fn extractor_short_of_energy_makes_less_metal() {
         // Extractor: 2 M/s output, 3 E/s upkeep; energy income 1.5 E/s and empty: half speed.
         let mut e = Economy::new(Res::ZERO, Res::new(100.0, 100.0), Res::new(0.0, 1.5));
-        e.add_activity(EconomyActivity::upkeep(
-            Res::new(0.0, 3.0),
-            Res::new(2.0, 0.0),
-            1,
-        ));
+        e.add_activity(extractors(1));
         let f = e.flows();
         assert!((f.ratio.energy - 0.5).abs() < 1e-12);
         assert!((f.income.metal - 1.0).abs() < 1e-12);
@@ -687,11 +690,7 @@ mod tests {
 
     #[test]
     fn storage_caps_the_stock_and_income_beyond_is_lost() {
-        let mut e = Economy::new(
-            Res::new(900.0, 0.0),
-            Res::new(1000.0, 1000.0),
-            Res::new(10.0, 0.0),
-        );
+        let mut e = economy((900.0, 0.0), (1000.0, 1000.0), (10.0, 0.0));
         let (t, k) = e.next_event().unwrap();
         assert_eq!(k, EventKind::Full(Resource::Metal));
         assert!((t - 10.0).abs() < 1e-12);
@@ -703,11 +702,7 @@ mod tests {
     #[test]
     fn running_empty_is_an_event_and_shortage_starts_there() {
         // 100 M in stock, 8 M/s wanted, 2 M/s income: empty after 100/6 s, then ratio 1/4.
-        let mut e = Economy::new(
-            Res::new(100.0, 1000.0),
-            Res::new(1000.0, 1000.0),
-            Res::new(2.0, 0.0),
-        );
+        let mut e = economy((100.0, 1000.0), (1000.0, 1000.0), (2.0, 0.0));
         e.add_activity(lab_construction(0.0));
         let (t, k) = e.next_event().unwrap();
         assert_eq!(k, EventKind::Empty(Resource::Metal));
@@ -724,29 +719,16 @@ mod tests {
 
     #[test]
     fn frames_and_event_jumps_agree() {
+        // An extractor by a construction kbot, light kbots from a lab.
+        let extractor_build = EconomyActivity::construction(Res::new(53.0, 560.0), 1800.0, 80.0);
+        let kbots = EconomyActivity::production(Res::new(47.0, 938.0), 1420.0, 100.0);
         let build = |e: &mut Economy| {
             e.add_activity(lab_construction(1200.0));
-            e.add_activity(EconomyActivity::construction(
-                Res::new(53.0, 560.0),
-                1800.0,
-                80.0,
-            ));
-            e.add_activity(EconomyActivity::production(
-                Res::new(47.0, 938.0),
-                1420.0,
-                100.0,
-            ));
-            e.add_activity(EconomyActivity::upkeep(
-                Res::new(0.0, 3.0),
-                Res::new(2.0, 0.0),
-                2,
-            ));
+            e.add_activity(extractor_build.clone());
+            e.add_activity(kbots.clone());
+            e.add_activity(extractors(2));
         };
-        let mut a = Economy::new(
-            Res::new(300.0, 500.0),
-            Res::new(1000.0, 1000.0),
-            Res::new(1.5, 25.0),
-        );
+        let mut a = economy((300.0, 500.0), (1000.0, 1000.0), (1.5, 25.0));
         let mut b = a.clone();
         build(&mut a);
         build(&mut b);
