@@ -221,6 +221,13 @@ mod tests {
         ai
     }
 
+    /// The AI started and run through the first 20 frames, where it gives its first orders.
+    fn first_frames(game: &mut FakeGame) -> Ai {
+        let mut ai = start(game);
+        game.run_to(&mut ai, 20);
+        ai
+    }
+
     /// The build orders given to `unit`.
     fn orders_of(game: &FakeGame, unit: UnitId) -> Vec<(UnitId, UnitDefId, Pos)> {
         game.build_orders()
@@ -238,20 +245,42 @@ mod tests {
         50.0
     }
 
-    /// Land south of z = 1000, sea 60 elmos deep north of it (most of the map).
-    fn sea_north(p: Pos) -> f32 {
-        if p.z > 1000.0 {
-            -60.0
+    /// Water `depth` elmos deep where `wet`, else land 20 elmos high.
+    fn water_if(wet: bool, depth: f32) -> f32 {
+        if wet {
+            -depth
         } else {
             20.0
         }
     }
 
+    /// Land south of z = 1000, sea 60 elmos deep north of it (most of the map).
+    fn sea_north(p: Pos) -> f32 {
+        water_if(p.z > 1000.0, 60.0)
+    }
+
+    /// A construction kbot at `at` with 100 metal at hand and the metal spots `spots`; `meanwhile`
+    /// runs once the AI has started, before its first frames. The game and the kbot's build orders.
+    fn constructor_orders(
+        at: Pos,
+        spots: Vec<Pos>,
+        meanwhile: impl FnOnce(&mut FakeGame, &mut Ai),
+    ) -> (FakeGame, Vec<(UnitId, UnitDefId, Pos)>) {
+        let (mut game, _) = ba_game(land);
+        game.metal.current = 100.0;
+        let con = game.spawn(ba::CON_KBOT, at, 0);
+        game.map.metal_spots = spots;
+        let mut ai = start(&mut game);
+        meanwhile(&mut game, &mut ai);
+        game.run_to(&mut ai, 20);
+        let mine = orders_of(&game, con);
+        (game, mine)
+    }
+
     #[test]
     fn a_shipyard_is_not_chosen_on_land_and_the_kbot_lab_is() {
         let (mut game, cmd) = ba_game(land);
-        let mut ai = start(&mut game);
-        game.run_to(&mut ai, 20);
+        let _ai = first_frames(&mut game);
         let orders = game.build_orders();
         assert_eq!(orders.len(), 1, "{orders:?}");
         assert_eq!((orders[0].0, orders[0].1), (cmd, UnitDefId(ba::KBOT_LAB)));
@@ -267,8 +296,7 @@ mod tests {
         let (mut game, cmd) = ba_game(land);
         game.map.metal_spots = vec![Pos::new(600.0, 0.0, 500.0), Pos::new(900.0, 0.0, 900.0)];
         game.metal.income = 5.5;
-        let mut ai = start(&mut game);
-        game.run_to(&mut ai, 20);
+        let _ai = first_frames(&mut game);
         assert_eq!(
             (game.build_orders()[0].0, first_build(&game).0),
             (cmd, UnitDefId(ba::KBOT_LAB))
@@ -276,43 +304,38 @@ mod tests {
         // Before any metal income, extractors first.
         let (mut game, _) = ba_game(land);
         game.map.metal_spots = vec![Pos::new(600.0, 0.0, 500.0)];
-        let mut ai = start(&mut game);
-        game.run_to(&mut ai, 20);
+        let _ai = first_frames(&mut game);
         assert_eq!(first_build(&game).0, UnitDefId(ba::EXTRACTOR));
         // Short of metal, the extractor first (as before).
         let (mut game, _) = ba_game(land);
         game.map.metal_spots = vec![Pos::new(600.0, 0.0, 500.0)];
         game.metal.current = 200.0;
-        let mut ai = start(&mut game);
-        game.run_to(&mut ai, 20);
+        let _ai = first_frames(&mut game);
         assert_eq!(first_build(&game).0, UnitDefId(ba::EXTRACTOR));
     }
 
     #[test]
     fn constructors_keep_away_from_armed_enemies_and_the_enemy_side() {
-        let (mut game, _) = ba_game(land);
-        game.metal.current = 100.0;
-        let con = game.spawn(ba::CON_KBOT, Pos::new(2000.0, 0.0, 2000.0), 0);
         // Two spots as near; a raider stands by one of them.
-        game.map.metal_spots = vec![Pos::new(2300.0, 0.0, 2000.0), Pos::new(1700.0, 0.0, 2000.0)];
-        let mut ai = start(&mut game);
-        let raider = game.spawn(ba::RAIDER, Pos::new(2450.0, 0.0, 2000.0), 1);
-        ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy: raider });
-        game.run_to(&mut ai, 20);
-        let mine = orders_of(&game, con);
+        let (game, mine) = constructor_orders(
+            Pos::new(2000.0, 0.0, 2000.0),
+            vec![Pos::new(2300.0, 0.0, 2000.0), Pos::new(1700.0, 0.0, 2000.0)],
+            |game, ai| {
+                let raider = game.spawn(ba::RAIDER, Pos::new(2450.0, 0.0, 2000.0), 1);
+                ai.handle_event(game, &Event::EnemyEnterLos { enemy: raider });
+            },
+        );
         assert_eq!(mine.len(), 1, "{:?}", game.build_orders());
         assert_eq!(
             (mine[0].1, mine[0].2),
             (UnitDefId(ba::EXTRACTOR), Pos::new(1700.0, 0.0, 2000.0))
         );
         // Without the raider, of two spots as near the one on our side of the map comes first.
-        let (mut game, _) = ba_game(land);
-        game.metal.current = 100.0;
-        let con = game.spawn(ba::CON_KBOT, Pos::new(2048.0, 0.0, 2048.0), 0);
-        game.map.metal_spots = vec![Pos::new(2348.0, 0.0, 2348.0), Pos::new(1748.0, 0.0, 1748.0)];
-        let mut ai = start(&mut game);
-        game.run_to(&mut ai, 20);
-        let mine = orders_of(&game, con);
+        let (_, mine) = constructor_orders(
+            Pos::new(2048.0, 0.0, 2048.0),
+            vec![Pos::new(2348.0, 0.0, 2348.0), Pos::new(1748.0, 0.0, 1748.0)],
+            |_, _| {},
+        );
         assert_eq!(mine[0].2, Pos::new(1748.0, 0.0, 1748.0));
     }
 
@@ -324,8 +347,7 @@ mod tests {
         game.metal.income = 9.0;
         game.energy.current = 700.0;
         game.energy.income = energy_income;
-        let mut ai = start(&mut game);
-        game.run_to(&mut ai, 20);
+        let _ai = first_frames(&mut game);
         let orders = game.build_orders();
         assert_eq!(orders[0].0, cmd);
         orders[0].1
@@ -348,8 +370,7 @@ mod tests {
     fn one_new_factory_at_a_time() {
         let (mut game, _) = ba_game(land);
         let con = game.spawn(ba::CON_KBOT, Pos::new(600.0, 0.0, 600.0), 0);
-        let mut ai = start(&mut game);
-        game.run_to(&mut ai, 20);
+        let _ai = first_frames(&mut game);
         let factories: Vec<_> = game
             .build_orders()
             .into_iter()
@@ -385,8 +406,7 @@ mod tests {
     fn a_factory_without_a_site_is_masked_and_the_next_best_is_built() {
         let (mut game, cmd) = ba_game(land);
         game.no_site.push(UnitDefId(ba::KBOT_LAB));
-        let mut ai = start(&mut game);
-        game.run_to(&mut ai, 20);
+        let mut ai = first_frames(&mut game);
         assert_eq!(first_build(&game).0, UnitDefId(ba::VEHICLE_PLANT));
         // The order fails; later decisions do not search for the lab again while it is masked.
         assert_no_more_searches(&mut game, &mut ai, cmd, ba::KBOT_LAB, 400);
@@ -398,8 +418,7 @@ mod tests {
     #[test]
     fn ships_come_first_on_a_sea_map_and_are_built_in_the_water() {
         let (mut game, _) = ba_game(sea_north);
-        let mut ai = start(&mut game);
-        game.run_to(&mut ai, 20);
+        let _ai = first_frames(&mut game);
         let (def, pos) = first_build(&game);
         assert_eq!(def, UnitDefId(ba::SHIPYARD));
         assert!(-sea_north(pos) >= 30.0, "{pos:?}");
@@ -429,8 +448,7 @@ mod tests {
         game.map.min_wind = wind.0;
         game.map.max_wind = wind.1;
         game.energy.current = 10.0;
-        let mut ai = start(&mut game);
-        game.run_to(&mut ai, 20);
+        let _ai = first_frames(&mut game);
         first_build(&game).0
     }
 
@@ -446,8 +464,7 @@ mod tests {
         game.map.geo_vents = vec![Pos::new(800.0, 0.0, 800.0)];
         game.no_site.push(UnitDefId(ba::GEO));
         game.energy.current = 10.0;
-        let mut ai = start(&mut game);
-        game.run_to(&mut ai, 20);
+        let mut ai = first_frames(&mut game);
         assert_eq!(first_build(&game).0, UnitDefId(ba::SOLAR));
         assert_no_more_searches(&mut game, &mut ai, cmd, ba::GEO, 600);
     }
@@ -578,8 +595,7 @@ mod tests {
         game.energy.current = game.energy.storage * fullness;
         game.energy.income = 200.0;
         game.energy.usage = 50.0;
-        let mut ai = start(&mut game);
-        game.run_to(&mut ai, 20);
+        let _ai = first_frames(&mut game);
         first_build(&game).0
     }
 
@@ -592,26 +608,20 @@ mod tests {
 
     #[test]
     fn construction_units_keep_out_of_the_enemy_half_unless_our_army_holds_it() {
-        let (mut game, _) = ba_game(land);
-        game.metal.current = 100.0;
         // The base is at (500, 500): the enemy's is guessed at (3596, 3596). Of two spots, the
         // one next to the builder lies deep in the enemy's half.
-        let con = game.spawn(ba::CON_KBOT, Pos::new(2600.0, 0.0, 2600.0), 0);
-        game.map.metal_spots = vec![Pos::new(2800.0, 0.0, 2800.0), Pos::new(1500.0, 0.0, 1500.0)];
-        let mut ai = start(&mut game);
-        game.run_to(&mut ai, 20);
-        let mine = orders_of(&game, con);
+        let (game, mine) = constructor_orders(
+            Pos::new(2600.0, 0.0, 2600.0),
+            vec![Pos::new(2800.0, 0.0, 2800.0), Pos::new(1500.0, 0.0, 1500.0)],
+            |_, _| {},
+        );
         assert_eq!(mine.len(), 1, "{:?}", game.build_orders());
         assert_eq!(mine[0].2, Pos::new(1500.0, 0.0, 1500.0));
     }
 
     /// Land within 1300 elmos of the commander at (500, 500), water 40 deep beyond.
     fn lake_far(p: Pos) -> f32 {
-        if p.distance_2d(Pos::new(500.0, 0.0, 500.0)) > 1300.0 {
-            -40.0
-        } else {
-            20.0
-        }
+        water_if(p.distance_2d(Pos::new(500.0, 0.0, 500.0)) > 1300.0, 40.0)
     }
 
     #[test]
@@ -623,8 +633,7 @@ mod tests {
         game.map.min_wind = 0.0;
         game.map.max_wind = 0.0;
         game.energy.current = 10.0;
-        let mut ai = start(&mut game);
-        game.run_to(&mut ai, 20);
+        let _ai = first_frames(&mut game);
         let (def, pos) = first_build(&game);
         assert_ne!(def, UnitDefId(ba::TIDAL), "built at {pos:?}");
         assert!(
