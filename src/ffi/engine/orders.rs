@@ -10,9 +10,9 @@ impl EngineGame {
         unit: UnitId,
         topic: CommandTopic,
         what: &str,
-        command: &mut T,
+        mut command: T,
     ) -> Result<(), GameError> {
-        let data = (command as *mut T).cast::<c_void>();
+        let data = (&mut command as *mut T).cast::<c_void>();
         let topic = c_int::try_from(topic).expect("command topics are small");
         let answer = call!(
             self.cb,
@@ -26,6 +26,20 @@ impl EngineGame {
         Ok(())
     }
 
+    /// Send an order whose command points at a position: `command` makes it around the three
+    /// floats, which live until the engine has read them.
+    fn send_at<T>(
+        &self,
+        unit: UnitId,
+        pos: Pos,
+        topic: CommandTopic,
+        what: &str,
+        command: impl FnOnce(*mut f32) -> T,
+    ) -> Result<(), GameError> {
+        let mut at = [pos.x, pos.y, pos.z];
+        self.send(unit, topic, what, command(at.as_mut_ptr()))
+    }
+
     /// Send one order (see [`Game::order`]).
     pub(super) fn give(&mut self, unit: UnitId, order: Order) -> Result<(), GameError> {
         if unit < 0 {
@@ -36,71 +50,75 @@ impl EngineGame {
                 if !self.def_ok(def.0) {
                     return Err(GameError::UnknownUnitDef(def));
                 }
-                let mut at = [pos.x, pos.y, pos.z];
-                let mut c = unit_order!(SBuildUnitCommand {
-                    unit: unit,
-                    toBuildUnitDefId: def.0,
-                    buildPos_posF3: at.as_mut_ptr(),
-                    facing: facing.clamp(0, 3),
-                });
-                self.send(unit, COMMAND_UNIT_BUILD, "build", &mut c)
+                self.send_at(unit, pos, COMMAND_UNIT_BUILD, "build", |at| {
+                    unit_order!(SBuildUnitCommand {
+                        unit: unit,
+                        toBuildUnitDefId: def.0,
+                        buildPos_posF3: at,
+                        facing: facing.clamp(0, 3),
+                    })
+                })
             }
-            Order::Move(pos) => {
-                let mut to = [pos.x, pos.y, pos.z];
-                let mut c = unit_order!(SMoveUnitCommand {
+            Order::Move(pos) => self.send_at(unit, pos, COMMAND_UNIT_MOVE, "move", |to| {
+                unit_order!(SMoveUnitCommand {
                     unit: unit,
-                    toPos_posF3: to.as_mut_ptr()
-                });
-                self.send(unit, COMMAND_UNIT_MOVE, "move", &mut c)
-            }
-            Order::Fight(pos) => {
-                let mut to = [pos.x, pos.y, pos.z];
-                let mut c = unit_order!(SFightUnitCommand {
+                    toPos_posF3: to
+                })
+            }),
+            Order::Fight(pos) => self.send_at(unit, pos, COMMAND_UNIT_FIGHT, "fight", |to| {
+                unit_order!(SFightUnitCommand {
                     unit: unit,
-                    toPos_posF3: to.as_mut_ptr()
-                });
-                self.send(unit, COMMAND_UNIT_FIGHT, "fight", &mut c)
-            }
-            Order::Patrol(pos) => {
-                let mut to = [pos.x, pos.y, pos.z];
-                let mut c = unit_order!(SPatrolUnitCommand {
+                    toPos_posF3: to
+                })
+            }),
+            Order::Patrol(pos) => self.send_at(unit, pos, COMMAND_UNIT_PATROL, "patrol", |to| {
+                unit_order!(SPatrolUnitCommand {
                     unit: unit,
-                    toPos_posF3: to.as_mut_ptr()
-                });
-                self.send(unit, COMMAND_UNIT_PATROL, "patrol", &mut c)
-            }
-            Order::Attack(target) => {
-                let mut c = unit_order!(SAttackUnitCommand {
+                    toPos_posF3: to
+                })
+            }),
+            Order::Attack(target) => self.send(
+                unit,
+                COMMAND_UNIT_ATTACK,
+                "attack",
+                unit_order!(SAttackUnitCommand {
                     unit: unit,
                     toAttackUnitId: target
-                });
-                self.send(unit, COMMAND_UNIT_ATTACK, "attack", &mut c)
-            }
-            Order::ManualFire(target) => {
-                let mut c = unit_order!(SDGunUnitCommand {
+                }),
+            ),
+            Order::ManualFire(target) => self.send(
+                unit,
+                COMMAND_UNIT_D_GUN,
+                "manual fire",
+                unit_order!(SDGunUnitCommand {
                     unit: unit,
                     toAttackUnitId: target
-                });
-                self.send(unit, COMMAND_UNIT_D_GUN, "manual fire", &mut c)
-            }
-            Order::Guard(target) => {
-                let mut c = unit_order!(SGuardUnitCommand {
+                }),
+            ),
+            Order::Guard(target) => self.send(
+                unit,
+                COMMAND_UNIT_GUARD,
+                "guard",
+                unit_order!(SGuardUnitCommand {
                     unit: unit,
                     toGuardUnitId: target
-                });
-                self.send(unit, COMMAND_UNIT_GUARD, "guard", &mut c)
-            }
-            Order::Repair(target) => {
-                let mut c = unit_order!(SRepairUnitCommand {
+                }),
+            ),
+            Order::Repair(target) => self.send(
+                unit,
+                COMMAND_UNIT_REPAIR,
+                "repair",
+                unit_order!(SRepairUnitCommand {
                     unit: unit,
                     toRepairUnitId: target
-                });
-                self.send(unit, COMMAND_UNIT_REPAIR, "repair", &mut c)
-            }
-            Order::Stop => {
-                let mut c = unit_order!(SStopUnitCommand { unit: unit });
-                self.send(unit, COMMAND_UNIT_STOP, "stop", &mut c)
-            }
+                }),
+            ),
+            Order::Stop => self.send(
+                unit,
+                COMMAND_UNIT_STOP,
+                "stop",
+                unit_order!(SStopUnitCommand { unit: unit }),
+            ),
         }
     }
 }
