@@ -12,12 +12,17 @@ use braiin_learn::{
 };
 
 fn encoder() -> EncoderDescription {
+    encoder_with("solar")
+}
+
+/// The base-building state space with `energy` as the name of its third variable.
+fn encoder_with(energy: &str) -> EncoderDescription {
     ProductEncoder::new(
         "base building",
         [
             Variable::new("labs", 5),
             Variable::new("mex", 20),
-            Variable::new("solar", 20),
+            Variable::new(energy, 20),
         ],
     )
     .unwrap()
@@ -203,16 +208,7 @@ fn tables_of_another_state_space_are_refused_and_kept() {
     let path = dir.path().join("q.json");
     let bytes = persist::to_bytes(&saved(6), Format::Json).unwrap();
     fs::write(&path, &bytes).unwrap();
-    let other = ProductEncoder::new(
-        "base building",
-        [
-            Variable::new("labs", 5),
-            Variable::new("mex", 20),
-            Variable::new("wind", 20),
-        ],
-    )
-    .unwrap()
-    .description();
+    let other = encoder_with("wind");
     let err = persist::load(&path, &other, 3).unwrap_err();
     assert!(
         matches!(&err, PersistError::Mismatch { reason, .. } if reason.contains("solar") && reason.contains("wind")),
