@@ -14,7 +14,16 @@ use std::collections::HashMap;
 
 /// 8×8 cells of 100 elmos: cell (c, r) has its centre at (100c + 50, 100r + 50).
 fn map8() -> ThreatMap {
-    ThreatMap::new(800.0, 800.0, 8, 8, ThreatConfig::default()).unwrap()
+    map8_with(ThreatConfig::default())
+}
+
+fn map8_with(config: ThreatConfig) -> ThreatMap {
+    ThreatMap::new(800.0, 800.0, 8, 8, config).unwrap()
+}
+
+/// 16×12 cells of 100 elmos, for the random operations.
+fn map16x12() -> ThreatMap {
+    ThreatMap::new(1600.0, 1200.0, 16, 12, ThreatConfig::default()).unwrap()
 }
 
 fn gun(range: f32, dps: f32) -> Vec<ThreatWeapon> {
@@ -277,12 +286,11 @@ fn what_if_answers_without_touching_the_live_map() {
 
 #[test]
 fn lost_enemies_hold_then_fade_in_eighths_then_vanish() {
-    let config = ThreatConfig {
+    let mut map = map8_with(ThreatConfig {
         hold_secs: 10.0,
         forget_secs: 90.0,
         ..ThreatConfig::default()
-    };
-    let mut map = ThreatMap::new(800.0, 800.0, 8, 8, config).unwrap();
+    });
     put(&mut map, 5, Side::Enemy, at(450.0, 450.0), 10.0, 16.0);
     map.mark_lost(5, 100.0);
     map.mark_lost(5, 120.0); // already lost: the first sighting time stands
@@ -378,7 +386,7 @@ fn op() -> impl Strategy<Value = Op> {
 proptest! {
     #[test]
     fn incremental_updates_equal_a_full_rebuild(ops in proptest::collection::vec(op(), 1..60)) {
-        let mut map = ThreatMap::new(1600.0, 1200.0, 16, 12, ThreatConfig::default()).unwrap();
+        let mut map = map16x12();
         for op in &ops {
             match *op {
                 Op::Set(id, own, x, z, r, d) => {
@@ -407,7 +415,7 @@ proptest! {
     fn incremental_equals_stamping_the_final_units_in_another_order(
         ops in proptest::collection::vec(op(), 1..60)
     ) {
-        let mut map = ThreatMap::new(1600.0, 1200.0, 16, 12, ThreatConfig::default()).unwrap();
+        let mut map = map16x12();
         let mut last: HashMap<UnitId, (Side, Pos, Vec<ThreatWeapon>)> = HashMap::new();
         for op in &ops {
             match *op {
@@ -428,7 +436,7 @@ proptest! {
                 Op::Lose(..) | Op::Decay(_) => {}
             }
         }
-        let mut fresh = ThreatMap::new(1600.0, 1200.0, 16, 12, ThreatConfig::default()).unwrap();
+        let mut fresh = map16x12();
         let mut ids: Vec<_> = last.keys().copied().collect();
         ids.sort_by(|a, b| b.cmp(a));
         for id in ids {
@@ -445,7 +453,7 @@ proptest! {
         tx in 0.0f32..1600.0, tz in 0.0f32..1200.0,
         qx in 0.0f32..1600.0, qz in 0.0f32..1200.0,
     ) {
-        let mut map = ThreatMap::new(1600.0, 1200.0, 16, 12, ThreatConfig::default()).unwrap();
+        let mut map = map16x12();
         for (i, &(own, x, z, r, d)) in units.iter().enumerate() {
             let side = if own { Side::Own } else { Side::Enemy };
             map.set_unit(i as UnitId, side, at(x, z), &gun(r, d)).unwrap();
