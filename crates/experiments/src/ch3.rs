@@ -133,22 +133,15 @@ impl Ch3Params {
                 time_penalty: 1.0,
                 ..base
             },
+            // Q-TRS with eligibility traces.
             Algorithm::QLambdaTrs => Hyperparameters {
-                rule: UpdateRule::QLearning,
-                gamma: self.trs_gamma,
                 lambda: self.lambda,
-                time_penalty: 1.0,
-                ..base
+                ..self.hyperparameters(Algorithm::QTrs)
             },
-            Algorithm::Smdpq => Hyperparameters {
-                rule: UpdateRule::Smdpq,
-                gamma: self.gamma,
-                time_penalty: 0.0,
-                ..base
-            },
-            // The time penalty is paid as −1 per time step, each step discounted (see `step_penalty`),
-            // not as a lump −τ discounted by γ^τ, which would make long actions look cheap.
-            Algorithm::SmdpqTrs => Hyperparameters {
+            // SMDPQ-TRS learns as SMDPQ does: its time penalty is paid as −1 per time step, each
+            // step discounted (see `step_penalty`), not as a lump −τ discounted by γ^τ, which
+            // would make long actions look cheap.
+            Algorithm::Smdpq | Algorithm::SmdpqTrs => Hyperparameters {
                 rule: UpdateRule::Smdpq,
                 gamma: self.gamma,
                 time_penalty: 0.0,
