@@ -169,26 +169,34 @@ impl Report {
 
     /// Add another run's numbers (a chunk of a longer run).
     pub fn add(&mut self, other: &Report) {
-        self.events += other.events;
-        self.callbacks += other.callbacks;
-        self.seconds += other.seconds;
-        self.nonzero_answers += other.nonzero_answers;
-        self.panics += other.panics;
+        // Counts add up; of the lists, the first few entries of each run are kept.
+        macro_rules! sum {
+            ($($count:ident),*) => {
+                $(self.$count += other.$count;)*
+            };
+        }
+        sum!(
+            events,
+            callbacks,
+            seconds,
+            nonzero_answers,
+            panics,
+            inits,
+            second_inits,
+            releases_without_event,
+            second_event_inits,
+            reentrant_calls,
+            random_byte_events,
+            null_data_events,
+            invalid_topics,
+            odd_bool_answers,
+            shared_games_played,
+            shared_games_on_disk
+        );
         self.panic_lines
             .extend(other.panic_lines.iter().take(10).cloned());
         self.violations
             .extend(other.violations.iter().take(10).cloned());
-        self.inits += other.inits;
-        self.second_inits += other.second_inits;
-        self.releases_without_event += other.releases_without_event;
-        self.second_event_inits += other.second_event_inits;
-        self.reentrant_calls += other.reentrant_calls;
-        self.random_byte_events += other.random_byte_events;
-        self.null_data_events += other.null_data_events;
-        self.invalid_topics += other.invalid_topics;
-        self.odd_bool_answers += other.odd_bool_answers;
-        self.shared_games_played += other.shared_games_played;
-        self.shared_games_on_disk += other.shared_games_on_disk;
         self.user_files_changed
             .extend(other.user_files_changed.iter().cloned());
     }
