@@ -102,15 +102,6 @@ thread_local! {
     static LAST_PANIC: RefCell<Option<String>> = const { RefCell::new(None) };
 }
 
-/// The text of a panic payload (`&str` or `String`; anything else has no message).
-pub(crate) fn payload_text(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "(no message)".into())
-}
-
 /// Keep each panic's message and location for [`guarded`] to log through the engine, then hand
 /// the panic to the hook that was installed before ours (the host's, or the default one), so a
 /// host's own hook keeps working for its panics and ours.
@@ -119,7 +110,7 @@ fn install_panic_hook() {
     ONCE.call_once(|| {
         let previous = panic::take_hook();
         panic::set_hook(Box::new(move |info| {
-            let message = payload_text(info.payload());
+            let message = braiin_ai::panic_text(info.payload());
             let at = info
                 .location()
                 .map(|l| format!(" at {}:{}", l.file(), l.line()))
@@ -137,7 +128,7 @@ fn guarded(callback: Callback, what: &str, f: impl FnOnce() -> c_int) -> c_int {
         Err(payload) => {
             let message = LAST_PANIC
                 .with(|p| p.borrow_mut().take())
-                .unwrap_or_else(|| payload_text(payload.as_ref()));
+                .unwrap_or_else(|| braiin_ai::panic_text(payload.as_ref()));
             // Straight to the engine, whatever the log level: this must be seen.
             callback.log(&format!("[error] panic in {what}: {message}"));
             ERR_PANIC
@@ -328,7 +319,7 @@ mod tests {
         // The host's hook, installed before the library's first init.
         let default = panic::take_hook();
         panic::set_hook(Box::new(move |info| {
-            if payload_text(info.payload()).contains("chain marker") {
+            if braiin_ai::panic_text(info.payload()).contains("chain marker") {
                 HOST_HOOK_SAW.fetch_add(1, Ordering::SeqCst);
             } else {
                 default(info);

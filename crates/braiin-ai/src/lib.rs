@@ -26,3 +26,12 @@ pub const AI_INFO_LUA: &str = include_str!("../../../AIInfo.lua");
 
 /// The lobby options file (AIOptions.lua), installed as is.
 pub const AI_OPTIONS_LUA: &str = include_str!("../../../AIOptions.lua");
+
+/// The text of a panic payload (`&str` or `String`; anything else has no message).
+pub fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "(no message)".into())
+}

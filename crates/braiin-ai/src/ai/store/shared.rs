@@ -279,7 +279,7 @@ impl TableStore {
                 }
                 Err(payload) => log::error!(
                     "tables: the saving thread panicked: {}; its save is lost, the next one keeps what it had",
-                    panic_text(payload.as_ref())
+                    crate::panic_text(payload.as_ref())
                 ),
             }
         }
@@ -303,13 +303,4 @@ impl Drop for TableStore {
     fn drop(&mut self) {
         self.finish();
     }
-}
-
-/// The text of a panic payload.
-pub(super) fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "(no message)".into())
 }
