@@ -1,80 +1,56 @@
 -- brAIIn's lobby options. The engine hands their values to the AI as text; the AI reads them
 -- through Game::option(key). Unknown or unreadable values are logged and the default is kept.
+
+-- One option; its description ends with its key, the name start scripts give it by.
+local function option(key, name, type, def, desc, more)
+	local o = more or {}
+	o.key, o.name, o.type, o.def = key, name, type, def
+	o.desc = desc .. '\nkey: ' .. key
+	return o
+end
+
+-- An option with a list of values, each given as { key, name, description }.
+local function list(key, name, def, desc, values)
+	local items = {}
+	for i, v in ipairs(values) do
+		items[i] = { key = v[1], name = v[2], desc = v[3] }
+	end
+	return option(key, name, 'list', def, desc, { items = items })
+end
+
 local options = {
-	{
-		key  = 'learning',
-		name = 'Learning',
-		desc = 'Whether the builders and the army keep learning during the game (and save what they learnt).\nkey: learning',
-		type = 'bool',
-		def  = true,
-	},
-	{
-		key  = 'epsilon',
-		name = 'Exploration',
-		desc = 'Share of decisions taken at random to explore (epsilon of the epsilon-greedy policy).\nkey: epsilon',
-		type = 'number',
-		def  = 0.1,
-		min  = 0.0,
-		max  = 1.0,
-		step = 0.01,
-	},
-	{
-		key  = 'builder_policy',
-		name = 'Builders Follow',
-		desc = 'Who decides what the builders build when they do not explore: the learned table (where its states are experienced) or the built-in rule. With the rule the table still learns from the game.\nkey: builder_policy',
-		type = 'list',
-		def  = 'rule',
-		items = {
-			{ key = 'learned', name = 'Learned Table', desc = 'The learned values, where every offered action was tried five times; the rule elsewhere.' },
-			{ key = 'rule',    name = 'Rule',          desc = 'The built-in rule everywhere.' },
-		},
-	},
-	{
-		key  = 'attack_selector',
-		name = 'Attack Targets',
-		desc = 'Who chooses the targets of the attack groups: the learned parametrised state selector, or the rule (the most valuable known enemy per distance).\nkey: attack_selector',
-		type = 'list',
-		def  = 'learned',
-		items = {
-			{ key = 'learned', name = 'Learned Selector', desc = 'The learned attack table over the threat map.' },
-			{ key = 'nearest', name = 'Nearest Valuable', desc = 'The most valuable known enemy per distance.' },
-		},
-	},
-	{
-		key  = 'pretrained',
-		name = 'Start From Table',
-		desc = 'A learned builders table to start from when this game has none yet (a file written by braiin train-world), or empty for the table shipped with the AI for this game, if there is one.\nkey: pretrained',
-		type = 'string',
-		def  = '',
-	},
-	{
-		key  = 'pretrained_attack',
-		name = 'Start From Attack Table',
-		desc = 'A learned attack table to start from when this game has none yet (a file written by braiin experiment ch5 --save or braiin train-world), or empty for the table shipped with the AI for this game, if there is one.\nkey: pretrained_attack',
-		type = 'string',
-		def  = '',
-	},
-	{
-		key  = 'dump_game',
-		name = 'Write Game File',
-		desc = 'A path where the AI writes, at the first game frame, the game as it reads it (unit types, map, start resources) as a JSON game file (braiin dump-game sets it), or empty for none.\nkey: dump_game',
-		type = 'string',
-		def  = '',
-	},
-	{
-		key  = 'log_level',
-		name = 'Log Level',
-		desc = 'How much the AI writes into the engine log (infolog.txt).\nkey: log_level',
-		type = 'list',
-		def  = 'info',
-		items = {
-			{ key = 'error', name = 'Errors',   desc = 'Only errors.' },
-			{ key = 'warn',  name = 'Warnings', desc = 'Errors and warnings.' },
-			{ key = 'info',  name = 'Info',     desc = 'Start, economy reports and what was built.' },
-			{ key = 'debug', name = 'Debug',    desc = 'Also every decision and order.' },
-			{ key = 'trace', name = 'Trace',    desc = 'Everything, including ignored events.' },
-		},
-	},
+	option('learning', 'Learning', 'bool', true,
+		'Whether the builders and the army keep learning during the game (and save what they learnt).'),
+	option('epsilon', 'Exploration', 'number', 0.1,
+		'Share of decisions taken at random to explore (epsilon of the epsilon-greedy policy).',
+		{ min = 0.0, max = 1.0, step = 0.01 }),
+	list('builder_policy', 'Builders Follow', 'rule',
+		'Who decides what the builders build when they do not explore: the learned table (where its states are experienced) or the built-in rule. With the rule the table still learns from the game.',
+		{
+			{ 'learned', 'Learned Table', 'The learned values, where every offered action was tried five times; the rule elsewhere.' },
+			{ 'rule',    'Rule',          'The built-in rule everywhere.' },
+		}),
+	list('attack_selector', 'Attack Targets', 'learned',
+		'Who chooses the targets of the attack groups: the learned parametrised state selector, or the rule (the most valuable known enemy per distance).',
+		{
+			{ 'learned', 'Learned Selector', 'The learned attack table over the threat map.' },
+			{ 'nearest', 'Nearest Valuable', 'The most valuable known enemy per distance.' },
+		}),
+	option('pretrained', 'Start From Table', 'string', '',
+		'A learned builders table to start from when this game has none yet (a file written by braiin train-world), or empty for the table shipped with the AI for this game, if there is one.'),
+	option('pretrained_attack', 'Start From Attack Table', 'string', '',
+		'A learned attack table to start from when this game has none yet (a file written by braiin experiment ch5 --save or braiin train-world), or empty for the table shipped with the AI for this game, if there is one.'),
+	option('dump_game', 'Write Game File', 'string', '',
+		'A path where the AI writes, at the first game frame, the game as it reads it (unit types, map, start resources) as a JSON game file (braiin dump-game sets it), or empty for none.'),
+	list('log_level', 'Log Level', 'info',
+		'How much the AI writes into the engine log (infolog.txt).',
+		{
+			{ 'error', 'Errors',   'Only errors.' },
+			{ 'warn',  'Warnings', 'Errors and warnings.' },
+			{ 'info',  'Info',     'Start, economy reports and what was built.' },
+			{ 'debug', 'Debug',    'Also every decision and order.' },
+			{ 'trace', 'Trace',    'Everything, including ignored events.' },
+		}),
 }
 
 return options

@@ -245,8 +245,9 @@ mod tests {
             "dump_game",
             "log_level",
         ] {
+            // Each option is declared as `option('key', ...` or `list('key', ...`.
             assert!(
-                options.contains(&format!("key  = '{key}'")),
+                options.contains(&format!("('{key}', ")),
                 "option {key} missing"
             );
         }
