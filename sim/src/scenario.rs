@@ -591,12 +591,17 @@ mod tests {
     #[test]
     fn intervals_cover_everything() {
         let iv = IntervalSpec::new(-10.0, 10.0, 4);
-        assert_eq!(iv.index(-100.0), 0);
-        assert_eq!(iv.index(-10.0), 0);
-        assert_eq!(iv.index(-4.9), 1);
-        assert_eq!(iv.index(0.0), 2);
-        assert_eq!(iv.index(9.99), 3);
-        assert_eq!(iv.index(1e9), 3);
+        // (value, its interval)
+        for (v, i) in [
+            (-100.0, 0),
+            (-10.0, 0),
+            (-4.9, 1),
+            (0.0, 2),
+            (9.99, 3),
+            (1e9, 3),
+        ] {
+            assert_eq!(iv.index(v), i, "{v}");
+        }
         assert_eq!(iv.bounds(1), (-5.0, 0.0));
     }
 
