@@ -324,12 +324,18 @@ impl<'s> BaseSim<'s> {
 mod tests {
     use super::*;
 
+    /// Builder 0's first action in `sc`, building `build`: its answer, and the simulation after it.
+    fn first_build(sc: &Scenario, build: Build) -> (Result<f64, Stuck>, BaseSim<'_>) {
+        let mut sim = BaseSim::new(sc);
+        let answer = sim.build_now(0, build, &mut Vec::new());
+        (answer, sim)
+    }
+
     #[test]
     fn one_builder_lab_takes_buildtime_over_workertime_when_paid() {
         let sc = Scenario::ch3();
-        let mut sim = BaseSim::new(&sc);
-        let mut out = Vec::new();
-        let t = sim.build_now(0, Build::Lab, &mut out).unwrap();
+        let (t, sim) = first_build(&sc, Build::Lab);
+        let t = t.unwrap();
         // 6500 / 80 s; 1000 M covers 650, 1000 E + 25 E/s covers 1200.
         assert!((t - 81.25).abs() < 1e-9, "{t}");
         assert_eq!(sim.labs(), 1);
@@ -339,9 +345,8 @@ mod tests {
     #[test]
     fn finished_extractor_adds_metal_and_draws_energy() {
         let sc = Scenario::ch3();
-        let mut sim = BaseSim::new(&sc);
-        let mut out = Vec::new();
-        sim.build_now(0, Build::MetalExtractor, &mut out).unwrap();
+        let (answer, sim) = first_build(&sc, Build::MetalExtractor);
+        answer.unwrap();
         let f = sim.economy.flows();
         assert!((f.income.metal - 3.5).abs() < 1e-12);
         assert!((f.usage.energy - 3.0).abs() < 1e-12);
@@ -366,9 +371,7 @@ mod tests {
             travel_time: 10.0,
             ..Scenario::ch3()
         };
-        let mut sim = BaseSim::new(&sc);
-        let mut out = Vec::new();
-        let t = sim.build_now(0, Build::Lab, &mut out).unwrap();
+        let t = first_build(&sc, Build::Lab).0.unwrap();
         assert!((t - 91.25).abs() < 1e-9, "{t}");
     }
 
@@ -379,8 +382,6 @@ mod tests {
             metal_income: 0.0,
             ..Scenario::ch3()
         };
-        let mut sim = BaseSim::new(&sc);
-        let mut out = Vec::new();
-        assert_eq!(sim.build_now(0, Build::Lab, &mut out), Err(Stuck::Starved));
+        assert_eq!(first_build(&sc, Build::Lab).0, Err(Stuck::Starved));
     }
 }
