@@ -5,6 +5,7 @@ use super::defs::{UnitTable, UnitType};
 use super::grid::{Entry, FrameGrid, Grid, Presence, CELL};
 use super::map::{SimMap, STANDARD_EXTRACTION};
 use crate::economy::{ActivityId, Economy, EconomyActivity, Res};
+use crate::testgame::SQUARE_SIZE;
 use braiin_ai::game::{Event, GameError, Order, Pos, UnitDefId, UnitId, UnitInfo};
 use std::collections::{BTreeMap, VecDeque};
 
@@ -40,7 +41,7 @@ const SPOT_SNAP: f32 = 48.0;
 /// Free space [`State::find_build_site`] leaves around a new building, in elmos.
 const SITE_GAP: f32 = 16.0;
 /// Lattice of candidate build sites, in elmos (two map squares).
-const SITE_STEP: f32 = 16.0;
+const SITE_STEP: f32 = 2.0 * SQUARE_SIZE;
 
 /// Bit of a team in visibility masks (up to 32 teams).
 fn bit(team: i32) -> u32 {
