@@ -14,7 +14,16 @@ use std::collections::HashMap;
 
 /// 8×8 cells of 100 elmos: cell (c, r) has its centre at (100c + 50, 100r + 50).
 fn map8() -> ThreatMap {
-    ThreatMap::new(800.0, 800.0, 8, 8, ThreatConfig::default()).unwrap()
+    map8_with(ThreatConfig::default())
+}
+
+fn map8_with(config: ThreatConfig) -> ThreatMap {
+    ThreatMap::new(800.0, 800.0, 8, 8, config).unwrap()
+}
+
+/// 16×12 cells of 100 elmos, for the random operations.
+fn map16x12() -> ThreatMap {
+    ThreatMap::new(1600.0, 1200.0, 16, 12, ThreatConfig::default()).unwrap()
 }
 
 fn gun(range: f32, dps: f32) -> Vec<ThreatWeapon> {
@@ -24,6 +33,20 @@ fn gun(range: f32, dps: f32) -> Vec<ThreatWeapon> {
 /// Puts unit `id` of `side` with one gun at `pos`; the map must accept it.
 fn put(map: &mut ThreatMap, id: UnitId, side: Side, pos: Pos, range: f32, dps: f32) {
     map.set_unit(id, side, pos, &gun(range, dps)).unwrap();
+}
+
+/// A unit type with one laser.
+fn with_laser(range: f32, damage: f32, reload_time: f32) -> UnitDef {
+    UnitDef {
+        weapons: vec![WeaponDef {
+            name: "laser".into(),
+            range,
+            damage,
+            reload_time,
+            ..WeaponDef::default()
+        }],
+        ..UnitDef::default()
+    }
 }
 
 fn at(x: f32, z: f32) -> Pos {
@@ -147,16 +170,7 @@ fn weapons_and_units_add_up() {
 
 #[test]
 fn weapon_dps_comes_from_damage_and_reload() {
-    let def = UnitDef {
-        weapons: vec![WeaponDef {
-            name: "laser".into(),
-            range: 430.0,
-            damage: 75.0,
-            reload_time: 1.5,
-            ..WeaponDef::default()
-        }],
-        ..UnitDef::default()
-    };
+    let def = with_laser(430.0, 75.0, 1.5);
     assert_eq!(ThreatWeapon::of_unit(&def), gun(430.0, 50.0));
 }
 
@@ -182,20 +196,29 @@ fn reads_average_the_cell_and_its_in_grid_neighbours() {
 
 #[test]
 fn the_25_percent_rule_at_its_boundaries() {
+    use ThreatLevel::*;
     let c = ThreatConfig::default(); // margin 0.25, minimum 1 dps
-    assert_eq!(compare_threat(0.0, 0.0, &c), ThreatLevel::NoEnemyThreat);
-    assert_eq!(compare_threat(50.0, 0.0, &c), ThreatLevel::NoEnemyThreat);
-    assert_eq!(compare_threat(125.0, 100.0, &c), ThreatLevel::Superior);
-    assert_eq!(compare_threat(124.9, 100.0, &c), ThreatLevel::Equal);
-    assert_eq!(compare_threat(100.0, 100.0, &c), ThreatLevel::Equal);
-    assert_eq!(compare_threat(100.0, 124.9, &c), ThreatLevel::Equal);
-    assert_eq!(compare_threat(100.0, 125.0, &c), ThreatLevel::Inferior);
-    assert_eq!(compare_threat(0.0, 10.0, &c), ThreatLevel::Inferior);
-    // The minimum: 1.25 times stronger but below 1 dps is still equal.
-    assert_eq!(compare_threat(0.9, 0.5, &c), ThreatLevel::Equal);
-    assert_eq!(compare_threat(1.0, 0.8, &c), ThreatLevel::Superior);
-    assert_eq!(compare_threat(0.0, 0.9, &c), ThreatLevel::Equal);
-    assert_eq!(compare_threat(0.0, 1.0, &c), ThreatLevel::Inferior);
+                                     // (own dps, enemy dps, level): the margin...
+    let margin = [
+        (0.0, 0.0, NoEnemyThreat),
+        (50.0, 0.0, NoEnemyThreat),
+        (125.0, 100.0, Superior),
+        (124.9, 100.0, Equal),
+        (100.0, 100.0, Equal),
+        (100.0, 124.9, Equal),
+        (100.0, 125.0, Inferior),
+        (0.0, 10.0, Inferior),
+    ];
+    // ...and the minimum: 1.25 times stronger but below 1 dps is still equal.
+    let minimum = [
+        (0.9, 0.5, Equal),
+        (1.0, 0.8, Superior),
+        (0.0, 0.9, Equal),
+        (0.0, 1.0, Inferior),
+    ];
+    for (own, enemy, level) in margin.into_iter().chain(minimum) {
+        assert_eq!(compare_threat(own, enemy, &c), level, "{own} vs {enemy}");
+    }
     let strict = ThreatConfig {
         margin: 0.5,
         min_damage: 20.0,
@@ -263,12 +286,11 @@ fn what_if_answers_without_touching_the_live_map() {
 
 #[test]
 fn lost_enemies_hold_then_fade_in_eighths_then_vanish() {
-    let config = ThreatConfig {
+    let mut map = map8_with(ThreatConfig {
         hold_secs: 10.0,
         forget_secs: 90.0,
         ..ThreatConfig::default()
-    };
-    let mut map = ThreatMap::new(800.0, 800.0, 8, 8, config).unwrap();
+    });
     put(&mut map, 5, Side::Enemy, at(450.0, 450.0), 10.0, 16.0);
     map.mark_lost(5, 100.0);
     map.mark_lost(5, 120.0); // already lost: the first sighting time stands
@@ -364,7 +386,7 @@ fn op() -> impl Strategy<Value = Op> {
 proptest! {
     #[test]
     fn incremental_updates_equal_a_full_rebuild(ops in proptest::collection::vec(op(), 1..60)) {
-        let mut map = ThreatMap::new(1600.0, 1200.0, 16, 12, ThreatConfig::default()).unwrap();
+        let mut map = map16x12();
         for op in &ops {
             match *op {
                 Op::Set(id, own, x, z, r, d) => {
@@ -393,7 +415,7 @@ proptest! {
     fn incremental_equals_stamping_the_final_units_in_another_order(
         ops in proptest::collection::vec(op(), 1..60)
     ) {
-        let mut map = ThreatMap::new(1600.0, 1200.0, 16, 12, ThreatConfig::default()).unwrap();
+        let mut map = map16x12();
         let mut last: HashMap<UnitId, (Side, Pos, Vec<ThreatWeapon>)> = HashMap::new();
         for op in &ops {
             match *op {
@@ -414,7 +436,7 @@ proptest! {
                 Op::Lose(..) | Op::Decay(_) => {}
             }
         }
-        let mut fresh = ThreatMap::new(1600.0, 1200.0, 16, 12, ThreatConfig::default()).unwrap();
+        let mut fresh = map16x12();
         let mut ids: Vec<_> = last.keys().copied().collect();
         ids.sort_by(|a, b| b.cmp(a));
         for id in ids {
@@ -431,7 +453,7 @@ proptest! {
         tx in 0.0f32..1600.0, tz in 0.0f32..1200.0,
         qx in 0.0f32..1600.0, qz in 0.0f32..1200.0,
     ) {
-        let mut map = ThreatMap::new(1600.0, 1200.0, 16, 12, ThreatConfig::default()).unwrap();
+        let mut map = map16x12();
         for (i, &(own, x, z, r, d)) in units.iter().enumerate() {
             let side = if own { Side::Own } else { Side::Enemy };
             map.set_unit(i as UnitId, side, at(x, z), &gun(r, d)).unwrap();
@@ -610,14 +632,7 @@ fn info(id: UnitId, def: Option<i32>, x: f32, z: f32, team: i32) -> UnitInfo {
 fn host_events_keep_the_map_current() {
     let tower = UnitDef {
         id: UnitDefId(2),
-        weapons: vec![WeaponDef {
-            name: "laser".into(),
-            range: 10.0,
-            damage: 20.0,
-            reload_time: 2.0,
-            ..WeaponDef::default()
-        }],
-        ..UnitDef::default()
+        ..with_laser(10.0, 20.0, 2.0)
     };
     let solar = UnitDef {
         id: UnitDefId(3),
