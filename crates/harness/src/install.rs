@@ -243,6 +243,8 @@ mod tests {
             "pretrained",
             "pretrained_attack",
             "dump_game",
+            "script",
+            "trace",
             "log_level",
         ] {
             // Each option is declared as `option('key', ...` or `list('key', ...`.
