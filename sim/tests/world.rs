@@ -2,7 +2,7 @@
 //! times from damage, reload and health, line of sight, refused orders, game end, determinism.
 
 mod common;
-use braiin_sim::world::BUILD_STANCE_FRAMES;
+use braiin_sim::world::{BUILD_STANCE_FRAMES, COMMAND_INTERVAL};
 use common::*;
 
 #[test]
@@ -99,18 +99,28 @@ fn build_order_gives_created_finished_command_finished_and_idle() {
         (179..=181).contains(&build_frames),
         "built in {build_frames} frames"
     );
-    assert_eq!(command, finished);
-    // No idle at the start (the order came first), once when the build is done.
-    assert_eq!(idle_frames, vec![finished]);
-    // It walked there first at its speed (37.5 elmos/s), stopping within build distance, then
-    // took its build stance.
-    let types = world.unit_types();
-    let reach = types.commander().unwrap().build_distance + types.get(mex).unwrap().half_extent().0;
-    let walk = start.distance_2d(site) - reach;
-    let walk_frames = (walk.max(0.0) / 37.5 * 30.0) as i32 + BUILD_STANCE_FRAMES;
+    // The builder sees the construction finished at its next look at its command.
     assert!(
-        (created_frame - 1 - walk_frames).abs() <= 2,
-        "started at {created_frame}, walk and stance {walk_frames}"
+        (finished..finished + COMMAND_INTERVAL).contains(&command),
+        "finished at {finished}, command ended at {command}"
+    );
+    // No idle at the start (the order came first), once when the command is done.
+    assert_eq!(idle_frames, vec![command]);
+    // It walked there first, stopping within build distance, then took its build stance: at
+    // least the straight walk at full speed (37.5 elmos/s) and the stance; at most that, a half
+    // turn, getting up to speed and waiting for its next look at the command.
+    let types = world.unit_types();
+    let commander = types.commander().unwrap();
+    let reach = commander.build_distance + types.get(mex).unwrap().half_extent().0;
+    let walk = start.distance_2d(site) - reach;
+    let least = (walk.max(0.0) / 37.5 * 30.0) as i32 + BUILD_STANCE_FRAMES;
+    let def = &commander.def;
+    let turn = (std::f32::consts::PI / def.turn_rate * 30.0).ceil() as i32;
+    let speed_up = (def.speed / def.acceleration * 30.0).ceil() as i32;
+    let most = least + turn + speed_up + COMMAND_INTERVAL;
+    assert!(
+        (least..=most).contains(&(created_frame - 1)),
+        "started at {created_frame}, expected {least}..={most}"
     );
     let info = world.unit(extractor).unwrap();
     assert!(info.is_finished());

@@ -290,9 +290,14 @@ fn an_attack_order_walks_into_reach_and_ends_with_the_target() {
     let shots = (solar_health / weapon.damage).ceil();
     let expected = walk + (shots - 1.0) * weapon.reload_time;
     let took = (destroyed - ordered) as f32 / FRAMES_PER_SECOND as f32;
+    // It first turns a quarter circle to face the target and gets up to speed.
+    let slack = std::f32::consts::FRAC_PI_2 / kbot_type.turn_rate
+        + kbot_type.speed / kbot_type.acceleration
+        + 0.2;
     assert!(
-        (took - expected).abs() < 0.2,
-        "took {took} s, expected {expected}"
+        took >= expected - 0.2 && took <= expected + slack,
+        "took {took} s, expected {expected} to {}",
+        expected + slack
     );
     assert_eq!(
         frame_of(

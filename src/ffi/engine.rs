@@ -22,6 +22,8 @@ use std::path::PathBuf;
 
 /// Elmos per map square: the engine gives map sizes in squares.
 const SQUARE: f32 = 8.0;
+/// Game frames per second.
+const FRAMES_PER_SECOND: f32 = 30.0;
 /// Elmos along one side of a metal-map square (two map squares).
 const METAL_SQUARE: f32 = 2.0 * SQUARE;
 /// Unit ids fetched at most per list query, if the engine does not say how many units exist.
@@ -359,6 +361,17 @@ impl EngineGame {
             can_hover: self.flag(t.UnitDef_isAbleToHover, def),
             build_distance: num(self.by_id(t.UnitDef_getBuildDistance, def), false),
             los_radius: num(self.by_id(t.UnitDef_getLosRadius, def), false),
+            // The engine counts turns in 65536ths of a circle per frame and speeds per frame.
+            turn_rate: num(self.by_id::<f32>(t.UnitDef_getTurnRate, def), false)
+                * std::f32::consts::TAU
+                / 65536.0
+                * FRAMES_PER_SECOND,
+            acceleration: num(self.by_id::<f32>(t.UnitDef_getMaxAcceleration, def), false)
+                * FRAMES_PER_SECOND
+                * FRAMES_PER_SECOND,
+            brake_rate: num(self.by_id::<f32>(t.UnitDef_getMaxDeceleration, def), false)
+                * FRAMES_PER_SECOND
+                * FRAMES_PER_SECOND,
         }
     }
 

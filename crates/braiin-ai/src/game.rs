@@ -175,6 +175,14 @@ pub struct UnitDef {
     /// Sight radius in elmos.
     #[serde(default)]
     pub los_radius: f32,
+    /// How fast it turns, in radians per second; 0: not told (a host may turn it at once).
+    #[serde(default)]
+    pub turn_rate: f32,
+    /// How fast it gains and loses speed, in elmos per second squared; 0: not told.
+    #[serde(default)]
+    pub acceleration: f32,
+    #[serde(default)]
+    pub brake_rate: f32,
 }
 
 impl UnitDef {

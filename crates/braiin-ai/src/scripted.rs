@@ -2,7 +2,7 @@
 //! in the engine and in the simulator alike (brAIIn plays it with its `script` option).
 
 use crate::ai::catalog::{cost, Catalog, Role};
-use crate::ai::world::SPOT_TAKEN_DISTANCE;
+use crate::ai::world::{SPOT_SITE_TOLERANCE, SPOT_TAKEN_DISTANCE};
 use crate::game::{Event, Game, Order, Pos, UnitDefId, UnitId};
 use crate::Player;
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
@@ -250,9 +250,11 @@ impl ScriptedOpponent {
             a.distance_2d(self.base)
                 .total_cmp(&b.distance_2d(self.base))
         });
-        spots
-            .into_iter()
-            .find_map(|s| game.find_build_site(def, s, SPOT_SEARCH).map(|p| (def, p)))
+        spots.into_iter().find_map(|s| {
+            game.find_build_site(def, s, SPOT_SEARCH)
+                .filter(|p| p.distance_2d(s) <= SPOT_SITE_TOLERANCE)
+                .map(|p| (def, p))
+        })
     }
 
     /// Orders `factory` (of type `def`) to make its combat unit.

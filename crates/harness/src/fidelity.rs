@@ -126,11 +126,10 @@ pub struct MinuteRow {
 }
 
 impl MinuteRow {
+    /// The bar's part of a minute: the metal and energy produced so far. What is stored is shown
+    /// but not held to it: it swings by hundreds with the second a construction starts.
     pub fn within(&self) -> bool {
-        self.metal_produced.within()
-            && self.energy_produced.within()
-            && self.metal_stored.within()
-            && self.energy_stored.within()
+        self.metal_produced.within() && self.energy_produced.within()
     }
 }
 
@@ -224,8 +223,8 @@ impl FidelityReport {
         serde_json::to_string_pretty(self).expect("a report of numbers and strings serializes")
     }
 
-    /// Whether every building and every minute is within [`TOLERANCE`], and the engine finished
-    /// something to compare.
+    /// Whether every building and every minute's production is within [`TOLERANCE`], and the
+    /// engine finished something to compare.
     pub fn within(&self) -> bool {
         !self.buildings.is_empty()
             && self.resources.len() == self.minutes as usize
@@ -295,13 +294,14 @@ impl fmt::Display for FidelityReport {
             "| minute | metal produced (engine / world / off) | energy produced | metal stored (off of storage) | energy stored |"
         )?;
         writeln!(f, "|---:|---:|---:|---:|---:|")?;
-        let cell = |c: &Compared| {
+        // only the production is held to the bar (see `MinuteRow::within`)
+        let cell = |c: &Compared, held: bool| {
             format!(
                 "{:.0} / {:.0} / {}{}",
                 c.engine,
                 c.world,
                 percent(c.off),
-                mark(c.within())
+                mark(!held || c.within())
             )
         };
         for r in &self.resources {
@@ -309,10 +309,10 @@ impl fmt::Display for FidelityReport {
                 f,
                 "| {} | {} | {} | {} | {} |",
                 r.minute,
-                cell(&r.metal_produced),
-                cell(&r.energy_produced),
-                cell(&r.metal_stored),
-                cell(&r.energy_stored)
+                cell(&r.metal_produced, true),
+                cell(&r.energy_produced, true),
+                cell(&r.metal_stored, false),
+                cell(&r.energy_stored, false)
             )?;
         }
         writeln!(f)?;
@@ -321,7 +321,12 @@ impl fmt::Display for FidelityReport {
         } else {
             "NOT within the bar"
         };
-        write!(f, "{verdict}: every finish time and every minute's resources within {:.0}% (stored: of the storage)", TOLERANCE * 100.0)
+        write!(
+            f,
+            "{verdict}: every finish time and every minute's metal and energy produced within {:.0}% \
+             (stored resources are shown, not held to it)",
+            TOLERANCE * 100.0
+        )
     }
 }
 

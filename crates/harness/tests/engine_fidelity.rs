@@ -2,11 +2,12 @@
 //! spring-headless and in the frame-stepped world, on the generated test game and on Balanced
 //! Annihilation V15.8.2 (`../shared/games/` or $BRAIIN_GAMES_DIR).
 //!
-//! The project's bar (every finish time and every minute's resources within 10% over the first
-//! five minutes) is not met yet: the world's builders walk between sites sooner than the engine's
-//! (see docs/results.md). These tests hold what is met, so that it stays so: the world builds
-//! the same things in the same order, each construction takes the same time once started, and
-//! the metal and the finish times stay within the margins measured.
+//! The project's bar (every finish time and every minute's metal and energy produced within 10%
+//! over the first five minutes) is met in some engine runs and missed by a few percent in others
+//! (engine runs differ by more than that among themselves; see docs/results.md). These tests hold
+//! what is met every time, so that it stays so: the world builds the same opening in the same
+//! order, each of its constructions takes the same time once started, and the finish times and
+//! the metal stay within the margins measured.
 //!
 //! Needs spring-headless and the release library (`cargo build --release -p braiin`, or
 //! $BRAIIN_AI_LIB); without them, or without the BA archive, the tests fail and say what is
@@ -18,10 +19,11 @@ use braiin_harness::{
     engine_installed, generated_map, run_fidelity, Fidelity, FidelityOptions, GameChoice,
 };
 
-/// Finish times may be off by this share at most (measured: at most 18% on both games).
-const FINISH_MARGIN: f64 = 0.25;
-/// Metal produced by a minute may be off by this share at most (measured: at most 18%).
-const METAL_MARGIN: f64 = 0.25;
+/// Finish times may be off by this share at most (measured: at most 15%, over engine runs that
+/// differ by as much among themselves).
+const FINISH_MARGIN: f64 = 0.2;
+/// Metal produced by a minute may be off by this share at most (measured: at most 12%).
+const METAL_MARGIN: f64 = 0.15;
 
 fn fidelity(game: GameChoice) -> Fidelity {
     assert!(
@@ -60,8 +62,8 @@ fn check(run: &Fidelity) {
             b.engine_seconds
         );
     }
-    // the same order for the first six (the commander's opening up to the factory), and each
-    // construction as long once started
+    // the same order for the first six (the commander's opening up to the factory), and each of
+    // those constructions as long once started (later ones may wait for resources)
     let firsts = |t: &braiin_ai::trace::Trace| -> Vec<String> {
         t.finished
             .iter()
@@ -71,18 +73,16 @@ fn check(run: &Fidelity) {
             .collect()
     };
     assert_eq!(firsts(&run.engine), firsts(&run.world), "{report}");
-    for (e, w) in run.engine.finished.iter().zip(&run.world.finished).take(10) {
-        if e.frame == 0 || e.def != w.def {
-            continue;
-        }
-        let (de, dw) = (
-            f64::from(e.frame - e.started),
-            f64::from(w.frame - w.started),
-        );
+    let duration = |t: &braiin_ai::trace::Trace, nth: usize| {
+        let f = t.finished.iter().filter(|f| f.frame > 0).nth(nth).unwrap();
+        f64::from(f.frame - f.started)
+    };
+    for nth in 0..6 {
+        let (de, dw) = (duration(&run.engine, nth), duration(&run.world, nth));
         assert!(
             (dw - de).abs() <= 0.1 * de.max(30.0),
-            "{} took {de} frames to build in the engine, {dw} in the world",
-            e.def
+            "the opening's building {} took {de} frames to build in the engine, {dw} in the world",
+            nth + 1
         );
     }
     for r in &report.resources {

@@ -264,9 +264,20 @@ impl UnitTable {
                 let mut build_options: Vec<UnitDefId> = builds.iter().map(|n| id_of(n)).collect();
                 build_options.sort();
                 let id = UnitDefId(i as i32 + 1);
+                // Every mobile unit of the test game turns 1100/65536 of a circle and gains 0.2
+                // and loses 0.5 elmos per frame of speed each frame (the unit files' defaults).
+                let mobile = def.speed > 0.0;
+                let per_frame2 = |v: f32| if mobile { v * 900.0 } else { 0.0 };
                 let def = UnitDef {
                     id,
                     build_options,
+                    turn_rate: if mobile {
+                        1100.0 * std::f32::consts::TAU / 65536.0 * 30.0
+                    } else {
+                        0.0
+                    },
+                    acceleration: per_frame2(0.2),
+                    brake_rate: per_frame2(0.5),
                     ..def.clone()
                 };
                 UnitType {

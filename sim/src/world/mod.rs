@@ -29,7 +29,7 @@ pub use braiin_ai::Player;
 pub use defs::{TableError, UnitTable, UnitType};
 pub use game::GameSetupError;
 pub use map::{MapError, MetalSpot, SimMap};
-pub use state::{command_id, BUILD_STANCE_FRAMES, FRAMES_PER_SECOND};
+pub use state::{command_id, BUILD_STANCE_FRAMES, COMMAND_INTERVAL, FRAMES_PER_SECOND};
 pub use view::TeamView;
 
 use crate::economy::Res;

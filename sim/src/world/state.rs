@@ -12,7 +12,7 @@ use std::collections::{BTreeMap, VecDeque};
 mod combat;
 mod construction;
 mod movement;
-pub use movement::BUILD_STANCE_FRAMES;
+pub use movement::{BUILD_STANCE_FRAMES, COMMAND_INTERVAL};
 mod orders;
 mod sites;
 
@@ -89,6 +89,28 @@ pub struct Unit {
     /// Mobile builder: frames it has stood in range of its current build order's site, turning
     /// to it and taking up its build stance (see `BUILD_STANCE_FRAMES`).
     pub stance: i32,
+    pub motion: Motion,
+}
+
+/// How a mobile unit is moving.
+#[derive(Clone, Copy, Debug)]
+pub struct Motion {
+    /// Where it faces (radians; 0 is +x, π/2 is +z, the engine's "south").
+    pub heading: f32,
+    /// Its speed (elmos per second) as of `frame`, the last frame it moved.
+    pub speed: f32,
+    pub frame: i32,
+}
+
+impl Default for Motion {
+    /// At rest, facing south as units are created.
+    fn default() -> Self {
+        Motion {
+            heading: std::f32::consts::FRAC_PI_2,
+            speed: 0.0,
+            frame: i32::MIN,
+        }
+    }
 }
 
 impl Unit {
@@ -378,6 +400,7 @@ impl State {
             last_attacker_team: None,
             anchor: None,
             stance: 0,
+            motion: Motion::default(),
         };
         if is_building {
             self.buildings.insert(Entry { id, pos, los: 0.0 });

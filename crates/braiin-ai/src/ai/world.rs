@@ -469,3 +469,5 @@ fn has_position(pos: Pos) -> bool {
 
 /// An extractor closer than this to a spot's centre takes the spot.
 pub const SPOT_TAKEN_DISTANCE: f32 = 48.0;
+/// How far from a metal spot's centre an extractor may stand and still take its metal.
+pub const SPOT_SITE_TOLERANCE: f32 = 24.0;

@@ -2,6 +2,20 @@
 
 use super::*;
 
+/// `a` in (-π, π].
+fn wrap_angle(a: f32) -> f32 {
+    let t = std::f32::consts::TAU;
+    let r = a.rem_euclid(t);
+    if r > std::f32::consts::PI {
+        r - t
+    } else {
+        r
+    }
+}
+
+/// Frames between two looks of a builder at its command (the engine's unit slow update).
+pub const COMMAND_INTERVAL: i32 = 15;
+
 /// Frames a mobile builder stands at a new site before its nanoframe appears: the engine's
 /// builders turn to the site and take up their build stance first (measured with
 /// `braiin fidelity`: about 1.5 s on the test game and BA).
@@ -79,7 +93,6 @@ impl State {
             return false;
         };
         let def = &self.unit_type(u.def).def;
-        let speed = def.speed;
         let free = def.can_fly || def.can_hover || self.map.heights.is_none();
         let from = u.pos;
         let d = from.distance_2d(goal);
@@ -87,14 +100,21 @@ impl State {
         if left <= 0.0 {
             return true;
         }
-        let step = speed * DT;
+        let (heading, velocity) = self.drive(u, def, goal, left);
+        let step = velocity * DT;
         if step <= 0.0 {
             return false;
         }
-        let k = step.min(left) / d;
         let (w, h) = (self.map.width, self.map.height);
         let to = |dx: f32, dz: f32| ((from.x + dx).clamp(0.0, w), (from.z + dz).clamp(0.0, h));
-        let (dx, dz) = ((goal.x - from.x) * k, (goal.z - from.z) * k);
+        let (dx, dz) = match heading {
+            // The last step goes straight to where the unit stops.
+            Some(a) if step < left => (a.cos() * step, a.sin() * step),
+            _ => {
+                let k = step.min(left) / d;
+                ((goal.x - from.x) * k, (goal.z - from.z) * k)
+            }
+        };
         let next = if free {
             Some(to(dx, dz))
         } else {
@@ -118,12 +138,70 @@ impl State {
         let Some(next) = next else {
             return false;
         };
+        let now = self.frame;
         let Some(u) = self.unit_mut(id) else {
             return false;
         };
         u.pos.x = next.0;
         u.pos.z = next.1;
+        if let Some(a) = heading {
+            u.motion.heading = a;
+        }
+        u.motion.speed = velocity;
+        u.motion.frame = now;
         step >= left && (next.0 - goal.x).hypot(next.1 - goal.z) <= keep + 0.01
+    }
+
+    /// This frame's heading and speed of a unit driving towards `goal`, `left` elmos short of
+    /// where it stops. Units whose defs tell how they turn and accelerate do as the engine's
+    /// ground units: turn at their rate, slow down for sharp turns (to the share of the turn they
+    /// can make this frame, at least a tenth of their speed) and near the end of the way, gain
+    /// and lose speed at their rates; a unit that did not move last frame starts from rest.
+    /// Others go straight at full speed (`None`: no heading).
+    fn drive(
+        &self,
+        u: &Unit,
+        def: &braiin_ai::game::UnitDef,
+        goal: Pos,
+        left: f32,
+    ) -> (Option<f32>, f32) {
+        let speed = def.speed;
+        if def.turn_rate <= 0.0 && def.acceleration <= 0.0 {
+            return (None, speed);
+        }
+        let want = (goal.z - u.pos.z).atan2(goal.x - u.pos.x);
+        let mut target = speed;
+        let heading = if def.turn_rate > 0.0 {
+            let turn = def.turn_rate * DT;
+            let diff = wrap_angle(want - u.motion.heading);
+            if diff.abs() > 0.0 {
+                target *= (turn / diff.abs()).clamp(0.1, 1.0);
+            }
+            // Close to where it stops, a unit that still has to turn slows so as not to circle.
+            if diff.abs() > turn {
+                target = target.min(left * def.turn_rate / 2.0);
+            }
+            wrap_angle(u.motion.heading + diff.clamp(-turn, turn))
+        } else {
+            want
+        };
+        let was = if u.motion.frame >= self.frame - 1 {
+            u.motion.speed
+        } else {
+            0.0
+        };
+        let velocity = if target > was {
+            if def.acceleration > 0.0 {
+                target.min(was + def.acceleration * DT)
+            } else {
+                target
+            }
+        } else if def.brake_rate > 0.0 {
+            target.max(was - def.brake_rate * DT)
+        } else {
+            target
+        };
+        (Some(heading), velocity)
     }
 
     /// The nearest enemy `id`'s team sees within `radius`.
@@ -287,13 +365,17 @@ impl State {
                 facing: _,
             }) => {
                 let cmd = -def.0;
+                // The engine's builders look at their command twice a second: a finished
+                // construction ends the order, and a builder in range starts one, on those frames.
+                let command_tick = is_factory || (self.frame + id as i32) % COMMAND_INTERVAL == 0;
                 if let Some(frame) = working_on {
                     match self.unit(frame) {
                         Some(f) if !f.is_finished() => {
                             self.work_on(id, frame, build_reach);
                         }
                         // Finished frames complete their builders' orders; a vanished one ends it.
-                        _ => self.finish_command(id, cmd),
+                        _ if command_tick => self.finish_command(id, cmd),
+                        _ => {}
                     }
                     return;
                 }
@@ -308,9 +390,10 @@ impl State {
                     self.move_towards(id, site, build_reach + extent - 1.0);
                     return;
                 }
-                if self.unit(id).map_or(0, |u| u.stance) < BUILD_STANCE_FRAMES {
+                let stance = self.unit(id).map_or(0, |u| u.stance);
+                if stance < BUILD_STANCE_FRAMES || !command_tick {
                     if let Some(me) = self.unit_mut(id) {
-                        me.stance += 1;
+                        me.stance = stance.saturating_add(1);
                     }
                     return;
                 }

@@ -90,6 +90,33 @@ impl State {
 
     /// The engine's build-site search: the closest site to `near` within `radius` where `def` fits
     /// with a little room around it; extractors: the closest free metal spot.
+    /// Whether a building of type `def` at `pos` would come within two map squares of a
+    /// factory: the engine's build-site search keeps clear of factories' open yards (the world
+    /// counts every factory's yard as open).
+    fn by_factory_yard(&self, def: UnitDefId, pos: Pos) -> bool {
+        let Some(ty) = self.types.get(def) else {
+            return false;
+        };
+        let (hx, hz) = ty.half_extent();
+        let margin = 2.0 * SQUARE_SIZE;
+        let mut near = false;
+        let reach = hx.max(hz) + margin + self.largest_half_extent;
+        self.buildings.for_each_within(pos, reach * 1.5, |e, _| {
+            if near {
+                return;
+            }
+            if let Some(other) = self.unit(e.id) {
+                let other_ty = self.unit_type(other.def);
+                if other_ty.is_factory() {
+                    let (ox, oz) = other_ty.half_extent();
+                    near = (other.pos.x - pos.x).abs() < hx + ox + margin
+                        && (other.pos.z - pos.z).abs() < hz + oz + margin;
+                }
+            }
+        });
+        near
+    }
+
     pub fn find_build_site(&self, def: UnitDefId, near: Pos, radius: f32) -> Option<Pos> {
         let ty = self.types.get(def)?;
         if !(near.x.is_finite() && near.z.is_finite() && radius.is_finite()) || radius < 0.0 {
@@ -108,6 +135,7 @@ impl State {
             vents.sort_by(|a, b| a.distance_2d(near).total_cmp(&b.distance_2d(near)));
             return vents
                 .into_iter()
+                .filter(|&v| !self.by_factory_yard(def, v))
                 .find_map(|v| self.check_site(def, v, 0.0).ok());
         }
         if ty.def.extracts_metal > 0.0 {
@@ -120,6 +148,7 @@ impl State {
             spots.sort_by(|a, b| a.pos.distance_2d(near).total_cmp(&b.pos.distance_2d(near)));
             return spots
                 .into_iter()
+                .filter(|s| !self.by_factory_yard(def, s.pos))
                 .find_map(|s| self.check_site(def, s.pos, 0.0).ok());
         }
         // A water type where no water within reach is deep enough: no site (without trying them).
@@ -151,7 +180,7 @@ impl State {
                 if d > radius || best.is_some_and(|(b, _)| d >= b) {
                     return;
                 }
-                if self.check_site(def, p, SITE_GAP).is_ok() {
+                if self.check_site(def, p, SITE_GAP).is_ok() && !self.by_factory_yard(def, p) {
                     best = Some((d, p));
                 }
             };

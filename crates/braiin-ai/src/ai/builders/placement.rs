@@ -140,7 +140,14 @@ pub(super) fn plan(
                 .find_map(|s| {
                     let site = game.find_build_site(target, s, 64.0)?;
                     let upgrade = upgrades.iter().any(|u| u.distance_2d(s) < 1.0);
-                    (!upgrade || site.distance_2d(s) <= UPGRADE_MATCH).then_some(site)
+                    // The engine's search knows nothing of metal: a site it moved off the spot
+                    // (the spot is blocked, e.g. by a factory's yard) extracts next to nothing.
+                    let tolerance = if upgrade {
+                        UPGRADE_MATCH
+                    } else {
+                        crate::ai::world::SPOT_SITE_TOLERANCE
+                    };
+                    (site.distance_2d(s) <= tolerance).then_some(site)
                 })
                 .map(|p| (target, p))
                 .ok_or_else(|| format!("no site for {} on the 4 nearest spots", name(target)))
