@@ -367,7 +367,7 @@ impl State {
                 let cmd = -def.0;
                 // The engine's builders look at their command twice a second: a finished
                 // construction ends the order, and a builder in range starts one, on those frames.
-                let command_tick = is_factory || (self.frame + id as i32) % COMMAND_INTERVAL == 0;
+                let command_tick = is_factory || (self.frame + id) % COMMAND_INTERVAL == 0;
                 if let Some(frame) = working_on {
                     match self.unit(frame) {
                         Some(f) if !f.is_finished() => {
