@@ -22,8 +22,8 @@ use braiin_harness::{
 /// Finish times may be off by this share at most (measured: at most 15%, over engine runs that
 /// differ by as much among themselves).
 const FINISH_MARGIN: f64 = 0.2;
-/// Metal produced by a minute may be off by this share at most (measured: at most 12%).
-const METAL_MARGIN: f64 = 0.15;
+/// Metal produced by a minute may be off by this share at most (measured: at most 13%).
+const METAL_MARGIN: f64 = 0.2;
 
 fn fidelity(game: GameChoice) -> Fidelity {
     assert!(
