@@ -72,9 +72,9 @@ fn main() -> anyhow::Result<()> {
     }
 }
 
-/// Arguments of `braiin dump-game`.
+/// The game and map of a command that runs the engine on one (`dump-game`, `fidelity`).
 #[derive(clap::Args, Debug)]
-struct DumpGameArgs {
+struct GameMapArgs {
     /// The game: `test` (our generated test game, the default), `ba` (Balanced Annihilation from
     /// $BRAIIN_GAMES_DIR or a `shared/games` dir beside the repository), a game's name, or the path
     /// of an .sdz archive.
@@ -92,6 +92,30 @@ struct DumpGameArgs {
     /// Seed of the generated map's relief.
     #[arg(long, default_value_t = 0)]
     map_seed: u64,
+}
+
+impl GameMapArgs {
+    fn resolve(&self) -> anyhow::Result<(braiin_harness::GameChoice, braiin_harness::MapChoice)> {
+        use braiin_harness::{game, MapChoice};
+        let choice = match &self.game {
+            Some(name) => game::resolve_game(name).map_err(anyhow::Error::msg)?,
+            None => game::GameChoice::Test,
+        };
+        let map = match &self.map {
+            Some(name) => MapChoice::Installed(name.clone()),
+            None => {
+                braiin_harness::generated_map(&choice, self.map_kind, self.map_size, self.map_seed)
+            }
+        };
+        Ok((choice, map))
+    }
+}
+
+/// Arguments of `braiin dump-game`.
+#[derive(clap::Args, Debug)]
+struct DumpGameArgs {
+    #[command(flatten)]
+    game: GameMapArgs,
     /// Where the game file goes.
     #[arg(long)]
     out: PathBuf,
@@ -110,16 +134,8 @@ struct DumpGameArgs {
 }
 
 fn dump_game(args: &DumpGameArgs) -> anyhow::Result<()> {
-    use braiin_harness::{game, DumpOptions, MapChoice};
-    let choice = match &args.game {
-        Some(name) => game::resolve_game(name).map_err(anyhow::Error::msg)?,
-        None => game::GameChoice::Test,
-    };
-    let map = match &args.map {
-        Some(name) => MapChoice::Installed(name.clone()),
-        None => braiin_harness::generated_map(&choice, args.map_kind, args.map_size, args.map_seed),
-    };
-    let mut options = DumpOptions::new(choice, map, &args.out);
+    let (choice, map) = args.game.resolve()?;
+    let mut options = braiin_harness::DumpOptions::new(choice, map, &args.out);
     options.data_dirs = args.data_dirs.clone();
     options.engine = args.engine.clone();
     options.timeout = args
@@ -136,21 +152,8 @@ fn dump_game(args: &DumpGameArgs) -> anyhow::Result<()> {
 /// Arguments of `braiin fidelity`.
 #[derive(clap::Args, Debug)]
 struct FidelityArgs {
-    /// The game, as for `braiin dump-game --game` (`test` by default, `ba`, a name or an .sdz path).
-    #[arg(long)]
-    game: Option<String>,
-    /// Play on this installed map instead of a generated one.
-    #[arg(long)]
-    map: Option<String>,
-    /// The kind of generated map (plain, land, lakes, island; default: the game's).
-    #[arg(long)]
-    map_kind: Option<braiin_sim::testgame::MapKind>,
-    /// Side length of the generated map in squares of 8 elmos (a multiple of 128).
-    #[arg(long)]
-    map_size: Option<u32>,
-    /// Seed of the generated map's relief.
-    #[arg(long, default_value_t = 0)]
-    map_seed: u64,
+    #[command(flatten)]
+    game: GameMapArgs,
     /// The engine match's seed (start positions).
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -175,16 +178,8 @@ struct FidelityArgs {
 }
 
 fn fidelity(args: &FidelityArgs) -> anyhow::Result<()> {
-    use braiin_harness::{game, FidelityOptions, MapChoice};
-    let choice = match &args.game {
-        Some(name) => game::resolve_game(name).map_err(anyhow::Error::msg)?,
-        None => game::GameChoice::Test,
-    };
-    let map = match &args.map {
-        Some(name) => MapChoice::Installed(name.clone()),
-        None => braiin_harness::generated_map(&choice, args.map_kind, args.map_size, args.map_seed),
-    };
-    let mut options = FidelityOptions::new(choice, map, &args.out);
+    let (choice, map) = args.game.resolve()?;
+    let mut options = braiin_harness::FidelityOptions::new(choice, map, &args.out);
     options.seed = args.seed;
     options.side = args.side;
     options.minutes = args.minutes;
