@@ -72,9 +72,15 @@ fn main() -> anyhow::Result<()> {
     }
 }
 
-/// The game and map of a command that runs the engine on one (`dump-game`, `fidelity`).
+/// The game, map and engine of a command that runs the engine on one (`dump-game`, `fidelity`).
 #[derive(clap::Args, Debug)]
 struct GameMapArgs {
+    /// Another data dir to read, e.g. one holding BrAIIn under AI/Skirmish/ (repeatable).
+    #[arg(long = "data-dir")]
+    data_dirs: Vec<PathBuf>,
+    /// The spring-headless binary.
+    #[arg(long)]
+    engine: Option<PathBuf>,
     /// The game: `test` (our generated test game, the default), `ba` (Balanced Annihilation from
     /// $BRAIIN_GAMES_DIR or a `shared/games` dir beside the repository), a game's name, or the path
     /// of an .sdz archive.
@@ -119,12 +125,6 @@ struct DumpGameArgs {
     /// Where the game file goes.
     #[arg(long)]
     out: PathBuf,
-    /// Another data dir to read, e.g. one holding BrAIIn under AI/Skirmish/ (repeatable).
-    #[arg(long = "data-dir")]
-    data_dirs: Vec<PathBuf>,
-    /// The spring-headless binary.
-    #[arg(long)]
-    engine: Option<PathBuf>,
     /// Wall-clock limit in seconds (default: the match runner's).
     #[arg(long)]
     timeout: Option<f64>,
@@ -136,8 +136,8 @@ struct DumpGameArgs {
 fn dump_game(args: &DumpGameArgs) -> anyhow::Result<()> {
     let (choice, map) = args.game.resolve()?;
     let mut options = braiin_harness::DumpOptions::new(choice, map, &args.out);
-    options.data_dirs = args.data_dirs.clone();
-    options.engine = args.engine.clone();
+    options.data_dirs = args.game.data_dirs.clone();
+    options.engine = args.game.engine.clone();
     options.timeout = args
         .timeout
         .map(std::time::Duration::try_from_secs_f64)
@@ -166,12 +166,6 @@ struct FidelityArgs {
     /// Where the game file, both traces, the engine's write dir and fidelity.json go.
     #[arg(long, default_value = "fidelity")]
     out: PathBuf,
-    /// Another data dir to read, e.g. one holding BrAIIn under AI/Skirmish/ (repeatable).
-    #[arg(long = "data-dir")]
-    data_dirs: Vec<PathBuf>,
-    /// The spring-headless binary.
-    #[arg(long)]
-    engine: Option<PathBuf>,
     /// Print the comparison as JSON.
     #[arg(long)]
     json: bool,
@@ -183,8 +177,8 @@ fn fidelity(args: &FidelityArgs) -> anyhow::Result<()> {
     options.seed = args.seed;
     options.side = args.side;
     options.minutes = args.minutes;
-    options.data_dirs = args.data_dirs.clone();
-    options.engine = args.engine.clone();
+    options.data_dirs = args.game.data_dirs.clone();
+    options.engine = args.game.engine.clone();
     let run = braiin_harness::run_fidelity(&options)?;
     if args.json {
         println!("{}", run.report.to_json());

@@ -28,7 +28,7 @@ pub const TOLERANCE: f64 = 0.10;
 /// Game seconds the engine plays past the compared window, so the last minute's sample is in.
 const WINDOW_MARGIN_SECONDS: f64 = 6.0;
 
-const FRAMES_PER_SECOND: f64 = 30.0;
+const FRAMES_PER_SECOND: f64 = braiin_sim::world::FRAMES_PER_SECOND as f64;
 
 /// What to compare.
 #[derive(Debug, Clone)]
