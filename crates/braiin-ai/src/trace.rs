@@ -47,6 +47,9 @@ pub struct Sample {
     /// Income summed over the samples so far (income is per second; one sample a second).
     pub metal_produced: f64,
     pub energy_produced: f64,
+    /// Where the start unit stood (x, z), while it lives: how it walked between builds.
+    #[serde(default)]
+    pub commander: Option<(f32, f32)>,
 }
 
 /// One of our units finished.
@@ -129,6 +132,8 @@ pub struct Recorder {
     names: BTreeMap<UnitDefId, String>,
     /// When each unit under construction was started.
     started: BTreeMap<crate::game::UnitId, i32>,
+    /// The start unit, once the first sample saw it.
+    commander: Option<crate::game::UnitId>,
     /// Whether a write failed (said once, then quiet).
     failed: bool,
 }
@@ -158,6 +163,7 @@ impl Recorder {
             },
             names,
             started: BTreeMap::new(),
+            commander: None,
             failed: false,
         })
     }
@@ -197,12 +203,14 @@ impl Recorder {
 
     fn sample(&mut self, game: &dyn Game, frame: i32) {
         if self.trace.samples.is_empty() {
-            self.trace.start_units = game
-                .own_units()
-                .into_iter()
-                .map(|u| self.name(u.def))
-                .collect();
+            let units = game.own_units();
+            self.commander = units.first().map(|u| u.id);
+            self.trace.start_units = units.into_iter().map(|u| self.name(u.def)).collect();
         }
+        let commander = self
+            .commander
+            .and_then(|id| game.unit(id))
+            .map(|u| (u.pos.x, u.pos.z));
         let read = |r| game.economy(r).unwrap_or_default();
         let (metal, energy) = (read(Resource::Metal), read(Resource::Energy));
         let (m0, e0) = self
@@ -216,6 +224,7 @@ impl Recorder {
             energy,
             metal_produced: m0 + f64::from(metal.income),
             energy_produced: e0 + f64::from(energy.income),
+            commander,
         });
     }
 

@@ -39,10 +39,6 @@ const LEASH: f32 = 250.0;
 const GUARD_DISTANCE: f32 = 120.0;
 /// How far from a metal spot's centre an extractor may be placed (it snaps to the centre).
 const SPOT_SNAP: f32 = 48.0;
-/// Free space [`State::find_build_site`] leaves around a new building, in elmos.
-const SITE_GAP: f32 = 16.0;
-/// Lattice of candidate build sites, in elmos (two map squares).
-const SITE_STEP: f32 = 2.0 * SQUARE_SIZE;
 
 /// Bit of a team in visibility masks (up to 32 teams).
 fn bit(team: i32) -> u32 {
@@ -72,6 +68,9 @@ pub struct Unit {
     pub patrol_from: Option<Pos>,
     /// Factory: the order its finished units get.
     pub rally: Option<Order>,
+    /// Factory: the unit it finished last, which must walk off the build pad before the next
+    /// one starts there (the engine waits while the pad is blocked).
+    pub on_pad: Option<UnitId>,
     /// Metal extractor: the spot it stands on.
     pub spot: Option<usize>,
     /// Teams that see this unit (bit per team; its own always).
@@ -185,8 +184,6 @@ pub struct State {
     spot_owner: Vec<Option<UnitId>>,
     /// Half the widest footprint of any unit type, in elmos.
     largest_half_extent: f32,
-    /// Room other buildings leave around a metal spot: half the widest extractor.
-    extractor_half_extent: f32,
 }
 
 /// Why a build site cannot take a building.
@@ -198,7 +195,6 @@ pub enum SiteProblem {
     /// Overlaps this building.
     Occupied(UnitId),
     /// Other buildings keep metal spots free.
-    CoversMetalSpot,
     /// The water there is too deep or too shallow for the type (or it is land, or not).
     WrongDepth,
     /// The type is built only on a geothermal vent, and none is there.
@@ -236,11 +232,6 @@ impl State {
         let spot_owner = vec![None; map.metal_spots.len()];
         let half = |t: &UnitType| t.half_extent().0.max(t.half_extent().1);
         let largest_half_extent = types.iter().map(half).fold(0.0, f32::max);
-        let extractor_half_extent = types
-            .iter()
-            .filter(|t| t.def.extracts_metal > 0.0)
-            .map(half)
-            .fold(0.0, f32::max);
         // The widest query: a weapon's reach plus the engage margin and the grid slack, or a
         // cell's sight (see `update_los`).
         let widest = types
@@ -251,7 +242,6 @@ impl State {
         let max_ranges = types.iter().map(|t| t.def.max_range()).collect();
         let mut state = State {
             largest_half_extent,
-            extractor_half_extent,
             frame: 0,
             types,
             units: vec![None],
@@ -392,6 +382,7 @@ impl State {
             working_on: None,
             patrol_from: None,
             rally: None,
+            on_pad: None,
             spot: None,
             seen_by: bit(team),
             activity: None,

@@ -183,24 +183,26 @@ impl State {
             let bty = self.unit_type(bu.def);
             if bty.is_factory() && !ty.is_building() {
                 let (_, hz) = bty.half_extent();
-                factory_rally = Some((bu.pos, hz, bu.rally.clone()));
+                factory_rally = Some((b, bu.pos, hz, bu.rally.clone()));
             }
             self.finish_command(b, cmd);
         }
-        if let Some((factory_pos, hz, rally)) = factory_rally {
+        if let Some((factory, factory_pos, hz, rally)) = factory_rally {
+            // The new unit walks out of the factory's front first, as the engine sends it.
             let exit = self.map.clamp(Pos::new(
                 factory_pos.x,
                 factory_pos.y,
                 factory_pos.z + hz + 24.0,
             ));
+            if let Some(f) = self.unit_mut(factory) {
+                f.on_pad = Some(id);
+            }
             if let Some(u) = self.unit_mut(id) {
-                u.pos = exit;
-                match rally {
-                    // Orders given while it was built come first.
-                    _ if !u.queue.is_empty() => {}
-                    Some(order) => u.queue.push_back(order),
-                    // It has walked out of the factory: that command finished, nothing follows.
-                    None => u.idle_due = true,
+                let orders_given = !u.queue.is_empty();
+                u.queue.push_front(Order::Move(exit));
+                // Orders given while it was built come next, else the factory's rally point.
+                if let (false, Some(order)) = (orders_given, rally) {
+                    u.queue.push_back(order);
                 }
             }
         }

@@ -380,14 +380,18 @@ impl State {
                     return;
                 }
                 if is_factory {
-                    self.start_nanoframe(team, id, def, pos, 0.0);
+                    // The engine's factory takes its next order on a command tick and starts it
+                    // once the unit it finished last has walked off the pad.
+                    if (self.frame + id) % COMMAND_INTERVAL == 0 && self.pad_clear(id) {
+                        self.start_nanoframe(team, id, def, pos, 0.0);
+                    }
                     return;
                 }
-                let target_ty = self.unit_type(def);
-                let target_is_building = target_ty.is_building();
-                let extent = target_ty.half_extent().0.max(target_ty.half_extent().1);
-                if pos.distance_2d(site) > build_reach + extent {
-                    self.move_towards(id, site, build_reach + extent - 1.0);
+                let target_is_building = self.unit_type(def).is_building();
+                // The engine's builder walks until the site's centre is within its build
+                // distance (the new unit's size does not count), then stops there.
+                if pos.distance_2d(site) > build_reach {
+                    self.move_towards(id, site, build_reach - 1.0);
                     return;
                 }
                 let stance = self.unit(id).map_or(0, |u| u.stance);
@@ -427,6 +431,19 @@ impl State {
                 }
             }
         }
+    }
+
+    /// Whether factory `id`'s build pad (its centre) is free of the unit it finished last: that
+    /// unit's footprint no longer covers it.
+    fn pad_clear(&self, id: UnitId) -> bool {
+        let Some(factory) = self.unit(id) else {
+            return true;
+        };
+        let Some(last) = factory.on_pad.and_then(|u| self.unit(u)) else {
+            return true;
+        };
+        let (hx, hz) = self.unit_type(last.def).half_extent();
+        (last.pos.x - factory.pos.x).abs() >= hx || (last.pos.z - factory.pos.z).abs() >= hz
     }
 
     /// Builder `id` of `team` starts a nanoframe of `def` at `pos` and works on it from `reach`.

@@ -76,20 +76,9 @@ impl State {
         if let Some(b) = blocker {
             return Err(SiteProblem::Occupied(b));
         }
-        if ty.def.extracts_metal <= 0.0 {
-            let room = self.extractor_half_extent;
-            let covers = self.map.metal_spots.iter().any(|s| {
-                (s.pos.x - pos.x).abs() < hx + room && (s.pos.z - pos.z).abs() < hz + room
-            });
-            if covers {
-                return Err(SiteProblem::CoversMetalSpot);
-            }
-        }
         Ok(pos)
     }
 
-    /// The engine's build-site search: the closest site to `near` within `radius` where `def` fits
-    /// with a little room around it; extractors: the closest free metal spot.
     /// Whether a building of type `def` at `pos` would come within two map squares of a
     /// factory: the engine's build-site search keeps clear of factories' open yards (the world
     /// counts every factory's yard as open).
@@ -117,6 +106,9 @@ impl State {
         near
     }
 
+    /// The engine's build-site search: the closest site to `near` within about `radius` where
+    /// `def` fits; extractors: the closest free metal spot. Like the engine's, it may cover a metal
+    /// spot with another building: keeping spots free is the AI's business.
     pub fn find_build_site(&self, def: UnitDefId, near: Pos, radius: f32) -> Option<Pos> {
         let ty = self.types.get(def)?;
         if !(near.x.is_finite() && near.z.is_finite() && radius.is_finite()) || radius < 0.0 {
@@ -160,41 +152,47 @@ impl State {
         {
             return None;
         }
-        let snap = |v: f32| (v / SITE_STEP).round() * SITE_STEP;
-        let centre = Pos::new(snap(near.x), near.y, snap(near.z));
-        let rings = (radius / SITE_STEP).ceil() as i32;
-        let mut best: Option<(f32, Pos)> = None;
-        for ring in 0..=rings {
-            if let Some((d, _)) = best {
-                if ring as f32 * SITE_STEP > d {
-                    break;
-                }
+        // The engine's search: offsets in build squares from `near`, nearest first, each snapped
+        // to the build grid as the footprint's parity wants; the first site that fits and keeps
+        // clear of factories' yards wins.
+        let squares = ((radius / BUILD_SQUARE) as i32).clamp(1, MAX_SEARCH_SQUARES) as usize;
+        let (sx, sz) = ty.def.footprint;
+        let snap = |v: f32, size: i32| {
+            if size & 2 != 0 {
+                (v / BUILD_SQUARE).floor() * BUILD_SQUARE + SQUARE_SIZE
+            } else {
+                ((v + SQUARE_SIZE) / BUILD_SQUARE).floor() * BUILD_SQUARE
             }
-            let mut consider = |dx: i32, dz: i32| {
-                let p = Pos::new(
-                    centre.x + dx as f32 * SITE_STEP,
+        };
+        search_offsets()
+            .iter()
+            .take((2 * squares).pow(2))
+            .map(|&(dx, dz)| {
+                Pos::new(
+                    snap(near.x + dx as f32 * BUILD_SQUARE, sx),
                     near.y,
-                    centre.z + dz as f32 * SITE_STEP,
-                );
-                let d = p.distance_2d(near);
-                if d > radius || best.is_some_and(|(b, _)| d >= b) {
-                    return;
-                }
-                if self.check_site(def, p, SITE_GAP).is_ok() && !self.by_factory_yard(def, p) {
-                    best = Some((d, p));
-                }
-            };
-            if ring == 0 {
-                consider(0, 0);
-                continue;
-            }
-            for k in -ring..ring {
-                consider(k, -ring);
-                consider(ring, k);
-                consider(-k, ring);
-                consider(-ring, -k);
-            }
-        }
-        best.map(|(_, p)| p)
+                    snap(near.z + dz as f32 * BUILD_SQUARE, sz),
+                )
+            })
+            .find(|&p| self.check_site(def, p, 0.0).is_ok() && !self.by_factory_yard(def, p))
     }
+}
+
+/// A build square: two map squares, the grid buildings are placed on.
+const BUILD_SQUARE: f32 = 2.0 * SQUARE_SIZE;
+/// The engine searches at most this many build squares from the point asked about.
+const MAX_SEARCH_SQUARES: i32 = 128;
+
+/// The engine's table of search offsets (in build squares): a square of side twice the largest
+/// search, in rows, sorted stably by distance. A search of `n` squares tries its first `(2n)²`.
+fn search_offsets() -> &'static [(i32, i32)] {
+    static OFFSETS: std::sync::OnceLock<Vec<(i32, i32)>> = std::sync::OnceLock::new();
+    OFFSETS.get_or_init(|| {
+        let r = MAX_SEARCH_SQUARES;
+        let mut offsets: Vec<(i32, i32)> = (-r..r)
+            .flat_map(|dz| (-r..r).map(move |dx| (dx, dz)))
+            .collect();
+        offsets.sort_by_key(|&(dx, dz)| dx * dx + dz * dz);
+        offsets
+    })
 }
