@@ -695,6 +695,11 @@ impl Game for EngineGame {
         }
     }
 
+    fn current_wind(&self) -> Option<f32> {
+        let wind = call!(self.cb, Map_getCurWind()).ok()?;
+        wind.is_finite().then_some(wind)
+    }
+
     fn elevation(&self, pos: Pos) -> Option<f32> {
         let h = call!(self.cb, Map_getElevationAt(pos.x, pos.z)).ok()?;
         h.is_finite().then_some(h)

@@ -420,6 +420,11 @@ pub trait Game {
     fn elevation(&self, _pos: Pos) -> Option<f32> {
         None
     }
+    /// The wind's strength now (energy per second of a generator that takes all of it); `None` if
+    /// the host cannot tell.
+    fn current_wind(&self) -> Option<f32> {
+        None
+    }
     /// The closest position near `near` where a unit of type `def` can be built, within `radius`
     /// elmos; `None` if there is none.
     fn find_build_site(&self, def: UnitDefId, near: Pos, radius: f32) -> Option<Pos>;

@@ -209,7 +209,8 @@ impl ScriptedOpponent {
             .or_insert_with(|| catalog.best_combat(factory))
     }
 
-    /// The first of `candidates` with a site within `radius` of `near`.
+    /// The first of `candidates` with a site within `radius` of `near` (where the host's search
+    /// puts it: unlike brAIIn's builders, the script does not keep metal spots free).
     fn site(
         game: &dyn Game,
         candidates: &[UnitDefId],

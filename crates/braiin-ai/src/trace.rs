@@ -50,6 +50,9 @@ pub struct Sample {
     /// Where the start unit stood (x, z), while it lives: how it walked between builds.
     #[serde(default)]
     pub commander: Option<(f32, f32)>,
+    /// The wind's strength, where the host tells it.
+    #[serde(default)]
+    pub wind: Option<f32>,
 }
 
 /// One of our units finished.
@@ -225,6 +228,7 @@ impl Recorder {
             metal_produced: m0 + f64::from(metal.income),
             energy_produced: e0 + f64::from(energy.income),
             commander,
+            wind: game.current_wind(),
         });
     }
 

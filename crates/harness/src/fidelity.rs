@@ -407,9 +407,16 @@ pub fn run_fidelity(options: &FidelityOptions) -> anyhow::Result<Fidelity> {
         .with_option("learning", "false")
         .with_side(&commander);
     // an even seed: team 0 starts where the game file's team started
-    let world_config =
+    let mut world_config =
         WorldConfig::from_game_file(&file, 0, vec![braiin_seat, Seat::from(PlayerKind::Idle)])?
             .minutes(minutes);
+    // The engine's wind wanders at random: the world replays this run's, so that the comparison
+    // is of what the two do with the same wind.
+    world_config.map.wind_schedule = engine
+        .samples
+        .iter()
+        .filter_map(|s| s.wind.map(|w| (s.frame, w)))
+        .collect();
     let started = Instant::now();
     try_play(world_config)?;
     let world_wall_seconds = started.elapsed().as_secs_f64();

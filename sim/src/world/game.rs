@@ -110,6 +110,7 @@ impl WorldConfig {
             heights,
             min_wind: info.min_wind,
             max_wind: info.max_wind,
+            wind_schedule: Vec::new(),
             tidal_strength: info.tidal_strength,
             geo_vents,
         };

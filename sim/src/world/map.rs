@@ -31,6 +31,11 @@ pub struct SimMap {
     pub min_wind: f32,
     #[serde(default)]
     pub max_wind: f32,
+    /// The wind's strength from each frame on (frame, strength), in frame order; empty: the
+    /// wind blows the middle of its range all game. The engine's wind wanders at random; a
+    /// schedule replays one game's (see `braiin fidelity`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub wind_schedule: Vec<(i32, f32)>,
     /// Energy per second of a tidal generator of factor 1.
     #[serde(default)]
     pub tidal_strength: f32,
@@ -101,6 +106,7 @@ impl SimMap {
             heights: None,
             min_wind: 0.0,
             max_wind: 0.0,
+            wind_schedule: Vec::new(),
             tidal_strength: 0.0,
             geo_vents: Vec::new(),
         })
@@ -155,6 +161,18 @@ impl SimMap {
     /// world blows the mean all the time).
     pub fn mean_wind(&self, cap: f32) -> f32 {
         ((self.min_wind + self.max_wind) / 2.0).clamp(0.0, cap.max(0.0))
+    }
+
+    /// The wind's strength at `frame`: the schedule's, else the middle of the range.
+    pub fn wind_at(&self, frame: i32) -> f32 {
+        let i = self.wind_schedule.partition_point(|&(f, _)| f <= frame);
+        match i.checked_sub(1) {
+            Some(last) => self.wind_schedule[last].1.max(0.0),
+            None => self
+                .wind_schedule
+                .first()
+                .map_or(self.mean_wind(f32::INFINITY), |&(_, w)| w.max(0.0)),
+        }
     }
 
     pub fn contains(&self, pos: Pos) -> bool {

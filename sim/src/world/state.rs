@@ -184,6 +184,8 @@ pub struct State {
     spot_owner: Vec<Option<UnitId>>,
     /// Half the widest footprint of any unit type, in elmos.
     largest_half_extent: f32,
+    /// The wind's strength now (see `SimMap::wind_at`).
+    pub wind: f32,
 }
 
 /// Why a build site cannot take a building.
@@ -243,6 +245,7 @@ impl State {
         let mut state = State {
             largest_half_extent,
             frame: 0,
+            wind: map.wind_at(0),
             types,
             units: vec![None],
             live: Vec::new(),

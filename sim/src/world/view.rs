@@ -67,6 +67,10 @@ impl Game for TeamView<'_> {
         }
     }
 
+    fn current_wind(&self) -> Option<f32> {
+        Some(self.state.wind)
+    }
+
     fn elevation(&self, pos: Pos) -> Option<f32> {
         let map = &self.state.map;
         (pos.x.is_finite() && pos.z.is_finite()).then(|| map.height_at(pos.x, pos.z))

@@ -36,7 +36,7 @@ pub use super::learning::{BuilderPolicy, LearningSettings};
 use super::learning::{DEFAULT_EPSILON, EXPERIENCED};
 use super::manager::{every, Context, Every, Manager};
 use super::threat::{ThreatLevel, ThreatMap};
-use super::world::World;
+use super::world::{site_off_metal_spots, World};
 use crate::game::{Game, Order, Pos, Resource, ResourceState, UnitDefId, UnitId};
 use braiin_learn::encode::{EncoderDescription, ProductEncoder};
 use braiin_learn::{Agent, Hyperparameters, Learner, QTable, UpdateRule};

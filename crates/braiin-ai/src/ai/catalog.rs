@@ -1,8 +1,11 @@
 //! Unit classification from unit-def properties alone (no unit names), so the AI plays any TA-like
 //! game whose defs carry the usual flags: the project's test game, Balanced Annihilation and its kin.
 
-use crate::game::{MapInfo, UnitDef, UnitDefId};
+use crate::game::{MapInfo, Pos, UnitDef, UnitDefId};
 use std::collections::BTreeMap;
+
+/// Elmos per map square: footprints are counted in them.
+const SQUARE_SIZE: f32 = 8.0;
 
 /// What a unit type is for, as far as the AI cares. One role per type; the first match in this
 /// order wins: commander, mobile builder, factory, metal extractor, energy producer, defence, combat.
@@ -142,6 +145,33 @@ impl Catalog {
 
     pub fn role(&self, id: UnitDefId) -> Role {
         self.roles.get(&id).copied().unwrap_or(Role::Other)
+    }
+
+    /// Whether a building of type `def` at `site` would cover one of `spots`, leaving no room for
+    /// the game's largest extractor there. The engine's site search does not keep metal spots
+    /// free; the AI does, for every building but an extractor.
+    pub fn covers_metal_spot(&self, def: UnitDefId, site: Pos, spots: &[Pos]) -> bool {
+        if self.role(def) == Role::MetalExtractor {
+            return false;
+        }
+        let half = |d: &UnitDef| {
+            (
+                d.footprint.0 as f32 * SQUARE_SIZE / 2.0,
+                d.footprint.1 as f32 * SQUARE_SIZE / 2.0,
+            )
+        };
+        let Some((hx, hz)) = self.def(def).map(half) else {
+            return false;
+        };
+        let (ex, ez) = self
+            .defs
+            .values()
+            .filter(|d| self.role(d.id) == Role::MetalExtractor)
+            .map(half)
+            .fold((0.0f32, 0.0f32), |(a, b), (x, z)| (a.max(x), b.max(z)));
+        spots
+            .iter()
+            .any(|s| (s.x - site.x).abs() < hx + ex && (s.z - site.z).abs() < hz + ez)
     }
 
     /// A type that builds other units while walking around: the commander or a construction unit.

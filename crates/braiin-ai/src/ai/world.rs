@@ -471,3 +471,31 @@ fn has_position(pos: Pos) -> bool {
 pub const SPOT_TAKEN_DISTANCE: f32 = 48.0;
 /// How far from a metal spot's centre an extractor may stand and still take its metal.
 pub const SPOT_SITE_TOLERANCE: f32 = 24.0;
+
+/// The host's build site for `def` near `near` within `radius` that covers none of `spots`:
+/// when the nearest site covers one, the search starts again from points around `near`.
+pub fn site_off_metal_spots(
+    game: &dyn Game,
+    catalog: &Catalog,
+    spots: &[Pos],
+    def: UnitDefId,
+    near: Pos,
+    radius: f32,
+) -> Option<Pos> {
+    let around = (1..=SPOT_AVOIDING_RINGS).flat_map(|ring| {
+        (0..8).map(move |i| {
+            let angle = i as f32 * std::f32::consts::FRAC_PI_4;
+            let d = ring as f32 * SPOT_AVOIDING_STEP;
+            Pos::new(near.x + d * angle.cos(), near.y, near.z + d * angle.sin())
+        })
+    });
+    std::iter::once(near)
+        .chain(around)
+        .filter_map(|centre| game.find_build_site(def, centre, radius))
+        .find(|&site| !catalog.covers_metal_spot(def, site, spots))
+}
+
+/// Rings of points around the first point that [`site_off_metal_spots`] searches from...
+const SPOT_AVOIDING_RINGS: usize = 3;
+/// ...this far apart (elmos).
+const SPOT_AVOIDING_STEP: f32 = 128.0;

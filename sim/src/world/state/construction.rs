@@ -88,6 +88,35 @@ impl State {
         }
     }
 
+    /// The wind changes to `wind`: every finished wind generator's output follows it.
+    pub(super) fn set_wind(&mut self, wind: f32) {
+        if wind == self.wind {
+            return;
+        }
+        let old = self.wind;
+        self.wind = wind;
+        for t in 0..self.teams.len() {
+            let mut change = 0.0;
+            let generators: Vec<UnitId> = self.teams[t].income_by_unit.keys().copied().collect();
+            for id in generators {
+                let Some(cap) = self
+                    .unit(id)
+                    .map(|u| self.unit_type(u.def).def.wind_generator)
+                    .filter(|&c| c > 0.0)
+                else {
+                    continue;
+                };
+                let delta = (wind.clamp(0.0, cap) - old.clamp(0.0, cap)) as f64;
+                let team = &mut self.teams[t];
+                if let Some((output, None)) = team.income_by_unit.get_mut(&id) {
+                    output.energy += delta;
+                    change += delta;
+                }
+            }
+            self.teams[t].economy.add_income(Res::new(0.0, change));
+        }
+    }
+
     /// A unit was completed: its income starts, its builders' orders end, factory units walk out.
     /// `built`: count it in the team's statistics (not for units placed by the scenario).
     pub(super) fn on_finished(&mut self, id: UnitId, built: bool) {
@@ -98,12 +127,8 @@ impl State {
         let extracted = spot_metal.map_or(0.0, |m| {
             m * ty.def.extracts_metal as f64 / STANDARD_EXTRACTION as f64
         });
-        // Wind blows its mean all the time; the tide is constant (see `SimMap::mean_wind`).
-        let wind = if ty.def.wind_generator > 0.0 {
-            self.map.mean_wind(ty.def.wind_generator)
-        } else {
-            0.0
-        };
+        // The tide is constant; the wind is what blows now (see `State::set_wind`).
+        let wind = self.wind.clamp(0.0, ty.def.wind_generator.max(0.0));
         let tidal = ty.def.tidal_generator.max(0.0) * self.map.tidal_strength.max(0.0);
         // A converter turns its energy into metal whenever the team can pay the energy (the game's
         // rules run converters only on spare energy; the world runs them like any upkeep).

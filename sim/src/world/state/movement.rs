@@ -18,13 +18,16 @@ pub const COMMAND_INTERVAL: i32 = 15;
 
 /// Frames a mobile builder stands at a new site before its nanoframe appears: the engine's
 /// builders turn to the site and take up their build stance first (measured with
-/// `braiin fidelity`: about 1.5 s on the test game and BA).
-pub const BUILD_STANCE_FRAMES: i32 = 45;
+/// `braiin fidelity`: about 1 s on the test game and BA, with the walk there).
+pub const BUILD_STANCE_FRAMES: i32 = 30;
 
 impl State {
     /// One frame of the world.
     pub fn step(&mut self) {
         self.frame += 1;
+        if !self.map.wind_schedule.is_empty() {
+            self.set_wind(self.map.wind_at(self.frame));
+        }
         for (team, id, order) in std::mem::take(&mut self.pending) {
             if self.unit(id).is_some_and(|u| u.team == team) {
                 self.apply_order(id, order);

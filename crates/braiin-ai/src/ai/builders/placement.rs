@@ -330,7 +330,8 @@ pub(super) fn find_clear_site(
         Vec::new()
     };
     for centre in candidates {
-        if let Some(site) = game.find_build_site(def, centre, radius) {
+        let spots = &world.map.metal_spots;
+        if let Some(site) = site_off_metal_spots(game, &world.catalog, spots, def, centre, radius) {
             let blocks = factories
                 .iter()
                 .any(|&f| f.distance_2d(site) > 1.0 && in_exit_lane(world, f, site, size));
