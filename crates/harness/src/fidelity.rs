@@ -460,6 +460,7 @@ mod tests {
                 },
                 metal_produced: f64::from(income) * f64::from(s + 1),
                 energy_produced: 20.0 * f64::from(s + 1),
+                ..Sample::default()
             })
             .collect();
         Trace {
