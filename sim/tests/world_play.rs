@@ -238,18 +238,19 @@ fn a_unit_ordered_while_built_carries_the_order_out_after_finishing() {
     world.run_until(world.frame() + 30 * FRAMES_PER_SECOND);
     assert!(world.unit(kbot).unwrap().pos.distance_2d(goal) < 1.0);
     let finished = frame_of(&log, &Event::UnitFinished { unit: kbot }).unwrap();
-    let moved = frame_of(
-        &log,
-        &Event::CommandFinished {
-            unit: kbot,
-            command_id: braiin_sim::world::command_id::MOVE,
-        },
-    )
-    .unwrap();
+    let move_done = Event::CommandFinished {
+        unit: kbot,
+        command_id: braiin_sim::world::command_id::MOVE,
+    };
+    // First the walk off the factory's pad ends, then the order given while it was built.
+    let (walked_out, moved) = (
+        frame_of(&log, &move_done).unwrap(),
+        last_frame_of(&log, &move_done).unwrap(),
+    );
     let idle = frame_of(&log, &Event::UnitIdle { unit: kbot }).unwrap();
     assert!(
-        finished < moved && moved == idle,
-        "{finished} {moved} {idle}"
+        finished < walked_out && walked_out < moved && moved == idle,
+        "{finished} {walked_out} {moved} {idle}"
     );
 }
 

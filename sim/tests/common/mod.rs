@@ -115,3 +115,12 @@ pub fn frame_of(log: &Log, wanted: &Event) -> Option<i32> {
         .find(|(_, e)| e == wanted)
         .map(|(f, _)| *f)
 }
+
+/// The frame of the last `wanted` event in `log`.
+pub fn last_frame_of(log: &Log, wanted: &Event) -> Option<i32> {
+    log.borrow()
+        .iter()
+        .rev()
+        .find(|(_, e)| e == wanted)
+        .map(|(f, _)| *f)
+}
