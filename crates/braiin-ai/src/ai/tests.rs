@@ -366,3 +366,37 @@ fn frame_cost_reports_median_p99_and_max() {
     // Frame 100 is still open; frames 0..99 are counted.
     assert_eq!(cost.stats(), Some((500, 980, 990, 100)));
 }
+
+#[test]
+fn buildings_other_than_extractors_keep_off_metal_spots() {
+    let game = FakeGame::new(catalog::tests::test_defs());
+    let catalog = catalog::Catalog::new(game.unit_defs());
+    let energy = *catalog
+        .defs()
+        .keys()
+        .find(|&&d| catalog.role(d) == Role::EnergyProducer)
+        .expect("the test game has energy buildings");
+    let extractor = *catalog
+        .defs()
+        .keys()
+        .find(|&&d| catalog.role(d) == Role::MetalExtractor)
+        .expect("the test game has extractors");
+    let spots = game.map.metal_spots.clone();
+    let spot = spots[0];
+    // The fake host's search answers the point asked about: on the spot itself.
+    assert_eq!(game.find_build_site(energy, spot, 500.0), Some(spot));
+    assert!(catalog.covers_metal_spot(energy, spot, &spots));
+    let site = world::site_off_metal_spots(&game, &catalog, &spots, energy, spot, 500.0)
+        .expect("room beside the spot");
+    assert!(!catalog.covers_metal_spot(energy, site, &spots), "{site:?}");
+    assert!(
+        site.distance_2d(spot) < 300.0,
+        "{site:?} is far from {spot:?}"
+    );
+    // An extractor belongs on the spot.
+    assert!(!catalog.covers_metal_spot(extractor, spot, &spots));
+    assert_eq!(
+        world::site_off_metal_spots(&game, &catalog, &spots, extractor, spot, 500.0),
+        Some(spot)
+    );
+}

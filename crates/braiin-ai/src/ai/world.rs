@@ -496,6 +496,6 @@ pub fn site_off_metal_spots(
 }
 
 /// Rings of points around the first point that [`site_off_metal_spots`] searches from...
-const SPOT_AVOIDING_RINGS: usize = 3;
+const SPOT_AVOIDING_RINGS: usize = 2;
 /// ...this far apart (elmos).
 const SPOT_AVOIDING_STEP: f32 = 128.0;
