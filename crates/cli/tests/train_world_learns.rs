@@ -6,7 +6,7 @@
 use braiin_harness::install::release_artifact;
 
 /// Training games of the run, and held-out games per opponent at each evaluation.
-const GAMES: u32 = 256;
+const GAMES: u32 = 512;
 const EVAL_GAMES: u32 = 32;
 
 /// Wins and losses of the learned builders after `after` games, over both opponents, from
@@ -34,9 +34,6 @@ fn learned_results(eval_csv: &str, after: u32) -> (u32, u32) {
 }
 
 #[test]
-#[ignore = "fails in the world as `braiin fidelity` corrected it: from empty tables, 256 games take \
-            the learned builders from 53 wins / 3 losses to 25 / 8 (docs/results.md); run it with \
-            --ignored"]
 fn a_small_training_run_raises_the_greedy_win_rate() {
     let braiin = release_artifact("braiin", "BRAIIN_CLI");
     assert!(

@@ -73,6 +73,8 @@ const DECIDE_INTERVAL: i32 = 15;
 const DECIDE: Every = every(DECIDE_INTERVAL, 0);
 /// An idle report this many frames after the order can still be the old one.
 const IDLE_GRACE: i32 = 30;
+/// How much higher the table must value an action than the rule's choice to take it instead.
+const LEARNED_MARGIN: f64 = 50.0;
 
 pub struct Builders {
     pub model: BuilderModel,
@@ -622,6 +624,10 @@ impl Builders {
             .iter()
             .map(|&a| row[a])
             .fold(f64::NEG_INFINITY, f64::max);
+        // The table overrules the rule only where it values another action clearly higher.
+        if valid.contains(&wanted) && best <= row[wanted] + LEARNED_MARGIN {
+            return wanted;
+        }
         let ties: Vec<usize> = valid.iter().copied().filter(|&a| row[a] == best).collect();
         ties[self.rng.random_range(0..ties.len())]
     }

@@ -9,13 +9,16 @@ use super::*;
 pub(super) const TABLE_FILES: [(&str, MergeRule, bool, f64); 3] = [
     (
         "builders.bin",
-        MergeRule::MeanChange,
+        MergeRule::Sequential(braiin_ai::ai::builders::LEARNING_RATE),
         true,
         braiin_ai::ai::builders::INITIAL_VALUE,
     ),
     ("builders_visits.bin", MergeRule::SumChange, true, 0.0),
     ("attack.json", MergeRule::MeanChange, false, 0.0),
 ];
+
+/// Index of the builders' visit counts in [`TABLE_FILES`].
+const VISITS: usize = 1;
 
 /// The tables of [`TABLE_FILES`] in one data dir (`None`: no such file).
 type Tables = [Option<SavedTable>; 3];
@@ -234,13 +237,32 @@ pub(super) fn play_training_game(
 /// order.
 pub(super) fn merge_batch(snapshot: &Tables, played: &[Played]) -> Result<Tables> {
     let mut merged: Tables = [None, None, None];
+    // How often each game visited each builders' entry: its visit counts less the snapshot's.
+    let visits: Vec<Option<Vec<f64>>> = played
+        .iter()
+        .map(|p| {
+            let mine = p.tables[VISITS].as_ref()?.table.values();
+            Some(match snapshot[VISITS].as_ref() {
+                Some(s) => mine
+                    .iter()
+                    .zip(s.table.values())
+                    .map(|(m, s)| m - s)
+                    .collect(),
+                None => mine.to_vec(),
+            })
+        })
+        .collect();
     for (i, &(file, rule, _, fresh)) in TABLE_FILES.iter().enumerate() {
         let games: Vec<GameTable> = played
             .iter()
-            .filter_map(|p| {
+            .zip(&visits)
+            .filter_map(|(p, v)| {
                 p.tables[i].as_ref().map(|table| GameTable {
                     start_episodes: p.start_episodes[i],
                     table,
+                    visits: v
+                        .as_deref()
+                        .filter(|v| v.len() == table.table.values().len()),
                 })
             })
             .collect();

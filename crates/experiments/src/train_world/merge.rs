@@ -7,6 +7,14 @@
 //!   the entry, of (the game's value − the snapshot's); entries no game changed keep the snapshot.
 //!   The result is a convex combination of the games' values, so it never overshoots what any
 //!   game learnt, and an entry only one game reached takes that game's value;
+//! - [`MergeRule::Sequential`] (the builders' values): as if the games had been played one after
+//!   another, each visit moving the entry by the learning rate `alpha` towards what the game saw
+//!   there. A game that changed an entry `n` times moved it `1 − (1 − alpha)^n` of the way to its
+//!   target, so the target is read back from the change; the merged value moves `1 − (1 −
+//!   alpha)^N` of the way to the visit-weighted mean target, `N` the batch's visits. An entry
+//!   each of 32 games visits once thus moves as in 32 games played in turn (the mean change moves
+//!   it as in one), and an action's value soon forgets the table's starting value. A change made
+//!   without a visit (by an eligibility trace) counts as one visit that reached its target;
 //! - [`MergeRule::SumChange`] (visit counts): the snapshot plus the sum of the games' changes.
 //!
 //! The changes of an entry are sorted before they are added, so the merged table does not depend
@@ -17,10 +25,13 @@ use braiin_learn::persist::SavedTable;
 use braiin_learn::QTable;
 
 /// How the games' changes of one entry are combined.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum MergeRule {
     /// The snapshot plus the mean change over the games that changed the entry.
     MeanChange,
+    /// The games as if played in turn, each visit moving the entry by this learning rate (needs
+    /// each game's visits, [`GameTable::visits`]).
+    Sequential(f64),
     /// The snapshot plus the sum of the changes.
     SumChange,
 }
@@ -46,8 +57,10 @@ pub fn merge_values(snapshot: &[f64], games: &[&[f64]], rule: MergeRule) -> Vec<
             }
             changes.sort_by(f64::total_cmp);
             let sum: f64 = changes.iter().sum();
+            let mean = sum / changes.len() as f64;
             match rule {
-                MergeRule::MeanChange => base + sum / changes.len() as f64,
+                MergeRule::MeanChange => base + mean,
+                MergeRule::Sequential(_) => base + mean,
                 MergeRule::SumChange => base + sum,
             }
         })
@@ -59,6 +72,56 @@ pub fn merge_values(snapshot: &[f64], games: &[&[f64]], rule: MergeRule) -> Vec<
 pub struct GameTable<'a> {
     pub start_episodes: u64,
     pub table: &'a SavedTable,
+    /// How often the game visited each entry (for [`MergeRule::Sequential`]).
+    pub visits: Option<&'a [f64]>,
+}
+
+/// The merged values of one table by [`MergeRule::Sequential`]: `games` are each game's values and
+/// visits of every entry.
+///
+/// # Panics
+/// If a game's values or visits are not as many as the snapshot's.
+pub fn merge_values_in_turn(snapshot: &[f64], games: &[(&[f64], &[f64])], alpha: f64) -> Vec<f64> {
+    for (values, visits) in games {
+        assert_eq!(
+            values.len(),
+            snapshot.len(),
+            "a game's table has another size"
+        );
+        assert_eq!(
+            visits.len(),
+            snapshot.len(),
+            "a game's visits have another size"
+        );
+    }
+    let keep = 1.0 - alpha;
+    snapshot
+        .iter()
+        .enumerate()
+        .map(|(i, &base)| {
+            // (visits, target) of every game that changed the entry, in a fixed order
+            let mut seen: Vec<(f64, f64)> = games
+                .iter()
+                .filter(|(values, _)| values[i] != base)
+                .map(|(values, visits)| {
+                    let n = visits[i].round().max(0.0);
+                    let change = values[i] - base;
+                    if n >= 1.0 {
+                        (n, base + change / (1.0 - keep.powf(n)))
+                    } else {
+                        (1.0, values[i])
+                    }
+                })
+                .collect();
+            if seen.is_empty() {
+                return base;
+            }
+            seen.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.total_cmp(&b.0)));
+            let total: f64 = seen.iter().map(|(n, _)| n).sum();
+            let target = seen.iter().map(|(n, t)| n * t).sum::<f64>() / total;
+            base + (1.0 - keep.powf(total)) * (target - base)
+        })
+        .collect()
 }
 
 /// The merged table: the snapshot's description and hyperparameters (the first game's without a
@@ -93,8 +156,20 @@ pub fn merge_tables(
             &fresh_values
         }
     };
-    let values: Vec<&[f64]> = games.iter().map(|g| g.table.table.values()).collect();
-    let merged = merge_values(start, &values, rule);
+    let merged = match rule {
+        MergeRule::Sequential(alpha) => {
+            let zeros = vec![0.0; start.len()];
+            let games: Vec<(&[f64], &[f64])> = games
+                .iter()
+                .map(|g| (g.table.table.values(), g.visits.unwrap_or(&zeros)))
+                .collect();
+            merge_values_in_turn(start, &games, alpha)
+        }
+        _ => {
+            let values: Vec<&[f64]> = games.iter().map(|g| g.table.table.values()).collect();
+            merge_values(start, &values, rule)
+        }
+    };
     let table = QTable::from_values(states, actions, merged).map_err(|e| e.to_string())?;
     let added: u64 = games
         .iter()
@@ -130,7 +205,43 @@ mod tests {
         GameTable {
             start_episodes,
             table,
+            visits: None,
         }
+    }
+
+    #[test]
+    fn merging_in_turn_moves_as_games_played_one_after_another() {
+        let alpha = 0.1;
+        let snapshot = [-600.0, -600.0, 0.0, 5.0];
+        // Entry 0: 32 games each visited it once, one step towards -100; entry 1: two games
+        // visited it 40 times each and learnt -100 and -200; entry 2: a trace moved it in one
+        // game without a visit; entry 3: no game changed it.
+        let step = -600.0 + alpha * (-100.0 - -600.0);
+        let full = |t: f64| -600.0 + (1.0 - 0.9f64.powi(40)) * (t - -600.0);
+        let games: Vec<([f64; 4], [f64; 4])> = (0..32)
+            .map(|g| match g {
+                0 => ([step, full(-100.0), 2.0, 5.0], [1.0, 40.0, 0.0, 0.0]),
+                1 => ([step, full(-200.0), 0.0, 5.0], [1.0, 40.0, 0.0, 0.0]),
+                _ => ([step, -600.0, 0.0, 5.0], [1.0, 0.0, 0.0, 0.0]),
+            })
+            .collect();
+        let refs: Vec<(&[f64], &[f64])> = games
+            .iter()
+            .map(|(v, n)| (v.as_slice(), n.as_slice()))
+            .collect();
+        let merged = merge_values_in_turn(&snapshot, &refs, alpha);
+        let in_turn = -100.0 + (-600.0 - -100.0) * (1.0f64 - alpha).powi(32);
+        assert!((merged[0] - in_turn).abs() < 1e-9, "{merged:?}, {in_turn}");
+        let both = -150.0 + (-600.0 - -150.0) * (1.0f64 - alpha).powi(80);
+        assert!((merged[1] - both).abs() < 1e-6, "{merged:?}, {both}");
+        assert!((merged[2] - 0.2).abs() < 1e-9, "{merged:?}");
+        assert_eq!(merged[3], 5.0);
+        // The mean change keeps most of the starting value.
+        let values: Vec<&[f64]> = games.iter().map(|(v, _)| v.as_slice()).collect();
+        assert_eq!(
+            merge_values(&snapshot, &values, MergeRule::MeanChange)[0],
+            step
+        );
     }
 
     #[test]

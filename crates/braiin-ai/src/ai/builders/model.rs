@@ -152,6 +152,9 @@ pub enum GameEnd {
 /// until then the greedy choice stays with the well-tried ones.
 pub const INITIAL_VALUE: f64 = -600.0;
 
+/// The builders' learning rate (the thesis' alpha).
+pub const LEARNING_RATE: f64 = 0.1;
+
 /// The penalty (reward) of a lost game, paid to every builder at the end.
 pub const LOSS_PENALTY: f64 = -1000.0;
 
@@ -281,8 +284,8 @@ impl BuilderModel {
     pub fn hyperparameters() -> Hyperparameters {
         Hyperparameters {
             rule: UpdateRule::Smdpq,
-            alpha: 0.1,
-            gamma: 0.999,
+            alpha: LEARNING_RATE,
+            gamma: 1.0,
             lambda: 0.8,
             epsilon: DEFAULT_EPSILON,
             time_penalty: 0.2,
