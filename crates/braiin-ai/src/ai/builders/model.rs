@@ -278,9 +278,12 @@ impl BuilderModel {
             + if v.base == 2 { 0.0 } else { 30.0 }
     }
 
-    /// SMDP Q(λ) with time in game seconds: the thesis' alpha and epsilon, a discount per second
-    /// that still sees a game's end from its start (0.999^600 ≈ 0.55), traces that carry the end
-    /// of a game back along a builder's actions, and a time penalty of 1/5 per second.
+    /// SMDP Q(λ) with time in game seconds: the thesis' alpha and epsilon, no discount, traces
+    /// that carry the end of a game back along a builder's actions, and a time penalty of 1/5 per
+    /// second. A game ends within its time limit, so nothing needs discounting; and with values
+    /// below 0 a discount per second (0.999 before) paid for waiting: the longer an action, the
+    /// more of the penalties after it were discounted away, and the learned builders drew games
+    /// they had won under the rule.
     pub fn hyperparameters() -> Hyperparameters {
         Hyperparameters {
             rule: UpdateRule::Smdpq,
