@@ -420,8 +420,14 @@ impl Builders {
                         energy,
                         frame,
                         masks: &mut self.masks,
+                        unplaceable: Vec::new(),
                     };
-                    plan(game, world, threat, def, at, action, &claimed, &mut cx)
+                    let planned = plan(game, world, threat, def, at, action, &claimed, &mut cx);
+                    // Spots without a site count as failed orders: the next plans try others.
+                    let until = frame + FAILED_SITE_MEMORY;
+                    self.failed_sites
+                        .extend(cx.unplaceable.into_iter().map(|s| (s, until)));
+                    planned
                 }
             };
             let planned = match planned {

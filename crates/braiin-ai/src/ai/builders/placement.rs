@@ -67,6 +67,9 @@ pub(super) struct PlanContext<'a> {
     pub(super) energy: &'a ResourceState,
     pub(super) frame: i32,
     pub(super) masks: &'a mut Masks,
+    /// Metal spots where the host's search found no site on the spot (taken by an extractor we
+    /// have not seen, or blocked): the builders leave them alone for a while.
+    pub(super) unplaceable: Vec<Pos>,
 }
 
 /// What and where `builder` (of type `def`, at `at`) would build for `action`, or why it cannot:
@@ -138,7 +141,6 @@ pub(super) fn plan(
                 .into_iter()
                 .take(4)
                 .find_map(|s| {
-                    let site = game.find_build_site(target, s, 64.0)?;
                     let upgrade = upgrades.iter().any(|u| u.distance_2d(s) < 1.0);
                     // The engine's search knows nothing of metal: a site it moved off the spot
                     // (the spot is blocked, e.g. by a factory's yard) extracts next to nothing.
@@ -147,7 +149,13 @@ pub(super) fn plan(
                     } else {
                         crate::ai::world::SPOT_SITE_TOLERANCE
                     };
-                    (site.distance_2d(s) <= tolerance).then_some(site)
+                    let site = game
+                        .find_build_site(target, s, 64.0)
+                        .filter(|site| site.distance_2d(s) <= tolerance);
+                    if site.is_none() && !upgrade {
+                        cx.unplaceable.push(s);
+                    }
+                    site
                 })
                 .map(|p| (target, p))
                 .ok_or_else(|| format!("no site for {} on the 4 nearest spots", name(target)))
