@@ -99,6 +99,16 @@ pub struct Catalog {
     /// For each type: how many factories must stand before one of it can be started (see
     /// [`Catalog::tech`]).
     tech: BTreeMap<UnitDefId, u8>,
+    /// Half the largest extractor footprint (x, z, elmos): the room a metal spot keeps free.
+    extractor_half: (f32, f32),
+}
+
+/// Half a type's footprint (x, z), in elmos.
+fn half_footprint(d: &UnitDef) -> (f32, f32) {
+    (
+        d.footprint.0 as f32 * SQUARE_SIZE / 2.0,
+        d.footprint.1 as f32 * SQUARE_SIZE / 2.0,
+    )
 }
 
 /// Types that need this many factories before them (counted from the commander) are tech 2.
@@ -109,7 +119,17 @@ impl Catalog {
         let roles: BTreeMap<UnitDefId, Role> = defs.iter().map(|d| (d.id, classify(d))).collect();
         let defs: BTreeMap<UnitDefId, UnitDef> = defs.into_iter().map(|d| (d.id, d)).collect();
         let tech = tech_levels(&defs, &roles);
-        Catalog { defs, roles, tech }
+        let extractor_half = defs
+            .values()
+            .filter(|d| roles.get(&d.id) == Some(&Role::MetalExtractor))
+            .map(half_footprint)
+            .fold((0.0f32, 0.0f32), |(a, b), (x, z)| (a.max(x), b.max(z)));
+        Catalog {
+            defs,
+            roles,
+            tech,
+            extractor_half,
+        }
     }
 
     /// How many factories stand before a type can be started, counted along the build tree from
@@ -154,21 +174,10 @@ impl Catalog {
         if self.role(def) == Role::MetalExtractor {
             return false;
         }
-        let half = |d: &UnitDef| {
-            (
-                d.footprint.0 as f32 * SQUARE_SIZE / 2.0,
-                d.footprint.1 as f32 * SQUARE_SIZE / 2.0,
-            )
-        };
-        let Some((hx, hz)) = self.def(def).map(half) else {
+        let Some((hx, hz)) = self.def(def).map(half_footprint) else {
             return false;
         };
-        let (ex, ez) = self
-            .defs
-            .values()
-            .filter(|d| self.role(d.id) == Role::MetalExtractor)
-            .map(half)
-            .fold((0.0f32, 0.0f32), |(a, b), (x, z)| (a.max(x), b.max(z)));
+        let (ex, ez) = self.extractor_half;
         spots
             .iter()
             .any(|s| (s.x - site.x).abs() < hx + ex && (s.z - site.z).abs() < hz + ez)

@@ -60,6 +60,7 @@ pub fn merge_values(snapshot: &[f64], games: &[&[f64]], rule: MergeRule) -> Vec<
             let mean = sum / changes.len() as f64;
             match rule {
                 MergeRule::MeanChange => base + mean,
+                // Without the games' visits (see `merge_values_in_turn`), as the mean change.
                 MergeRule::Sequential(_) => base + mean,
                 MergeRule::SumChange => base + sum,
             }
