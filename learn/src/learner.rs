@@ -30,6 +30,20 @@ use crate::{Hyperparameters, LearnError, QTable, TieBreak, UpdateRule};
 /// The state potential of potential-based shaping (Eq. 2.4.3).
 pub type Potential = Arc<dyn Fn(usize) -> f64 + Send + Sync>;
 
+/// What a completed action's update bootstraps from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Bootstrap {
+    /// The best value of the next state (Q-learning, off-policy; the thesis' rule).
+    #[default]
+    BestNext,
+    /// The value of the action the agent takes next (SARSA(lambda), on-policy). A completed
+    /// action's update then waits for the agent's next start, and traces are never cut: the
+    /// values are those of the policy followed. A policy that overrules a fixed rule only where
+    /// it is clearly better needs those: the best value of a state is biased upwards where the
+    /// state leaves out what decides, and counts actions the situation does not offer.
+    NextAction,
+}
+
 /// An action chosen by epsilon-greedy selection.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Choice {
@@ -52,6 +66,18 @@ struct Trace {
     eligibility: f64,
 }
 
+/// An action that completed under an on-policy learner, waiting for the agent's next action to
+/// bootstrap from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Completed {
+    pending: Pending,
+    /// Its rewards (and deferred ones), discounted to its start.
+    reward: f64,
+    deferred: f64,
+    /// When it completed.
+    time: f64,
+}
+
 /// One agent's own part of learning: its pending decision and eligibility traces.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Agent {
@@ -61,6 +87,8 @@ pub struct Agent {
     /// Rewards picked up when the pending (or next) action completes.
     deferred: f64,
     traces: Vec<Trace>,
+    /// On-policy only: the last action, completed, whose update waits for the next start.
+    completed: Option<Completed>,
 }
 
 impl Agent {
@@ -81,6 +109,17 @@ impl Agent {
         self.pending.map(|p| p.start)
     }
 
+    /// Whether a completed action still waits for the next start to be learnt (on-policy only).
+    pub fn awaiting_next(&self) -> bool {
+        self.completed.is_some()
+    }
+
+    /// Whether anything of this agent is still to be learnt: a running action or a completed one
+    /// waiting for the next.
+    pub fn unlearnt(&self) -> bool {
+        self.pending.is_some() || self.completed.is_some()
+    }
+
     /// How many (state, action) pairs carry an eligibility trace.
     pub fn trace_len(&self) -> usize {
         self.traces.len()
@@ -90,6 +129,7 @@ impl Agent {
     /// the agent controlled died).
     pub fn abandon(&mut self) {
         self.pending = None;
+        self.completed = None;
         self.reward = 0.0;
         self.deferred = 0.0;
         self.traces.clear();
@@ -104,6 +144,7 @@ pub struct Learner {
     hp: Hyperparameters,
     epsilon: f64,
     potential: Option<Potential>,
+    bootstrap: Bootstrap,
     updates: u64,
 }
 
@@ -115,6 +156,7 @@ impl std::fmt::Debug for Learner {
             .field("hp", &self.hp)
             .field("epsilon", &self.epsilon)
             .field("shaping", &self.potential.is_some())
+            .field("bootstrap", &self.bootstrap)
             .field("updates", &self.updates)
             .finish()
     }
@@ -128,8 +170,22 @@ impl Learner {
             epsilon: hp.epsilon,
             hp,
             potential: None,
+            bootstrap: Bootstrap::default(),
             updates: 0,
         })
+    }
+
+    /// What updates bootstrap from (Q-learning's best next value unless set).
+    pub fn set_bootstrap(&mut self, bootstrap: Bootstrap) {
+        self.bootstrap = bootstrap;
+    }
+
+    pub fn bootstrap(&self) -> Bootstrap {
+        self.bootstrap
+    }
+
+    fn on_policy(&self) -> bool {
+        self.bootstrap == Bootstrap::NextAction
     }
 
     pub fn table(&self) -> &QTable {
@@ -207,7 +263,7 @@ impl Learner {
     /// (Watkins' Q(lambda)).
     #[inline]
     pub fn start(
-        &self,
+        &mut self,
         agent: &mut Agent,
         state: usize,
         action: usize,
@@ -218,7 +274,11 @@ impl Learner {
         if agent.pending.is_some() {
             return Err(LearnError::ActionPending);
         }
-        if self.is_exploratory(state, action) {
+        if let Some(done) = agent.completed.take() {
+            let next = self.table.get(state, action);
+            self.update(agent, done, Some((state, next)));
+        }
+        if !self.on_policy() && self.is_exploratory(state, action) {
             agent.traces.clear();
         }
         agent.pending = Some(Pending {
@@ -233,7 +293,7 @@ impl Learner {
     /// Chooses epsilon-greedily and starts the action. Returns it.
     #[inline]
     pub fn act<R: Rng + ?Sized>(
-        &self,
+        &mut self,
         agent: &mut Agent,
         state: usize,
         time: f64,
@@ -245,10 +305,17 @@ impl Learner {
     }
 
     /// A reward arriving at `time` while the agent's action runs; discounted to the action's start.
+    /// Under an on-policy learner, a reward arriving after the last action completed (and before
+    /// the next started) belongs to that completed action.
     #[inline]
     pub fn reward(&self, agent: &mut Agent, reward: f64, time: f64) -> Result<(), LearnError> {
-        let pending = agent.pending.ok_or(LearnError::NoPendingAction)?;
-        agent.reward += self.discount(time - pending.start) * reward;
+        if let Some(pending) = agent.pending {
+            agent.reward += self.discount(time - pending.start) * reward;
+        } else if let Some(done) = agent.completed.as_mut() {
+            done.reward += self.discount(time - done.pending.start) * reward;
+        } else {
+            return Err(LearnError::NoPendingAction);
+        }
         Ok(())
     }
 
@@ -274,11 +341,33 @@ impl Learner {
     }
 
     /// Completes the agent's action at `time` in a terminal state: no bootstrap, traces end.
+    ///
+    /// Under an on-policy learner an agent whose last action completed (none running) reaches
+    /// the terminal state from there: that action is learnt with no bootstrap.
     #[inline]
     pub fn complete_terminal(&mut self, agent: &mut Agent, time: f64) -> Result<f64, LearnError> {
-        let td = self.apply(agent, None, time)?;
+        let td = match agent.completed.take() {
+            Some(done) if agent.pending.is_none() => self.update(agent, done, None),
+            _ => self.apply(agent, None, time)?,
+        };
         agent.traces.clear();
         Ok(td)
+    }
+
+    /// Under an on-policy learner, learns an agent's completed action that no next action will
+    /// follow (the game stopped undecided in `state`) from the best value of `state`, as
+    /// Q-learning would; does nothing when no completed action waits. Returns its TD error.
+    pub fn complete_awaiting(
+        &mut self,
+        agent: &mut Agent,
+        state: usize,
+    ) -> Result<Option<f64>, LearnError> {
+        self.table.check_state(state)?;
+        let Some(done) = agent.completed.take() else {
+            return Ok(None);
+        };
+        let next = self.table.max(state);
+        Ok(Some(self.update(agent, done, Some((state, next)))))
     }
 
     /// Completes the pending action (if any) into `state`, then chooses and starts the next one.
@@ -315,17 +404,39 @@ impl Learner {
         time: f64,
     ) -> Result<f64, LearnError> {
         let pending = agent.pending.take().ok_or(LearnError::NoPendingAction)?;
-        let tau = (time - pending.start).max(0.0);
+        let done = Completed {
+            pending,
+            reward: std::mem::take(&mut agent.reward),
+            deferred: std::mem::take(&mut agent.deferred),
+            time,
+        };
+        match next {
+            // On-policy, the bootstrap is the value of the next action, not known yet.
+            Some(_) if self.on_policy() => {
+                agent.completed = Some(done);
+                Ok(0.0)
+            }
+            Some(s) => {
+                let best = self.table.max(s);
+                Ok(self.update(agent, done, Some((s, best))))
+            }
+            None => Ok(self.update(agent, done, None)),
+        }
+    }
+
+    /// The update of one completed action, bootstrapping from `next` (the next state and the value
+    /// taken for it), or from nothing in a terminal state.
+    fn update(&mut self, agent: &mut Agent, done: Completed, next: Option<(usize, f64)>) -> f64 {
+        let pending = done.pending;
+        let tau = (done.time - pending.start).max(0.0);
         let discount = self.discount(tau);
-        let mut ret = agent.reward + discount * agent.deferred - self.time_cost(tau);
-        agent.reward = 0.0;
-        agent.deferred = 0.0;
+        let mut ret = done.reward + discount * done.deferred - self.time_cost(tau);
         if let Some(phi) = &self.potential {
-            let next_potential = next.map_or(0.0, |s| discount * phi(s));
+            let next_potential = next.map_or(0.0, |(s, _)| discount * phi(s));
             ret += next_potential - phi(pending.state);
         }
         let target = match next {
-            Some(s) => ret + discount * self.table.max(s),
+            Some((_, value)) => ret + discount * value,
             None => ret,
         };
         let td = target - self.table.get(pending.state, pending.action);
@@ -336,7 +447,7 @@ impl Learner {
             self.update_traces(agent, pending, td, discount * self.hp.lambda);
         }
         self.updates += 1;
-        Ok(td)
+        td
     }
 
     /// Replacing traces: the completed pair gets eligibility 1, every traced pair moves by

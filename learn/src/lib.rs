@@ -47,7 +47,7 @@ pub mod table;
 pub use concurrency::{Activity, Approach, ConcurrencyEncoder, ConcurrencyState, OtherAgent};
 pub use encode::{EncodeError, EncoderDescription, Intervals, ProductEncoder, Variable};
 pub use hyper::{Hyperparameters, TieBreak, UpdateRule};
-pub use learner::{discounted_duration, Agent, Choice, Learner, Potential};
+pub use learner::{discounted_duration, Agent, Bootstrap, Choice, Learner, Potential};
 pub use persist::{Format, LoadOutcome, PersistError, SavedTable};
 pub use selector::{Selection, StateSelector};
 pub use table::QTable;

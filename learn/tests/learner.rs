@@ -1,7 +1,9 @@
 //! The learner's bookkeeping: shared tables, per-agent pending decisions, reward timing, traces,
 //! exploration and errors.
 
-use braiin_learn::{Agent, Hyperparameters, LearnError, Learner, QTable, TieBreak, UpdateRule};
+use braiin_learn::{
+    Agent, Bootstrap, Hyperparameters, LearnError, Learner, QTable, TieBreak, UpdateRule,
+};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -311,4 +313,100 @@ fn misuse_is_an_error_not_a_panic() {
         ..Default::default()
     };
     assert!(Learner::new(QTable::new(1, 1, 0.0).unwrap(), bad).is_err());
+}
+
+fn on_policy(hp: Hyperparameters, states: usize, actions: usize) -> Learner {
+    let mut l = learner(states, actions, hp);
+    l.set_bootstrap(Bootstrap::NextAction);
+    l
+}
+
+#[test]
+fn on_policy_updates_bootstrap_from_the_next_action_taken() {
+    let hp = Hyperparameters {
+        alpha: 1.0,
+        ..smdpq()
+    };
+    let mut l = on_policy(hp, 2, 2);
+    // State 1: action 0 is worth 10, action 1 (the best) 20.
+    l.table_mut().set(1, 0, 10.0);
+    l.table_mut().set(1, 1, 20.0);
+    let mut agent = Agent::new();
+    l.start(&mut agent, 0, 0, 0.0).unwrap();
+    l.reward(&mut agent, 1.0, 0.0).unwrap();
+    l.complete(&mut agent, 1, 2.0).unwrap();
+    // Nothing is learnt until the next action is known.
+    assert_eq!(l.table().get(0, 0), 0.0);
+    assert!(agent.awaiting_next() && agent.unlearnt() && agent.pending().is_none());
+    // A reward after the completion still belongs to the completed action.
+    l.reward(&mut agent, 2.0, 3.0).unwrap();
+    l.start(&mut agent, 1, 0, 3.0).unwrap();
+    // Q-learning would bootstrap from 20; the action taken is worth 10.
+    let expected = 1.0 + G.powi(3) * 2.0 + G.powi(2) * 10.0;
+    assert!((l.table().get(0, 0) - expected).abs() < 1e-12);
+    assert!(!agent.awaiting_next());
+    assert_eq!(l.update_count(), 1);
+}
+
+#[test]
+fn on_policy_steps_without_a_next_action_still_learn() {
+    let hp = Hyperparameters {
+        alpha: 1.0,
+        ..smdpq()
+    };
+    // The game ends after the action completed: a terminal state, no bootstrap.
+    let mut l = on_policy(hp, 2, 2);
+    l.table_mut().set(1, 1, 20.0);
+    let mut agent = Agent::new();
+    l.start(&mut agent, 0, 0, 0.0).unwrap();
+    l.complete(&mut agent, 1, 1.0).unwrap();
+    l.reward(&mut agent, -5.0, 1.0).unwrap();
+    l.complete_terminal(&mut agent, 4.0).unwrap();
+    assert!((l.table().get(0, 0) - G * -5.0).abs() < 1e-12);
+    assert!(!agent.unlearnt());
+    // The game stops undecided after it completed: the state's best value, as Q-learning.
+    let mut agent = Agent::new();
+    l.start(&mut agent, 0, 1, 0.0).unwrap();
+    l.complete(&mut agent, 1, 1.0).unwrap();
+    let td = l.complete_awaiting(&mut agent, 1).unwrap();
+    assert!(td.is_some());
+    assert!((l.table().get(0, 1) - G * 20.0).abs() < 1e-12);
+    assert_eq!(l.complete_awaiting(&mut agent, 1).unwrap(), None);
+    // Abandoning forgets a waiting step too.
+    l.start(&mut agent, 0, 1, 5.0).unwrap();
+    l.complete(&mut agent, 1, 6.0).unwrap();
+    agent.abandon();
+    assert!(!agent.unlearnt());
+}
+
+#[test]
+fn on_policy_traces_are_not_cut_by_an_action_below_the_best() {
+    let hp = Hyperparameters {
+        alpha: 1.0,
+        lambda: 1.0,
+        gamma: 1.0,
+        ..smdpq()
+    };
+    // (bootstrap, traces after the second start, value of the first step at the end)
+    for (bootstrap, traces, first) in [
+        (Bootstrap::NextAction, 1, 3.0),
+        (Bootstrap::BestNext, 0, 5.0),
+    ] {
+        let mut l = learner(2, 2, hp);
+        l.set_bootstrap(bootstrap);
+        assert_eq!(l.bootstrap(), bootstrap);
+        l.table_mut().set(1, 1, 5.0);
+        let mut agent = Agent::new();
+        l.start(&mut agent, 0, 0, 0.0).unwrap();
+        l.complete(&mut agent, 1, 1.0).unwrap();
+        // Action 0 of state 1 is below its best (action 1): Watkins' Q(lambda) cuts the traces.
+        l.start(&mut agent, 1, 0, 1.0).unwrap();
+        assert_eq!(agent.trace_len(), traces, "{bootstrap:?}");
+        l.reward(&mut agent, 3.0, 2.0).unwrap();
+        l.complete_terminal(&mut agent, 2.0).unwrap();
+        assert_eq!(l.table().get(1, 0), 3.0);
+        // On-policy, the end reaches the first step along its trace (0 + 3); Q-learning keeps the
+        // best next value it bootstrapped from (5).
+        assert_eq!(l.table().get(0, 0), first, "{bootstrap:?}");
+    }
 }

@@ -75,7 +75,7 @@ pub struct TrainWorldOptions {
     /// Exploration while training (the AI's `epsilon` option).
     pub epsilon: f64,
     /// Who decides for the builders in the training games (`learned` or `rule`; with the rule the
-    /// builders' table learns off-policy).
+    /// builders' table learns the rule's values).
     pub builder_policy: String,
     /// Training games played in parallel from the same tables, merged after the batch (a batch
     /// also ends at an evaluation or a snapshot).

@@ -11,9 +11,9 @@
 //! finished or destroyed, when the builder reports idle well after the order, or on a timeout.
 //!
 //! The greedy (non-exploring) choice is the rule's (`rule_choice`) by default (`BuilderPolicy::Rule`:
-//! the trained table beats it in the simulator but not in the engine against KAIK); with
-//! `BuilderPolicy::Learned` the table decides in states where every offered action was started five
-//! times, the rule elsewhere. The table learns from every game either way. Around
+//! the trained table does not beat it, in the simulator or in the engine); with
+//! `BuilderPolicy::Learned` the table overrules the rule where it values another well-tried action
+//! clearly higher (`choose`). The table learns from every game either way. Around
 //! the choice, a few rules keep a game playable by narrowing what is offered:
 //! - an action is offered only where it can build: a free metal spot that no superior enemy threat
 //!   covers and where no order failed in the last two minutes; a site for energy or a factory that
@@ -84,8 +84,10 @@ pub struct Builders {
     settings: LearningSettings,
     agents: BTreeMap<UnitId, BuilderAgent>,
     /// Steps of builders that died during their action: they end with the game, so a lost game
-    /// reaches them too.
-    fallen: Vec<(Agent, f64)>,
+    /// reaches them too, and they pay for time until then as every living builder's steps do.
+    /// Ended at the death instead, a builder's return stopped paying when it died: walking into
+    /// the enemy looked cheap.
+    fallen: Vec<Agent>,
     rng: ChaCha8Rng,
     /// Builders another manager holds (e.g. a retreating commander): no decisions for them.
     held: Vec<UnitId>,
@@ -217,19 +219,28 @@ impl Builders {
         let time = frame as f64 / 30.0;
         let state = self.state_now;
         let mut ended = 0;
-        let running = self.agents.values_mut().map(|a| (&mut a.agent, time));
-        let fallen = self.fallen.iter_mut().map(|(a, t)| (a, *t));
-        for (agent, at) in running.chain(fallen) {
-            if agent.pending().is_none() {
+        let running = self.agents.values_mut().map(|a| &mut a.agent);
+        for agent in running.chain(self.fallen.iter_mut()) {
+            if !agent.unlearnt() {
                 continue;
             }
             let learnt = match end {
                 GameEnd::Lost => self
                     .learner
                     .reward(agent, LOSS_PENALTY, time)
-                    .and_then(|_| self.learner.complete_terminal(agent, at)),
-                GameEnd::Won => self.learner.complete_terminal(agent, at),
-                GameEnd::Undecided => self.learner.complete(agent, state, at),
+                    .and_then(|_| self.learner.complete_terminal(agent, time)),
+                GameEnd::Won => self.learner.complete_terminal(agent, time),
+                // No next action follows: an action that completed and waits for one bootstraps
+                // from the state's best value.
+                GameEnd::Undecided => {
+                    let running = match agent.pending() {
+                        Some(_) => self.learner.complete(agent, state, time).map(Some),
+                        None => Ok(None),
+                    };
+                    running
+                        .and_then(|_| self.learner.complete_awaiting(agent, state))
+                        .map(|td| td.unwrap_or(0.0))
+                }
             };
             match learnt {
                 Ok(_) => ended += 1,
@@ -457,7 +468,6 @@ impl Builders {
         let Some(me) = game.unit(builder) else {
             return;
         };
-        let state = self.state_now;
         // One reading of the economy for what is offered and for the rule's choice.
         let now = economy(game);
         let plans = self.plans(game, world, threat, builder, def, me.pos, &now, frame);
@@ -474,6 +484,7 @@ impl Builders {
             log::debug!("builder {builder}: nothing to build ({})", why.join("; "));
         }
         let wanted = self.rule_choice(world, &now, &valid);
+        let state = self.state_now;
         let action = BuildAction::ALL[self.choose(state, &valid, wanted)];
         let started = if action == BuildAction::Assist {
             self.help(game, world, builder, def, me.pos, frame)
@@ -611,31 +622,39 @@ impl Builders {
     }
 
     /// Epsilon-greedy over the valid actions. The greedy choice is the rule's (`wanted`) unless the
-    /// learned policy is asked for, and even then until every valid action of the state was
-    /// started `EXPERIENCED` times: values from one or two samples are noise. Exploration tries
-    /// the other actions; once all are experienced, the values decide.
+    /// learned policy is asked for; even then the table compares only actions started at least
+    /// `EXPERIENCED` times in the state, the rule's among them. An entry moves a tenth of the way
+    /// per update, so one started five times still holds 59% of its start value (−600) and looks
+    /// worse than it is: the table then preferred whatever the rule chose most often in that
+    /// state over what it chose this time. Exploration tries the other actions.
     fn choose(&mut self, state: usize, valid: &[usize], wanted: usize) -> usize {
         if self.rng.random::<f64>() < self.learner.epsilon() {
             return valid[self.rng.random_range(0..valid.len())];
         }
-        if self.settings.builder_policy == BuilderPolicy::Rule
-            || valid
-                .iter()
-                .any(|&a| self.visits.get(state, a) < EXPERIENCED)
-        {
+        let experienced = |a: usize| self.visits.get(state, a) >= EXPERIENCED;
+        if self.settings.builder_policy == BuilderPolicy::Rule || !experienced(wanted) {
             return wanted;
         }
+        let candidates: Vec<usize> = valid.iter().copied().filter(|&a| experienced(a)).collect();
         let row = self.learner.table().row(state);
-        let best = valid
+        let best = candidates
             .iter()
             .map(|&a| row[a])
             .fold(f64::NEG_INFINITY, f64::max);
         // The table overrules the rule only where it values another action clearly higher.
-        if valid.contains(&wanted) && best <= row[wanted] + LEARNED_MARGIN {
+        if best <= row[wanted] + LEARNED_MARGIN {
             return wanted;
         }
-        let ties: Vec<usize> = valid.iter().copied().filter(|&a| row[a] == best).collect();
-        ties[self.rng.random_range(0..ties.len())]
+        let ties: Vec<usize> = candidates.into_iter().filter(|&a| row[a] == best).collect();
+        let chosen = ties[self.rng.random_range(0..ties.len())];
+        log::debug!(
+            "builders: the table overrules the rule in state {state}: {} ({:.0}) over {} ({:.0})",
+            BuildAction::ALL[chosen].name(),
+            row[chosen],
+            BuildAction::ALL[wanted].name(),
+            row[wanted]
+        );
+        chosen
     }
 }
 
@@ -648,7 +667,7 @@ impl Manager for Builders {
         let (metal, energy) = economy(game);
         self.state_now = self
             .model
-            .encode(&Situation::of(world, ctx.threat, metal, energy));
+            .encode(&Situation::of(world, ctx.threat, (metal, energy)));
         self.sync_agents(game, world);
         self.check_timeouts(game, world, frame);
         self.failed_sites.retain(|&(_, until)| until > frame);
@@ -692,8 +711,8 @@ impl Manager for Builders {
 
     fn on_unit_destroyed(&mut self, ctx: &mut Context, unit: UnitId, _attacker: Option<UnitId>) {
         if let Some(a) = self.agents.remove(&unit) {
-            if a.agent.pending().is_some() {
-                self.fallen.push((a.agent, ctx.frame() as f64 / 30.0));
+            if a.agent.unlearnt() {
+                self.fallen.push(a.agent);
             }
         }
         if let Some(b) = self.builder_of(unit) {

@@ -24,18 +24,20 @@ impl Default for LearningSettings {
 }
 
 /// Who makes the builders' greedy (non-exploring) choice. The rule is the default: the table trained
-/// in the simulator (`braiin train-world`) beats the rule there against both scripted opponents,
-/// but in the engine it won fewer games than the rule (5 against 7 of 16 against KAIK, 3 against 5
-/// of 8 against AAI; docs/results.md, "Learning whole games in the simulator").
+/// in the simulator (`braiin train-world`) does not beat it on held-out seeds there, and an earlier
+/// table won fewer engine games than the rule (5 against 7 of 16 against KAIK, 3 against 5 of 8
+/// against AAI); docs/results.md, "Learning whole games in the simulator".
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BuilderPolicy {
-    /// The table's values, in states where every offered action is experienced; the rule elsewhere.
+    /// The table's values where it values a well-tried action clearly above the rule's choice;
+    /// the rule elsewhere.
     Learned,
-    /// The rule everywhere. The table still learns from the games (Q-learning is off-policy), so
-    /// it can be judged or used later.
+    /// The rule everywhere. The table still learns from the games (the rule's values, with
+    /// exploration), so it can be judged or used later.
     Rule,
 }
 
 /// A state-action counts as experienced from this many starts on (see `Builders::choose`): with
-/// [`BuilderPolicy::Learned`] the learnt values decide only where every offered action is.
-pub const EXPERIENCED: f64 = 5.0;
+/// [`BuilderPolicy::Learned`] the table compares only experienced actions, the rule's choice among
+/// them. After 30 updates of a tenth an entry keeps 0.9^30, 4%, of its start value.
+pub const EXPERIENCED: f64 = 30.0;

@@ -41,6 +41,8 @@ const ROUND: Every = every(60, 10);
 const MAX_GROUPS: usize = 2;
 /// Attack groups never wait for more units than this.
 const MAX_ATTACK_SIZE: usize = 40;
+/// When each attack group's size, place and target are written to the debug log.
+const GROUP_REPORT: Every = every(900, 10);
 /// Enemies this close to the base are defended against.
 const BASE_RADIUS: f32 = 800.0;
 
@@ -145,7 +147,11 @@ impl Military {
         let mut merged = Vec::new();
         for g in &mut self.groups {
             g.units.retain(|u| world.own.contains_key(u));
-            let Some(centre) = centroid(game, &g.units) else {
+            let centre_now = centroid(game, &g.units);
+            if GROUP_REPORT.due(frame) {
+                log_group(world, g, centre_now);
+            }
+            let Some(centre) = centre_now else {
                 if g.units.is_empty() {
                     // Wiped out: its attack is over.
                     if let Some(t) = g.target.take() {
@@ -459,6 +465,35 @@ impl Manager for Military {
             manual_fire(ctx.game, ctx.world);
         }
     }
+}
+
+/// Debug log: where a group is and what it goes for (the target's role, whether we see it now,
+/// and how long ago we last did), so a game where the army stalls can be read from the log.
+fn log_group(world: &World, g: &Group, centre: Option<Pos>) {
+    let known = g
+        .target
+        .and_then(|t| t.unit)
+        .and_then(|id| world.enemies.get(&id))
+        .map(|e| {
+            format!(
+                "{:?}, {}, seen {} s ago",
+                e.def.map(|d| world.catalog.role(d)),
+                if e.visible {
+                    "in sight"
+                } else {
+                    "out of sight"
+                },
+                (world.frame - e.seen_frame) / 30
+            )
+        });
+    log::debug!(
+        "attack group of {}: {:?} at {:?}, target {:?} ({})",
+        g.units.len(),
+        g.mode,
+        centre.map(|c| (c.x.round(), c.z.round())),
+        g.target.map(|t| (t.unit, t.pos.x.round(), t.pos.z.round())),
+        known.unwrap_or_else(|| "a place, or no longer known".into())
+    );
 }
 
 #[cfg(test)]

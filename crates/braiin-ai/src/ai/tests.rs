@@ -274,7 +274,7 @@ fn first_order_with_visits(visits: f64, policy: Option<&str>) -> UnitDefId {
 }
 
 #[test]
-fn the_table_decides_only_where_every_offered_action_is_experienced() {
+fn the_table_decides_only_among_experienced_actions() {
     let learned = Some("learned");
     // Four starts each: the rule (metal short: an extractor) still decides.
     assert_eq!(

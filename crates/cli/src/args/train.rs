@@ -51,7 +51,7 @@ options_args! {
         #[arg(long, default_value_t = 0.1)]
         pub epsilon: f64,
         /// Who decides for the builders in the training games (`learned` or `rule`; with the rule the
-        /// builders' table learns off-policy).
+        /// builders' table learns the rule's values).
         #[arg(long, default_value = "learned", value_parser = ["learned", "rule"])]
         pub builder_policy: String,
         /// Training games played in parallel from the same tables, merged after the batch (a batch

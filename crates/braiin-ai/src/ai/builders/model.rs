@@ -20,6 +20,7 @@
 use super::*;
 use crate::ai::threat::{compare_threat, ThreatConfig};
 use braiin_learn::encode::Variable;
+use braiin_learn::Bootstrap;
 
 /// The builders' actions, in table order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -80,8 +81,7 @@ impl Situation {
     pub fn of(
         world: &World,
         threat: &ThreatMap,
-        metal: ResourceState,
-        energy: ResourceState,
+        (metal, energy): (ResourceState, ResourceState),
     ) -> Self {
         Situation {
             seconds: world.frame as f32 / 30.0,
@@ -296,12 +296,15 @@ impl BuilderModel {
         }
     }
 
-    /// A learner of this model on `table`, shaping included.
+    /// A learner of this model on `table`, shaping included, on-policy: the values are those of
+    /// the policy followed (the rule, overruled where the table is clearly better), which is what
+    /// the comparison in `Builders::choose` needs.
     pub fn learner(&self, table: QTable) -> Learner {
         let mut learner = Learner::new(table, Self::hyperparameters())
             .expect("the builders' hyperparameters are valid");
         let model = self.clone();
         learner.set_potential(move |s| model.potential(s));
+        learner.set_bootstrap(Bootstrap::NextAction);
         learner
     }
 
