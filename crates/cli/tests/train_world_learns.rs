@@ -35,8 +35,8 @@ fn learned_results(eval_csv: &str, after: u32) -> (u32, u32) {
 
 #[test]
 #[ignore = "does not hold for the code as it is: 512 games take the learned builders from 54 wins / \
-            0 losses to 53 / 2 (58 / 0 before the builders skipped unplaceable metal spots); see \
-            docs/results.md; run it with --ignored"]
+            0 losses to 57 / 2 (more wins and more losses); see docs/results.md; run it with \
+            --ignored"]
 fn a_small_training_run_raises_the_greedy_win_rate() {
     let braiin = release_artifact("braiin", "BRAIIN_CLI");
     assert!(

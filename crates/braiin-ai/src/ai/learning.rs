@@ -18,15 +18,15 @@ impl Default for LearningSettings {
         LearningSettings {
             learning: true,
             epsilon: DEFAULT_EPSILON,
-            builder_policy: BuilderPolicy::Rule,
+            builder_policy: BuilderPolicy::Learned,
         }
     }
 }
 
-/// Who makes the builders' greedy (non-exploring) choice. The rule is the default: the table trained
-/// in the simulator (`braiin train-world`) does not beat it on held-out seeds there, and an earlier
-/// table won fewer engine games than the rule (5 against 7 of 16 against KAIK, 3 against 5 of 8
-/// against AAI); docs/results.md, "Learning whole games in the simulator".
+/// Who makes the builders' greedy (non-exploring) choice. The learned table is the default: with
+/// the shipped tables it won more engine games than the rule on the test game (33 against 26 of
+/// 48 against KAIK and AAI), though not more simulated ones against the attacker
+/// (docs/results.md, "Learning whole games in the simulator").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BuilderPolicy {
     /// The table's values where it values a well-tried action clearly above the rule's choice;
