@@ -266,3 +266,48 @@ fn bad_files_and_sides_are_clear_errors() {
     );
     assert!(err.to_string().contains("0: commander"), "{err}");
 }
+
+/// How far a light kbot whose def has `slope_mod` walks in 10 s from the middle of a ramp that
+/// rises 0.3 elmos per elmo along x, up the ramp (`dir` 1) or down it (-1).
+fn walked_on_a_ramp(slope_mod: f32, dir: f32) -> f32 {
+    let mut file = sea_game();
+    let heights = &mut file.map.heights;
+    let n = heights.columns;
+    heights.heights = (0..n * heights.rows)
+        .map(|k| ((k % n) as f32 + 0.5) * heights.step * 0.3)
+        .collect();
+    let id = file
+        .unit_defs
+        .iter()
+        .find(|d| d.name == "lightkbot")
+        .unwrap()
+        .id;
+    file.unit_defs[(id.0 - 1) as usize].slope_mod = slope_mod;
+    let (_, a) = recorded();
+    let (_, b) = recorded();
+    let mut world =
+        Simulation::new(WorldConfig::from_game_file(&file, 0, vec![a, b]).unwrap()).unwrap();
+    let from = Pos::new(1000.0, 0.0, 1000.0);
+    let unit = world.place_unit(0, id, from).unwrap();
+    world.step();
+    let goal = Pos::new(1000.0 + dir * 900.0, 0.0, 1000.0);
+    world.view(0).order(unit, Order::Move(goal)).unwrap();
+    world.run_until(world.frame() + 300);
+    world.unit(unit).unwrap().pos.distance_2d(from)
+}
+
+#[test]
+fn ground_units_slow_down_uphill_as_their_slope_mod_says() {
+    let (up, down) = (walked_on_a_ramp(20.0, 1.0), walked_on_a_ramp(20.0, -1.0));
+    let (flat_up, flat_down) = (walked_on_a_ramp(0.0, 1.0), walked_on_a_ramp(0.0, -1.0));
+    // Downhill is no faster than without a slope_mod; uphill is slower.
+    assert!((down - flat_down).abs() < 1.0, "{down} / {flat_down}");
+    assert!((flat_up - flat_down).abs() < 1.0, "{flat_up} / {flat_down}");
+    // The ramp's normal has height 1 / sqrt(1.09): slope 0.0422, so 1 / (1 + 0.0422 * 20) = 0.54
+    // of the speed (the start, at rest, is the same both ways).
+    let share = up / flat_up;
+    assert!(
+        share > 0.5 && share < 0.62,
+        "uphill {up}, flat {flat_up}: {share}"
+    );
+}

@@ -372,6 +372,16 @@ impl EngineGame {
             brake_rate: num(self.by_id::<f32>(t.UnitDef_getMaxDeceleration, def), false)
                 * FRAMES_PER_SECOND
                 * FRAMES_PER_SECOND,
+            // The move data getters dereference the def's move type unchecked: only ask a def
+            // that has one.
+            slope_mod: if self.flag(t.UnitDef_isMoveDataAvailable, def) {
+                num(
+                    self.by_id::<f32>(t.UnitDef_MoveData_getSlopeMod, def),
+                    false,
+                )
+            } else {
+                0.0
+            },
         }
     }
 

@@ -183,6 +183,12 @@ pub struct UnitDef {
     pub acceleration: f32,
     #[serde(default)]
     pub brake_rate: f32,
+    /// How much an uphill slope slows it (its move type's `slopeMod`: the engine's ground units
+    /// move at 1 / (1 + slope × slope_mod) of their speed uphill, slope being 1 − the ground
+    /// normal's height, times the share of the way that goes uphill); 0: not told, or no ground
+    /// unit.
+    #[serde(default)]
+    pub slope_mod: f32,
 }
 
 impl UnitDef {

@@ -127,6 +127,48 @@ impl HeightField {
         self.heights.get(j * self.columns + i).copied()
     }
 
+    /// The height at (x, z) interpolated between the four nearest samples (bilinear; clamped to
+    /// the outer samples at the edges); `None` without samples.
+    pub fn interpolated(&self, x: f32, z: f32) -> Option<f32> {
+        if self.columns == 0 || self.rows == 0 || self.step <= 0.0 {
+            return None;
+        }
+        // Sample (i, j) stands at ((i + 0.5) step, (j + 0.5) step).
+        let cell = |v: f32, n: usize| {
+            let f = (v / self.step - 0.5).clamp(0.0, (n - 1) as f32);
+            let i = (f as usize).min(n.saturating_sub(2));
+            (i, (f - i as f32).clamp(0.0, 1.0))
+        };
+        let ((i, fx), (j, fz)) = (cell(x, self.columns), cell(z, self.rows));
+        let get = |i: usize, j: usize| {
+            let (i, j) = (i.min(self.columns - 1), j.min(self.rows - 1));
+            self.heights.get(j * self.columns + i).copied()
+        };
+        let (h00, h10) = (get(i, j)?, get(i + 1, j)?);
+        let (h01, h11) = (get(i, j + 1)?, get(i + 1, j + 1)?);
+        let top = h00 + (h10 - h00) * fx;
+        let bottom = h01 + (h11 - h01) * fx;
+        Some(top + (bottom - top) * fz)
+    }
+
+    /// The ground's slope at (x, z) as the engine measures it (1 − the height of the surface
+    /// normal: 0 flat, 1 a wall) and the uphill direction in the x-z plane (a unit vector, or
+    /// zero on flat ground); from the interpolated heights half a sample step either side.
+    pub fn slope(&self, x: f32, z: f32) -> Option<(f32, (f32, f32))> {
+        let e = self.step / 2.0;
+        let h = |x: f32, z: f32| self.interpolated(x, z);
+        let gx = (h(x + e, z)? - h(x - e, z)?) / (2.0 * e);
+        let gz = (h(x, z + e)? - h(x, z - e)?) / (2.0 * e);
+        let slope = 1.0 - 1.0 / (1.0 + gx * gx + gz * gz).sqrt();
+        let g = gx.hypot(gz);
+        let uphill = if g > 0.0 {
+            (gx / g, gz / g)
+        } else {
+            (0.0, 0.0)
+        };
+        Some((slope, uphill))
+    }
+
     /// The lowest and the highest sample; `None` without samples.
     pub fn range(&self) -> Option<(f32, f32)> {
         let first = *self.heights.first()?;

@@ -193,3 +193,35 @@ fn a_failed_write_is_not_fatal() {
     none.options.insert(OPTION_DUMP_GAME.into(), "  ".into());
     assert!(PendingDump::from_options(&none).path.is_none());
 }
+
+#[test]
+fn heights_interpolate_between_samples_and_give_the_engines_slope() {
+    // A ramp rising 1 elmo per elmo along x (45 degrees), 4 x 3 samples 64 elmos apart.
+    let step = 64.0;
+    let field = HeightField {
+        step,
+        columns: 4,
+        rows: 3,
+        heights: (0..3)
+            .flat_map(|_| (0..4).map(move |i| (i as f32 + 0.5) * step))
+            .collect(),
+    };
+    let h = field.interpolated(100.0, 70.0).unwrap();
+    assert!((h - 100.0).abs() < 1e-3, "{h}");
+    // Beyond the outer samples the height stays at theirs.
+    assert_eq!(field.interpolated(0.0, 0.0), Some(32.0));
+    let (slope, uphill) = field.slope(128.0, 96.0).unwrap();
+    // The normal of a 45-degree ramp has height 1 / sqrt(2).
+    assert!((slope - (1.0 - 0.5f32.sqrt())).abs() < 1e-4, "{slope}");
+    assert!(
+        (uphill.0 - 1.0).abs() < 1e-6 && uphill.1.abs() < 1e-6,
+        "{uphill:?}"
+    );
+    // Flat ground: no slope, no uphill direction.
+    let flat = HeightField {
+        heights: vec![5.0; 12],
+        ..field.clone()
+    };
+    assert_eq!(flat.slope(100.0, 100.0), Some((0.0, (0.0, 0.0))));
+    assert_eq!(HeightField::default().slope(1.0, 1.0), None);
+}

@@ -168,11 +168,12 @@ impl State {
         goal: Pos,
         left: f32,
     ) -> (Option<f32>, f32) {
-        let speed = def.speed;
-        if def.turn_rate <= 0.0 && def.acceleration <= 0.0 {
-            return (None, speed);
-        }
         let want = (goal.z - u.pos.z).atan2(goal.x - u.pos.x);
+        if def.turn_rate <= 0.0 && def.acceleration <= 0.0 {
+            return (None, def.speed * self.slope_speed(def, u.pos, want));
+        }
+        // The engine takes the slope under a unit in the direction it faces.
+        let speed = def.speed * self.slope_speed(def, u.pos, u.motion.heading);
         let mut target = speed;
         let heading = if def.turn_rate > 0.0 {
             let turn = def.turn_rate * DT;
@@ -205,6 +206,22 @@ impl State {
             target
         };
         (Some(heading), velocity)
+    }
+
+    /// The share of its speed a ground unit of `def` keeps at `at` heading `heading`: the
+    /// engine's 1 / (1 + max(0, slope × d) × slope_mod), d being how much of the heading goes
+    /// uphill (downhill does not speed it up). 1 for aircraft, hovercraft, defs that do not tell
+    /// their `slope_mod`, and maps without heights.
+    fn slope_speed(&self, def: &braiin_ai::game::UnitDef, at: Pos, heading: f32) -> f32 {
+        if def.slope_mod <= 0.0 || def.can_fly || def.can_hover {
+            return 1.0;
+        }
+        let Some((slope, (ux, uz))) = self.map.heights.as_ref().and_then(|h| h.slope(at.x, at.z))
+        else {
+            return 1.0;
+        };
+        let uphill = heading.cos() * ux + heading.sin() * uz;
+        1.0 / (1.0 + (slope * uphill).max(0.0) * def.slope_mod)
     }
 
     /// The nearest enemy `id`'s team sees within `radius`.
