@@ -18,16 +18,16 @@ impl Default for LearningSettings {
         LearningSettings {
             learning: true,
             epsilon: DEFAULT_EPSILON,
-            builder_policy: BuilderPolicy::Learned,
+            builder_policy: BuilderPolicy::Rule,
         }
     }
 }
 
-/// Who makes the builders' greedy (non-exploring) choice. The learned table is the default, so the
-/// table that learns in every game is the one that plays: with the shipped tables it wins about as
-/// often as the rule in the engine (test game: 32 against 30 of 48 against KAIK, 9 against 7 of 16
-/// against AAI) and in the simulator a few games fewer against the attacker (docs/results.md,
-/// "Learning whole games in the simulator").
+/// Who makes the builders' greedy (non-exploring) choice. The rule is the default: with the shipped
+/// tables the learned builders win about as often as the rule in the engine (test game: 32
+/// against 30 of 48 against KAIK, 9 against 7 of 16 against AAI) and fewer simulated games (213
+/// against 220 of 256 held-out games); they do not beat it (docs/results.md, "Learning whole games
+/// in the simulator").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BuilderPolicy {
     /// The table's values where it values a well-tried action clearly above the rule's choice;
