@@ -470,6 +470,9 @@ impl Manager for Military {
 /// Debug log: where a group is and what it goes for (the target's role, whether we see it now,
 /// and how long ago we last did), so a game where the army stalls can be read from the log.
 fn log_group(world: &World, g: &Group, centre: Option<Pos>) {
+    if !log::log_enabled!(log::Level::Debug) {
+        return;
+    }
     let known = g
         .target
         .and_then(|t| t.unit)
