@@ -354,20 +354,26 @@ impl Learner {
         Ok(td)
     }
 
-    /// Under an on-policy learner, learns an agent's completed action that no next action will
-    /// follow (the game stopped undecided in `state`) from the best value of `state`, as
-    /// Q-learning would; does nothing when no completed action waits. Returns its TD error.
-    pub fn complete_awaiting(
+    /// The episode stops undecided at `time` in non-terminal `state` (a time limit): the running
+    /// action, if any, completes into it, and an action that completed and waits for the agent's
+    /// next one (on-policy) bootstraps from the best value of `state`, as Q-learning would, since no
+    /// next action follows. Returns the TD error of the last update; `None` if nothing was left.
+    pub fn complete_undecided(
         &mut self,
         agent: &mut Agent,
         state: usize,
+        time: f64,
     ) -> Result<Option<f64>, LearnError> {
         self.table.check_state(state)?;
-        let Some(done) = agent.completed.take() else {
-            return Ok(None);
-        };
-        let next = self.table.max(state);
-        Ok(Some(self.update(agent, done, Some((state, next)))))
+        let mut td = None;
+        if agent.pending.is_some() {
+            td = Some(self.complete(agent, state, time)?);
+        }
+        if let Some(done) = agent.completed.take() {
+            let best = self.table.max(state);
+            td = Some(self.update(agent, done, Some((state, best))));
+        }
+        Ok(td)
     }
 
     /// Completes the pending action (if any) into `state`, then chooses and starts the next one.

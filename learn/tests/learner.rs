@@ -315,19 +315,20 @@ fn misuse_is_an_error_not_a_panic() {
     assert!(Learner::new(QTable::new(1, 1, 0.0).unwrap(), bad).is_err());
 }
 
-fn on_policy(hp: Hyperparameters, states: usize, actions: usize) -> Learner {
-    let mut l = learner(states, actions, hp);
+/// An on-policy learner of 2 states and 2 actions that takes the whole error (alpha 1).
+fn on_policy() -> Learner {
+    let hp = Hyperparameters {
+        alpha: 1.0,
+        ..smdpq()
+    };
+    let mut l = learner(2, 2, hp);
     l.set_bootstrap(Bootstrap::NextAction);
     l
 }
 
 #[test]
 fn on_policy_updates_bootstrap_from_the_next_action_taken() {
-    let hp = Hyperparameters {
-        alpha: 1.0,
-        ..smdpq()
-    };
-    let mut l = on_policy(hp, 2, 2);
+    let mut l = on_policy();
     // State 1: action 0 is worth 10, action 1 (the best) 20.
     l.table_mut().set(1, 0, 10.0);
     l.table_mut().set(1, 1, 20.0);
@@ -350,12 +351,8 @@ fn on_policy_updates_bootstrap_from_the_next_action_taken() {
 
 #[test]
 fn on_policy_steps_without_a_next_action_still_learn() {
-    let hp = Hyperparameters {
-        alpha: 1.0,
-        ..smdpq()
-    };
     // The game ends after the action completed: a terminal state, no bootstrap.
-    let mut l = on_policy(hp, 2, 2);
+    let mut l = on_policy();
     l.table_mut().set(1, 1, 20.0);
     let mut agent = Agent::new();
     l.start(&mut agent, 0, 0, 0.0).unwrap();
@@ -368,10 +365,16 @@ fn on_policy_steps_without_a_next_action_still_learn() {
     let mut agent = Agent::new();
     l.start(&mut agent, 0, 1, 0.0).unwrap();
     l.complete(&mut agent, 1, 1.0).unwrap();
-    let td = l.complete_awaiting(&mut agent, 1).unwrap();
+    let td = l.complete_undecided(&mut agent, 1, 3.0).unwrap();
     assert!(td.is_some());
     assert!((l.table().get(0, 1) - G * 20.0).abs() < 1e-12);
-    assert_eq!(l.complete_awaiting(&mut agent, 1).unwrap(), None);
+    assert_eq!(l.complete_undecided(&mut agent, 1, 3.0).unwrap(), None);
+    // A running action stops undecided the same way, at the stop.
+    l.table_mut().set(0, 1, 0.0);
+    l.start(&mut agent, 0, 1, 0.0).unwrap();
+    assert!(l.complete_undecided(&mut agent, 1, 2.0).unwrap().is_some());
+    assert!((l.table().get(0, 1) - G * G * 20.0).abs() < 1e-12);
+    assert!(!agent.unlearnt());
     // Abandoning forgets a waiting step too.
     l.start(&mut agent, 0, 1, 5.0).unwrap();
     l.complete(&mut agent, 1, 6.0).unwrap();

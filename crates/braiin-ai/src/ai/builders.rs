@@ -230,17 +230,10 @@ impl Builders {
                     .reward(agent, LOSS_PENALTY, time)
                     .and_then(|_| self.learner.complete_terminal(agent, time)),
                 GameEnd::Won => self.learner.complete_terminal(agent, time),
-                // No next action follows: an action that completed and waits for one bootstraps
-                // from the state's best value.
-                GameEnd::Undecided => {
-                    let running = match agent.pending() {
-                        Some(_) => self.learner.complete(agent, state, time).map(Some),
-                        None => Ok(None),
-                    };
-                    running
-                        .and_then(|_| self.learner.complete_awaiting(agent, state))
-                        .map(|td| td.unwrap_or(0.0))
-                }
+                GameEnd::Undecided => self
+                    .learner
+                    .complete_undecided(agent, state, time)
+                    .map(|td| td.unwrap_or(0.0)),
             };
             match learnt {
                 Ok(_) => ended += 1,
