@@ -311,3 +311,62 @@ fn ground_units_slow_down_uphill_as_their_slope_mod_says() {
         "uphill {up}, flat {flat_up}: {share}"
     );
 }
+
+/// The sea game's map turned into land 40 elmos high with a lake 60 elmos deep from x = 700 to
+/// 1300 and z = 300 to 1700; its light kbots wade at most 10 elmos deep.
+fn lake_game() -> GameFile {
+    let mut file = sea_game();
+    for d in &mut file.unit_defs {
+        if d.name == "lightkbot" {
+            d.max_water_depth = Some(10.0);
+        }
+    }
+    let heights = &mut file.map.heights;
+    let (n, step) = (heights.columns, heights.step);
+    heights.heights = (0..n * heights.rows)
+        .map(|k| {
+            let (x, z) = (((k % n) as f32 + 0.5) * step, ((k / n) as f32 + 0.5) * step);
+            if (700.0..1300.0).contains(&x) && (300.0..1700.0).contains(&z) {
+                -60.0
+            } else {
+                40.0
+            }
+        })
+        .collect();
+    file
+}
+
+#[test]
+fn ground_units_walk_round_a_lake_to_the_other_shore() {
+    let file = lake_game();
+    let kbot = file
+        .unit_defs
+        .iter()
+        .find(|d| d.name == "lightkbot")
+        .unwrap()
+        .clone();
+    let (_, a) = recorded();
+    let (_, b) = recorded();
+    let mut world =
+        Simulation::new(WorldConfig::from_game_file(&file, 0, vec![a, b]).unwrap()).unwrap();
+    let from = Pos::new(400.0, 0.0, 1000.0);
+    let goal = Pos::new(1600.0, 0.0, 1000.0);
+    let unit = world.place_unit(0, kbot.id, from).unwrap();
+    world.step();
+    world.view(0).order(unit, Order::Move(goal)).unwrap();
+    // The way round the lake's end is about 2 × 700 + 600 elmos; give it twice the time.
+    let frames = (2.0 * 2000.0 / kbot.speed * 30.0) as i32;
+    let mut deepest: f32 = f32::NEG_INFINITY;
+    for _ in 0..frames {
+        world.step();
+        let at = world.unit(unit).unwrap().pos;
+        // Under water where the height field's sample of the unit's cell is.
+        let centre = |v: f32| ((v / 64.0).floor() + 0.5) * 64.0;
+        let in_lake =
+            (700.0..1300.0).contains(&centre(at.x)) && (300.0..1700.0).contains(&centre(at.z));
+        deepest = deepest.max(if in_lake { 60.0 } else { 0.0 });
+    }
+    let end = world.unit(unit).unwrap().pos;
+    assert!(end.distance_2d(goal) < 10.0, "stopped at {end:?}");
+    assert_eq!(deepest, 0.0, "walked through the lake");
+}

@@ -21,6 +21,7 @@ pub mod defs;
 mod game;
 mod grid;
 pub mod map;
+pub mod path;
 mod state;
 mod view;
 

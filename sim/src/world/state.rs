@@ -4,6 +4,7 @@
 use super::defs::{UnitTable, UnitType};
 use super::grid::{Entry, FrameGrid, Grid, Presence, CELL};
 use super::map::{SimMap, STANDARD_EXTRACTION};
+use super::path::{PathMaps, Route};
 use crate::economy::{ActivityId, Economy, EconomyActivity, Res};
 use crate::testgame::SQUARE_SIZE;
 use braiin_ai::game::{Event, GameError, Order, Pos, UnitDefId, UnitId, UnitInfo};
@@ -89,6 +90,8 @@ pub struct Unit {
     /// to it and taking up its build stance (see `BUILD_STANCE_FRAMES`).
     pub stance: i32,
     pub motion: Motion,
+    /// The way planned round water to where it is moving (see [`super::path`]).
+    pub route: Option<Route>,
 }
 
 /// How a mobile unit is moving.
@@ -186,6 +189,8 @@ pub struct State {
     largest_half_extent: f32,
     /// The wind's strength now (see `SimMap::wind_at`).
     pub wind: f32,
+    /// Where ground units and ships can go, for routes round water.
+    paths: PathMaps,
 }
 
 /// Why a build site cannot take a building.
@@ -242,7 +247,9 @@ impl State {
             .fold(0.0, f32::max);
         let presence_reach = ((widest / CELL) as usize + 2).min(6);
         let max_ranges = types.iter().map(|t| t.def.max_range()).collect();
+        let paths = PathMaps::new(&map, types.iter().map(|t| &t.def));
         let mut state = State {
+            paths,
             largest_half_extent,
             frame: 0,
             wind: map.wind_at(0),
@@ -395,6 +402,7 @@ impl State {
             anchor: None,
             stance: 0,
             motion: Motion::default(),
+            route: None,
         };
         if is_building {
             self.buildings.insert(Entry { id, pos, los: 0.0 });

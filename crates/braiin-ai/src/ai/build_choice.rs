@@ -81,6 +81,24 @@ fn water_fits(world: &World, def: UnitDefId) -> bool {
     })
 }
 
+/// Whether a factory's units can get at the enemy: one built in water makes ships, which fight
+/// only where the water by the base reaches the enemy's (a sea, not a lake), unless its units
+/// hover or fly. Unknown terrain rules nothing out.
+fn reaches_enemy(world: &World, factory: UnitDefId) -> bool {
+    let catalog = &world.catalog;
+    let in_water = catalog
+        .def(factory)
+        .is_some_and(|d| d.min_water_depth > 0.0);
+    !in_water
+        || !world.terrain.known
+        || world.terrain.sea_to_enemy
+        || catalog
+            .options_with_role(factory, Role::Combat)
+            .into_iter()
+            .filter_map(|u| catalog.def(u))
+            .any(|d| d.can_hover || d.can_fly)
+}
+
 /// The energy buildings `builder` should consider, best first: expected output on this map per
 /// cost, within reach.
 pub fn energy_candidates(
@@ -135,7 +153,7 @@ pub fn factory_candidates(
     let mut keyed: Vec<((u8, usize, u8), f32, UnitDefId)> = catalog
         .factory_options(builder)
         .into_iter()
-        .filter(|&f| water_fits(world, f))
+        .filter(|&f| water_fits(world, f) && reaches_enemy(world, f))
         .filter(|&f| catalog.tech(f) == 0 || advanced)
         .filter_map(|f| catalog.def(f).map(|d| (f, d)))
         .map(|(f, d)| {
@@ -540,6 +558,39 @@ mod tests {
         );
         let rich = factory_candidates(&world, builder, &rate(20.0), &rate(300.0));
         assert_eq!(rich[0], UnitDefId(ba::ADV_KBOT_LAB), "{rich:?}");
+    }
+
+    /// A lake 60 elmos deep round (1000, 1000), by a base at (500, 500) on a 4096-elmo map.
+    fn lake_by_the_base(p: Pos) -> f32 {
+        water_if(p.distance_2d(Pos::new(1000.0, 0.0, 1000.0)) < 500.0, 60.0)
+    }
+
+    /// The factories the commander would consider with a lab and a vehicle plant standing
+    /// by the base at (500, 500), on a map of `heights`.
+    fn later_factories(heights: fn(Pos) -> f32) -> Vec<UnitDefId> {
+        let mut game = FakeGame::new(ba_defs());
+        game.heights = Some(heights);
+        game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
+        game.spawn(ba::KBOT_LAB, Pos::new(700.0, 0.0, 700.0), 0);
+        game.spawn(ba::VEHICLE_PLANT, Pos::new(900.0, 0.0, 700.0), 0);
+        let world = World::new(&game);
+        assert!(world.base_known());
+        let rate = ResourceState {
+            current: 2000.0,
+            income: 5.0,
+            usage: 0.0,
+            storage: 1000.0,
+        };
+        factory_candidates(&world, UnitDefId(ba::COMMANDER), &rate, &rate)
+    }
+
+    #[test]
+    fn ships_only_where_the_water_reaches_the_enemy() {
+        let shipyard = UnitDefId(ba::SHIPYARD);
+        let on_a_lake = later_factories(lake_by_the_base);
+        assert!(!on_a_lake.contains(&shipyard), "{on_a_lake:?}");
+        let at_sea = later_factories(sea_north);
+        assert!(at_sea.contains(&shipyard), "{at_sea:?}");
     }
 
     #[test]

@@ -13,7 +13,7 @@ use super::manager::{every, Context, Every, Manager};
 use super::targeting::{group_level, Query, Target, TargetSelector};
 use super::threat::{Side, ThreatLevel, ThreatMap};
 use super::world::World;
-use crate::game::{Event, Game, Order, Pos, UnitDefId, UnitId};
+use crate::game::{Event, Game, Order, Pos, UnitDef, UnitDefId, UnitId};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Mode {
@@ -25,6 +25,8 @@ struct Group {
     units: Vec<UnitId>,
     mode: Mode,
     target: Option<Target>,
+    /// When the current target was chosen.
+    target_frame: i32,
     last_order: i32,
 }
 
@@ -43,6 +45,8 @@ const MAX_GROUPS: usize = 2;
 const MAX_ATTACK_SIZE: usize = 40;
 /// When each attack group's size, place and target are written to the debug log.
 const GROUP_REPORT: Every = every(900, 10);
+/// An attack group gives up a place it was sent to after this many frames on its way.
+const PLACE_TARGET_FRAMES: i32 = 30 * 150;
 /// Enemies this close to the base are defended against.
 const BASE_RADIUS: f32 = 800.0;
 
@@ -133,11 +137,12 @@ impl Military {
         if let (true, Some(g)) = (self.forming.len() >= self.attack_size, weakest) {
             g.units.append(&mut self.forming);
             g.last_order = 0;
-        } else if self.forming.len() >= self.attack_size {
+        } else if self.forming.len() >= self.attack_size && self.outmatches_known_army(world) {
             self.groups.push(Group {
                 units: std::mem::take(&mut self.forming),
                 mode: Mode::Attacking,
                 target: None,
+                target_frame: 0,
                 last_order: 0,
             });
             self.attacks_started += 1;
@@ -183,9 +188,14 @@ impl Military {
                         }
                         continue;
                     }
+                    // A place is done with once the group is there, or once it has been on its way
+                    // too long (a unit that cannot get there keeps the group's centre away).
                     let gone = g.target.is_some_and(|t| match t.unit {
                         Some(id) => !world.enemies.contains_key(&id),
-                        None => centre.distance_2d(t.pos) < 300.0,
+                        None => {
+                            centre.distance_2d(t.pos) < 300.0
+                                || frame - g.target_frame > PLACE_TARGET_FRAMES
+                        }
                     });
                     if gone {
                         g.target = None;
@@ -194,6 +204,7 @@ impl Military {
                         g.target = self
                             .selector
                             .select(&Query::new(game, world, threat, &g.units, centre));
+                        g.target_frame = frame;
                         g.last_order = 0;
                         if g.target.is_none() {
                             // Too weak for anything known: regroup with the next units.
@@ -288,6 +299,42 @@ impl Military {
                 self.commander_held_until = frame + 300;
             }
         }
+    }
+}
+
+/// A new attack sets out only when our army's strength is at least this share of the enemy army
+/// we know of...
+const ATTACK_STRENGTH_MARGIN: f32 = 1.2;
+/// ...which counts the armed enemy units seen in the last three minutes.
+const ENEMY_ARMY_MEMORY: i32 = 30 * 180;
+
+/// An army's fighting strength by Lanchester's square law: its total damage per second times
+/// its total health.
+fn army_strength<'a>(defs: impl Iterator<Item = &'a UnitDef>) -> f32 {
+    let (dps, health) = defs.fold((0.0, 0.0), |(d, h), def| {
+        (d + def.ground_dps(), h + def.max_health)
+    });
+    dps * health
+}
+
+impl Military {
+    /// Whether our combat units (forming and in groups) outmatch the armed mobile enemies seen
+    /// lately: attacks sent at an army known to be stronger only fed it, one group after another
+    /// (BA in the world: 162 units lost for 8 kills against a base with 54 Thuds at home).
+    fn outmatches_known_army(&self, world: &World) -> bool {
+        let ours = self
+            .forming
+            .iter()
+            .chain(self.groups.iter().flat_map(|g| &g.units))
+            .filter_map(|u| world.own.get(u))
+            .filter_map(|u| world.catalog.def(u.def));
+        let theirs = world
+            .enemies
+            .values()
+            .filter(|e| world.frame - e.seen_frame < ENEMY_ARMY_MEMORY)
+            .filter_map(|e| world.catalog.def(e.def?))
+            .filter(|d| d.can_move && d.ground_dps() > 0.0);
+        army_strength(ours) >= ATTACK_STRENGTH_MARGIN * army_strength(theirs)
     }
 }
 
@@ -524,6 +571,36 @@ mod tests {
             .filter(|(u, _)| *u == cmd)
             .map(|(_, o)| o.clone())
             .collect()
+    }
+
+    /// Attacks set out in a BA-like game where our commander at (500, 500) has eight finished
+    /// raiders and `enemies` enemy raiders were seen far from the base, in the first ten seconds.
+    fn attacks_with_enemies_seen(enemies: usize) -> u32 {
+        let mut game = FakeGame::new(ba_defs());
+        game.options.insert("epsilon".into(), "0".into());
+        game.map.metal_spots.clear();
+        game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
+        let mut ai = Ai::new();
+        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        for i in 0..8 {
+            let unit = game.spawn(ba::RAIDER, Pos::new(700.0 + 10.0 * i as f32, 0.0, 700.0), 0);
+            ai.handle_event(&mut game, &Event::UnitFinished { unit });
+        }
+        for i in 0..enemies {
+            let at = Pos::new(3000.0 + 10.0 * i as f32, 0.0, 3000.0);
+            let enemy = game.spawn(ba::RAIDER, at, 1);
+            ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy });
+        }
+        game.run_to(&mut ai, 300);
+        ai.brain.as_ref().expect("started").military.attacks_started
+    }
+
+    #[test]
+    fn no_attack_sets_out_against_a_stronger_army_seen() {
+        assert_eq!(attacks_with_enemies_seen(0), 1);
+        assert_eq!(attacks_with_enemies_seen(4), 1, "twice their number");
+        assert_eq!(attacks_with_enemies_seen(8), 0, "as many as ours");
+        assert_eq!(attacks_with_enemies_seen(12), 0);
     }
 
     #[test]

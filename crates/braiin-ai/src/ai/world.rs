@@ -59,6 +59,9 @@ pub struct Terrain {
     pub deepest_near_base: f32,
     /// Sampled points under water within [`NEAR_BASE`] of the base, and their depths.
     pub water_near_base: Vec<(Pos, f32)>,
+    /// Whether water by the base reaches water by the enemy's probable start (a sea rather than
+    /// lakes): only then can ships built at the base fight the enemy.
+    pub sea_to_enemy: bool,
 }
 
 /// Water farther than this from the base does not count for building there.
@@ -113,7 +116,7 @@ impl World {
         }
         self.base = Some(at);
         self.enemy_start_guess = opposite(&self.map, at);
-        self.terrain = Terrain::sample(game, &self.map, at);
+        self.terrain = Terrain::sample(game, &self.map, at, self.enemy_start_guess);
     }
 
     /// Re-read our units from the host (at start, and now and then to catch missed events).
@@ -408,39 +411,80 @@ fn opposite(map: &MapInfo, p: Pos) -> Pos {
 }
 
 impl Terrain {
-    /// Sample heights on a grid over the map (every 256 elmos, at most 32 × 32 points).
-    pub fn sample(game: &dyn Game, map: &MapInfo, base: Pos) -> Terrain {
+    /// Sample heights on a grid over the map (every 256 elmos, at most 32 × 32 points); `enemy`
+    /// is where the enemy probably starts.
+    pub fn sample(game: &dyn Game, map: &MapInfo, base: Pos, enemy: Pos) -> Terrain {
         let step = (map.width.max(map.height) / 32.0).max(256.0);
         let mut terrain = Terrain {
             deepest_near_base: f32::NEG_INFINITY,
             ..Terrain::default()
         };
+        let count = |side: f32| (side / step).ceil().max(0.0) as usize;
+        let (columns, rows) = (count(map.width), count(map.height));
+        // Depth of each sample, row by row (`None`: unknown).
+        let mut depths = vec![None; columns * rows];
         let (mut points, mut wet) = (0u32, 0u32);
-        let mut x = step / 2.0;
-        while x < map.width {
-            let mut z = step / 2.0;
-            while z < map.height {
-                let p = Pos::new(x, 0.0, z);
-                if let Some(h) = game.elevation(p) {
-                    terrain.known = true;
-                    points += 1;
-                    let depth = -h;
+        for i in 0..columns {
+            for j in 0..rows {
+                let p = Pos::new((i as f32 + 0.5) * step, 0.0, (j as f32 + 0.5) * step);
+                if p.x >= map.width || p.z >= map.height {
+                    continue;
+                }
+                let Some(h) = game.elevation(p) else {
+                    continue;
+                };
+                terrain.known = true;
+                points += 1;
+                let depth = -h;
+                depths[j * columns + i] = Some(depth);
+                if depth > 0.0 {
+                    wet += 1;
+                }
+                if p.distance_2d(base) <= NEAR_BASE {
+                    terrain.deepest_near_base = terrain.deepest_near_base.max(depth);
                     if depth > 0.0 {
-                        wet += 1;
-                    }
-                    if p.distance_2d(base) <= NEAR_BASE {
-                        terrain.deepest_near_base = terrain.deepest_near_base.max(depth);
-                        if depth > 0.0 {
-                            terrain.water_near_base.push((p, depth));
-                        }
+                        terrain.water_near_base.push((p, depth));
                     }
                 }
-                z += step;
             }
-            x += step;
         }
         if points > 0 {
             terrain.water_share = wet as f32 / points as f32;
+        }
+        // Flood the water from the samples by the base; a sea reaches one by the enemy.
+        let centre = |c: usize| {
+            Pos::new(
+                ((c % columns) as f32 + 0.5) * step,
+                0.0,
+                ((c / columns) as f32 + 0.5) * step,
+            )
+        };
+        let is_wet = |c: usize| depths[c].is_some_and(|d| d > 0.0);
+        let mut reached = vec![false; depths.len()];
+        let mut queue: Vec<usize> = (0..depths.len())
+            .filter(|&c| is_wet(c) && centre(c).distance_2d(base) <= NEAR_BASE)
+            .collect();
+        for &c in &queue {
+            reached[c] = true;
+        }
+        while let Some(c) = queue.pop() {
+            if centre(c).distance_2d(enemy) <= NEAR_BASE {
+                terrain.sea_to_enemy = true;
+                break;
+            }
+            let (i, j) = (c % columns, c / columns);
+            let beside = [
+                (i > 0).then(|| c - 1),
+                (i + 1 < columns).then(|| c + 1),
+                (j > 0).then(|| c - columns),
+                (j + 1 < rows).then(|| c + columns),
+            ];
+            for n in beside.into_iter().flatten() {
+                if !reached[n] && is_wet(n) {
+                    reached[n] = true;
+                    queue.push(n);
+                }
+            }
         }
         terrain
     }

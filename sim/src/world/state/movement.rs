@@ -103,19 +103,35 @@ impl State {
         if left <= 0.0 {
             return true;
         }
-        let (heading, velocity) = self.drive(u, def, goal, left);
+        // Round water, the unit heads for its route's next waypoint; the last leg is straight.
+        let waypoint = if free { None } else { self.waypoint(id, goal) };
+        let Some(u) = self.unit(id) else {
+            return false;
+        };
+        let def = &self.unit_type(u.def).def;
+        let (aim, aim_d, aim_left) = match waypoint {
+            Some(w) => {
+                let dw = from.distance_2d(w);
+                (w, dw, dw + w.distance_2d(goal) - keep)
+            }
+            None => (goal, d, left),
+        };
+        let (heading, velocity) = self.drive(u, def, aim, aim_left);
         let step = velocity * DT;
         if step <= 0.0 {
             return false;
         }
+        // A waypoint is passed, not stopped at.
+        let stop_left = if waypoint.is_some() { aim_d } else { left };
         let (w, h) = (self.map.width, self.map.height);
         let to = |dx: f32, dz: f32| ((from.x + dx).clamp(0.0, w), (from.z + dz).clamp(0.0, h));
         let (dx, dz) = match heading {
             // The last step goes straight to where the unit stops.
-            Some(a) if step < left => (a.cos() * step, a.sin() * step),
+            Some(a) if step < stop_left => (a.cos() * step, a.sin() * step),
+            _ if aim_d <= 0.0 => (0.0, 0.0),
             _ => {
-                let k = step.min(left) / d;
-                ((goal.x - from.x) * k, (goal.z - from.z) * k)
+                let k = step.min(stop_left) / aim_d;
+                ((aim.x - from.x) * k, (aim.z - from.z) * k)
             }
         };
         let next = if free {
@@ -152,7 +168,46 @@ impl State {
         }
         u.motion.speed = velocity;
         u.motion.frame = now;
-        step >= left && (next.0 - goal.x).hypot(next.1 - goal.z) <= keep + 0.01
+        waypoint.is_none()
+            && step >= left
+            && (next.0 - goal.x).hypot(next.1 - goal.z) <= keep + 0.01
+    }
+
+    /// The next waypoint of `id`'s route to `goal` (planned again when the goal moved), or `None`
+    /// when the unit goes straight: it needs no routes, the line is clear, or only the last leg
+    /// is left.
+    fn waypoint(&mut self, id: UnitId, goal: Pos) -> Option<Pos> {
+        let (planned, step) = {
+            let u = self.unit(id)?;
+            let pass = self.paths.of(usize::try_from(u.def.0 - 1).ok()?)?;
+            let current = u
+                .route
+                .as_ref()
+                .is_some_and(|r| r.serves(goal, pass.step()));
+            let planned = (!current).then(|| Route {
+                goal,
+                waypoints: pass.route(u.pos, goal).unwrap_or_default(),
+            });
+            (planned, pass.step())
+        };
+        let u = self.unit_mut(id)?;
+        if planned.is_some() {
+            u.route = planned;
+        }
+        let from = u.pos;
+        let route = u.route.as_mut()?;
+        while route.waypoints.len() > 1
+            && route
+                .waypoints
+                .front()
+                .is_some_and(|w| w.distance_2d(from) < step / 2.0)
+        {
+            route.waypoints.pop_front();
+        }
+        if route.waypoints.len() <= 1 {
+            return None;
+        }
+        route.waypoints.front().copied()
     }
 
     /// This frame's heading and speed of a unit driving towards `goal`, `left` elmos short of
