@@ -303,6 +303,9 @@ impl EngineGame {
         build_options.dedup();
         let category = self.str_by_id(t.UnitDef_getCategoryString, def);
         let params = self.custom_params(def);
+        // The move data getters dereference the def's move type unchecked: only ask a def that
+        // has one.
+        let moves = self.flag(t.UnitDef_isMoveDataAvailable, def);
         let name = self.str_by_id(t.UnitDef_getName, def);
         let conversion = self.energy_conversion(&name);
         let flag = |key: &str| {
@@ -372,11 +375,17 @@ impl EngineGame {
             brake_rate: num(self.by_id::<f32>(t.UnitDef_getMaxDeceleration, def), false)
                 * FRAMES_PER_SECOND
                 * FRAMES_PER_SECOND,
-            // The move data getters dereference the def's move type unchecked: only ask a def
-            // that has one.
-            slope_mod: if self.flag(t.UnitDef_isMoveDataAvailable, def) {
+            slope_mod: if moves {
                 num(
                     self.by_id::<f32>(t.UnitDef_MoveData_getSlopeMod, def),
+                    false,
+                )
+            } else {
+                0.0
+            },
+            max_slope: if moves {
+                num(
+                    self.by_id::<f32>(t.UnitDef_MoveData_getMaxSlope, def),
                     false,
                 )
             } else {

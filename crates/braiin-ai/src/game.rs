@@ -189,6 +189,10 @@ pub struct UnitDef {
     /// unit.
     #[serde(default)]
     pub slope_mod: f32,
+    /// The steepest ground it can climb (its move type's `maxSlope`, in the same measure as
+    /// `slope_mod`'s slope: 1 − the ground normal's height); 0: not told, or no ground unit.
+    #[serde(default)]
+    pub max_slope: f32,
 }
 
 impl UnitDef {

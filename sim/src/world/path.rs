@@ -3,8 +3,9 @@
 //! at the shore.
 //!
 //! The cells are the height field's samples, the same ones [`SimMap::suits`] reads for every step:
-//! a cell is open to a unit type when its water depth is within the type's limits. Types with the
-//! same limits share one [`Passability`]. A route is planned with A* over the open cells (eight
+//! a cell is open to a unit type when its water depth is within the type's limits and, for a ground
+//! unit, its slope no steeper than the type's `max_slope` (a cliff). Types with the same limits
+//! share one [`Passability`]. A route is planned with A* over the open cells (eight
 //! neighbours; a diagonal only where both cells beside it are open, so no corner is cut), smoothed
 //! by dropping every waypoint the unit can see past, and ends at the goal, or at the open cell
 //! nearest to it that the unit can reach.
@@ -39,13 +40,22 @@ pub struct Route {
 const REPLAN_SHARE: f32 = 1.0;
 
 impl Passability {
-    /// The cells of `heights` open to units whose water depth limits `fits` accepts.
-    pub fn new(heights: &HeightField, fits: impl Fn(f32) -> bool) -> Self {
+    /// The cells of `heights` open to units that `fits` lets stand at a water depth and a slope
+    /// (1 − the ground normal's height at the cell's centre).
+    pub fn new(heights: &HeightField, fits: impl Fn(f32, f32) -> bool) -> Self {
         let (columns, rows) = (heights.columns, heights.rows);
         let open: Vec<bool> = heights
             .heights
             .iter()
-            .map(|&h| fits((-h).max(0.0)))
+            .enumerate()
+            .map(|(c, &h)| {
+                let (x, z) = (
+                    ((c % columns) as f32 + 0.5) * heights.step,
+                    ((c / columns) as f32 + 0.5) * heights.step,
+                );
+                let slope = heights.slope(x, z).map_or(0.0, |(s, _)| s);
+                fits((-h).max(0.0), slope)
+            })
             .collect();
         let mut region = vec![None; open.len()];
         let mut next = 0u32;
@@ -229,7 +239,7 @@ fn neighbours<'a>(
     .filter_map(move |(di, dj)| at(di, dj))
 }
 
-/// The passability of every unit type that walks or sails, by its water depth limits.
+/// The passability of every unit type that walks or sails, by its water depth and slope limits.
 #[derive(Clone, Debug, Default)]
 pub struct PathMaps {
     /// Index into `classes` by def id - 1 (`None`: flies, hovers, or does not move).
@@ -243,7 +253,7 @@ impl PathMaps {
         let Some(heights) = map.heights.as_ref().filter(|h| h.step > 0.0) else {
             return PathMaps::default();
         };
-        let mut by_limits: BTreeMap<(u32, Option<u32>), usize> = BTreeMap::new();
+        let mut by_limits: BTreeMap<(u32, Option<u32>, u32), usize> = BTreeMap::new();
         let mut classes = Vec::new();
         let class_of = defs
             .map(|d| {
@@ -253,9 +263,16 @@ impl PathMaps {
                 let key = (
                     d.min_water_depth.to_bits(),
                     d.max_water_depth.map(f32::to_bits),
+                    d.max_slope.to_bits(),
                 );
                 let class = *by_limits.entry(key).or_insert_with(|| {
-                    classes.push(Passability::new(heights, |depth| d.fits_depth(depth)));
+                    // Ships float: the sea floor's slope does not stop them.
+                    let climbs = |slope: f32| {
+                        d.max_slope <= 0.0 || d.min_water_depth > 0.0 || slope <= d.max_slope
+                    };
+                    classes.push(Passability::new(heights, |depth, slope| {
+                        d.fits_depth(depth) && climbs(slope)
+                    }));
                     classes.len() - 1
                 });
                 // A class with every cell open needs no routes.
@@ -300,7 +317,7 @@ mod tests {
         }
     }
 
-    fn land(depth: f32) -> bool {
+    fn land(depth: f32, _slope: f32) -> bool {
         depth <= 20.0
     }
 
@@ -353,8 +370,28 @@ mod tests {
     }
 
     #[test]
+    fn a_ridge_too_steep_to_climb_is_walked_round() {
+        // Column 5 stands 200 elmos high from z = 0 to z = 7 cells: the cells either side of it
+        // slope by 0.46.
+        let mut h = walled();
+        for (c, height) in h.heights.iter_mut().enumerate() {
+            *height = if c % 10 == 5 && c / 10 < 8 {
+                200.0
+            } else {
+                0.0
+            };
+        }
+        let (from, goal) = (Pos::new(100.0, 0.0, 100.0), Pos::new(600.0, 0.0, 100.0));
+        let climber = Passability::new(&h, |_, slope| slope <= 0.5);
+        assert_eq!(climber.route(from, goal), Some(VecDeque::new()));
+        let kbot = Passability::new(&h, |_, slope| slope <= 0.3);
+        let route = kbot.route(from, goal).expect("a route");
+        assert!(route.iter().any(|w| w.z >= 8.0 * 64.0), "{route:?}");
+    }
+
+    #[test]
     fn ships_route_through_water_only() {
-        let p = Passability::new(&walled(), |depth| depth >= 30.0);
+        let p = Passability::new(&walled(), |depth, _| depth >= 30.0);
         let route = p.route(
             Pos::new(5.5 * 64.0, 0.0, 32.0),
             Pos::new(5.5 * 64.0, 0.0, 7.5 * 64.0),

@@ -13,7 +13,7 @@ use super::manager::{every, Context, Every, Manager};
 use super::targeting::{group_level, Query, Target, TargetSelector};
 use super::threat::{Side, ThreatLevel, ThreatMap};
 use super::world::World;
-use crate::game::{Event, Game, Order, Pos, UnitDef, UnitDefId, UnitId};
+use crate::game::{Event, Game, Order, Pos, UnitDefId, UnitId};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Mode {
@@ -137,7 +137,7 @@ impl Military {
         if let (true, Some(g)) = (self.forming.len() >= self.attack_size, weakest) {
             g.units.append(&mut self.forming);
             g.last_order = 0;
-        } else if self.forming.len() >= self.attack_size && self.outmatches_known_army(world) {
+        } else if self.forming.len() >= self.attack_size {
             self.groups.push(Group {
                 units: std::mem::take(&mut self.forming),
                 mode: Mode::Attacking,
@@ -299,42 +299,6 @@ impl Military {
                 self.commander_held_until = frame + 300;
             }
         }
-    }
-}
-
-/// A new attack sets out only when our army's strength is at least this share of the enemy army
-/// we know of...
-const ATTACK_STRENGTH_MARGIN: f32 = 1.2;
-/// ...which counts the armed enemy units seen in the last three minutes.
-const ENEMY_ARMY_MEMORY: i32 = 30 * 180;
-
-/// An army's fighting strength by Lanchester's square law: its total damage per second times
-/// its total health.
-fn army_strength<'a>(defs: impl Iterator<Item = &'a UnitDef>) -> f32 {
-    let (dps, health) = defs.fold((0.0, 0.0), |(d, h), def| {
-        (d + def.ground_dps(), h + def.max_health)
-    });
-    dps * health
-}
-
-impl Military {
-    /// Whether our combat units (forming and in groups) outmatch the armed mobile enemies seen
-    /// lately: attacks sent at an army known to be stronger only fed it, one group after another
-    /// (BA in the world: 162 units lost for 8 kills against a base with 54 Thuds at home).
-    fn outmatches_known_army(&self, world: &World) -> bool {
-        let ours = self
-            .forming
-            .iter()
-            .chain(self.groups.iter().flat_map(|g| &g.units))
-            .filter_map(|u| world.own.get(u))
-            .filter_map(|u| world.catalog.def(u.def));
-        let theirs = world
-            .enemies
-            .values()
-            .filter(|e| world.frame - e.seen_frame < ENEMY_ARMY_MEMORY)
-            .filter_map(|e| world.catalog.def(e.def?))
-            .filter(|d| d.can_move && d.ground_dps() > 0.0);
-        army_strength(ours) >= ATTACK_STRENGTH_MARGIN * army_strength(theirs)
     }
 }
 
@@ -571,36 +535,6 @@ mod tests {
             .filter(|(u, _)| *u == cmd)
             .map(|(_, o)| o.clone())
             .collect()
-    }
-
-    /// Attacks set out in a BA-like game where our commander at (500, 500) has eight finished
-    /// raiders and `enemies` enemy raiders were seen far from the base, in the first ten seconds.
-    fn attacks_with_enemies_seen(enemies: usize) -> u32 {
-        let mut game = FakeGame::new(ba_defs());
-        game.options.insert("epsilon".into(), "0".into());
-        game.map.metal_spots.clear();
-        game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
-        let mut ai = Ai::new();
-        ai.handle_event(&mut game, &Event::Init { team: 0 });
-        for i in 0..8 {
-            let unit = game.spawn(ba::RAIDER, Pos::new(700.0 + 10.0 * i as f32, 0.0, 700.0), 0);
-            ai.handle_event(&mut game, &Event::UnitFinished { unit });
-        }
-        for i in 0..enemies {
-            let at = Pos::new(3000.0 + 10.0 * i as f32, 0.0, 3000.0);
-            let enemy = game.spawn(ba::RAIDER, at, 1);
-            ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy });
-        }
-        game.run_to(&mut ai, 300);
-        ai.brain.as_ref().expect("started").military.attacks_started
-    }
-
-    #[test]
-    fn no_attack_sets_out_against_a_stronger_army_seen() {
-        assert_eq!(attacks_with_enemies_seen(0), 1);
-        assert_eq!(attacks_with_enemies_seen(4), 1, "twice their number");
-        assert_eq!(attacks_with_enemies_seen(8), 0, "as many as ours");
-        assert_eq!(attacks_with_enemies_seen(12), 0);
     }
 
     #[test]
