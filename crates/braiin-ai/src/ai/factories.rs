@@ -76,12 +76,13 @@ impl Factories {
         {
             return constructor;
         }
-        if let Some(c) = constructor.filter(|&c| world.catalog.is_advanced(c)) {
+        if let Some(c) = world.catalog.advanced_constructor(def) {
             let advanced = world
                 .own
                 .values()
                 .filter(|u| {
-                    world.catalog.is_advanced(u.def) && world.catalog.is_mobile_builder(u.def)
+                    world.catalog.builds_advanced_economy(u.def)
+                        && world.catalog.is_mobile_builder(u.def)
                 })
                 .count();
             if advanced < ADVANCED_CONSTRUCTORS && !raided {
