@@ -62,6 +62,9 @@ pub struct Military {
     commander_retreating_until: i32,
     pub attacks_started: u32,
     pub retreats: u32,
+    /// Times the commander was sent back out of danger (not counting the orders that kept it
+    /// going while it still was).
+    pub commander_retreats: u32,
     /// Times the attack groups were called home to save the commander, and the last frame.
     pub recalls: u32,
     recalled_at: i32,
@@ -81,6 +84,7 @@ impl Military {
             commander_retreating_until: 0,
             attacks_started: 0,
             retreats: 0,
+            commander_retreats: 0,
             recalls: 0,
             recalled_at: -RECALL_INTERVAL,
             losses: [0; 4],
@@ -277,6 +281,16 @@ impl Military {
             // beats distance.
             let to = refuge(game, world, threat).unwrap_or_else(|| flee_point(world, me.pos));
             let _ = game.order(cmd, Order::Move(to));
+            if frame >= self.commander_retreating_until {
+                self.commander_retreats += 1;
+                log::debug!(
+                    "commander {cmd}: retreats to ({:.0}, {:.0}): health {:.0}/{:.0}, enemy {level:?} here",
+                    to.x,
+                    to.z,
+                    me.health,
+                    me.max_health
+                );
+            }
             self.commander_held_until = frame + 600;
             self.commander_retreating_until = frame + 600;
             if level == ThreatLevel::Inferior && frame >= self.recalled_at + RECALL_INTERVAL {
@@ -535,6 +549,36 @@ mod tests {
             .filter(|(u, _)| *u == cmd)
             .map(|(_, o)| o.clone())
             .collect()
+    }
+
+    #[test]
+    fn a_hurt_commander_retreats_from_a_raider_and_it_is_counted() {
+        let mut game = FakeGame::new(ba_defs());
+        game.options.insert("epsilon".into(), "0".into());
+        game.map.metal_spots.clear();
+        let cmd = game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
+        let mut ai = Ai::new();
+        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        let raider: UnitId = game.spawn(ba::RAIDER, Pos::new(700.0, 0.0, 500.0), 1);
+        ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy: raider });
+        game.run_to(&mut ai, 70);
+        assert_eq!(
+            ai.military().expect("started").commander_retreats,
+            0,
+            "unhurt, it stands"
+        );
+        let me = game.own.get_mut(&cmd).expect("the commander");
+        me.health = 0.3 * me.max_health;
+        game.run_to(&mut ai, 200);
+        assert_eq!(
+            ai.military().expect("started").commander_retreats,
+            1,
+            "one retreat, however many orders"
+        );
+        let fled = game.orders.iter().any(|(u, o)| {
+            *u == cmd && matches!(o, Order::Move(to) if to.distance_2d(Pos::new(700.0, 0.0, 500.0)) > 200.0)
+        });
+        assert!(fled, "{:?}", game.orders);
     }
 
     #[test]
