@@ -149,7 +149,7 @@ pub fn factory_candidates(
     let owned = factories_owned(world);
     let total: usize = owned.values().sum();
     let advanced = advanced_time(world, metal, energy);
-    let have_advanced = owned.keys().any(|&f| catalog.makes_advanced_builders(f));
+    let have_advanced = owned.keys().any(|&f| catalog.tech(f) > 0);
     let mut keyed: Vec<((u8, usize, u8), f32, UnitDefId)> = catalog
         .factory_options(builder)
         .into_iter()
@@ -157,7 +157,7 @@ pub fn factory_candidates(
         .filter(|&f| catalog.tech(f) == 0 || advanced)
         .filter_map(|f| catalog.def(f).map(|d| (f, d)))
         .map(|(f, d)| {
-            let tier = if catalog.makes_advanced_builders(f) && !have_advanced {
+            let tier = if catalog.tech(f) > 0 && !have_advanced {
                 0
             } else {
                 1
@@ -186,32 +186,12 @@ pub fn factory_candidates(
         .collect();
     keyed.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
     let candidates = keyed.into_iter().map(|(_, _, f)| f).collect();
-    // The first factory, and the first tech-2 one once the economy carries it, are always worth
-    // saving up for.
-    if total == 0 || (advanced && !have_advanced) {
+    // The first factory is always worth saving up for.
+    if total == 0 {
         candidates
     } else {
         within_reach(world, candidates, metal)
     }
-}
-
-/// Whether `builder` should start our first tech-2 factory now: the economy carries one
-/// ([`advanced_time`]), none stands or is under construction, and `builder` can build one this
-/// map allows.
-pub fn tech_up(
-    world: &World,
-    builder: UnitDefId,
-    metal: &ResourceState,
-    energy: &ResourceState,
-) -> bool {
-    let catalog = &world.catalog;
-    !factories_owned(world)
-        .keys()
-        .any(|&f| catalog.makes_advanced_builders(f))
-        && advanced_time(world, metal, energy)
-        && catalog.factory_options(builder).into_iter().any(|f| {
-            catalog.makes_advanced_builders(f) && water_fits(world, f) && reaches_enemy(world, f)
-        })
 }
 
 /// Where to look for a site for `def`: for a type that needs water, the nearest sampled water deep
@@ -578,36 +558,6 @@ mod tests {
         );
         let rich = factory_candidates(&world, builder, &rate(20.0), &rate(300.0));
         assert_eq!(rich[0], UnitDefId(ba::ADV_KBOT_LAB), "{rich:?}");
-    }
-
-    #[test]
-    fn the_first_tech_two_factory_is_wanted_once_the_economy_carries_it() {
-        let mut game = FakeGame::new(ba_defs());
-        game.spawn(ba::KBOT_LAB, Pos::new(700.0, 0.0, 700.0), 0);
-        game.spawn(ba::VEHICLE_PLANT, Pos::new(900.0, 0.0, 700.0), 0);
-        let rate = |income: f32| ResourceState {
-            current: 100.0,
-            income,
-            usage: 0.0,
-            storage: 1000.0,
-        };
-        let (con, cmd) = (UnitDefId(ba::CON_KBOT), UnitDefId(ba::COMMANDER));
-        let world = World::new(&game);
-        assert!(tech_up(&world, con, &rate(20.0), &rate(300.0)));
-        assert!(!tech_up(&world, con, &rate(5.0), &rate(300.0)), "too poor");
-        assert!(
-            !tech_up(&world, cmd, &rate(20.0), &rate(300.0)),
-            "cannot build one"
-        );
-        // The advanced lab is planned even with little metal at hand.
-        let first = factory_candidates(&world, con, &rate(20.0), &rate(300.0));
-        assert_eq!(first[0], UnitDefId(ba::ADV_KBOT_LAB), "{first:?}");
-        game.spawn(ba::ADV_KBOT_LAB, Pos::new(1100.0, 0.0, 700.0), 0);
-        let world = World::new(&game);
-        assert!(
-            !tech_up(&world, con, &rate(20.0), &rate(300.0)),
-            "one stands"
-        );
     }
 
     /// A lake 60 elmos deep round (1000, 1000), by a base at (500, 500) on a 4096-elmo map.

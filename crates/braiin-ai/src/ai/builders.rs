@@ -476,7 +476,7 @@ impl Builders {
                 .collect();
             log::debug!("builder {builder}: nothing to build ({})", why.join("; "));
         }
-        let wanted = self.rule_choice(world, def, &now, &valid);
+        let wanted = self.rule_choice(world, &now, &valid);
         let state = self.state_now;
         let action = BuildAction::ALL[self.choose(state, &valid, wanted)];
         let started = if action == BuildAction::Assist {
@@ -553,13 +553,11 @@ impl Builders {
 
     /// The rule's choice among the valid actions: a tower while fewer stand than the rule wants;
     /// energy when energy runs down or is gone; the first factory when its metal is at hand and the
-    /// metal income has begun; the first tech-2 factory once the economy carries it (for a builder
-    /// that can build one); an extractor when metal is short or its income still low; energy
+    /// metal income has begun; an extractor when metal is short or its income still low; energy
     /// when the factories would drain it; else a factory; help when nothing can be built.
     fn rule_choice(
         &self,
         world: &World,
-        builder: UnitDefId,
         (metal, energy): &(ResourceState, ResourceState),
         valid: &[usize],
     ) -> usize {
@@ -590,10 +588,6 @@ impl Builders {
             {
                 // No factory yet and the metal for one at hand: an army and constructors sooner are
                 // worth more than one more extractor first.
-                BuildAction::Factory
-            } else if build_choice::tech_up(world, builder, metal, energy) {
-                // Tech 2 once the economy carries it: its extractors and power plants are what
-                // outgrew ours in the long games KAIK won.
                 BuildAction::Factory
             } else if fullness(metal) < 0.3 || metal.income < OPENING_METAL_INCOME {
                 BuildAction::MetalExtractor

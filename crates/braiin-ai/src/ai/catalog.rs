@@ -146,40 +146,6 @@ impl Catalog {
         self.tech(id) >= ADVANCED
     }
 
-    /// Whether a factory makes construction units that build advanced (tech-2) types, such as
-    /// better extractors and power plants: a tech-2 factory in the sense that matters for the
-    /// economy. (A hovercraft plant, which no commander builds either, makes only tech-1
-    /// builders.)
-    pub fn makes_advanced_builders(&self, factory: UnitDefId) -> bool {
-        self.options_with_role(factory, Role::MobileBuilder)
-            .into_iter()
-            .filter_map(|b| self.def(b))
-            .any(|b| b.build_options.iter().any(|&o| self.is_advanced(o)))
-    }
-
-    /// Whether `builder` builds advanced (tech-2) extractors or power plants.
-    pub fn builds_advanced_economy(&self, builder: UnitDefId) -> bool {
-        self.def(builder).is_some_and(|b| {
-            b.build_options.iter().any(|&o| {
-                self.is_advanced(o)
-                    && matches!(self.role(o), Role::MetalExtractor | Role::EnergyProducer)
-            })
-        })
-    }
-
-    /// The construction unit of `factory` that builds advanced extractors or power plants, the
-    /// most build power per cost first (BA's advanced kbot lab also makes a cheaper assist kbot
-    /// with more build power per cost that builds only tech-1 buildings).
-    pub fn advanced_constructor(&self, factory: UnitDefId) -> Option<UnitDefId> {
-        self.defs_with_role(factory, Role::MobileBuilder)
-            .filter(|&(o, _)| self.builds_advanced_economy(o))
-            .max_by(|a, b| {
-                let power = |d: &UnitDef| d.worker_time / cost(d).max(1.0);
-                power(a.1).total_cmp(&power(b.1)).then(b.0.cmp(&a.0))
-            })
-            .map(|(o, _)| o)
-    }
-
     pub fn len(&self) -> usize {
         self.defs.len()
     }

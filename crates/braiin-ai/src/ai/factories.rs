@@ -76,13 +76,12 @@ impl Factories {
         {
             return constructor;
         }
-        if let Some(c) = world.catalog.advanced_constructor(def) {
+        if let Some(c) = constructor.filter(|&c| world.catalog.is_advanced(c)) {
             let advanced = world
                 .own
                 .values()
                 .filter(|u| {
-                    world.catalog.builds_advanced_economy(u.def)
-                        && world.catalog.is_mobile_builder(u.def)
+                    world.catalog.is_advanced(u.def) && world.catalog.is_mobile_builder(u.def)
                 })
                 .count();
             if advanced < ADVANCED_CONSTRUCTORS && !raided {

@@ -284,7 +284,7 @@ impl Military {
             if frame >= self.commander_retreating_until {
                 self.commander_retreats += 1;
                 log::debug!(
-                    "commander {cmd}: retreats to ({:.0}, {:.0}): health {:.0}/{:.0}, enemy {level:?} here",
+                    "commander {cmd}: retreats to ({:.0}, {:.0}): health {:.0}/{:.0}, we are {level:?} here",
                     to.x,
                     to.z,
                     me.health,

@@ -24,10 +24,7 @@ pub(super) fn worth_it(
         BuildAction::EnergyBuilding => fullness(energy) < ENERGY_FULL || energy.gain() < 0.0,
         BuildAction::Factory => {
             let factories = world.count_finished(Role::Factory);
-            if factories == 0
-                || fullness(metal) > 0.5
-                || build_choice::tech_up(world, def, metal, energy)
-            {
+            if factories == 0 || fullness(metal) > 0.5 {
                 return true;
             }
             if fullness(energy) < STARVED {
@@ -319,14 +316,13 @@ pub(super) fn find_clear_site(
         .catalog
         .def(def)
         .map_or(0.0, |d| d.footprint.0.max(d.footprint.1) as f32 * 8.0);
-    // Rings of eight points farther and farther out: in a base crowded with wind generators the
-    // near sites all had a building in their lane (BA in the world: every factory type masked
-    // after the second).
-    let candidates = std::iter::once(near).chain(SITE_RINGS.iter().flat_map(move |&r| {
-        (0..8).map(move |i| {
-            let angle = i as f32 * std::f32::consts::FRAC_PI_4;
-            Pos::new(near.x + r * angle.cos(), near.y, near.z + r * angle.sin())
-        })
+    let candidates = std::iter::once(near).chain((0..8).map(|i| {
+        let angle = i as f32 * std::f32::consts::FRAC_PI_4;
+        Pos::new(
+            near.x + 250.0 * angle.cos(),
+            near.y,
+            near.z + 250.0 * angle.sin(),
+        )
     }));
     // A new factory's own lane must be free of metal spots and of our buildings.
     let obstacles: Vec<Pos> = if world.catalog.role(def) == Role::Factory {
@@ -357,9 +353,6 @@ pub(super) fn find_clear_site(
     }
     None
 }
-
-/// How far from the wanted place `find_clear_site` looks for a site whose lanes are clear.
-const SITE_RINGS: [f32; 3] = [250.0, 500.0, 750.0];
 
 /// Half the size of a building or spot counted as an obstacle in a factory's lane.
 pub(super) const OBSTACLE_HALF_SIZE: f32 = 24.0;

@@ -378,18 +378,6 @@ fn ba_like_roles_tech_and_constructors() {
     let extractor = |i| c.best_extractor(UnitDefId(i));
     assert_eq!(extractor(ADV_CON_KBOT), Some(UnitDefId(MOHO)));
     assert_eq!(extractor(CON_KBOT), Some(UnitDefId(EXTRACTOR)));
-    // The advanced lab is tech 2 for the economy: its constructor builds the moho extractor and
-    // the fusion plant. The basic lab and the vehicle plant make tech-1 builders only.
-    let advanced = |i| c.makes_advanced_builders(UnitDefId(i));
-    assert!(advanced(ADV_KBOT_LAB));
-    assert!(!advanced(KBOT_LAB) && !advanced(VEHICLE_PLANT));
-    assert_eq!(
-        c.advanced_constructor(UnitDefId(ADV_KBOT_LAB)),
-        Some(UnitDefId(ADV_CON_KBOT))
-    );
-    assert_eq!(c.advanced_constructor(UnitDefId(KBOT_LAB)), None);
-    assert!(c.builds_advanced_economy(UnitDefId(ADV_CON_KBOT)));
-    assert!(!c.builds_advanced_economy(UnitDefId(CON_KBOT)));
     // Mines are no towers; the anti-air tower is for aircraft only.
     assert_eq!(c.best_defence(UnitDefId(COMMANDER)), Some(UnitDefId(TOWER)));
     assert_eq!(
