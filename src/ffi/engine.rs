@@ -306,6 +306,13 @@ impl EngineGame {
         // The move data getters dereference the def's move type unchecked: only ask a def that
         // has one.
         let moves = self.flag(t.UnitDef_isMoveDataAvailable, def);
+        let move_data = |getter| {
+            if moves {
+                num(self.by_id::<f32>(getter, def), false)
+            } else {
+                0.0
+            }
+        };
         let name = self.str_by_id(t.UnitDef_getName, def);
         let conversion = self.energy_conversion(&name);
         let flag = |key: &str| {
@@ -375,22 +382,8 @@ impl EngineGame {
             brake_rate: num(self.by_id::<f32>(t.UnitDef_getMaxDeceleration, def), false)
                 * FRAMES_PER_SECOND
                 * FRAMES_PER_SECOND,
-            slope_mod: if moves {
-                num(
-                    self.by_id::<f32>(t.UnitDef_MoveData_getSlopeMod, def),
-                    false,
-                )
-            } else {
-                0.0
-            },
-            max_slope: if moves {
-                num(
-                    self.by_id::<f32>(t.UnitDef_MoveData_getMaxSlope, def),
-                    false,
-                )
-            } else {
-                0.0
-            },
+            slope_mod: move_data(t.UnitDef_MoveData_getSlopeMod),
+            max_slope: move_data(t.UnitDef_MoveData_getMaxSlope),
         }
     }
 
