@@ -481,6 +481,14 @@ impl EngineGame {
                 reload_time: num(self.by_id(t.WeaponDef_getReload, wdef), false),
                 manual_fire: self.flag(t.WeaponDef_isManualFire, wdef),
                 air_only,
+                interceptor: self.by_id::<c_int>(t.WeaponDef_getInterceptor, wdef) != 0,
+                paralyzer: self.flag(t.WeaponDef_isParalyzer, wdef),
+                // The engine keeps the stockpile time in frames.
+                stockpile_time: if self.flag(t.WeaponDef_isStockpileable, wdef) {
+                    num(self.by_id(t.WeaponDef_getStockpileTime, wdef), false) / FRAMES_PER_SECOND
+                } else {
+                    0.0
+                },
             });
         }
         weapons

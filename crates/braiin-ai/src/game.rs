@@ -79,6 +79,16 @@ pub struct WeaponDef {
     /// Can only aim at aircraft.
     #[serde(default)]
     pub air_only: bool,
+    /// Shoots down missiles only (an anti-nuke): no fire at units at all.
+    #[serde(default)]
+    pub interceptor: bool,
+    /// Its damage paralyses and destroys nothing.
+    #[serde(default)]
+    pub paralyzer: bool,
+    /// Seconds to stockpile one round, for a weapon that fires only what it stockpiled (nukes,
+    /// tactical missiles); 0 for one that does not.
+    #[serde(default)]
+    pub stockpile_time: f32,
 }
 
 /// Damage per second above this is not sustained fire (one-shot weapons declare huge damage with a
@@ -86,14 +96,16 @@ pub struct WeaponDef {
 pub const MAX_WEAPON_DPS: f32 = 2000.0;
 
 impl WeaponDef {
-    /// Damage per second against ordinary armour, in sustained fire: a manual-fire weapon counts
-    /// nothing and an absurd figure is capped at [`MAX_WEAPON_DPS`].
+    /// Damage per second against ordinary armour, in sustained fire: a manual-fire weapon, an
+    /// interceptor or a paralyser counts nothing, a stockpiled one fires no faster than it
+    /// stockpiles, and an absurd figure is capped at [`MAX_WEAPON_DPS`].
     pub fn dps(&self) -> f32 {
-        if self.manual_fire {
+        if self.manual_fire || self.interceptor || self.paralyzer {
             return 0.0;
         }
-        let dps = if self.reload_time > 0.0 {
-            self.damage / self.reload_time
+        let period = self.reload_time.max(self.stockpile_time);
+        let dps = if period > 0.0 {
+            self.damage / period
         } else {
             self.damage
         };

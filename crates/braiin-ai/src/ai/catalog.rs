@@ -68,7 +68,8 @@ fn makes_energy(def: &UnitDef) -> bool {
 
 /// Classify one unit type.
 pub fn classify(def: &UnitDef) -> Role {
-    let armed = !def.weapons.is_empty();
+    // An interceptor (anti-nuke) shoots missiles only: it defends nothing else and fights nothing.
+    let armed = def.weapons.iter().any(|w| !w.interceptor);
     let mobile = def.can_move && def.speed > 0.0;
     if def.is_commander {
         Role::Commander

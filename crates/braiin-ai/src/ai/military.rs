@@ -47,8 +47,16 @@ const MAX_ATTACK_SIZE: usize = 40;
 const GROUP_REPORT: Every = every(900, 10);
 /// An attack group gives up a place it was sent to after this many frames on its way.
 const PLACE_TARGET_FRAMES: i32 = 30 * 150;
+/// A group whose centre is this close to its target has reached it (elmos).
+const TARGET_REACHED: f32 = 300.0;
 /// Enemies this close to the base are defended against.
 const BASE_RADIUS: f32 = 800.0;
+/// Below this share of its health the commander leaves any fight.
+const COMMANDER_HURT: f32 = 0.5;
+/// Below this share it leaves a fight our other units would lose, and it joins none.
+const COMMANDER_SCRATCHED: f32 = 0.8;
+/// A hit on the commander is looked at at once, but not more often than this (frames).
+const COMMANDER_CHECK_FRAMES: i32 = 15;
 
 pub struct Military {
     selector: Box<dyn TargetSelector>,
@@ -60,6 +68,8 @@ pub struct Military {
     commander_held_until: i32,
     /// The commander is retreating until this frame (no shot may stop it).
     commander_retreating_until: i32,
+    /// When the commander's danger was last weighed.
+    commander_checked: i32,
     pub attacks_started: u32,
     pub retreats: u32,
     /// Times the commander was sent back out of danger (not counting the orders that kept it
@@ -82,6 +92,7 @@ impl Military {
             attack_size: 6,
             commander_held_until: 0,
             commander_retreating_until: 0,
+            commander_checked: 0,
             attacks_started: 0,
             retreats: 0,
             commander_retreats: 0,
@@ -162,9 +173,12 @@ impl Military {
             }
             let Some(centre) = centre_now else {
                 if g.units.is_empty() {
-                    // Wiped out: its attack is over.
+                    // Wiped out: its attack is over, and the next one waits for more units.
                     if let Some(t) = g.target.take() {
                         self.selector.attack_ended(game, &t, false);
+                    }
+                    if g.mode == Mode::Attacking {
+                        self.attack_size = (self.attack_size + 2).min(MAX_ATTACK_SIZE);
                     }
                 }
                 continue;
@@ -172,8 +186,11 @@ impl Military {
             match g.mode {
                 Mode::Attacking => {
                     if g.units.len() < (self.attack_size / 3).max(2) {
-                        // Too few to fight on: back to the forming group.
+                        // Too few to fight on: back to the forming group. The attack was too
+                        // small for what it met (groups fight on until they are ground down when
+                        // the enemy is out of sight), so the next one waits for more units.
                         g.mode = Mode::Retreating;
+                        self.attack_size = (self.attack_size + 2).min(MAX_ATTACK_SIZE);
                         if let Some(t) = g.target.take() {
                             self.selector.attack_ended(game, &t, false);
                         }
@@ -195,9 +212,13 @@ impl Military {
                     // A place is done with once the group is there, or once it has been on its way
                     // too long (a unit that cannot get there keeps the group's centre away).
                     let gone = g.target.is_some_and(|t| match t.unit {
-                        Some(id) => !world.enemies.contains_key(&id),
+                        // An enemy the group stands at and does not see is not there (dead
+                        // unseen, or moved on).
+                        Some(id) => world.enemies.get(&id).is_none_or(|e| {
+                            !e.visible && centre.distance_2d(e.pos) < TARGET_REACHED
+                        }),
                         None => {
-                            centre.distance_2d(t.pos) < 300.0
+                            centre.distance_2d(t.pos) < TARGET_REACHED
                                 || frame - g.target_frame > PLACE_TARGET_FRAMES
                         }
                     });
@@ -267,15 +288,44 @@ impl Military {
                 }
             }
         }
+        self.guard_commander(game, world, threat, frame, intruder);
+    }
+
+    /// The commander retreats when the enemy is superior where it stands, or when it is hurt and
+    /// the enemy is there: badly hurt, or somewhat hurt where our other units and towers alone
+    /// would lose. Its own weapons are left out of that second reading because a commander that
+    /// counts itself reads "superior" in the middle of a raid and fights on until it dies. It joins
+    /// the defence where we are superior and it is healthy.
+    fn guard_commander(
+        &mut self,
+        game: &mut dyn Game,
+        world: &World,
+        threat: &ThreatMap,
+        frame: i32,
+        intruder: Option<Pos>,
+    ) {
         let Some(cmd) = world.commander else {
             return;
         };
         let Some(me) = game.unit(cmd) else {
             return;
         };
+        self.commander_checked = frame;
         let level = threat.compare(me.pos);
-        let hurt = me.max_health > 0.0 && me.health < 0.4 * me.max_health;
-        if level == ThreatLevel::Inferior || (hurt && level != ThreatLevel::NoEnemyThreat) {
+        let without_it = threat
+            .what_if()
+            .remove_unit(cmd)
+            .map_or(level, |w| w.compare(me.pos));
+        let health = if me.max_health > 0.0 {
+            me.health / me.max_health
+        } else {
+            1.0
+        };
+        let threatened = level != ThreatLevel::NoEnemyThreat;
+        let in_danger = level == ThreatLevel::Inferior
+            || (threatened && health < COMMANDER_HURT)
+            || (threatened && health < COMMANDER_SCRATCHED && without_it == ThreatLevel::Inferior);
+        if in_danger {
             // In danger: to the best defended tower of the base, or else away from the nearest
             // enemy through the base, for twenty seconds. Kbots outrun a commander, so cover
             // beats distance.
@@ -284,7 +334,7 @@ impl Military {
             if frame >= self.commander_retreating_until {
                 self.commander_retreats += 1;
                 log::debug!(
-                    "commander {cmd}: retreats to ({:.0}, {:.0}): health {:.0}/{:.0}, we are {level:?} here",
+                    "commander {cmd}: retreats to ({:.0}, {:.0}): health {:.0}/{:.0}, we are {level:?} here, {without_it:?} without it",
                     to.x,
                     to.z,
                     me.health,
@@ -308,7 +358,10 @@ impl Military {
                 }
             }
         } else if let Some(at) = intruder {
-            if level == ThreatLevel::Superior && !hurt && at.distance_2d(me.pos) < 800.0 {
+            if level == ThreatLevel::Superior
+                && health >= COMMANDER_SCRATCHED
+                && at.distance_2d(me.pos) < 800.0
+            {
                 let _ = game.order(cmd, Order::Fight(at));
                 self.commander_held_until = frame + 300;
             }
@@ -447,6 +500,15 @@ pub fn radar_stand_in(world: &World) -> Option<UnitDefId> {
 impl Manager for Military {
     fn on_any(&mut self, ctx: &mut Context, event: &Event) {
         self.selector.on_event(ctx.game, event);
+        // A raid kills a commander in seconds: a hit is weighed now, not at the next round.
+        if let Event::UnitDamaged { unit, .. } = *event {
+            let frame = ctx.game.frame();
+            if Some(unit) == ctx.world.commander
+                && frame >= self.commander_checked + COMMANDER_CHECK_FRAMES
+            {
+                self.guard_commander(ctx.game, ctx.world, ctx.threat, frame, None);
+            }
+        }
     }
 
     fn on_unit_finished(&mut self, ctx: &mut Context, unit: UnitId) {
@@ -579,6 +641,74 @@ mod tests {
             *u == cmd && matches!(o, Order::Move(to) if to.distance_2d(Pos::new(700.0, 0.0, 500.0)) > 200.0)
         });
         assert!(fled, "{:?}", game.orders);
+    }
+
+    #[test]
+    fn a_scratched_commander_leaves_a_raid_nothing_else_of_ours_would_win_and_a_hit_counts_at_once()
+    {
+        let mut game = FakeGame::new(ba_defs());
+        game.options.insert("epsilon".into(), "0".into());
+        game.map.metal_spots.clear();
+        let cmd = game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
+        let mut ai = Ai::new();
+        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        let raider: UnitId = game.spawn(ba::RAIDER, Pos::new(700.0, 0.0, 500.0), 1);
+        ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy: raider });
+        game.run_to(&mut ai, 90);
+        let retreats = |ai: &Ai| ai.military().expect("started").commander_retreats;
+        assert_eq!(retreats(&ai), 0, "unhurt, it fights the raider");
+        // Three quarters of its health: with its own guns it is the stronger side here, without
+        // them nothing of ours is, so it goes. The hit is weighed at once, not at the next round.
+        let me = game.own.get_mut(&cmd).expect("the commander");
+        me.health = 0.75 * me.max_health;
+        ai.handle_event(
+            &mut game,
+            &Event::UnitDamaged {
+                unit: cmd,
+                attacker: Some(raider),
+                damage: 100.0,
+            },
+        );
+        assert_eq!(retreats(&ai), 1);
+    }
+
+    #[test]
+    fn the_next_attack_waits_for_more_units_after_a_group_is_wiped_out() {
+        let mut game = FakeGame::new(ba_defs());
+        game.options.insert("epsilon".into(), "0".into());
+        game.map.metal_spots.clear();
+        game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
+        let mut ai = Ai::new();
+        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        let size = |ai: &Ai| ai.military().expect("started").attack_size;
+        let first = size(&ai);
+        let army: Vec<UnitId> = (0..first)
+            .map(|i| {
+                game.spawn(
+                    ba::ASSAULT,
+                    Pos::new(600.0 + 10.0 * i as f32, 0.0, 600.0),
+                    0,
+                )
+            })
+            .collect();
+        for &unit in &army {
+            ai.handle_event(&mut game, &Event::UnitFinished { unit });
+        }
+        game.run_to(&mut ai, 75);
+        assert_eq!(ai.military().expect("started").attacks_started, 1);
+        assert_eq!(size(&ai), first, "formed, not yet lost");
+        for &unit in &army {
+            game.own.remove(&unit);
+            ai.handle_event(
+                &mut game,
+                &Event::UnitDestroyed {
+                    unit,
+                    attacker: None,
+                },
+            );
+        }
+        game.run_to(&mut ai, 140);
+        assert_eq!(size(&ai), first + 2);
     }
 
     #[test]

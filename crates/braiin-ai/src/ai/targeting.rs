@@ -623,4 +623,26 @@ mod tests {
             assert!(t.unit.is_some(), "{t:?}");
         }
     }
+
+    #[test]
+    fn an_enemy_building_that_died_unseen_is_forgotten_once_we_look_at_its_place() {
+        let mut game = FakeGame::new(catalog::tests::test_defs());
+        game.defs[5].los_radius = 500.0;
+        game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
+        let scout = game.spawn(6, Pos::new(700.0, 0.0, 700.0), 0);
+        let far = game.spawn(4, Pos::new(3000.0, 0.0, 3000.0), 1);
+        let near = game.spawn(4, Pos::new(1500.0, 0.0, 700.0), 1);
+        let mut world = World::new(&game);
+        world.refresh_enemies(&game);
+        assert!(world.enemies[&far].visible && world.enemies[&near].visible);
+        // Both leave the host's view without an event (died unseen): remembered, out of sight.
+        game.enemies.clear();
+        world.refresh_enemies(&game);
+        assert!(!world.enemies[&far].visible && !world.enemies[&near].visible);
+        // Our unit comes to one of the places and sees nothing there.
+        game.own.get_mut(&scout).unwrap().pos = Pos::new(1450.0, 0.0, 700.0);
+        world.refresh_enemies(&game);
+        assert!(!world.enemies.contains_key(&near));
+        assert!(world.enemies.contains_key(&far), "nobody looks there");
+    }
 }

@@ -66,6 +66,8 @@ pub struct Terrain {
 
 /// Water farther than this from the base does not count for building there.
 pub const NEAR_BASE: f32 = 1500.0;
+/// The share of a unit's sight radius within which it surely sees (hills hide what is farther).
+const SURE_SIGHT: f32 = 0.5;
 
 impl World {
     pub fn new(game: &dyn Game) -> Self {
@@ -267,6 +269,11 @@ impl World {
     /// Re-read the positions of visible enemies; forget those unseen for long (they moved on, or
     /// buildings we will see again when we come back).
     pub fn refresh_enemies(&mut self, game: &dyn Game) {
+        // What the host no longer shows is out of sight, whatever events we missed: an enemy
+        // that died unseen would otherwise stay "visible" and be attacked for the rest of the game.
+        for e in self.enemies.values_mut() {
+            e.visible = false;
+        }
         for info in game
             .enemy_units()
             .into_iter()
@@ -283,6 +290,22 @@ impl World {
                 },
             );
         }
+        // An enemy out of sight whose last place one of our units looks at now is not there: a
+        // building died unseen, a unit moved on. Kept, it would be a target for ever.
+        let eyes: Vec<(Pos, f32)> = game
+            .own_units()
+            .into_iter()
+            .filter_map(|u| {
+                let sight = self.catalog.def(u.def?)?.los_radius * SURE_SIGHT;
+                (sight > 0.0 && has_position(u.pos)).then_some((u.pos, sight))
+            })
+            .collect();
+        self.enemies.retain(|_, e| {
+            e.visible
+                || !eyes
+                    .iter()
+                    .any(|(at, sight)| at.distance_2d(e.pos) < *sight)
+        });
         let frame = self.frame;
         let catalog = &self.catalog;
         self.enemies.retain(|_, e| {

@@ -402,6 +402,48 @@ fn the_manual_fire_weapon_does_not_count_and_absurd_damage_is_capped() {
 }
 
 #[test]
+fn an_anti_nuke_is_no_combat_unit_and_a_missile_fires_as_fast_as_it_is_stockpiled() {
+    // BA's Hedgehog: a vehicle whose one weapon (500 damage every 2 s on paper) shoots missiles
+    // down and nothing else. A factory that took it for its best combat unit built nothing else.
+    let mut defs = ba_defs();
+    let hedgehog = UnitDef {
+        id: UnitDefId(900),
+        name: "hedgehog".into(),
+        weapons: vec![WeaponDef {
+            range: 72000.0,
+            damage: 500.0,
+            reload_time: 2.0,
+            interceptor: true,
+            stockpile_time: 90.0,
+            ..WeaponDef::default()
+        }],
+        ..defs
+            .iter()
+            .find(|d| d.id == UnitDefId(ba::RAIDER))
+            .unwrap()
+            .clone()
+    };
+    defs.push(hedgehog);
+    let c = Catalog::new(defs);
+    assert_eq!(c.def(UnitDefId(900)).unwrap().dps(), 0.0);
+    assert_ne!(c.role(UnitDefId(900)), Role::Combat);
+    let missile = WeaponDef {
+        damage: 3000.0,
+        reload_time: 2.0,
+        stockpile_time: 60.0,
+        ..WeaponDef::default()
+    };
+    assert_eq!(missile.dps(), 50.0);
+    let emp = WeaponDef {
+        damage: 3000.0,
+        reload_time: 1.0,
+        paralyzer: true,
+        ..WeaponDef::default()
+    };
+    assert_eq!(emp.dps(), 0.0, "paralysis destroys nothing");
+}
+
+#[test]
 fn energy_is_chosen_by_what_the_map_gives() {
     use ba::*;
     let c = Catalog::new(ba_defs());
