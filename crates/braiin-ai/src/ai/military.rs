@@ -51,10 +51,8 @@ const PLACE_TARGET_FRAMES: i32 = 30 * 150;
 const TARGET_REACHED: f32 = 300.0;
 /// Enemies this close to the base are defended against.
 const BASE_RADIUS: f32 = 800.0;
-/// Below this share of its health the commander leaves any fight.
+/// Below this share of its health the commander leaves any fight and joins none.
 const COMMANDER_HURT: f32 = 0.5;
-/// Below this share it leaves a fight our other units would lose, and it joins none.
-const COMMANDER_SCRATCHED: f32 = 0.8;
 /// A hit on the commander is looked at at once, but not more often than this (frames).
 const COMMANDER_CHECK_FRAMES: i32 = 15;
 
@@ -292,10 +290,11 @@ impl Military {
     }
 
     /// The commander retreats when the enemy is superior where it stands, or when it is hurt and
-    /// the enemy is there: badly hurt, or somewhat hurt where our other units and towers alone
-    /// would lose. Its own weapons are left out of that second reading because a commander that
-    /// counts itself reads "superior" in the middle of a raid and fights on until it dies. It joins
-    /// the defence where we are superior and it is healthy.
+    /// the enemy is there; it joins the defence where we are superior and it is not hurt. A hit
+    /// on it is weighed at once (see `on_any`), not at the next round: a raid kills a commander in
+    /// seconds. (Leaving out its own guns from the reading, so that it would also leave a raid
+    /// only it could win once scratched, lost games in the simulator: 108 / 11 against the
+    /// attacker on 128 seeds, against 118 / 4.)
     fn guard_commander(
         &mut self,
         game: &mut dyn Game,
@@ -312,19 +311,13 @@ impl Military {
         };
         self.commander_checked = frame;
         let level = threat.compare(me.pos);
-        let without_it = threat
-            .what_if()
-            .remove_unit(cmd)
-            .map_or(level, |w| w.compare(me.pos));
         let health = if me.max_health > 0.0 {
             me.health / me.max_health
         } else {
             1.0
         };
         let threatened = level != ThreatLevel::NoEnemyThreat;
-        let in_danger = level == ThreatLevel::Inferior
-            || (threatened && health < COMMANDER_HURT)
-            || (threatened && health < COMMANDER_SCRATCHED && without_it == ThreatLevel::Inferior);
+        let in_danger = level == ThreatLevel::Inferior || (threatened && health < COMMANDER_HURT);
         if in_danger {
             // In danger: to the best defended tower of the base, or else away from the nearest
             // enemy through the base, for twenty seconds. Kbots outrun a commander, so cover
@@ -334,7 +327,7 @@ impl Military {
             if frame >= self.commander_retreating_until {
                 self.commander_retreats += 1;
                 log::debug!(
-                    "commander {cmd}: retreats to ({:.0}, {:.0}): health {:.0}/{:.0}, we are {level:?} here, {without_it:?} without it",
+                    "commander {cmd}: retreats to ({:.0}, {:.0}): health {:.0}/{:.0}, we are {level:?} here",
                     to.x,
                     to.z,
                     me.health,
@@ -359,7 +352,7 @@ impl Military {
             }
         } else if let Some(at) = intruder {
             if level == ThreatLevel::Superior
-                && health >= COMMANDER_SCRATCHED
+                && health >= COMMANDER_HURT
                 && at.distance_2d(me.pos) < 800.0
             {
                 let _ = game.order(cmd, Order::Fight(at));
@@ -644,8 +637,7 @@ mod tests {
     }
 
     #[test]
-    fn a_scratched_commander_leaves_a_raid_nothing_else_of_ours_would_win_and_a_hit_counts_at_once()
-    {
+    fn a_hit_that_leaves_the_commander_hurt_sends_it_back_at_once() {
         let mut game = FakeGame::new(ba_defs());
         game.options.insert("epsilon".into(), "0".into());
         game.map.metal_spots.clear();
@@ -657,10 +649,9 @@ mod tests {
         game.run_to(&mut ai, 90);
         let retreats = |ai: &Ai| ai.military().expect("started").commander_retreats;
         assert_eq!(retreats(&ai), 0, "unhurt, it fights the raider");
-        // Three quarters of its health: with its own guns it is the stronger side here, without
-        // them nothing of ours is, so it goes. The hit is weighed at once, not at the next round.
+        // Frame 90: the next round is at frame 130; the hit is weighed now.
         let me = game.own.get_mut(&cmd).expect("the commander");
-        me.health = 0.75 * me.max_health;
+        me.health = 0.45 * me.max_health;
         ai.handle_event(
             &mut game,
             &Event::UnitDamaged {
