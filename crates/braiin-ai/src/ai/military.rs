@@ -212,8 +212,8 @@ impl Military {
                     let gone = g.target.is_some_and(|t| match t.unit {
                         // An enemy the group stands at and does not see is not there (dead
                         // unseen, or moved on).
-                        Some(id) => world.enemies.get(&id).is_none_or(|e| {
-                            !e.visible && centre.distance_2d(e.pos) < TARGET_REACHED
+                        Some(id) => !world.enemies.get(&id).is_some_and(|e| {
+                            e.visible || centre.distance_2d(e.pos) >= TARGET_REACHED
                         }),
                         None => {
                             centre.distance_2d(t.pos) < TARGET_REACHED
