@@ -149,3 +149,64 @@ fn braiin_and_the_scripted_opponent_build_bases_and_armies_in_ba() {
         assert!(summary.teams[0].metal_produced > 1000.0, "{summary}");
     }
 }
+
+#[test]
+fn an_anti_nuke_never_fires_at_units_and_a_tower_beside_it_does() {
+    let file = ba();
+    let world_with = |tower: &str| {
+        let config = WorldConfig::from_game_file(
+            &file,
+            0,
+            vec![Seat::from(PlayerKind::Idle), Seat::from(PlayerKind::Idle)],
+        )
+        .unwrap();
+        let mut world = Simulation::new(config).unwrap();
+        let def = |name: &str| {
+            world
+                .unit_types()
+                .iter()
+                .find(|t| t.def.name == name)
+                .map(|t| t.def.id)
+                .unwrap()
+        };
+        let (tower_def, kbot_def) = (def(tower), def("armpw"));
+        // 700 elmos from our commander (out of its reach), the kbot 150 elmos off the building:
+        // in its sight and the tower's reach.
+        let start = world.unit(world.commander(0).unwrap()).unwrap().pos;
+        let toward_centre = if start.z < world.map().height / 2.0 {
+            700.0
+        } else {
+            -700.0
+        };
+        let at = braiin_ai::game::Pos::new(start.x, start.y, start.z + toward_centre);
+        world.place_unit(0, tower_def, at).unwrap();
+        let kbot = world
+            .place_unit(
+                1,
+                kbot_def,
+                braiin_ai::game::Pos::new(at.x + 150.0, at.y, at.z),
+            )
+            .unwrap();
+        let placed = world.frame();
+        world.run_until(placed + 5 * 30);
+        world.unit(kbot).map(|u| u.health)
+    };
+    let full = {
+        let t = ba();
+        t.unit_defs
+            .iter()
+            .find(|d| d.name == "armpw")
+            .unwrap()
+            .max_health
+    };
+    let beside_anti_nuke = world_with("armamd");
+    let beside_tower = world_with("armllt");
+    assert!(
+        !beside_tower.is_some_and(|h| h >= full),
+        "the tower hits: {beside_tower:?}"
+    );
+    assert!(
+        beside_anti_nuke.is_some_and(|h| h > beside_tower.unwrap_or(0.0)),
+        "the anti-nuke adds nothing: {beside_anti_nuke:?} against {beside_tower:?}"
+    );
+}

@@ -26,7 +26,13 @@ impl State {
             let mut none_within = f32::NEG_INFINITY;
             for w in 0..u.reloads.len() {
                 let weapon = &self.unit_type(def).def.weapons[w];
-                let (range, damage, reload) = (weapon.range, weapon.damage, weapon.reload_time);
+                // Interceptors shoot missiles only and paralysers destroy nothing: neither hurts
+                // a unit. A stockpiled weapon fires no faster than it stockpiles.
+                if weapon.interceptor || weapon.paralyzer {
+                    continue;
+                }
+                let (range, damage) = (weapon.range, weapon.damage);
+                let reload = weapon.reload_time.max(weapon.stockpile_time);
                 let mut left = self.units[id as usize].as_ref().expect("live").reloads[w];
                 // Ready when the reload has run down (a little slack for float steps of 1/30 s).
                 if left <= 1e-4 {
