@@ -176,7 +176,7 @@ impl Military {
                         self.selector.attack_ended(game, &t, false);
                     }
                     if g.mode == Mode::Attacking {
-                        self.attack_size = (self.attack_size + 2).min(MAX_ATTACK_SIZE);
+                        self.attack_size = grown(self.attack_size);
                     }
                 }
                 continue;
@@ -188,7 +188,7 @@ impl Military {
                         // small for what it met (groups fight on until they are ground down when
                         // the enemy is out of sight), so the next one waits for more units.
                         g.mode = Mode::Retreating;
-                        self.attack_size = (self.attack_size + 2).min(MAX_ATTACK_SIZE);
+                        self.attack_size = grown(self.attack_size);
                         if let Some(t) = g.target.take() {
                             self.selector.attack_ended(game, &t, false);
                         }
@@ -201,7 +201,7 @@ impl Military {
                             self.selector.attack_ended(game, &t, false);
                         }
                         self.retreats += 1;
-                        self.attack_size = (self.attack_size + 2).min(MAX_ATTACK_SIZE);
+                        self.attack_size = grown(self.attack_size);
                         for &u in &g.units {
                             let _ = game.order(u, Order::Move(rally));
                         }
@@ -232,7 +232,7 @@ impl Military {
                         if g.target.is_none() {
                             // Too weak for anything known: regroup with the next units.
                             g.mode = Mode::Retreating;
-                            self.attack_size = (self.attack_size + 2).min(MAX_ATTACK_SIZE);
+                            self.attack_size = grown(self.attack_size);
                             continue;
                         }
                     }
@@ -360,6 +360,11 @@ impl Military {
             }
         }
     }
+}
+
+/// The attack size after an attack too small for what it met: two units more, up to the cap.
+fn grown(attack_size: usize) -> usize {
+    (attack_size + 2).min(MAX_ATTACK_SIZE)
 }
 
 /// The tower of ours near the base where our threat most exceeds the enemy's (just behind it, on
@@ -586,18 +591,25 @@ mod tests {
     use crate::ai::Ai;
     use crate::game::{Event, Order, Pos, UnitId};
 
-    /// A BA-like game: our commander at (500, 500), an enemy raider `raider_at` elmos from it,
-    /// our energy store holding `energy`; the orders given to the commander in the first second.
-    fn commander_orders(raider_at: f32, energy: f32) -> Vec<Order> {
+    /// A BA-like game: our commander at (500, 500) and an enemy raider `raider_at` elmos from it,
+    /// in sight; the AI started, no frame run yet. Returns the game, the AI, the commander and the
+    /// raider.
+    fn commander_and_raider(raider_at: f32) -> (FakeGame, Ai, UnitId, UnitId) {
         let mut game = FakeGame::new(ba_defs());
         game.options.insert("epsilon".into(), "0".into());
         game.map.metal_spots.clear();
         let cmd = game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
-        game.energy.current = energy;
         let mut ai = Ai::new();
         ai.handle_event(&mut game, &Event::Init { team: 0 });
         let raider: UnitId = game.spawn(ba::RAIDER, Pos::new(500.0 + raider_at, 0.0, 500.0), 1);
         ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy: raider });
+        (game, ai, cmd, raider)
+    }
+
+    /// The orders given to the commander in the first second, our energy store holding `energy`.
+    fn commander_orders(raider_at: f32, energy: f32) -> Vec<Order> {
+        let (mut game, mut ai, cmd, _) = commander_and_raider(raider_at);
+        game.energy.current = energy;
         game.run_to(&mut ai, 30);
         game.orders
             .iter()
@@ -608,14 +620,7 @@ mod tests {
 
     #[test]
     fn a_hurt_commander_retreats_from_a_raider_and_it_is_counted() {
-        let mut game = FakeGame::new(ba_defs());
-        game.options.insert("epsilon".into(), "0".into());
-        game.map.metal_spots.clear();
-        let cmd = game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
-        let mut ai = Ai::new();
-        ai.handle_event(&mut game, &Event::Init { team: 0 });
-        let raider: UnitId = game.spawn(ba::RAIDER, Pos::new(700.0, 0.0, 500.0), 1);
-        ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy: raider });
+        let (mut game, mut ai, cmd, _) = commander_and_raider(200.0);
         game.run_to(&mut ai, 70);
         assert_eq!(
             ai.military().expect("started").commander_retreats,
@@ -638,14 +643,7 @@ mod tests {
 
     #[test]
     fn a_hit_that_leaves_the_commander_hurt_sends_it_back_at_once() {
-        let mut game = FakeGame::new(ba_defs());
-        game.options.insert("epsilon".into(), "0".into());
-        game.map.metal_spots.clear();
-        let cmd = game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
-        let mut ai = Ai::new();
-        ai.handle_event(&mut game, &Event::Init { team: 0 });
-        let raider: UnitId = game.spawn(ba::RAIDER, Pos::new(700.0, 0.0, 500.0), 1);
-        ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy: raider });
+        let (mut game, mut ai, cmd, raider) = commander_and_raider(200.0);
         game.run_to(&mut ai, 90);
         let retreats = |ai: &Ai| ai.military().expect("started").commander_retreats;
         assert_eq!(retreats(&ai), 0, "unhurt, it fights the raider");
