@@ -41,6 +41,33 @@ fn start_events_come_in_engine_order() {
             Event::UnitIdle { unit: commander },
         ]
     );
+    // The world has no wrecks: a reclaim order finishes at once too, and a lab cannot reclaim.
+    let reclaim = Order::Reclaim {
+        pos: world.map().start_positions[0],
+        radius: 300.0,
+    };
+    world.view(0).order(commander, reclaim.clone()).unwrap();
+    world.step();
+    let events: Vec<Event> = log.borrow()[8..].iter().map(|(_, e)| e.clone()).collect();
+    assert_eq!(
+        events,
+        vec![
+            Event::Update { frame: 3 },
+            Event::CommandFinished {
+                unit: commander,
+                command_id: 90
+            },
+            Event::UnitIdle { unit: commander },
+        ]
+    );
+    let lab = def(&world, "kbotlab");
+    let lab = world
+        .place_unit(0, lab, world.map().start_positions[0])
+        .unwrap();
+    assert!(matches!(
+        world.view(0).order(lab, reclaim),
+        Err(GameError::OrderRefused(_))
+    ));
 }
 
 #[test]

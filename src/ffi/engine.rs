@@ -13,8 +13,8 @@
 use super::bindings::*;
 use super::events::{clamp_float, clamp_frame};
 use crate::game::{
-    Game, GameError, MapInfo, Order, Pos, Resource, ResourceState, UnitDef, UnitDefId, UnitId,
-    UnitInfo, WeaponDef,
+    Feature, Game, GameError, MapInfo, Order, Pos, Resource, ResourceState, UnitDef, UnitDefId,
+    UnitId, UnitInfo, WeaponDef,
 };
 use std::cell::OnceCell;
 use std::ffi::{c_char, c_int, c_short, c_void, CStr, CString};
@@ -31,6 +31,8 @@ const FALLBACK_MAX_UNITS: usize = 32_000;
 /// Longest list we make room for, whatever count the engine announces (a garbled count must not
 /// turn into a huge allocation).
 const MAX_LIST: usize = 1 << 20;
+/// Features read around a point at most (a forest holds thousands; wrecks are what we look for).
+const MAX_FEATURES: usize = 2048;
 /// Water depth limits at least this large mean "no limit" (the engine's default is 10^6).
 const NO_DEPTH_LIMIT: f32 = 100_000.0;
 
@@ -741,6 +743,42 @@ impl Game for EngineGame {
 
     fn unit(&self, id: UnitId) -> Option<UnitInfo> {
         self.unit_info(id)
+    }
+
+    fn metal_features(&self, centre: Pos, radius: f32) -> Vec<Feature> {
+        let t = self.cb.table();
+        let (Some(list), Some(metal)) = (t.getFeaturesIn, self.metal) else {
+            return Vec::new();
+        };
+        let mut at = [centre.x, centre.y, centre.z];
+        let mut ids = vec![0 as c_int; MAX_FEATURES];
+        // SAFETY: `at` holds the three floats of a position and `ids` has room for the count
+        // passed; both outlive the call.
+        let n = unsafe {
+            list(
+                self.cb.id,
+                at.as_mut_ptr(),
+                num(radius, false),
+                ids.as_mut_ptr(),
+                MAX_FEATURES as c_int,
+            )
+        };
+        ids.truncate(usize::try_from(n).unwrap_or(0).min(MAX_FEATURES));
+        ids.into_iter()
+            .filter_map(|id| {
+                let def: c_int = self.by_id(t.Feature_getDef, id);
+                if def < 0 || !self.flag(t.FeatureDef_isReclaimable, def) {
+                    return None;
+                }
+                let full = self.by_id_res(t.FeatureDef_getContainedResource, def, Some(metal));
+                let left = clamp_float(self.by_id(t.Feature_getReclaimLeft, id), 0.0, 1.0);
+                let metal = num(full, false) * left;
+                (metal > 0.0).then(|| Feature {
+                    pos: self.pos_of(t.Feature_getPosition, id),
+                    metal,
+                })
+            })
+            .collect()
     }
 
     fn find_build_site(&self, def: UnitDefId, near: Pos, radius: f32) -> Option<Pos> {

@@ -243,6 +243,14 @@ impl UnitDef {
     }
 }
 
+/// A feature on the map that reclaiming gives metal for (a wreck, a rock).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Feature {
+    pub pos: Pos,
+    /// The metal left in it.
+    pub metal: f32,
+}
+
 /// A unit as seen now: one of ours, or an enemy in line of sight or radar.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct UnitInfo {
@@ -311,6 +319,12 @@ pub enum Order {
     Patrol(Pos),
     Guard(UnitId),
     Repair(UnitId),
+    /// Reclaim every feature (wreck, rock, tree) within `radius` of `pos`: a wreck gives back
+    /// much of the metal its unit cost.
+    Reclaim {
+        pos: Pos,
+        radius: f32,
+    },
     Stop,
 }
 
@@ -446,6 +460,11 @@ pub trait Game {
     /// the host cannot tell.
     fn current_wind(&self) -> Option<f32> {
         None
+    }
+    /// The reclaimable features holding metal within `radius` of `centre` (the wrecks of the
+    /// units that died there, rocks); none where the host has no features (the simulator).
+    fn metal_features(&self, _centre: Pos, _radius: f32) -> Vec<Feature> {
+        Vec::new()
     }
     /// The closest position near `near` where a unit of type `def` can be built, within `radius`
     /// elmos; `None` if there is none.

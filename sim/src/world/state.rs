@@ -30,6 +30,7 @@ pub mod command_id {
     pub const ATTACK: i32 = 20;
     pub const GUARD: i32 = 25;
     pub const REPAIR: i32 = 40;
+    pub const RECLAIM: i32 = 90;
 }
 
 /// How far beyond its weapon's reach an idle or fighting unit goes after an enemy it sees.

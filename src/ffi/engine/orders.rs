@@ -113,6 +113,15 @@ impl EngineGame {
                     toRepairUnitId: target
                 }),
             ),
+            Order::Reclaim { pos, radius } => {
+                self.send_at(unit, pos, COMMAND_UNIT_RECLAIM_AREA, "reclaim", |at| {
+                    unit_order!(SReclaimAreaUnitCommand {
+                        unit: unit,
+                        pos_posF3: at,
+                        radius: num(radius, false),
+                    })
+                })
+            }
             Order::Stop => self.send(
                 unit,
                 COMMAND_UNIT_STOP,

@@ -101,6 +101,10 @@ pub struct Builders {
     pub converters_started: u32,
     /// Times a builder was sent to help (assist, guard, patrol).
     pub assists: u32,
+    /// Of those, times a builder was sent to reclaim wrecks.
+    pub reclaims: u32,
+    /// Wreck fields a builder was sent to reclaim, and until when it is busy there.
+    reclaiming: Vec<(Pos, i32)>,
     /// Types whose site search failed lately.
     masks: Masks,
     /// Builder-frames without a task and not helping (waiting after a failure, or nothing to do).
@@ -129,6 +133,8 @@ impl Builders {
             actions_started: [0; 5],
             converters_started: 0,
             assists: 0,
+            reclaims: 0,
+            reclaiming: Vec::new(),
             masks: Masks::default(),
             idle_frames: 0,
             helping_frames: 0,
@@ -346,7 +352,26 @@ impl Builders {
             .filter(|(_, u)| u.finished && world.catalog.role(u.def) == Role::Factory)
             .filter_map(|(&id, _)| game.unit(id))
             .collect();
-        let (order, what) = if let Some(c) = nearest(constructions) {
+        // While metal is what is short, wrecks near by are worth more than build power lent.
+        let metal = game.economy(Resource::Metal).unwrap_or_default();
+        self.reclaiming.retain(|&(_, until)| until > frame);
+        let wrecks = if fullness(&metal) < RECLAIM_BELOW {
+            let taken: Vec<Pos> = self.reclaiming.iter().map(|&(p, _)| p).collect();
+            placement::reclaim_site(game, world, at, &taken, reach)
+        } else {
+            None
+        };
+        let (order, what) = if let Some((pos, field)) = wrecks {
+            self.reclaims += 1;
+            self.reclaiming.push((pos, frame + ASSIST_FRAMES));
+            (
+                Order::Reclaim {
+                    pos,
+                    radius: placement::RECLAIM_RADIUS,
+                },
+                format!("reclaims {field:.0} metal at ({:.0}, {:.0})", pos.x, pos.z),
+            )
+        } else if let Some(c) = nearest(constructions) {
             (
                 Order::Repair(c.id),
                 format!("assists construction {}", c.id),

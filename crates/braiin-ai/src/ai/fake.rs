@@ -2,8 +2,8 @@
 //! Nothing is simulated; the tests say what happens, the AI's reaction is what they check.
 
 use crate::game::{
-    Event, Game, GameError, MapInfo, Order, Pos, Resource, ResourceState, UnitDef, UnitDefId,
-    UnitId, UnitInfo,
+    Event, Feature, Game, GameError, MapInfo, Order, Pos, Resource, ResourceState, UnitDef,
+    UnitDefId, UnitId, UnitInfo,
 };
 use std::collections::BTreeMap;
 
@@ -26,6 +26,8 @@ pub struct FakeGame {
     pub heights: Option<fn(Pos) -> f32>,
     /// Types no site is ever found for (e.g. a geothermal plant on a map without vents).
     pub no_site: Vec<UnitDefId>,
+    /// Features on the map (wrecks).
+    pub features: Vec<Feature>,
     /// Site searches asked for, per type.
     pub site_searches: std::cell::RefCell<BTreeMap<UnitDefId, u32>>,
     next_id: UnitId,
@@ -64,6 +66,7 @@ impl FakeGame {
             name: "Fake Game".into(),
             heights: None,
             no_site: Vec::new(),
+            features: Vec::new(),
             site_searches: Default::default(),
             next_id: 1,
         }
@@ -147,6 +150,13 @@ impl Game for FakeGame {
     }
     /// `near` itself if the type fits the water depth there, else the nearest point on rings of 64
     /// elmos within `radius` that it fits, as the engine's search would.
+    fn metal_features(&self, centre: Pos, radius: f32) -> Vec<Feature> {
+        self.features
+            .iter()
+            .filter(|f| f.pos.distance_2d(centre) <= radius)
+            .copied()
+            .collect()
+    }
     fn find_build_site(&self, def: UnitDefId, near: Pos, radius: f32) -> Option<Pos> {
         *self.site_searches.borrow_mut().entry(def).or_insert(0) += 1;
         if self.no_site.contains(&def) {

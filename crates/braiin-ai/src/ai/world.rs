@@ -389,6 +389,21 @@ impl World {
         Pos::new(x, 0.0, z)
     }
 
+    /// Whether a metal spot lies on our side of the map: at most [`TERRITORY_BAND`] nearer the
+    /// enemy's base than ours.
+    pub fn on_our_side(&self, spot: Pos) -> bool {
+        spot.distance_2d(self.base()) - spot.distance_2d(self.enemy_base_guess()) <= TERRITORY_BAND
+    }
+
+    /// Metal spots on our side of the map with no extractor known on them (see
+    /// [`World::free_metal_spots`]): the expansion still open to our construction units.
+    pub fn open_spots_on_our_side(&self, game: &dyn Game) -> usize {
+        self.free_metal_spots(game, &[])
+            .into_iter()
+            .filter(|&s| self.on_our_side(s))
+            .count()
+    }
+
     /// Whether the base was taken from the commander yet.
     pub fn base_known(&self) -> bool {
         self.base.is_some()
@@ -534,6 +549,9 @@ fn has_position(pos: Pos) -> bool {
     pos.x.is_finite() && pos.z.is_finite() && !(pos.x == 0.0 && pos.y == 0.0 && pos.z == 0.0)
 }
 
+/// A construction unit's metal spot may be at most this much nearer the enemy's base than ours
+/// (unless our army is superior there).
+pub const TERRITORY_BAND: f32 = 300.0;
 /// An extractor closer than this to a spot's centre takes the spot.
 pub const SPOT_TAKEN_DISTANCE: f32 = 48.0;
 /// How far from a metal spot's centre an extractor may stand and still take its metal.

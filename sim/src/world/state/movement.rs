@@ -423,6 +423,9 @@ impl State {
                 }
                 None => self.finish_command(id, command_id::GUARD),
             },
+            // The world has no features: there is nothing to reclaim, and the order finishes at
+            // once, as the engine's does where nothing lies.
+            Some(Order::Reclaim { .. }) => self.finish_command(id, command_id::RECLAIM),
             Some(Order::Repair(target)) => {
                 let done = match self.unit(target) {
                     None => true,

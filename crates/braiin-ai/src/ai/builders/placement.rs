@@ -2,6 +2,7 @@
 //! or a factory), the site search with the factories' exit lanes kept free, and facing.
 
 use super::*;
+use crate::game::Feature;
 
 /// Metal and energy now (zeros if the host cannot tell).
 pub fn economy(game: &dyn Game) -> (ResourceState, ResourceState) {
@@ -57,6 +58,9 @@ pub(super) const ASSIST_FRAMES: i32 = 30 * 15;
 /// Constructions farther than this from a builder are not its to assist.
 pub(super) const HELP_RADIUS: f32 = 1500.0;
 
+/// A builder helps by reclaiming only while the metal store is less full than this.
+pub(super) const RECLAIM_BELOW: f64 = 0.8;
+
 /// Sites closer than this are the same site.
 pub(super) const SITE_MATCH: f32 = 48.0;
 
@@ -100,17 +104,7 @@ pub(super) fn plan(
             // Builders sent under superior enemy fire only feed the enemy, and so are those sent
             // next to an armed enemy we saw lately (the threat map's cells are coarse).
             spots.retain(|s| threat.compare(*s) != ThreatLevel::Inferior);
-            let armed: Vec<Pos> = world
-                .enemies
-                .values()
-                .filter(|e| world.frame - e.seen_frame < ENEMY_MEMORY)
-                .filter(|e| {
-                    e.def
-                        .and_then(|d| catalog.def(d))
-                        .map_or(true, |d| d.ground_dps() > 0.0)
-                })
-                .map(|e| e.pos)
-                .collect();
+            let armed = armed_enemies_seen_lately(world);
             spots.retain(|s| armed.iter().all(|e| e.distance_2d(*s) > ENEMY_CLEARANCE));
             // The commander, whose death loses the game, expands only near the base.
             if catalog.role(def) == Role::Commander {
@@ -120,10 +114,7 @@ pub(super) fn plan(
             // the enemy's half its army and towers are near, and builders sent there were lost on
             // the way (in BA against KAIK, 15 of 32 extractor orders ended with the builder dead).
             let (base, enemy) = (world.base(), world.enemy_base_guess());
-            spots.retain(|s| {
-                s.distance_2d(base) - s.distance_2d(enemy) <= TERRITORY_BAND
-                    || threat.compare(*s) == ThreatLevel::Superior
-            });
+            spots.retain(|s| world.on_our_side(*s) || threat.compare(*s) == ThreatLevel::Superior);
             if spots.is_empty() {
                 return Err(format!(
                     "no free, unthreatened metal spot for {}",
@@ -198,6 +189,67 @@ pub(super) fn plan(
     }
 }
 
+/// Where armed enemies (or ones of unknown type) were seen in the last [`ENEMY_MEMORY`] frames.
+fn armed_enemies_seen_lately(world: &World) -> Vec<Pos> {
+    world
+        .enemies
+        .values()
+        .filter(|e| world.frame - e.seen_frame < ENEMY_MEMORY)
+        .filter(|e| {
+            e.def
+                .and_then(|d| world.catalog.def(d))
+                .map_or(true, |d| d.ground_dps() > 0.0)
+        })
+        .map(|e| e.pos)
+        .collect()
+}
+
+/// Features this close to each other are reclaimed by one order.
+pub(super) const RECLAIM_RADIUS: f32 = 250.0;
+/// Less metal than this in reach of one order is not worth the walk.
+pub(super) const RECLAIM_MIN_METAL: f32 = 60.0;
+/// At most this many of the richest features are weighed (a map's rocks can be many).
+const RECLAIM_CANDIDATES: usize = 200;
+
+/// Where a builder at `at` reclaims best, and the metal there: of the features holding metal
+/// within [`HELP_RADIUS`] that `reach` allows and no armed enemy was seen near lately, the one
+/// with the most metal within [`RECLAIM_RADIUS`] per elmo of the way (plus a constant for the
+/// time the reclaiming takes), leaving the fields around `taken` to the builders sent there.
+/// `None` if no field holds [`RECLAIM_MIN_METAL`].
+pub(super) fn reclaim_site(
+    game: &dyn Game,
+    world: &World,
+    at: Pos,
+    taken: &[Pos],
+    reach: impl Fn(&Pos) -> bool,
+) -> Option<(Pos, f32)> {
+    let armed = armed_enemies_seen_lately(world);
+    let mut features: Vec<Feature> = game
+        .metal_features(at, HELP_RADIUS)
+        .into_iter()
+        .filter(|f| f.metal.is_finite() && reach(&f.pos))
+        .filter(|f| armed.iter().all(|e| e.distance_2d(f.pos) > ENEMY_CLEARANCE))
+        .filter(|f| taken.iter().all(|t| t.distance_2d(f.pos) > RECLAIM_RADIUS))
+        .collect();
+    features.sort_by(|a, b| b.metal.total_cmp(&a.metal));
+    features.truncate(RECLAIM_CANDIDATES);
+    features
+        .iter()
+        .map(|f| {
+            let field: f32 = features
+                .iter()
+                .filter(|g| g.pos.distance_2d(f.pos) <= RECLAIM_RADIUS)
+                .map(|g| g.metal)
+                .sum();
+            (f.pos, field)
+        })
+        .filter(|&(_, field)| field >= RECLAIM_MIN_METAL)
+        .max_by(|a, b| {
+            let score = |(p, m): (Pos, f32)| m / (p.distance_2d(at) + RECLAIM_RADIUS);
+            score(*a).total_cmp(&score(*b))
+        })
+}
+
 /// The first of `candidates` (best first) that `builder` may build somewhere: each not masked is
 /// searched around the centre and within the radius `search` gives; a type with no placeable site
 /// is masked (so the next best is tried for a while), one placeable only out of the commander's
@@ -254,9 +306,6 @@ fn commander_reaches(world: &World, builder: UnitDefId, site: Pos) -> bool {
 /// Metal spots this close to an armed enemy seen in the last [`ENEMY_MEMORY`] frames are avoided.
 pub(super) const ENEMY_CLEARANCE: f32 = 600.0;
 pub(super) const ENEMY_MEMORY: i32 = 30 * 60;
-/// A construction unit's metal spot may be at most this much nearer the enemy's base than ours
-/// (unless our army is superior there).
-pub(super) const TERRITORY_BAND: f32 = 300.0;
 /// How much farther a spot counts per elmo it is nearer the enemy's start than ours.
 pub(super) const ENEMY_SIDE_PENALTY: f32 = 0.5;
 

@@ -3,6 +3,7 @@
 use super::*;
 use crate::ai::catalog;
 use crate::ai::fake::FakeGame;
+use crate::game::Feature;
 
 fn world() -> (FakeGame, World) {
     let game = FakeGame::new(catalog::tests::test_defs());
@@ -79,4 +80,44 @@ fn another_factory_needs_the_metal_income_to_feed_it() {
         &full,
         &draining
     ));
+}
+
+#[test]
+fn builders_reclaim_the_richest_wrecks_for_the_way_and_keep_off_armed_enemies() {
+    let (mut game, mut world) = world();
+    let at = Pos::new(500.0, 0.0, 500.0);
+    let wreck = |x: f32, z: f32, metal: f32| Feature {
+        pos: Pos::new(x, 0.0, z),
+        metal,
+    };
+    // Three wrecks of 40 metal 600 elmos away, one of 200 at 1400, a lone 30 beside the builder.
+    game.features = vec![
+        wreck(1100.0, 500.0, 40.0),
+        wreck(1150.0, 520.0, 40.0),
+        wreck(1120.0, 560.0, 40.0),
+        wreck(500.0, 1900.0, 200.0),
+        wreck(520.0, 520.0, 30.0),
+    ];
+    let site = |game: &FakeGame, world: &World| reclaim_site(game, world, at, &[], |_| true);
+    let (pos, metal) = site(&game, &world).expect("a field worth the walk");
+    assert_eq!((pos.x, metal), (1100.0, 120.0), "the near field");
+    // With a builder sent there, the next one goes to the far wreck.
+    let far = reclaim_site(&game, &world, at, &[pos], |_| true);
+    assert_eq!(far.map(|(p, _)| p.z), Some(1900.0));
+    // An armed enemy seen by the field leaves the far wreck.
+    let enemy = game.spawn(6, Pos::new(1200.0, 0.0, 600.0), 1);
+    world.frame = 10;
+    world.enemies.insert(
+        enemy,
+        crate::ai::world::Enemy {
+            def: Some(UnitDefId(6)),
+            pos: Pos::new(1200.0, 0.0, 600.0),
+            seen_frame: 5,
+            visible: true,
+        },
+    );
+    assert_eq!(site(&game, &world).map(|(p, _)| p.z), Some(1900.0));
+    // What is out of reach (the commander's range) is left, and a lone small wreck is not worth it.
+    let near = |p: &Pos| p.distance_2d(at) < 300.0;
+    assert_eq!(reclaim_site(&game, &world, at, &[], near), None);
 }
