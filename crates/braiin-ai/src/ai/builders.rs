@@ -103,8 +103,6 @@ pub struct Builders {
     pub assists: u32,
     /// Of those, times a builder was sent to reclaim wrecks.
     pub reclaims: u32,
-    /// Wreck fields a builder was sent to reclaim, and until when it is busy there.
-    reclaiming: Vec<(Pos, i32)>,
     /// Types whose site search failed lately.
     masks: Masks,
     /// Builder-frames without a task and not helping (waiting after a failure, or nothing to do).
@@ -134,7 +132,6 @@ impl Builders {
             converters_started: 0,
             assists: 0,
             reclaims: 0,
-            reclaiming: Vec::new(),
             masks: Masks::default(),
             idle_frames: 0,
             helping_frames: 0,
@@ -354,16 +351,13 @@ impl Builders {
             .collect();
         // While metal is what is short, wrecks near by are worth more than build power lent.
         let metal = game.economy(Resource::Metal).unwrap_or_default();
-        self.reclaiming.retain(|&(_, until)| until > frame);
         let wrecks = if fullness(&metal) < RECLAIM_BELOW {
-            let taken: Vec<Pos> = self.reclaiming.iter().map(|&(p, _)| p).collect();
-            placement::reclaim_site(game, world, at, &taken, reach)
+            placement::reclaim_site(game, world, at, reach)
         } else {
             None
         };
         let (order, what) = if let Some((pos, field)) = wrecks {
             self.reclaims += 1;
-            self.reclaiming.push((pos, frame + ASSIST_FRAMES));
             (
                 Order::Reclaim {
                     pos,

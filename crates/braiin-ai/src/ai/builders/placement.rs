@@ -214,13 +214,11 @@ const RECLAIM_CANDIDATES: usize = 200;
 /// Where a builder at `at` reclaims best, and the metal there: of the features holding metal
 /// within [`HELP_RADIUS`] that `reach` allows and no armed enemy was seen near lately, the one
 /// with the most metal within [`RECLAIM_RADIUS`] per elmo of the way (plus a constant for the
-/// time the reclaiming takes), leaving the fields around `taken` to the builders sent there.
-/// `None` if no field holds [`RECLAIM_MIN_METAL`].
+/// time the reclaiming takes). `None` if no field holds [`RECLAIM_MIN_METAL`].
 pub(super) fn reclaim_site(
     game: &dyn Game,
     world: &World,
     at: Pos,
-    taken: &[Pos],
     reach: impl Fn(&Pos) -> bool,
 ) -> Option<(Pos, f32)> {
     let armed = armed_enemies_seen_lately(world);
@@ -229,7 +227,6 @@ pub(super) fn reclaim_site(
         .into_iter()
         .filter(|f| f.metal.is_finite() && reach(&f.pos))
         .filter(|f| armed.iter().all(|e| e.distance_2d(f.pos) > ENEMY_CLEARANCE))
-        .filter(|f| taken.iter().all(|t| t.distance_2d(f.pos) > RECLAIM_RADIUS))
         .collect();
     features.sort_by(|a, b| b.metal.total_cmp(&a.metal));
     features.truncate(RECLAIM_CANDIDATES);

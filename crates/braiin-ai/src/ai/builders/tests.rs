@@ -98,12 +98,9 @@ fn builders_reclaim_the_richest_wrecks_for_the_way_and_keep_off_armed_enemies() 
         wreck(500.0, 1900.0, 200.0),
         wreck(520.0, 520.0, 30.0),
     ];
-    let site = |game: &FakeGame, world: &World| reclaim_site(game, world, at, &[], |_| true);
+    let site = |game: &FakeGame, world: &World| reclaim_site(game, world, at, |_| true);
     let (pos, metal) = site(&game, &world).expect("a field worth the walk");
     assert_eq!((pos.x, metal), (1100.0, 120.0), "the near field");
-    // With a builder sent there, the next one goes to the far wreck.
-    let far = reclaim_site(&game, &world, at, &[pos], |_| true);
-    assert_eq!(far.map(|(p, _)| p.z), Some(1900.0));
     // An armed enemy seen by the field leaves the far wreck.
     let enemy = game.spawn(6, Pos::new(1200.0, 0.0, 600.0), 1);
     world.frame = 10;
@@ -119,5 +116,5 @@ fn builders_reclaim_the_richest_wrecks_for_the_way_and_keep_off_armed_enemies() 
     assert_eq!(site(&game, &world).map(|(p, _)| p.z), Some(1900.0));
     // What is out of reach (the commander's range) is left, and a lone small wreck is not worth it.
     let near = |p: &Pos| p.distance_2d(at) < 300.0;
-    assert_eq!(reclaim_site(&game, &world, at, &[], near), None);
+    assert_eq!(reclaim_site(&game, &world, at, near), None);
 }
