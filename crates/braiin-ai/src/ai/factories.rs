@@ -1,8 +1,8 @@
 //! Factories: keep every finished factory producing. The rule for construction units: a factory
 //! builds one when we have fewer mobile builders than `4 + 2 × factories` (at most
 //! [`MAX_BUILDERS`]) and the factories have made no more than [`FREE_CONSTRUCTORS`] construction
-//! units beyond one for every [`COMBAT_PER_CONSTRUCTOR`] combat units, or while no fewer metal
-//! spots on our side are open than we have builders; otherwise it builds the best
+//! units beyond one for every [`COMBAT_PER_CONSTRUCTOR`] combat units (one for every combat unit
+//! while no fewer metal spots on our side are open than we have builders); otherwise it builds the best
 //! combat unit it can (damage and health per cost). Metal at hand does not gate it: when metal is
 //! short, more builders (and their extractors) are what lifts the economy. The ratio keeps an army
 //! coming when raiders kill builders as fast as they are replaced. While enemy units are in sight
@@ -69,14 +69,16 @@ impl Factories {
         let raided = world.enemies.values().any(|e| {
             e.visible && e.pos.distance_2d(world.base()) < RAID_RADIUS && world.is_mobile(e)
         });
-        // Open metal spots on our side are income waiting for a builder: the ratio to combat
-        // units holds only once each has one (in BA against KAIK, a base that kept to it stayed
-        // at 4 builders and 5 extractors for 6 minutes while KAIK took 16 spots).
+        // Open metal spots on our side are income waiting for a builder: while no fewer are open
+        // than we have builders, one constructor per combat unit (in BA against KAIK, a base that
+        // kept to one per two stayed at 4 builders and 5 extractors for 6 minutes while KAIK took
+        // 16 spots; with no ratio at all while spots were open, the world's attacker won more).
         let expanding = world.open_spots_on_our_side(game) + 1 > builders;
-        let constructors_allowed = FREE_CONSTRUCTORS + self.combat_built / COMBAT_PER_CONSTRUCTOR;
+        let per_constructor = if expanding { 1 } else { COMBAT_PER_CONSTRUCTOR };
+        let constructors_allowed = FREE_CONSTRUCTORS + self.combat_built / per_constructor;
         if builders < wanted_builders
             && (!raided || builders < MIN_BUILDERS_UNDER_RAID)
-            && (self.constructors_built < constructors_allowed || expanding)
+            && self.constructors_built < constructors_allowed
             && constructor.is_some()
         {
             return constructor;

@@ -190,17 +190,17 @@ fn open_metal_spots_on_our_side_keep_the_factories_making_constructors() {
         ai.handle_event(game, &Event::UnitFinished { unit });
         def
     };
-    // The free constructors; with eight open spots for four builders, the order after them is a
-    // fourth (beyond the ratio to combat units).
-    let made: Vec<UnitDefId> = (0..3).map(|_| finish_one(&mut game, &mut ai)).collect();
+    // The free constructors, then a combat unit; with eight open spots for four builders, a
+    // constructor after one combat unit (one per two without them).
+    let made: Vec<UnitDefId> = (0..5).map(|_| finish_one(&mut game, &mut ai)).collect();
     let (c, g) = (UnitDefId(2), UnitDefId(6));
-    assert_eq!(made, vec![c, c, c]);
-    // Extractors on six spots leave two open for five builders: then combat units.
+    assert_eq!(made, vec![c, c, c, g, c]);
+    // Extractors on six spots leave two open for five builders: one per two combat units again.
     for &s in &spots[..6] {
         game.spawn(4, s, 0);
     }
     let made: Vec<UnitDefId> = (0..2).map(|_| finish_one(&mut game, &mut ai)).collect();
-    assert_eq!(made, vec![c, g]);
+    assert_eq!(made, vec![g, g]);
 }
 
 #[test]
