@@ -161,7 +161,7 @@ fn braiin_beats_nullai_in_ba_within_20_minutes() {
 }
 
 #[test]
-#[ignore = "the bar is not met yet: in the series of docs/results.md brAIIn had KAIK's metal at 10 minutes in about half the games that reached 10 minutes; run with --ignored"]
+#[ignore = "the bar is not met yet: in the series of docs/results.md brAIIn had KAIK's metal at 10 minutes in 11 of 18 games that reached 10 minutes with the final code; run with --ignored"]
 fn braiin_holds_its_own_against_kaik_in_ba() {
     let Some(game) = ba() else { return };
     let summary = braiin_against(&game, "KAIK", 2);
