@@ -8,11 +8,16 @@ use common::*;
 #[test]
 fn start_events_come_in_engine_order() {
     let (mut world, log, _) = started_duel();
+    let events_from = |first: usize| -> Vec<Event> {
+        log.borrow()[first..]
+            .iter()
+            .map(|(_, e)| e.clone())
+            .collect()
+    };
     world.step();
     let commander = world.commander(0).unwrap();
-    let events: Vec<Event> = log.borrow().iter().map(|(_, e)| e.clone()).collect();
     assert_eq!(
-        events,
+        events_from(0),
         vec![
             Event::Init { team: 0 },
             Event::UnitCreated {
@@ -28,9 +33,8 @@ fn start_events_come_in_engine_order() {
     // Stop is a command that finishes at once: then the commander is idle.
     world.view(0).order(commander, Order::Stop).unwrap();
     world.step();
-    let events: Vec<Event> = log.borrow()[5..].iter().map(|(_, e)| e.clone()).collect();
     assert_eq!(
-        events,
+        events_from(5),
         vec![
             // Update opens each frame's events, as in the engine.
             Event::Update { frame: 2 },
@@ -48,9 +52,8 @@ fn start_events_come_in_engine_order() {
     };
     world.view(0).order(commander, reclaim.clone()).unwrap();
     world.step();
-    let events: Vec<Event> = log.borrow()[8..].iter().map(|(_, e)| e.clone()).collect();
     assert_eq!(
-        events,
+        events_from(8),
         vec![
             Event::Update { frame: 3 },
             Event::CommandFinished {

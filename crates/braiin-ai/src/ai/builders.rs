@@ -357,7 +357,6 @@ impl Builders {
             None
         };
         let (order, what) = if let Some((pos, field)) = wrecks {
-            self.reclaims += 1;
             (
                 Order::Reclaim {
                     pos,
@@ -382,10 +381,12 @@ impl Builders {
         };
         let a = self.agents.get_mut(&builder).expect("agent");
         a.wait_until = frame + ASSIST_FRAMES;
+        let reclaim = matches!(order, Order::Reclaim { .. });
         if game.order(builder, order).is_err() {
             return false;
         }
         self.assists += 1;
+        self.reclaims += u32::from(reclaim);
         log::debug!("builder {builder}: {what}");
         let a = self.agents.get_mut(&builder).expect("agent");
         a.helping_since = frame;

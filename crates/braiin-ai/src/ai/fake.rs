@@ -148,8 +148,6 @@ impl Game for FakeGame {
     fn elevation(&self, pos: Pos) -> Option<f32> {
         self.heights.map(|h| h(pos))
     }
-    /// `near` itself if the type fits the water depth there, else the nearest point on rings of 64
-    /// elmos within `radius` that it fits, as the engine's search would.
     fn metal_features(&self, centre: Pos, radius: f32) -> Vec<Feature> {
         self.features
             .iter()
@@ -157,6 +155,8 @@ impl Game for FakeGame {
             .copied()
             .collect()
     }
+    /// `near` itself if the type fits the water depth there, else the nearest point on rings of 64
+    /// elmos within `radius` that it fits, as the engine's search would.
     fn find_build_site(&self, def: UnitDefId, near: Pos, radius: f32) -> Option<Pos> {
         *self.site_searches.borrow_mut().entry(def).or_insert(0) += 1;
         if self.no_site.contains(&def) {

@@ -73,13 +73,15 @@ impl State {
                     _ => refuse(format!("unit {target} cannot be guarded")),
                 }
             }
-            Order::Reclaim { .. } if !ty.def.is_builder || ty.is_factory() => {
-                refuse(format!("{} cannot reclaim", ty.def.name))
+            Order::Reclaim { pos, .. } => {
+                if !ty.def.is_builder || ty.is_factory() {
+                    return refuse(format!("{} cannot reclaim", ty.def.name));
+                }
+                if !self.map.contains(*pos) {
+                    return refuse(format!("position {pos:?} is outside the map"));
+                }
+                Ok(())
             }
-            Order::Reclaim { pos, .. } if !self.map.contains(*pos) => {
-                refuse(format!("position {pos:?} is outside the map"))
-            }
-            Order::Reclaim { .. } => Ok(()),
             Order::Repair(target) => {
                 if !ty.def.is_builder || ty.is_factory() {
                     return refuse(format!("{} cannot repair", ty.def.name));
