@@ -24,7 +24,7 @@ local options = {
 	option('epsilon', 'Exploration', 'number', 0.1,
 		'Share of decisions taken at random to explore (epsilon of the epsilon-greedy policy).',
 		{ min = 0.0, max = 1.0, step = 0.01 }),
-	list('builder_policy', 'Builders Follow', 'rule',
+	list('builder_policy', 'Builders Follow', 'learned',
 		'Who decides what the builders build when they do not explore: the learned table (where it values a well-tried action clearly above the rule) or the built-in rule. With the rule the table still learns from the game.',
 		{
 			{ 'learned', 'Learned Table', 'The rule, overruled where the table values an action tried at least 30 times clearly higher.' },

@@ -10,10 +10,10 @@
 //! unit it started arrives as `UnitCreated` with this builder; the task ends when that unit is
 //! finished or destroyed, when the builder reports idle well after the order, or on a timeout.
 //!
-//! The greedy (non-exploring) choice is the rule's (`rule_choice`; `BuilderPolicy::Rule`, the
-//! default: the learned table does not beat it); with `BuilderPolicy::Learned` the table overrules
-//! it where it values another well-tried action clearly higher (`choose`). The table learns from
-//! every game either way. Around
+//! The greedy (non-exploring) choice starts from the rule's (`rule_choice`); with
+//! `BuilderPolicy::Learned`, the default, the table overrules it where it values another well-tried
+//! action clearly higher (`choose`), and with `BuilderPolicy::Rule` the rule decides everywhere.
+//! The table learns from every game either way. Around
 //! the choice, a few rules keep a game playable by narrowing what is offered:
 //! - an action is offered only where it can build: a free metal spot that no superior enemy threat
 //!   covers and where no order failed in the last two minutes; a site for energy or a factory that

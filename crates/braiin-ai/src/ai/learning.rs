@@ -18,16 +18,18 @@ impl Default for LearningSettings {
         LearningSettings {
             learning: true,
             epsilon: DEFAULT_EPSILON,
-            builder_policy: BuilderPolicy::Rule,
+            builder_policy: BuilderPolicy::Learned,
         }
     }
 }
 
-/// Who makes the builders' greedy (non-exploring) choice. The rule is the default: with the shipped
-/// tables the learned builders win about as often as the rule in the engine (test game: 32
-/// against 30 of 48 against KAIK, 9 against 7 of 16 against AAI) and fewer simulated games (213
-/// against 220 of 256 held-out games); they do not beat it (docs/results.md, "Learning whole games
-/// in the simulator").
+/// Who makes the builders' greedy (non-exploring) choice. The learned table is the default: with the
+/// shipped tables the learned builders win at least as often as the rule on 32 held-out simulated
+/// seeds against both scripted opponents and more often against both (24 / 0 and 29 / 2 against
+/// 23 / 0 and 26 / 2), and in the engine on the test game's 32 seeds against KAIK (24 / 2 / 6
+/// against 23 / 3 / 6) and AAI (16 / 3 / 13 against 15 / 1 / 16); docs/results.md, "Learning whole
+/// games in the simulator". A game with no table of its own yet (BA) follows the rule until its
+/// states are experienced.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BuilderPolicy {
     /// The table's values where it values a well-tried action clearly above the rule's choice;

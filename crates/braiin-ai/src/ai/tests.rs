@@ -314,26 +314,26 @@ fn first_order_with_visits(visits: f64, policy: Option<&str>) -> UnitDefId {
 
 #[test]
 fn the_table_decides_only_among_experienced_actions() {
-    let learned = Some("learned");
-    // One start short of experienced: the rule (metal short: an extractor) still decides.
-    assert_eq!(
-        first_order_with_visits(store::EXPERIENCED - 1.0, learned),
-        UnitDefId(4)
-    );
-    // Experienced: the learnt values do (energy).
-    assert_eq!(
-        first_order_with_visits(store::EXPERIENCED, learned),
-        UnitDefId(5)
-    );
-    // With the rule policy (the default) the rule decides however experienced the state is;
-    // an unreadable value keeps the default.
-    for policy in [Some("rule"), None, Some("sometimes")] {
+    // The learned policy is the default, and an unreadable value keeps the default.
+    for learned in [Some("learned"), None, Some("sometimes")] {
+        // One start short of experienced: the rule (metal short: an extractor) still decides.
         assert_eq!(
-            first_order_with_visits(store::EXPERIENCED, policy),
+            first_order_with_visits(store::EXPERIENCED - 1.0, learned),
             UnitDefId(4),
-            "{policy:?}"
+            "{learned:?}"
+        );
+        // Experienced: the learnt values do (energy).
+        assert_eq!(
+            first_order_with_visits(store::EXPERIENCED, learned),
+            UnitDefId(5),
+            "{learned:?}"
         );
     }
+    // With the rule policy the rule decides however experienced the state is.
+    assert_eq!(
+        first_order_with_visits(store::EXPERIENCED, Some("rule")),
+        UnitDefId(4)
+    );
 }
 
 #[test]
