@@ -449,7 +449,11 @@ fn manual_fire(game: &mut dyn Game, world: &World) -> bool {
         .filter(|u| u.pos.distance_2d(me.pos) <= reach)
         .filter_map(|u| {
             let def = world.catalog.def(u.def?)?;
-            (def.can_move && !def.can_fly).then_some((u.id, super::catalog::cost(def)))
+            // Never an enemy commander: its death blast reaches further than the shot (BA's
+            // 720-elmo blast of 50,000 damage against a 250-elmo gun), and under a commander-death
+            // ending the two commanders gone is a lost game (seen against KAIK on lakes at 3.6 min).
+            (def.can_move && !def.can_fly && !def.is_commander)
+                .then_some((u.id, super::catalog::cost(def)))
         })
         .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)));
     let Some((target, _)) = target else {
@@ -707,5 +711,32 @@ mod tests {
         assert!(fired(&commander_orders(200.0, 1000.0)));
         assert!(!fired(&commander_orders(400.0, 1000.0)), "out of reach");
         assert!(!fired(&commander_orders(200.0, 300.0)), "too little energy");
+    }
+
+    #[test]
+    fn the_commander_never_fires_its_manual_weapon_at_the_enemy_commander() {
+        let (mut game, mut ai, cmd, _) = commander_and_raider(400.0);
+        let theirs = game.spawn(ba::COMMANDER, Pos::new(700.0, 0.0, 500.0), 1);
+        ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy: theirs });
+        game.energy.current = 1000.0;
+        game.run_to(&mut ai, 30);
+        let shots: Vec<&Order> = game
+            .orders
+            .iter()
+            .filter(|(u, o)| *u == cmd && matches!(o, Order::ManualFire(_)))
+            .map(|(_, o)| o)
+            .collect();
+        assert!(shots.is_empty(), "{shots:?}");
+        // A raider beside it is fired at.
+        let raider = game.spawn(ba::RAIDER, Pos::new(650.0, 0.0, 520.0), 1);
+        ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy: raider });
+        game.run_to(&mut ai, 60);
+        assert!(
+            game.orders
+                .iter()
+                .any(|(u, o)| *u == cmd && *o == Order::ManualFire(raider)),
+            "{:?}",
+            game.orders
+        );
     }
 }
