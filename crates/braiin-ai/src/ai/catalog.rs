@@ -46,32 +46,19 @@ pub fn energy_output(def: &UnitDef) -> f32 {
     def.energy_make + (-def.energy_upkeep).max(0.0)
 }
 
-/// Energy a type is expected to produce on `map`: its unconditional output, plus the mean of the
-/// wind it takes (capped by what the generator takes) and the tide times its factor. The engine
-/// draws a new wind strength, uniform between the map's minimum and maximum, every 15 s; a
-/// generator lives for many draws, so the mean is what it makes. (A discount for calm spells,
-/// a quarter of the range, made a CORE base on BA's lakes map, wind 5–15, build solar collectors
-/// of 150 metal instead of wind generators of 45, and spend a quarter of its metal on them.)
+/// Energy a type is expected to produce on `map`: its unconditional output, plus the wind it can
+/// count on (capped by what the generator takes) and the tide times its factor. The wind blows
+/// anywhere between the map's minimum and maximum; what counts is a quarter of the range below
+/// the mean (the calm spells are when the energy is missed).
 pub fn expected_energy(def: &UnitDef, map: &MapInfo) -> f32 {
     let wind = if def.wind_generator > 0.0 {
-        mean_capped_uniform(map.min_wind, map.max_wind, def.wind_generator)
+        let mean = (map.min_wind + map.max_wind) / 2.0;
+        let reliable = mean - (map.max_wind - map.min_wind).abs() / 4.0;
+        reliable.clamp(0.0, def.wind_generator)
     } else {
         0.0
     };
     energy_output(def) + wind + def.tidal_generator.max(0.0) * map.tidal_strength.max(0.0)
-}
-
-/// The mean of min(u, cap) for u uniform on [lo, hi] (the ends in either order, none negative).
-fn mean_capped_uniform(lo: f32, hi: f32, cap: f32) -> f32 {
-    let (lo, hi) = (lo.min(hi).max(0.0), lo.max(hi).max(0.0));
-    if cap >= hi {
-        (lo + hi) / 2.0
-    } else if cap <= lo {
-        cap.max(0.0)
-    } else {
-        // Below the cap the mean of [lo, cap], above it the cap, each by its share of the range.
-        ((cap - lo) * (lo + cap) / 2.0 + (hi - cap) * cap) / (hi - lo)
-    }
 }
 
 /// Whether a type makes energy at all, on some map.

@@ -443,44 +443,6 @@ fn an_anti_nuke_is_no_combat_unit_and_a_missile_fires_as_fast_as_it_is_stockpile
     assert_eq!(emp.dps(), 0.0, "paralysis destroys nothing");
 }
 
-/// BA's CORE wind generator (45 metal, 174 energy) against its solar collector (150 metal, 20
-/// energy) on the lakes map's wind of 5–15: the mean wind, 10, makes the wind generator the better
-/// buy (the 7.5 counted before did not).
-#[test]
-fn wind_counts_its_mean_strength_up_to_the_generators_cap() {
-    use ba::*;
-    let mut defs = ba_defs();
-    let wind = defs.iter_mut().find(|d| d.id == UnitDefId(WIND)).unwrap();
-    wind.metal_cost = 45.0;
-    wind.energy_cost = 174.0;
-    let lakes = MapInfo {
-        min_wind: 5.0,
-        max_wind: 15.0,
-        ..MapInfo::default()
-    };
-    let c = Catalog::new(defs);
-    let generator = c.def(UnitDefId(WIND)).unwrap();
-    assert_eq!(expected_energy(generator, &lakes), 10.0);
-    assert_eq!(
-        c.energy_candidates(UnitDefId(COMMANDER), &lakes, -50.0)[0],
-        UnitDefId(WIND)
-    );
-    // A wind stronger than the generator takes half of the time: half at the cap, half at the
-    // mean of the rest.
-    let gusty = MapInfo {
-        min_wind: 15.0,
-        max_wind: 35.0,
-        ..MapInfo::default()
-    };
-    assert_eq!(expected_energy(generator, &gusty), 0.5 * 25.0 + 0.5 * 20.0);
-    let stormy = MapInfo {
-        min_wind: 30.0,
-        max_wind: 40.0,
-        ..MapInfo::default()
-    };
-    assert_eq!(expected_energy(generator, &stormy), 25.0);
-}
-
 #[test]
 fn energy_is_chosen_by_what_the_map_gives() {
     use ba::*;
