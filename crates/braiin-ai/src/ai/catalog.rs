@@ -51,8 +51,9 @@ pub fn energy_output(def: &UnitDef) -> f32 {
 /// anywhere between the map's minimum and maximum; what counts is a quarter of the range below
 /// the mean (the calm spells are when the energy is missed). The engine's wind does average the
 /// middle of the range, but counting the mean made CORE on BA's lakes map (wind 5–15) build wind
-/// generators instead of solar collectors and end the first 10 minutes with less metal, the
-/// solars' steady energy feeding more converters (`docs/results.md`, "Wind at its mean").
+/// generators instead of solar collectors and end the first 10 minutes with less metal: the
+/// solars make more energy per second of a builder's time, and it fed more converters
+/// (`docs/results.md`, "CORE on the lakes map, and wind at its mean").
 pub fn expected_energy(def: &UnitDef, map: &MapInfo) -> f32 {
     let wind = if def.wind_generator > 0.0 {
         let mean = (map.min_wind + map.max_wind) / 2.0;
