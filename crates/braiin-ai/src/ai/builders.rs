@@ -109,6 +109,9 @@ pub struct Builders {
     pub idle_frames: u64,
     /// Builder-frames spent helping.
     pub helping_frames: u64,
+    /// The last frame a construction unit (not the commander, whose reach is kept near the base)
+    /// found nothing to build but defences: the factories make no more of them for a while.
+    pub out_of_work_at: Option<i32>,
 }
 
 impl Builders {
@@ -135,6 +138,7 @@ impl Builders {
             masks: Masks::default(),
             idle_frames: 0,
             helping_frames: 0,
+            out_of_work_at: None,
         }
     }
 
@@ -495,6 +499,9 @@ impl Builders {
                 .filter_map(|(a, p)| p.as_ref().err().map(|e| format!("{}: {e}", a.name())))
                 .collect();
             log::debug!("builder {builder}: nothing to build ({})", why.join("; "));
+            if world.commander != Some(builder) {
+                self.out_of_work_at = Some(frame);
+            }
         }
         let wanted = self.rule_choice(world, &now, &valid);
         let state = self.state_now;

@@ -6,7 +6,8 @@
 //! combat unit it can (damage and health per cost). Metal at hand does not gate it: when metal is
 //! short, more builders (and their extractors) are what lifts the economy. The ratio keeps an army
 //! coming when raiders kill builders as fast as they are replaced. While enemy units are in sight
-//! near the base, factories make combat units only (unless fewer than three builders are left).
+//! near the base, factories make combat units only (unless fewer than three builders are left),
+//! and so they do for [`OUT_OF_WORK_FRAMES`] after a construction unit found nothing to build.
 
 use super::catalog::Role;
 use super::manager::{every, Context, Every, Manager};
@@ -28,6 +29,10 @@ pub const COMBAT_PER_CONSTRUCTOR: u32 = 2;
 const RAID_RADIUS: f32 = 1200.0;
 /// Under a raid, construction units are still made while there are fewer builders than this.
 const MIN_BUILDERS_UNDER_RAID: usize = 3;
+/// After a construction unit found nothing to build, no more are made for this long (in BA
+/// against KAIK, from minute 7 up to eight builders at a time found no free, unthreatened metal
+/// spot, and the factories went on making one constructor per combat unit).
+pub const OUT_OF_WORK_FRAMES: i32 = 30 * 60;
 /// A production order with nothing started after this many frames is sent again.
 const ORDER_TIMEOUT: i32 = 30 * 45;
 
@@ -49,6 +54,8 @@ pub struct Factories {
     combat_built: u32,
     /// Factory-seconds with nothing in production.
     pub idle_seconds: u64,
+    /// The last frame a construction unit found nothing to build (from the builders).
+    pub builders_out_of_work_at: Option<i32>,
 }
 
 impl Factories {
@@ -76,8 +83,11 @@ impl Factories {
         let expanding = world.open_spots_on_our_side(game) + 1 > builders;
         let per_constructor = if expanding { 1 } else { COMBAT_PER_CONSTRUCTOR };
         let constructors_allowed = FREE_CONSTRUCTORS + self.combat_built / per_constructor;
+        let out_of_work = self
+            .builders_out_of_work_at
+            .is_some_and(|f| world.frame - f < OUT_OF_WORK_FRAMES);
         if builders < wanted_builders
-            && (!raided || builders < MIN_BUILDERS_UNDER_RAID)
+            && (!(raided || out_of_work) || builders < MIN_BUILDERS_UNDER_RAID)
             && self.constructors_built < constructors_allowed
             && constructor.is_some()
         {

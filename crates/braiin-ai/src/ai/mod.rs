@@ -278,6 +278,7 @@ impl Brain {
             threat: &self.threat,
         };
         manager::dispatch(&mut self.builders, &mut ctx, event);
+        self.factories.builders_out_of_work_at = self.builders.out_of_work_at;
         manager::dispatch(&mut self.factories, &mut ctx, event);
         manager::dispatch(&mut self.military, &mut ctx, event);
     }

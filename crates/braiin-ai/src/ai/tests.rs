@@ -204,6 +204,45 @@ fn open_metal_spots_on_our_side_keep_the_factories_making_constructors() {
 }
 
 #[test]
+fn constructors_with_nothing_to_build_stop_the_factories_making_more() {
+    let mut game = FakeGame::new(catalog::tests::test_defs());
+    let spots: Vec<Pos> = (0..8)
+        .map(|i| Pos::new(800.0 + 120.0 * i as f32, 0.0, 400.0 + 90.0 * (i % 3) as f32))
+        .collect();
+    game.map.metal_spots = spots;
+    game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
+    let lab = game.spawn(3, Pos::new(700.0, 0.0, 700.0), 0);
+    let mut ai = Ai::new();
+    ai.handle_event(&mut game, &Event::Init { team: 0 });
+    ai.handle_event(&mut game, &Event::UnitFinished { unit: lab });
+    let finish_one = |game: &mut FakeGame, ai: &mut Ai| {
+        let def = game
+            .build_orders()
+            .into_iter()
+            .rfind(|o| o.0 == lab)
+            .unwrap()
+            .1;
+        let unit = game.spawn(def.0, Pos::new(700.0, 0.0, 760.0), 0);
+        let builder = Some(lab);
+        ai.handle_event(game, &Event::UnitCreated { unit, builder });
+        ai.handle_event(game, &Event::UnitFinished { unit });
+        def
+    };
+    let (c, g) = (UnitDefId(2), UnitDefId(6));
+    let made: Vec<UnitDefId> = (0..5).map(|_| finish_one(&mut game, &mut ai)).collect();
+    assert_eq!(made, vec![c, c, c, g, c], "as with open spots above");
+    // No extractor can be placed on any spot, and nothing else is worth building: the builders
+    // are out of work, and the factory makes combat units although the spots are open.
+    game.no_site.push(UnitDefId(4));
+    game.metal.current = 0.0;
+    game.energy.current = game.energy.storage;
+    let frame = game.frame;
+    game.run_to(&mut ai, frame + 120);
+    let made: Vec<UnitDefId> = (0..3).map(|_| finish_one(&mut game, &mut ai)).collect();
+    assert_eq!(made, vec![g, g, g]);
+}
+
+#[test]
 fn the_table_survives_games_and_a_bad_file_is_kept_aside() {
     let (_dir, game) = game_with_data_dir();
     let model = builders::BuilderModel::standard();
