@@ -24,12 +24,12 @@ impl Default for LearningSettings {
 }
 
 /// Who makes the builders' greedy (non-exploring) choice. The learned table is the default: with the
-/// shipped tables the learned builders win at least as often as the rule on 32 held-out simulated
-/// seeds against both scripted opponents and more often against both (24 / 0 and 29 / 2 against
-/// 23 / 0 and 26 / 2), and in the engine on the test game's 32 seeds against KAIK (24 / 2 / 6
-/// against 23 / 3 / 6) and AAI (16 / 3 / 13 against 15 / 1 / 16); docs/results.md, "Learning whole
-/// games in the simulator". A game with no table of its own yet (BA) follows the rule until its
-/// states are experienced.
+/// shipped tables the learned builders win at least as often as the rule on 128 held-out simulated
+/// seeds against both scripted opponents (124 / 0 and 123 / 3 against 124 / 2 and 121 / 6), and in
+/// the engine on the test game's 32 seeds more often against KAIK (29 / 2 / 1 against 26 / 2 / 4) but
+/// less often against AAI (18 / 2 / 12 against 26 / 0 / 6); docs/results.md, "Learning whole games
+/// in the simulator". A game with no table of its own yet (BA) follows the rule until its states are
+/// experienced.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BuilderPolicy {
     /// The table's values where it values a well-tried action clearly above the rule's choice;
