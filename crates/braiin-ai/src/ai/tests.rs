@@ -1,7 +1,7 @@
 //! Tests of the AI as a whole: its first orders, the tables across games, the frame cost.
 
 use super::*;
-use crate::game::{Pos, UnitDefId};
+use crate::game::{Pos, UnitDefId, UnitId};
 use fake::FakeGame;
 
 /// A fake game with a data dir of its own (kept while the returned guard lives).
@@ -164,10 +164,10 @@ fn factories_make_constructors_then_combat_units() {
     );
 }
 
-#[test]
-fn open_metal_spots_on_our_side_keep_the_factories_making_constructors() {
+/// A base at (500, 500) with a finished lab at (700, 700) and eight metal spots around it, all on
+/// our side of the map: the game, the AI, the lab and the spots.
+fn lab_with_open_spots() -> (FakeGame, Ai, UnitId, Vec<Pos>) {
     let mut game = FakeGame::new(catalog::tests::test_defs());
-    // Eight spots around the base at (500, 500), all on our side of the map.
     let spots: Vec<Pos> = (0..8)
         .map(|i| Pos::new(800.0 + 120.0 * i as f32, 0.0, 400.0 + 90.0 * (i % 3) as f32))
         .collect();
@@ -177,59 +177,49 @@ fn open_metal_spots_on_our_side_keep_the_factories_making_constructors() {
     let mut ai = Ai::new();
     ai.handle_event(&mut game, &Event::Init { team: 0 });
     ai.handle_event(&mut game, &Event::UnitFinished { unit: lab });
-    let finish_one = |game: &mut FakeGame, ai: &mut Ai| {
-        let def = game
-            .build_orders()
-            .into_iter()
-            .rfind(|o| o.0 == lab)
-            .unwrap()
-            .1;
-        let unit = game.spawn(def.0, Pos::new(700.0, 0.0, 760.0), 0);
-        let builder = Some(lab);
-        ai.handle_event(game, &Event::UnitCreated { unit, builder });
-        ai.handle_event(game, &Event::UnitFinished { unit });
-        def
-    };
+    (game, ai, lab, spots)
+}
+
+/// The next `n` units `lab` was ordered to make, each finished as soon as ordered.
+fn finish_from_lab(game: &mut FakeGame, ai: &mut Ai, lab: UnitId, n: usize) -> Vec<UnitDefId> {
+    (0..n)
+        .map(|_| {
+            let def = game
+                .build_orders()
+                .into_iter()
+                .rfind(|o| o.0 == lab)
+                .unwrap()
+                .1;
+            let unit = game.spawn(def.0, Pos::new(700.0, 0.0, 760.0), 0);
+            let builder = Some(lab);
+            ai.handle_event(game, &Event::UnitCreated { unit, builder });
+            ai.handle_event(game, &Event::UnitFinished { unit });
+            def
+        })
+        .collect()
+}
+
+#[test]
+fn open_metal_spots_on_our_side_keep_the_factories_making_constructors() {
+    let (mut game, mut ai, lab, spots) = lab_with_open_spots();
     // The free constructors, then a combat unit; with eight open spots for four builders, a
     // constructor after one combat unit (one per two without them).
-    let made: Vec<UnitDefId> = (0..5).map(|_| finish_one(&mut game, &mut ai)).collect();
+    let made = finish_from_lab(&mut game, &mut ai, lab, 5);
     let (c, g) = (UnitDefId(2), UnitDefId(6));
     assert_eq!(made, vec![c, c, c, g, c]);
     // Extractors on six spots leave two open for five builders: one per two combat units again.
     for &s in &spots[..6] {
         game.spawn(4, s, 0);
     }
-    let made: Vec<UnitDefId> = (0..2).map(|_| finish_one(&mut game, &mut ai)).collect();
+    let made = finish_from_lab(&mut game, &mut ai, lab, 2);
     assert_eq!(made, vec![g, g]);
 }
 
 #[test]
 fn constructors_with_nothing_to_build_stop_the_factories_making_more() {
-    let mut game = FakeGame::new(catalog::tests::test_defs());
-    let spots: Vec<Pos> = (0..8)
-        .map(|i| Pos::new(800.0 + 120.0 * i as f32, 0.0, 400.0 + 90.0 * (i % 3) as f32))
-        .collect();
-    game.map.metal_spots = spots;
-    game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
-    let lab = game.spawn(3, Pos::new(700.0, 0.0, 700.0), 0);
-    let mut ai = Ai::new();
-    ai.handle_event(&mut game, &Event::Init { team: 0 });
-    ai.handle_event(&mut game, &Event::UnitFinished { unit: lab });
-    let finish_one = |game: &mut FakeGame, ai: &mut Ai| {
-        let def = game
-            .build_orders()
-            .into_iter()
-            .rfind(|o| o.0 == lab)
-            .unwrap()
-            .1;
-        let unit = game.spawn(def.0, Pos::new(700.0, 0.0, 760.0), 0);
-        let builder = Some(lab);
-        ai.handle_event(game, &Event::UnitCreated { unit, builder });
-        ai.handle_event(game, &Event::UnitFinished { unit });
-        def
-    };
+    let (mut game, mut ai, lab, _) = lab_with_open_spots();
     let (c, g) = (UnitDefId(2), UnitDefId(6));
-    let made: Vec<UnitDefId> = (0..5).map(|_| finish_one(&mut game, &mut ai)).collect();
+    let made = finish_from_lab(&mut game, &mut ai, lab, 5);
     assert_eq!(made, vec![c, c, c, g, c], "as with open spots above");
     // No extractor can be placed on any spot, and nothing else is worth building: the builders
     // are out of work, and the factory makes combat units although the spots are open.
@@ -238,7 +228,7 @@ fn constructors_with_nothing_to_build_stop_the_factories_making_more() {
     game.energy.current = game.energy.storage;
     let frame = game.frame;
     game.run_to(&mut ai, frame + 120);
-    let made: Vec<UnitDefId> = (0..3).map(|_| finish_one(&mut game, &mut ai)).collect();
+    let made = finish_from_lab(&mut game, &mut ai, lab, 3);
     assert_eq!(made, vec![g, g, g]);
 }
 
