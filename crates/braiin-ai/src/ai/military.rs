@@ -51,6 +51,10 @@ const PLACE_TARGET_FRAMES: i32 = 30 * 150;
 const TARGET_REACHED: f32 = 300.0;
 /// Enemies this close to the base are defended against.
 const BASE_RADIUS: f32 = 800.0;
+/// The forming group goes out after an enemy on our side of the map with at least this many units.
+const MIN_SORTIE: usize = 2;
+/// An enemy building out of sight is still gone after for this long after it was last seen.
+const BUILDING_SIGHTING_FRAMES: i32 = 30 * 60;
 /// Below this share of its health the commander leaves any fight and joins none.
 const COMMANDER_HURT: f32 = 0.5;
 /// A hit on the commander is looked at at once, but not more often than this (frames).
@@ -79,6 +83,10 @@ pub struct Military {
     /// Combat units lost: [forming, by units; forming, by buildings; in groups, by units; in
     /// groups, by buildings].
     pub losses: [u32; 4],
+    /// The forming group was sent out of the base after an enemy on our side of the map.
+    forming_away: bool,
+    /// Times the forming group went out after an enemy on our side of the map.
+    pub sorties: u32,
 }
 
 impl Military {
@@ -97,6 +105,8 @@ impl Military {
             recalls: 0,
             recalled_at: -RECALL_INTERVAL,
             losses: [0; 4],
+            forming_away: false,
+            sorties: 0,
         }
     }
 
@@ -285,8 +295,70 @@ impl Military {
                     let _ = game.order(u, Order::Fight(at));
                 }
             }
+        } else {
+            self.defend_territory(game, world, threat, frame);
         }
         self.guard_commander(game, world, threat, frame, intruder);
+    }
+
+    /// With no intruder in the base, the forming group goes after the enemy nearest our base on
+    /// our side of the map, where it is the stronger side: a raider at our extractors, or an
+    /// extractor or other building (not a tower) the enemy put on our spots. In BA against KAIK's
+    /// vehicles the waiting group stood at the rally point while raiders took our extractors from
+    /// 9 to 4 and KAIK's income grew to twice ours. Back to the rally point when there is none.
+    fn defend_territory(
+        &mut self,
+        game: &mut dyn Game,
+        world: &World,
+        threat: &ThreatMap,
+        frame: i32,
+    ) {
+        let base = world.base();
+        let intruder = world
+            .enemies
+            .values()
+            .filter(|e| world.on_our_side(e.pos))
+            .filter(|e| {
+                if world.is_mobile(e) {
+                    e.visible
+                } else {
+                    let tower = e
+                        .def
+                        .and_then(|d| world.catalog.def(d))
+                        .is_some_and(|d| d.dps() > 0.0);
+                    !tower && (e.visible || frame - e.seen_frame < BUILDING_SIGHTING_FRAMES)
+                }
+            })
+            .map(|e| e.pos)
+            .min_by(|a, b| a.distance_2d(base).total_cmp(&b.distance_2d(base)));
+        let level = intruder.map(|at| group_level(world, threat, &self.forming, at));
+        match (intruder, level) {
+            (Some(at), Some(ThreatLevel::Superior | ThreatLevel::NoEnemyThreat))
+                if self.forming.len() >= MIN_SORTIE =>
+            {
+                if !self.forming_away {
+                    self.sorties += 1;
+                    log::debug!(
+                        "forming group of {} goes after an enemy on our side at ({:.0}, {:.0})",
+                        self.forming.len(),
+                        at.x,
+                        at.z
+                    );
+                }
+                self.forming_away = true;
+                for &u in &self.forming {
+                    let _ = game.order(u, Order::Fight(at));
+                }
+            }
+            _ if self.forming_away => {
+                self.forming_away = false;
+                let rally = Self::rally_point(world);
+                for &u in &self.forming {
+                    let _ = game.order(u, Order::Move(rally));
+                }
+            }
+            _ => {}
+        }
     }
 
     /// The commander retreats when the enemy is superior where it stands, or when it is hurt and
@@ -702,6 +774,94 @@ mod tests {
         }
         game.run_to(&mut ai, 140);
         assert_eq!(size(&ai), first + 2);
+    }
+
+    /// Our commander at (500, 500), three assault units waiting at the rally point and an enemy
+    /// `enemy` (a unit def of `ba`) seen at `at`; run to frame `frame`. Returns the game, the AI,
+    /// our waiting units and the enemy.
+    fn waiting_group_and_enemy(enemy: i32, at: Pos) -> (FakeGame, Ai, Vec<UnitId>, UnitId) {
+        let mut game = FakeGame::new(ba_defs());
+        game.options.insert("epsilon".into(), "0".into());
+        game.map.metal_spots.clear();
+        game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
+        let mut ai = Ai::new();
+        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        let army: Vec<UnitId> = (0..3)
+            .map(|i| {
+                game.spawn(
+                    ba::ASSAULT,
+                    Pos::new(1000.0 + 10.0 * i as f32, 0.0, 1000.0),
+                    0,
+                )
+            })
+            .collect();
+        for &unit in &army {
+            ai.handle_event(&mut game, &Event::UnitFinished { unit });
+        }
+        let enemy = game.spawn(enemy, at, 1);
+        ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy });
+        (game, ai, army, enemy)
+    }
+
+    /// How many of `units` were told to fight at `at`.
+    fn fight_orders_at(game: &FakeGame, units: &[UnitId], at: Pos) -> usize {
+        units
+            .iter()
+            .filter(|&&unit| {
+                game.orders.iter().any(|(u, o)| {
+                    *u == unit && matches!(o, Order::Fight(p) if p.distance_2d(at) < 1.0)
+                })
+            })
+            .count()
+    }
+
+    #[test]
+    fn the_waiting_group_goes_after_raiders_and_buildings_on_our_side_of_the_map() {
+        // 1,400 elmos from the base: beyond the base's radius, on our side of a 4096-elmo map.
+        let ours = Pos::new(1500.0, 0.0, 1500.0);
+        let (mut game, mut ai, army, raider) = waiting_group_and_enemy(ba::RAIDER, ours);
+        game.run_to(&mut ai, 75);
+        assert_eq!(fight_orders_at(&game, &army, ours), 3, "{:?}", game.orders);
+        assert_eq!(ai.military().expect("started").sorties, 1);
+        // Once it is gone, the group goes back to wait at the rally point.
+        game.enemies.remove(&raider);
+        ai.handle_event(
+            &mut game,
+            &Event::EnemyDestroyed {
+                enemy: raider,
+                attacker: None,
+            },
+        );
+        game.orders.clear();
+        game.run_to(&mut ai, 135);
+        let back = game
+            .orders
+            .iter()
+            .filter(|(u, o)| army.contains(u) && matches!(o, Order::Move(_)))
+            .count();
+        assert_eq!(back, 3, "{:?}", game.orders);
+        // An extractor the enemy put on our side is gone after too.
+        let (mut game, mut ai, army, _) = waiting_group_and_enemy(ba::EXTRACTOR, ours);
+        game.run_to(&mut ai, 75);
+        assert_eq!(fight_orders_at(&game, &army, ours), 3, "{:?}", game.orders);
+    }
+
+    #[test]
+    fn the_waiting_group_leaves_the_enemy_side_and_enemy_towers_alone() {
+        let theirs = Pos::new(2600.0, 0.0, 2600.0);
+        let (mut game, mut ai, army, _) = waiting_group_and_enemy(ba::RAIDER, theirs);
+        game.run_to(&mut ai, 75);
+        assert_eq!(
+            fight_orders_at(&game, &army, theirs),
+            0,
+            "{:?}",
+            game.orders
+        );
+        let ours = Pos::new(1500.0, 0.0, 1500.0);
+        let (mut game, mut ai, army, _) = waiting_group_and_enemy(ba::TOWER, ours);
+        game.run_to(&mut ai, 75);
+        assert_eq!(fight_orders_at(&game, &army, ours), 0, "{:?}", game.orders);
+        assert_eq!(ai.military().expect("started").sorties, 0);
     }
 
     #[test]

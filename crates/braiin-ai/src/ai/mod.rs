@@ -398,7 +398,7 @@ impl Brain {
         log::info!("the game ends {end:?}; {ended} builder steps learn it");
         let built: u32 = self.factories.built.values().sum();
         log::info!(
-            "{}frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), defences {}, energy converters {}, factory assists {}, reclaims {}, attacks {} (last size {}), retreats {} (commander {}), recalls {}, combat losses {:?} (forming: by units, by buildings; groups: by units, by buildings), learning updates {}, attack table episodes {}, idle builder-seconds {}, helping builder-seconds {}, idle factory-seconds {}",
+            "{}frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), defences {}, energy converters {}, factory assists {}, reclaims {}, attacks {} (last size {}), retreats {} (commander {}), recalls {}, sorties on our side {}, combat losses {:?} (forming: by units, by buildings; groups: by units, by buildings), learning updates {}, attack table episodes {}, idle builder-seconds {}, helping builder-seconds {}, idle factory-seconds {}",
             log_lines::SUMMARY_TAG,
             game.frame(),
             self.builders.factories_finished,
@@ -414,6 +414,7 @@ impl Brain {
             self.military.retreats,
             self.military.commander_retreats,
             self.military.recalls,
+            self.military.sorties,
             self.military.losses,
             self.builders.learner.update_count(),
             self.military
