@@ -105,7 +105,17 @@ pub trait TargetSelector: Send {
 #[derive(Default)]
 pub struct NearestValuable {
     scouted: Vec<Pos>,
+    /// Times the probable enemy start was chosen since one of our units was last there.
+    start_tries: u32,
 }
+
+/// A place counts as looked at once one of our units came this close (elmos).
+const SCOUTED_RADIUS: f32 = 300.0;
+/// The probable enemy start is scouted again until one of our units got there, at most this many
+/// times in a row (it may be out of reach): in BA against KAIK a group sent there was destroyed on
+/// the way, and the next groups, the start counted as scouted, toured the far corners of the map
+/// for 7 minutes while KAIK's base stood unseen where it had started.
+const START_TRIES: u32 = 3;
 
 impl TargetSelector for NearestValuable {
     fn select(&mut self, query: &Query) -> Option<Target> {
@@ -147,22 +157,45 @@ impl TargetSelector for NearestValuable {
         if best.is_some() || !world.enemies.is_empty() {
             return best;
         }
-        Some(self.scout(world))
+        Some(self.scout(query.game, world))
     }
 }
 
 impl NearestValuable {
-    /// The next place to look for the enemy: the probable enemy start first, then the metal spots
-    /// farthest from our base, each once, then all over again.
-    pub fn scout(&mut self, world: &World) -> Target {
+    /// The next place to look for the enemy: the probable enemy start until one of our units got
+    /// there (see [`START_TRIES`]), then the metal spots farthest from our base, each once, then
+    /// all over again.
+    pub fn scout(&mut self, game: &dyn Game, world: &World) -> Target {
         let base = world.base();
-        let mut places = vec![world.enemy_start_guess];
+        let start = world.enemy_start_guess;
+        let start_scouted = self
+            .scouted
+            .iter()
+            .any(|s| s.distance_2d(start) <= SCOUTED_RADIUS);
+        if !start_scouted {
+            let reached = world
+                .own
+                .keys()
+                .filter_map(|&id| game.unit(id))
+                .any(|u| u.pos.distance_2d(start) <= SCOUTED_RADIUS);
+            if !reached && self.start_tries < START_TRIES {
+                self.start_tries += 1;
+                return Target {
+                    unit: None,
+                    pos: start,
+                };
+            }
+            self.scouted.push(start);
+        }
+        let mut places = vec![start];
         let mut spots = world.map.metal_spots.clone();
         spots.sort_by(|a, b| b.distance_2d(base).total_cmp(&a.distance_2d(base)));
         places.extend(spots);
-        let next = places
-            .into_iter()
-            .find(|p| self.scouted.iter().all(|s| s.distance_2d(*p) > 300.0));
+        let next = places.into_iter().find(|p| {
+            self.scouted
+                .iter()
+                .all(|s| s.distance_2d(*p) > SCOUTED_RADIUS)
+        });
         match next {
             Some(p) => {
                 self.scouted.push(p);
@@ -170,6 +203,7 @@ impl NearestValuable {
             }
             None => {
                 self.scouted.clear();
+                self.start_tries = 1;
                 Target {
                     unit: None,
                     pos: world.enemy_start_guess,
@@ -387,7 +421,7 @@ impl TargetSelector for LearnedSelector {
         if !base_known {
             self.scout_next = !self.scout_next;
             if self.scout_next {
-                return Some(self.fallback.scout(world));
+                return Some(self.fallback.scout(query.game, world));
             }
         }
         self.decide(query).or_else(|| self.fallback.select(query))
@@ -622,6 +656,28 @@ mod tests {
                 .unwrap();
             assert!(t.unit.is_some(), "{t:?}");
         }
+    }
+
+    #[test]
+    fn the_enemy_start_is_scouted_until_one_of_our_units_got_there() {
+        let mut game = FakeGame::new(catalog::tests::test_defs());
+        game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
+        let world = World::new(&game);
+        let start = world.enemy_start_guess;
+        let mut sel = NearestValuable::default();
+        // Groups sent there and lost on the way: the start again, a few times, then elsewhere.
+        for _ in 0..START_TRIES {
+            assert_eq!(sel.scout(&game, &world).pos, start);
+        }
+        let next = sel.scout(&game, &world).pos;
+        assert!(next.distance_2d(start) > SCOUTED_RADIUS, "{next:?}");
+        // One of our units stands there: looked at, the next place is another.
+        let scout = game.spawn(6, start, 0);
+        let world = World::new(&game);
+        assert!(world.own.contains_key(&scout));
+        let mut sel = NearestValuable::default();
+        let next = sel.scout(&game, &world).pos;
+        assert!(next.distance_2d(start) > SCOUTED_RADIUS, "{next:?}");
     }
 
     #[test]
