@@ -53,7 +53,8 @@ const TARGET_REACHED: f32 = 300.0;
 const BASE_RADIUS: f32 = 800.0;
 /// The forming group goes out after an enemy on our side of the map with at least this many units.
 const MIN_SORTIE: usize = 2;
-/// An enemy building out of sight is still gone after for this long after it was last seen.
+/// An enemy building out of sight is still gone after until this long (frames) after it was last
+/// seen.
 const BUILDING_SIGHTING_FRAMES: i32 = 30 * 60;
 /// Below this share of its health the commander leaves any fight and joins none.
 const COMMANDER_HURT: f32 = 0.5;
@@ -776,9 +777,9 @@ mod tests {
         assert_eq!(size(&ai), first + 2);
     }
 
-    /// Our commander at (500, 500), three assault units waiting at the rally point and an enemy
-    /// `enemy` (a unit def of `ba`) seen at `at`; run to frame `frame`. Returns the game, the AI,
-    /// our waiting units and the enemy.
+    /// Our commander at (500, 500), three finished assault units waiting near the rally point and
+    /// an enemy `enemy` (a unit def of `ba`) seen at `at`; no frame run yet. Returns the game, the
+    /// AI, our waiting units and the enemy.
     fn waiting_group_and_enemy(enemy: i32, at: Pos) -> (FakeGame, Ai, Vec<UnitId>, UnitId) {
         let mut game = FakeGame::new(ba_defs());
         game.options.insert("epsilon".into(), "0".into());

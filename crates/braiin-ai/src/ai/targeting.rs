@@ -105,7 +105,7 @@ pub trait TargetSelector: Send {
 #[derive(Default)]
 pub struct NearestValuable {
     scouted: Vec<Pos>,
-    /// Times the probable enemy start was chosen since one of our units was last there.
+    /// Times the probable enemy start was chosen in this round of scouting (all places once).
     start_tries: u32,
 }
 
