@@ -320,13 +320,17 @@ impl Military {
             .values()
             .filter(|e| world.on_our_side(e.pos))
             .filter(|e| {
-                if world.is_mobile(e) {
+                // Only what the group can walk up to and hit: not aircraft, not ships or anything
+                // else in deep water, not an unknown radar blip (often an aircraft).
+                let Some(def) = e.def.and_then(|d| world.catalog.def(d)) else {
+                    return false;
+                };
+                if def.can_fly || def.min_water_depth > 0.0 {
+                    false
+                } else if def.can_move {
                     e.visible
                 } else {
-                    let tower = e
-                        .def
-                        .and_then(|d| world.catalog.def(d))
-                        .is_some_and(|d| d.dps() > 0.0);
+                    let tower = def.dps() > 0.0;
                     !tower && (e.visible || frame - e.seen_frame < BUILDING_SIGHTING_FRAMES)
                 }
             })
@@ -848,7 +852,7 @@ mod tests {
     }
 
     #[test]
-    fn the_waiting_group_leaves_the_enemy_side_and_enemy_towers_alone() {
+    fn the_waiting_group_leaves_the_enemy_side_towers_aircraft_and_ships_alone() {
         let theirs = Pos::new(2600.0, 0.0, 2600.0);
         let (mut game, mut ai, army, _) = waiting_group_and_enemy(ba::RAIDER, theirs);
         game.run_to(&mut ai, 75);
@@ -858,11 +862,14 @@ mod tests {
             "{:?}",
             game.orders
         );
+        // Nor a tower, an aircraft or a ship on our side: the group cannot walk up to those.
         let ours = Pos::new(1500.0, 0.0, 1500.0);
-        let (mut game, mut ai, army, _) = waiting_group_and_enemy(ba::TOWER, ours);
-        game.run_to(&mut ai, 75);
-        assert_eq!(fight_orders_at(&game, &army, ours), 0, "{:?}", game.orders);
-        assert_eq!(ai.military().expect("started").sorties, 0);
+        for enemy in [ba::TOWER, ba::FIGHTER, ba::BOAT] {
+            let (mut game, mut ai, army, _) = waiting_group_and_enemy(enemy, ours);
+            game.run_to(&mut ai, 75);
+            assert_eq!(fight_orders_at(&game, &army, ours), 0, "{:?}", game.orders);
+            assert_eq!(ai.military().expect("started").sorties, 0);
+        }
     }
 
     #[test]
