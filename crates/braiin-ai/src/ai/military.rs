@@ -672,16 +672,34 @@ mod tests {
     use crate::ai::Ai;
     use crate::game::{Event, Order, Pos, UnitId};
 
-    /// A BA-like game: our commander at (500, 500) and an enemy raider `raider_at` elmos from it,
-    /// in sight; the AI started, no frame run yet. Returns the game, the AI, the commander and the
-    /// raider.
-    fn commander_and_raider(raider_at: f32) -> (FakeGame, Ai, UnitId, UnitId) {
+    /// A BA-like game with no metal spots and our commander at (500, 500); the AI started (no
+    /// exploration), no frame run yet. Returns the game, the AI and the commander.
+    fn started_with_commander() -> (FakeGame, Ai, UnitId) {
         let mut game = FakeGame::new(ba_defs());
         game.options.insert("epsilon".into(), "0".into());
         game.map.metal_spots.clear();
         let cmd = game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
         let mut ai = Ai::new();
         ai.handle_event(&mut game, &Event::Init { team: 0 });
+        (game, ai, cmd)
+    }
+
+    /// `n` finished assault units of ours in a row from `at`, the AI told they are finished.
+    fn finished_assault_units(game: &mut FakeGame, ai: &mut Ai, n: usize, at: Pos) -> Vec<UnitId> {
+        let army: Vec<UnitId> = (0..n)
+            .map(|i| game.spawn(ba::ASSAULT, Pos::new(at.x + 10.0 * i as f32, 0.0, at.z), 0))
+            .collect();
+        for &unit in &army {
+            ai.handle_event(game, &Event::UnitFinished { unit });
+        }
+        army
+    }
+
+    /// A BA-like game: our commander at (500, 500) and an enemy raider `raider_at` elmos from it,
+    /// in sight; the AI started, no frame run yet. Returns the game, the AI, the commander and the
+    /// raider.
+    fn commander_and_raider(raider_at: f32) -> (FakeGame, Ai, UnitId, UnitId) {
+        let (mut game, mut ai, cmd) = started_with_commander();
         let raider: UnitId = game.spawn(ba::RAIDER, Pos::new(500.0 + raider_at, 0.0, 500.0), 1);
         ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy: raider });
         (game, ai, cmd, raider)
@@ -744,26 +762,10 @@ mod tests {
 
     #[test]
     fn the_next_attack_waits_for_more_units_after_a_group_is_wiped_out() {
-        let mut game = FakeGame::new(ba_defs());
-        game.options.insert("epsilon".into(), "0".into());
-        game.map.metal_spots.clear();
-        game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
-        let mut ai = Ai::new();
-        ai.handle_event(&mut game, &Event::Init { team: 0 });
+        let (mut game, mut ai, _) = started_with_commander();
         let size = |ai: &Ai| ai.military().expect("started").attack_size;
         let first = size(&ai);
-        let army: Vec<UnitId> = (0..first)
-            .map(|i| {
-                game.spawn(
-                    ba::ASSAULT,
-                    Pos::new(600.0 + 10.0 * i as f32, 0.0, 600.0),
-                    0,
-                )
-            })
-            .collect();
-        for &unit in &army {
-            ai.handle_event(&mut game, &Event::UnitFinished { unit });
-        }
+        let army = finished_assault_units(&mut game, &mut ai, first, Pos::new(600.0, 0.0, 600.0));
         game.run_to(&mut ai, 75);
         assert_eq!(ai.military().expect("started").attacks_started, 1);
         assert_eq!(size(&ai), first, "formed, not yet lost");
@@ -785,24 +787,8 @@ mod tests {
     /// an enemy `enemy` (a unit def of `ba`) seen at `at`; no frame run yet. Returns the game, the
     /// AI, our waiting units and the enemy.
     fn waiting_group_and_enemy(enemy: i32, at: Pos) -> (FakeGame, Ai, Vec<UnitId>, UnitId) {
-        let mut game = FakeGame::new(ba_defs());
-        game.options.insert("epsilon".into(), "0".into());
-        game.map.metal_spots.clear();
-        game.spawn(ba::COMMANDER, Pos::new(500.0, 0.0, 500.0), 0);
-        let mut ai = Ai::new();
-        ai.handle_event(&mut game, &Event::Init { team: 0 });
-        let army: Vec<UnitId> = (0..3)
-            .map(|i| {
-                game.spawn(
-                    ba::ASSAULT,
-                    Pos::new(1000.0 + 10.0 * i as f32, 0.0, 1000.0),
-                    0,
-                )
-            })
-            .collect();
-        for &unit in &army {
-            ai.handle_event(&mut game, &Event::UnitFinished { unit });
-        }
+        let (mut game, mut ai, _) = started_with_commander();
+        let army = finished_assault_units(&mut game, &mut ai, 3, Pos::new(1000.0, 0.0, 1000.0));
         let enemy = game.spawn(enemy, at, 1);
         ai.handle_event(&mut game, &Event::EnemyEnterLos { enemy });
         (game, ai, army, enemy)
