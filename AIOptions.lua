@@ -48,9 +48,12 @@ local options = {
 			{ 'none',     'None',     'The AI itself.' },
 			{ 'scripted', 'Scripted', 'Extractors, energy, a factory, towers; the army defends the base.' },
 			{ 'attacker', 'Attacker', 'The same base; every eight combat units attack the enemy start.' },
+			{ 'combat',   'Combat',   'Place the units of combat_units facing the other team across the map centre (a cheat, allowed with one player) and fight (braiin fidelity --combat).' },
 		}),
+	option('combat_units', 'Combat Units', 'string', '',
+		'The units the combat script places, as DEF:COUNT[,DEF:COUNT...] with unit def names, e.g. armpw:12,armrock:4.'),
 	option('trace', 'Write Trace', 'string', '',
-		'A path where the AI writes its economy once a second and every unit it finished, as JSON (braiin fidelity sets it), or empty for none.'),
+		'A path where the AI writes its economy once a second every unit it finished and lost, as JSON (braiin fidelity sets it), or empty for none.'),
 	list('log_level', 'Log Level', 'info',
 		'How much the AI writes into the engine log (infolog.txt).',
 		{

@@ -47,14 +47,18 @@ pub enum MapKind {
     Lakes,
     /// An island at each corner and one in the centre in a deep sea; vents on the islands.
     Island,
+    /// The land map's starts, spots and vents on ground of one height: for fights that terrain
+    /// should not decide (`braiin fidelity --combat`).
+    Flat,
 }
 
 impl MapKind {
-    pub const ALL: [MapKind; 4] = [
+    pub const ALL: [MapKind; 5] = [
         MapKind::Plain,
         MapKind::Land,
         MapKind::Lakes,
         MapKind::Island,
+        MapKind::Flat,
     ];
 
     pub fn as_str(self) -> &'static str {
@@ -63,13 +67,14 @@ impl MapKind {
             MapKind::Land => "land",
             MapKind::Lakes => "lakes",
             MapKind::Island => "island",
+            MapKind::Flat => "flat",
         }
     }
 
     /// The SMF height range (elmos of 0 and 0xffff in the height map).
     pub fn height_range(self) -> (f32, f32) {
         match self {
-            MapKind::Plain | MapKind::Land => (MIN_HEIGHT, MAX_HEIGHT),
+            MapKind::Plain | MapKind::Land | MapKind::Flat => (MIN_HEIGHT, MAX_HEIGHT),
             MapKind::Lakes => (-LAKE_DEPTH - 20.0, MAX_HEIGHT),
             MapKind::Island => (-SEA_DEPTH - 20.0, MAX_HEIGHT),
         }
@@ -79,7 +84,7 @@ impl MapKind {
     pub fn weather(self) -> ((f32, f32), f32) {
         match self {
             MapKind::Plain => ((5.0, 20.0), 0.0),
-            MapKind::Land => ((8.0, 22.0), 0.0),
+            MapKind::Land | MapKind::Flat => ((8.0, 22.0), 0.0),
             MapKind::Lakes => ((5.0, 15.0), 18.0),
             MapKind::Island => ((12.0, 25.0), 20.0),
         }
@@ -98,7 +103,7 @@ impl std::str::FromStr for MapKind {
         MapKind::ALL
             .into_iter()
             .find(|k| k.as_str().eq_ignore_ascii_case(s))
-            .ok_or_else(|| format!("{s:?} is not a map kind (plain, land, lakes, island)"))
+            .ok_or_else(|| format!("{s:?} is not a map kind (plain, land, lakes, island, flat)"))
     }
 }
 
@@ -127,6 +132,7 @@ impl TerrainSpec {
             MapKind::Land => "BraiinLand",
             MapKind::Lakes => "BraiinLakes",
             MapKind::Island => "BraiinIsland",
+            MapKind::Flat => "BraiinFlat",
         };
         map_name(prefix, self.size, self.seed)
     }

@@ -189,6 +189,8 @@ pub(crate) struct EngineGame {
     max_units: usize,
     defs: OnceCell<Vec<UnitDef>>,
     spot_yields: OnceCell<Vec<f32>>,
+    /// Whether this AI's cheats were turned on (only ever for [`Game::spawn_unit`]).
+    cheats_on: bool,
 }
 
 impl EngineGame {
@@ -220,6 +222,7 @@ impl EngineGame {
                 .unwrap_or(FALLBACK_MAX_UNITS),
             defs: OnceCell::new(),
             spot_yields: OnceCell::new(),
+            cheats_on: false,
         };
         let count = call!(cb, getUnitDefs(std::ptr::null_mut(), 0))?;
         let mut ids = game.fetch_ids(cb.table().getUnitDefs, room(count));
@@ -232,6 +235,30 @@ impl EngineGame {
 
     fn def_ok(&self, def: c_int) -> bool {
         self.def_ids.binary_search(&def).is_ok()
+    }
+
+    /// Turns this AI's cheats on (once): what [`Game::spawn_unit`] needs.
+    fn enable_cheats(&mut self) -> Result<(), GameError> {
+        if self.cheats_on {
+            return Ok(());
+        }
+        let Some(f) = self.cb.table().Cheats_setEnabled else {
+            return Err(missing("Cheats_setEnabled"));
+        };
+        type SetFn = unsafe extern "C" fn(c_int, bool) -> bool;
+        type SetByteFn = unsafe extern "C" fn(c_int, bool) -> u8;
+        // SAFETY: only the declared return type changes, from `bool` to `u8`, as in `flag`.
+        let f = unsafe { std::mem::transmute::<SetFn, SetByteFn>(f) };
+        // SAFETY: see `Callback`; the argument is a plain flag.
+        let on = unsafe { f(self.cb.id, true) } != 0;
+        if !on {
+            return Err(GameError::CallFailed(
+                "the engine would not turn this AI's cheats on".to_string(),
+            ));
+        }
+        log::info!("cheats on: this game places units for a scenario");
+        self.cheats_on = true;
+        Ok(())
     }
 
     fn weapon_ok(&self, wdef: c_int) -> bool {
@@ -818,6 +845,34 @@ impl Game for EngineGame {
             Ok(()) => {}
         }
         result
+    }
+
+    fn spawn_unit(&mut self, def: UnitDefId, at: Pos) -> Result<UnitId, GameError> {
+        if !self.def_ok(def.0) {
+            return Err(GameError::UnknownUnitDef(def));
+        }
+        self.enable_cheats()?;
+        let mut pos = [at.x, at.y, at.z];
+        let mut c = SGiveMeNewUnitCheatCommand {
+            unitDefId: def.0,
+            pos_posF3: pos.as_mut_ptr(),
+            ret_newUnitId: -1,
+        };
+        let data = (&mut c as *mut SGiveMeNewUnitCheatCommand).cast::<c_void>();
+        let topic = COMMAND_CHEATS_GIVE_ME_NEW_UNIT as c_int;
+        let answer = call!(
+            self.cb,
+            Engine_handleCommand(COMMAND_TO_ID_ENGINE, -1, topic, data)
+        )?;
+        // -1: cheats are off; -2: the engine would not (more than one player: only passive
+        // cheats), or could not place it there.
+        if answer < 0 || c.ret_newUnitId <= 0 {
+            return Err(GameError::OrderRefused(format!(
+                "placing a unit of def {} at ({:.0}, {:.0}): engine answered {answer}",
+                def.0, at.x, at.z
+            )));
+        }
+        Ok(c.ret_newUnitId)
     }
 
     fn say(&mut self, text: &str) {

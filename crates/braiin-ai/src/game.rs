@@ -471,6 +471,14 @@ pub trait Game {
     fn find_build_site(&self, def: UnitDefId, near: Pos, radius: f32) -> Option<Pos>;
     /// Give one of our units an order, replacing its queue.
     fn order(&mut self, unit: UnitId, order: Order) -> Result<(), GameError>;
+    /// Places a finished unit of type `def` of ours at `at`: a scenario's set-up (the engine
+    /// allows it as a cheat, with one player in the game), never used in play. Hosts that cannot
+    /// refuse.
+    fn spawn_unit(&mut self, def: UnitDefId, _at: Pos) -> Result<UnitId, GameError> {
+        Err(GameError::CallFailed(format!(
+            "this host cannot place a unit ({def:?})"
+        )))
+    }
     /// Tell other players something in the game's chat or console (for debugging aids).
     fn say(&mut self, text: &str);
     /// A directory where this AI may keep files across games (learned tables); `None` if none.

@@ -8,6 +8,7 @@
 #![forbid(unsafe_code)]
 
 pub mod ai;
+pub mod combat;
 pub mod game;
 pub mod game_file;
 pub mod log_lines;

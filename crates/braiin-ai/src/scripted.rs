@@ -7,24 +7,42 @@ use crate::game::{Event, Game, Order, Pos, UnitDefId, UnitId};
 use crate::Player;
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
 
-/// The AIOptions key that asks the AI to play a script instead: `scripted` or `attacker`.
+/// The AIOptions key that asks the AI to play a script instead: `scripted`, `attacker` or
+/// `combat` (the combat scenario, [`crate::combat`]).
 pub const OPTION_SCRIPT: &str = "script";
 
 /// The script the option asks for, if any; an unknown value is said and ignored.
-pub fn from_options(game: &dyn Game) -> Option<ScriptedOpponent> {
+pub fn from_options(game: &dyn Game) -> Option<Box<dyn Player + Send>> {
     let value = game.option(OPTION_SCRIPT)?;
     match value.trim() {
         "" | "none" => None,
         "scripted" => {
             log::info!("playing the scripted base instead of the learning AI");
-            Some(ScriptedOpponent::new())
+            Some(Box::new(ScriptedOpponent::new()))
         }
         "attacker" => {
             log::info!("playing the scripted attacker instead of the learning AI");
-            Some(ScriptedOpponent::attacking(ATTACK_WAVE))
+            Some(Box::new(ScriptedOpponent::attacking(ATTACK_WAVE)))
+        }
+        "combat" => {
+            let units = game
+                .option(crate::combat::OPTION_COMBAT_UNITS)
+                .unwrap_or_default();
+            match crate::combat::CombatScript::new(&units) {
+                Ok(script) => {
+                    log::info!("playing the combat scenario with {units}");
+                    Some(Box::new(script))
+                }
+                Err(e) => {
+                    log::warn!("option {OPTION_SCRIPT}=combat: {e}; playing nothing");
+                    Some(Box::new(IdleOpponent))
+                }
+            }
         }
         other => {
-            log::warn!("option {OPTION_SCRIPT}: '{other}' is not none, scripted or attacker; playing the AI");
+            log::warn!(
+                "option {OPTION_SCRIPT}: '{other}' is not none, scripted, attacker or combat; playing the AI"
+            );
             None
         }
     }

@@ -36,6 +36,9 @@ pub struct Trace {
     pub samples: Vec<Sample>,
     /// Our units in the order they were finished.
     pub finished: Vec<Finished>,
+    /// Our units in the order they were destroyed (those we saw finished).
+    #[serde(default)]
+    pub lost: Vec<Lost>,
 }
 
 /// The economy at one frame.
@@ -68,6 +71,13 @@ pub struct Finished {
     pub x: f32,
     #[serde(default)]
     pub z: f32,
+}
+
+/// One of our units destroyed.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Lost {
+    pub frame: i32,
+    pub def: String,
 }
 
 /// Why a trace could not be read.
@@ -135,6 +145,8 @@ pub struct Recorder {
     names: BTreeMap<UnitDefId, String>,
     /// When each unit under construction was started.
     started: BTreeMap<crate::game::UnitId, i32>,
+    /// The type of each finished unit of ours, to name it when it is destroyed.
+    alive: BTreeMap<crate::game::UnitId, String>,
     /// The start unit, once the first sample saw it.
     commander: Option<crate::game::UnitId>,
     /// Whether a write failed (said once, then quiet).
@@ -166,6 +178,7 @@ impl Recorder {
             },
             names,
             started: BTreeMap::new(),
+            alive: BTreeMap::new(),
             commander: None,
             failed: false,
         })
@@ -192,6 +205,7 @@ impl Recorder {
                 let info = game.unit(unit);
                 let def = self.name(info.as_ref().and_then(|u| u.def));
                 let pos = info.map(|u| u.pos).unwrap_or_default();
+                self.alive.insert(unit, def.clone());
                 self.trace.finished.push(Finished {
                     frame: game.frame(),
                     def,
@@ -199,6 +213,15 @@ impl Recorder {
                     x: pos.x,
                     z: pos.z,
                 });
+            }
+            Event::UnitDestroyed { unit, .. } => {
+                self.started.remove(&unit);
+                if let Some(def) = self.alive.remove(&unit) {
+                    self.trace.lost.push(Lost {
+                        frame: game.frame(),
+                        def,
+                    });
+                }
             }
             _ => {}
         }

@@ -89,7 +89,7 @@ struct GameMapArgs {
     /// Read this installed map instead of a generated one.
     #[arg(long)]
     map: Option<String>,
-    /// The kind of generated map (plain, land, lakes, island; default: the game's).
+    /// The kind of generated map (plain, land, lakes, island, flat; default: the game's).
     #[arg(long)]
     map_kind: Option<braiin_sim::testgame::MapKind>,
     /// Side length of the generated map in squares of 8 elmos (a multiple of 128).
@@ -169,10 +169,41 @@ struct FidelityArgs {
     /// Print the comparison as JSON.
     #[arg(long)]
     json: bool,
+    /// Compare a fight instead of the opening: team 0's units, then team 1's, each as
+    /// `DEF:COUNT[,DEF:COUNT...]` (give it twice), placed facing each other across the map's centre.
+    #[arg(long, num_args = 1, value_name = "UNITS")]
+    combat: Vec<String>,
+    /// Game seconds a fight is played.
+    #[arg(long, default_value_t = 120)]
+    seconds: u32,
 }
 
 fn fidelity(args: &FidelityArgs) -> anyhow::Result<()> {
     let (choice, map) = args.game.resolve()?;
+    if !args.combat.is_empty() {
+        let [ours, theirs]: [String; 2] =
+            args.combat
+                .clone()
+                .try_into()
+                .map_err(|given: Vec<String>| {
+                    anyhow::anyhow!(
+                        "--combat is given twice (team 0's units, then team 1's), not {} times",
+                        given.len()
+                    )
+                })?;
+        let mut options =
+            braiin_harness::CombatOptions::new(choice, map, [ours, theirs], &args.out);
+        options.seconds = args.seconds;
+        options.data_dirs = args.game.data_dirs.clone();
+        options.engine = args.game.engine.clone();
+        let run = braiin_harness::run_combat(&options)?;
+        if args.json {
+            println!("{}", run.report.to_json());
+        } else {
+            println!("{}", run.report);
+        }
+        return Ok(());
+    }
     let mut options = braiin_harness::FidelityOptions::new(choice, map, &args.out);
     options.seed = args.seed;
     options.side = args.side;

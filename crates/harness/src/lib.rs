@@ -9,6 +9,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod combat;
 pub mod content;
 pub mod dump;
 pub mod fidelity;
@@ -25,6 +26,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 pub use braiin_sim::testgame::{MapKind, MapLayout, MapSpec, TerrainSpec};
+pub use combat::{run_combat, Combat, CombatOptions, CombatReport};
 pub use content::{generate_content, generate_content_with_map, Content, GAME_NAME, UNIT_NAMES};
 pub use dump::{dump_game, DumpOptions, Dumped};
 pub use fidelity::{run_fidelity, Fidelity, FidelityOptions, FidelityReport};

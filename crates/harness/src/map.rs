@@ -55,11 +55,18 @@ pub fn write_terrain(maps_dir: &Path, spec: &TerrainSpec) -> io::Result<MapLayou
     Ok(info)
 }
 
+/// The flat kind's one height, as a share of the land's range.
+const FLAT_RELIEF: f32 = 0.5;
+
 /// Ground height in elmos over the map, (size + 1)² vertices row by row: the relief of
 /// [`height_field`], cut by the kind's lakes or sunk into its sea around the islands.
 fn terrain_elmos(spec: &MapSpec, info: &MapLayout) -> Vec<f32> {
     let n = spec.size as usize + 1;
-    let relief = height_field(spec, info);
+    let relief = if info.kind == MapKind::Flat {
+        vec![FLAT_RELIEF; n * n]
+    } else {
+        height_field(spec, info)
+    };
     let land = |h: f32| MIN_HEIGHT + (MAX_HEIGHT - MIN_HEIGHT) * h;
     (0..n * n)
         .map(|i| {
@@ -496,7 +503,12 @@ mod tests {
 
     #[test]
     fn bases_spots_and_vents_stand_on_dry_flat_land_on_every_kind() {
-        for kind in [MapKind::Land, MapKind::Lakes, MapKind::Island] {
+        for kind in [
+            MapKind::Land,
+            MapKind::Lakes,
+            MapKind::Island,
+            MapKind::Flat,
+        ] {
             for size in [256, 512] {
                 let (spec, info, h) = terrain(kind, size);
                 assert_eq!(info.geovents.len(), 5, "{kind}");

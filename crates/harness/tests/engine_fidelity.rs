@@ -1,6 +1,7 @@
 //! `braiin fidelity` in the real engine: the simulator's scripted base played by BrAIIn in
 //! spring-headless and in the frame-stepped world, on the generated test game and on Balanced
-//! Annihilation V15.8.2 (`../shared/games/` or $BRAIIN_GAMES_DIR).
+//! Annihilation V15.8.2 (`../shared/games/` or $BRAIIN_GAMES_DIR); and `braiin fidelity --combat`,
+//! a fight one side wins by far, in both hosts.
 //!
 //! The project's bar (every finish time and every minute's metal and energy produced within 10%
 //! over the first five minutes) is met in some engine runs and missed by a few percent in others
@@ -16,7 +17,8 @@
 use braiin_harness::game::ba_archive;
 use braiin_harness::install::install_release_ai;
 use braiin_harness::{
-    engine_installed, generated_map, run_fidelity, Fidelity, FidelityOptions, GameChoice,
+    engine_installed, generated_map, run_combat, run_fidelity, Combat, CombatOptions, Fidelity,
+    FidelityOptions, GameChoice,
 };
 
 /// Finish times may be off by this share at most (measured: at most 15%, over engine runs that
@@ -105,4 +107,58 @@ fn the_world_plays_balanced_annihilations_scripted_opening_as_the_engine_does() 
     let archive = ba_archive()
         .unwrap_or_else(|e| panic!("the Balanced Annihilation fidelity needs the archive: {e}"));
     check(&fidelity(GameChoice::Archive(archive)));
+}
+
+/// One fight of the combat scenario in both hosts.
+fn combat(game: GameChoice, kind: Option<braiin_harness::MapKind>, units: [&str; 2]) -> Combat {
+    assert!(
+        engine_installed(),
+        "spring-headless is not installed: `cargo xtask setup` installs the Debian package `spring`"
+    );
+    let data = tempfile::tempdir().unwrap();
+    install_release_ai(data.path());
+    let map = generated_map(&game, kind, None, 0);
+    let mut options = CombatOptions::new(
+        game,
+        map,
+        units.map(str::to_string),
+        &data.path().join("combat"),
+    );
+    options.seconds = 60;
+    options.data_dirs.push(data.path().to_path_buf());
+    let run = run_combat(&options).unwrap_or_else(|e| panic!("combat failed: {e:#}"));
+    println!("{}", run.report);
+    run
+}
+
+/// A fight one side wins by far: both hosts place every unit (the engine through its cheat),
+/// count the losses from their traces, and give the same winner, the loser gone within the minute.
+fn check_lopsided(run: &Combat, placed: [usize; 2]) {
+    let report = &run.report;
+    for (host, fight) in [("engine", &report.engine), ("world", &report.world)] {
+        for (team, (side, placed)) in fight.sides.iter().zip(placed).enumerate() {
+            assert_eq!(side.placed, placed, "{host}, team {team}\n{report}");
+        }
+        assert_eq!(fight.winner(), Some(0), "{host}\n{report}");
+        assert_eq!(fight.sides[1].lost, placed[1], "{host}\n{report}");
+        assert!(fight.sides[0].lost < placed[0], "{host}\n{report}");
+    }
+}
+
+#[test]
+fn a_fight_is_placed_and_won_alike_in_the_engine_and_the_world_on_the_test_game() {
+    let run = combat(GameChoice::Test, None, ["lightkbot:12", "lightkbot:4"]);
+    check_lopsided(&run, [12, 4]);
+}
+
+#[test]
+fn a_fight_is_placed_and_won_alike_in_the_engine_and_the_world_on_balanced_annihilation() {
+    let archive = ba_archive()
+        .unwrap_or_else(|e| panic!("the Balanced Annihilation combat needs the archive: {e}"));
+    let run = combat(
+        GameChoice::Archive(archive),
+        Some(braiin_harness::MapKind::Flat),
+        ["armpw:12", "corak:4"],
+    );
+    check_lopsided(&run, [12, 4]);
 }

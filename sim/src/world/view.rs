@@ -105,6 +105,10 @@ impl Game for TeamView<'_> {
         self.state.give_order(self.team, unit, order)
     }
 
+    fn spawn_unit(&mut self, def: UnitDefId, at: Pos) -> Result<UnitId, GameError> {
+        self.state.place(self.team, def, at)
+    }
+
     fn say(&mut self, text: &str) {
         log::info!("team {} says: {}", self.team, text);
     }

@@ -33,7 +33,6 @@ pub mod world;
 
 use crate::game::{Event, Game, Pos, Resource, ResourceState};
 use crate::log_lines;
-use crate::Player as _;
 use builders::{BuildAction, Builders};
 
 /// The host's release reason when our team died.
@@ -74,7 +73,7 @@ pub struct Ai {
     /// The game file the `dump_game` option asks for, until it is written.
     dump: crate::game_file::PendingDump,
     /// The fixed script the `script` option asks for, played instead of the brain.
-    script: Option<crate::scripted::ScriptedOpponent>,
+    script: Option<Box<dyn crate::Player + Send>>,
     /// The trace the `trace` option asks for.
     trace: Option<crate::trace::Recorder>,
 }

@@ -37,8 +37,8 @@ options_args! {
         #[arg(long)]
         pub swap_sides: bool,
         /// The kind of generated map: plain (the test game's, its default), land (hills, geothermal
-        /// vents; the default for other games), lakes (land with lakes deep enough for ships) or island
-        /// (islands in a sea).
+        /// vents; the default for other games), lakes (land with lakes deep enough for ships), island
+        /// (islands in a sea) or flat (the land map's layout on level ground).
         #[arg(long)]
         pub map_kind: Option<MapKind>,
         /// Seed of the generated map's relief.
