@@ -22,7 +22,7 @@ local options = {
 	option('learning', 'Learning', 'bool', true,
 		'Whether the builders and the army keep learning during the game (and save what they learnt).'),
 	option('epsilon', 'Exploration', 'number', 0.1,
-		'Share of decisions taken at random to explore (epsilon of the epsilon-greedy policy).',
+		'Share of decisions taken at random to explore while learning (epsilon of the epsilon-greedy policy); with learning off nothing explores.',
 		{ min = 0.0, max = 1.0, step = 0.01 }),
 	list('builder_policy', 'Builders Follow', 'learned',
 		'Who decides what the builders build when they do not explore: the learned table (where it values a well-tried action clearly above the rule) or the built-in rule. With the rule the table still learns from the game.',

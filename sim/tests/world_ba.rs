@@ -210,3 +210,44 @@ fn an_anti_nuke_never_fires_at_units_and_a_tower_beside_it_does() {
         "the anti-nuke adds nothing: {beside_anti_nuke:?} against {beside_tower:?}"
     );
 }
+
+/// Health a light laser kbot has left after `seconds` under the fire of a peewee 150 elmos away
+/// whose shots stray by `inaccuracy`.
+fn target_health_after(inaccuracy: f32, seconds: i32) -> f32 {
+    let mut file = ba();
+    for def in file.unit_defs.iter_mut().filter(|d| d.name == "armpw") {
+        for w in &mut def.weapons {
+            w.inaccuracy = inaccuracy;
+        }
+    }
+    let config = WorldConfig::from_game_file(
+        &file,
+        0,
+        vec![Seat::from(PlayerKind::Idle), Seat::from(PlayerKind::Idle)],
+    )
+    .unwrap();
+    let mut world = Simulation::new(config).unwrap();
+    let id = |world: &Simulation, name: &str| world.unit_types().by_name(name).unwrap().def.id;
+    let (pw, ak) = (id(&world, "armpw"), id(&world, "corak"));
+    let at = braiin_ai::game::Pos::new(2048.0, 0.0, 2048.0);
+    world.place_unit(0, pw, at).unwrap();
+    let target = world
+        .place_unit(1, ak, braiin_ai::game::Pos::new(at.x + 150.0, 0.0, at.z))
+        .unwrap();
+    world.run_until(world.frame() + seconds * 30);
+    world.unit(target).map_or(0.0, |u| u.health)
+}
+
+#[test]
+fn stray_shots_deal_less_damage_the_farther_they_stray() {
+    let full = 260.0;
+    let (sure, stray) = (target_health_after(0.0, 2), target_health_after(0.3, 2));
+    assert!(sure < full, "the peewee hits: {sure}");
+    assert!(
+        full - stray < 0.2 * (full - sure),
+        "shots that stray by 45 elmos at 150 hit a light kbot (21 elmos wide) less than a fifth as \
+         often: {} against {} damage",
+        full - stray,
+        full - sure
+    );
+}

@@ -503,6 +503,12 @@ impl EngineGame {
             )
             .unwrap_or(-1);
             let air_only = self.vtol_flag != 0 && only != 0 && only & !self.vtol_flag == 0;
+            // the engine keeps both as sines of the error angle
+            let error = |f| clamp_float(self.by_id(f, wdef), 0.0, 1.0);
+            let (aim, spray) = (
+                error(t.WeaponDef_getAccuracy),
+                error(t.WeaponDef_getSprayAngle),
+            );
             weapons.push(WeaponDef {
                 name: self.str_by_id(t.WeaponDef_getName, wdef),
                 range: clamp_float(self.by_id(t.WeaponDef_getRange, wdef), 0.0, MAX_COORD),
@@ -518,6 +524,7 @@ impl EngineGame {
                 } else {
                     0.0
                 },
+                inaccuracy: aim.hypot(spray).min(1.0),
             });
         }
         weapons

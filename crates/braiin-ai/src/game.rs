@@ -89,6 +89,10 @@ pub struct WeaponDef {
     /// tactical missiles); 0 for one that does not.
     #[serde(default)]
     pub stockpile_time: f32,
+    /// How far its shots stray: the sine of the aim error (the engine's `accuracy`) and of each
+    /// projectile's spread (`sprayAngle`) combined; 0 for a weapon that hits where it aims.
+    #[serde(default)]
+    pub inaccuracy: f32,
 }
 
 /// Damage per second above this is not sustained fire (one-shot weapons declare huge damage with a

@@ -47,7 +47,8 @@ pub const OPTION_ATTACK_SELECTOR: &str = "attack_selector";
 /// Frames between two saves during play (three game minutes).
 pub const SAVE_INTERVAL: i32 = 30 * 60 * 3;
 
-/// The learning settings the options ask for; unreadable values are logged and ignored.
+/// The learning settings the options ask for; unreadable values are logged and ignored. With
+/// learning off nothing explores (epsilon 0, whatever the `epsilon` option says).
 pub fn settings_from_options(game: &dyn Game) -> LearningSettings {
     let mut s = LearningSettings::default();
     if let Some(v) = game.option(OPTION_LEARNING) {
@@ -67,6 +68,11 @@ pub fn settings_from_options(game: &dyn Game) -> LearningSettings {
                 s.epsilon
             ),
         }
+    }
+    // Exploring is for learning: a game that learns nothing plays its best choices only, as the
+    // attack selector does (see `targeting`).
+    if !s.learning {
+        s.epsilon = 0.0;
     }
     if let Some(v) = game.option(OPTION_BUILDER_POLICY) {
         match v.trim().to_ascii_lowercase().as_str() {

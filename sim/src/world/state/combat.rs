@@ -2,6 +2,24 @@
 
 use super::*;
 
+/// A target's half width for the shots that stray, per square of its footprint (the engine's
+/// squares of 8 elmos): BA's light kbots stand on 4 and have hit boxes about 21 elmos wide.
+const HIT_RADIUS_PER_SQUARE: f32 = 2.7;
+
+/// The share of shots that hit a target of half width `radius` at `distance`, for a weapon whose
+/// shots stray by up to `inaccuracy` (a sine) of their direction. The engine adds a random vector
+/// from the unit ball, scaled by the error, to each shot's direction; its part across the line of
+/// fire falls within a share `1 − (1 − a²)^1.5` of the target, a being the target's half width
+/// over the largest stray at that distance.
+pub(crate) fn hit_share(inaccuracy: f32, distance: f32, radius: f32) -> f32 {
+    let stray = distance * inaccuracy;
+    if stray <= radius || stray <= 0.0 {
+        return 1.0;
+    }
+    let a = radius / stray;
+    1.0 - (1.0 - a * a).powf(1.5)
+}
+
 impl State {
     /// Every armed unit fires the weapons that are loaded: at its attack target if in reach, else at
     /// the nearest enemy its team sees.
@@ -56,6 +74,17 @@ impl State {
                         });
                     if let Some(t) = target {
                         left = left.max(0.0) + reload.max(DT);
+                        // What of the salvo hits, on average: the world draws no misses.
+                        let damage = match self.unit(t) {
+                            Some(v) => {
+                                let size = self.unit_type(v.def).def.footprint;
+                                let radius =
+                                    size.0.max(size.1).max(1) as f32 * HIT_RADIUS_PER_SQUARE;
+                                damage
+                                    * hit_share(weapon.inaccuracy, v.pos.distance_2d(pos), radius)
+                            }
+                            None => damage,
+                        };
                         hits.push((id, t, damage));
                         // Damage lands now, so later shooters this frame see the wound.
                         if let Some(v) = self.unit_mut(t) {

@@ -278,3 +278,15 @@ fn a_game_without_tables_of_its_own_starts_from_the_shipped_ones_and_keeps_them_
     let (again, _, games, _) = load_game(&game, &model, &LearningSettings::default());
     assert_eq!((again.get(7, 2), games), (20.0, 41));
 }
+
+#[test]
+fn a_game_that_does_not_learn_does_not_explore() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut game = game_in(dir.path());
+    game.options.insert(OPTION_EPSILON.into(), "0.3".into());
+    assert_eq!(settings_from_options(&game).epsilon, 0.3);
+    game.options.insert(OPTION_LEARNING.into(), "false".into());
+    let off = settings_from_options(&game);
+    assert!(!off.learning);
+    assert_eq!(off.epsilon, 0.0);
+}
