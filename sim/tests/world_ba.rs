@@ -251,3 +251,35 @@ fn stray_shots_deal_less_damage_the_farther_they_stray() {
         full - sure
     );
 }
+
+#[test]
+fn the_combat_script_places_both_groups_and_the_larger_one_wins() {
+    let seat = |units: &str| {
+        Seat::new(Box::new(braiin_ai::ai::Ai::new()))
+            .with_option("script", "combat")
+            .with_option("combat_units", units)
+            .with_option("learning", "false")
+    };
+    let config = WorldConfig::from_game_file(&ba(), 0, vec![seat("armpw:12"), seat("corak:4")])
+        .unwrap()
+        .minutes(1.0);
+    let mut world = Simulation::new(config).unwrap();
+    let count = |world: &Simulation, team: i32, name: &str| {
+        let def = world.unit_types().by_name(name).unwrap().def.id;
+        world
+            .units()
+            .iter()
+            .filter(|u| u.team == team && u.def == Some(def))
+            .count()
+    };
+    world.run_until(60);
+    assert_eq!(
+        (count(&world, 0, "armpw"), count(&world, 1, "corak")),
+        (12, 4)
+    );
+    world.run();
+    assert_eq!(count(&world, 1, "corak"), 0, "the four A.K.s fell");
+    assert!(count(&world, 0, "armpw") >= 8, "most Peewees stand");
+    // the commanders at their starts were left out of it
+    assert!(world.commander(0).is_some() && world.commander(1).is_some());
+}
