@@ -73,7 +73,8 @@ pub struct MatchOptions {
     /// Wall-clock limit in seconds (default: 60, or 120 for a game other than the test game, plus
     /// 30 per game minute).
     pub timeout: Option<f64>,
-    /// Write dir for the engine (kept afterwards); default: a temporary one.
+    /// Write dir for the engine (kept afterwards; a series there keeps each game's log as
+    /// infolog-SEED.txt); default: a temporary one.
     pub write_dir: Option<PathBuf>,
     /// Keep the temporary write dir (infolog.txt, script.txt) after a successful match.
     pub keep: bool,
@@ -241,6 +242,14 @@ pub fn run_match(args: &MatchOptions) -> anyhow::Result<()> {
                 continue;
             }
         };
+        // One write dir for a whole series (tables carried over) keeps only the last game's
+        // infolog.txt; each game's is kept beside it.
+        if let (true, Some(dir)) = (repeat > 1 && args.write_dir.is_some(), &summary.write_dir) {
+            let kept = dir.join(format!("infolog-{}.txt", config.seed));
+            if let Err(e) = std::fs::write(&kept, &summary.infolog) {
+                eprintln!("cannot keep the infolog as {}: {e}", kept.display());
+            }
+        }
         if args.json {
             println!("{}", serde_json::to_string(&summary)?);
         } else {

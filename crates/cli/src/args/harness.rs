@@ -48,7 +48,8 @@ options_args! {
         /// 30 per game minute).
         #[arg(long)]
         pub timeout: Option<f64>,
-        /// Write dir for the engine (kept afterwards); default: a temporary one.
+        /// Write dir for the engine (kept afterwards; a series there keeps each game's log as
+        /// infolog-SEED.txt); default: a temporary one.
         #[arg(long)]
         pub write_dir: Option<PathBuf>,
         /// Keep the temporary write dir (infolog.txt, script.txt) after a successful match.
