@@ -3,7 +3,7 @@
 //! in the simulator's world alike, to compare their fights (the AI plays it with the `script`
 //! option `combat`; its units come from the `combat_units` option).
 
-use crate::game::{Event, Game, Order, Pos, UnitDefId, UnitId};
+use crate::game::{Event, Game, Order, Pos, UnitDef, UnitId};
 use crate::Player;
 use std::collections::BTreeSet;
 
@@ -101,23 +101,35 @@ impl CombatScript {
         self.enemy_centre = group_centre(map.width, map.height, team + 1);
         self.map_centre = Pos::new(map.width / 2.0, 0.0, map.height / 2.0);
         let defs = game.unit_defs();
+        let listed: Vec<(&UnitDef, u32)> = self
+            .units
+            .iter()
+            .filter_map(|(name, count)| {
+                let def = defs.iter().find(|d| &d.name == name);
+                if def.is_none() {
+                    log::warn!("combat: no unit def named '{name}'; not placed");
+                }
+                def.map(|d| (d, *count))
+            })
+            .collect();
+        // One spacing for the whole group, room for the largest footprint (in squares of 8 elmos)
+        // and a gap.
+        let spacing = listed
+            .iter()
+            .map(|(d, _)| d.footprint.0.max(d.footprint.1) as f32 * 8.0 + 24.0)
+            .fold(40.0, f32::max);
         let mut n = 0;
         let mut placed = 0;
-        for (name, count) in self.units.clone() {
-            let Some(def) = defs.iter().find(|d| d.name == name) else {
-                log::warn!("combat: no unit def named '{name}'; not placed");
-                continue;
-            };
-            let spacing = (def.footprint.0.max(def.footprint.1) as f32 * 8.0 + 24.0).max(40.0);
+        for (def, count) in listed {
             for _ in 0..count {
                 let at = formation(centre, self.map_centre.x, n, spacing);
                 n += 1;
-                match game.spawn_unit(UnitDefId(def.id.0), at) {
+                match game.spawn_unit(def.id, at) {
                     Ok(id) => {
                         self.ours.insert(id);
                         placed += 1;
                     }
-                    Err(e) => log::warn!("combat: cannot place {name}: {e}"),
+                    Err(e) => log::warn!("combat: cannot place {}: {e}", def.name),
                 }
             }
         }
