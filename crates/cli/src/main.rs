@@ -180,41 +180,32 @@ struct FidelityArgs {
 
 fn fidelity(args: &FidelityArgs) -> anyhow::Result<()> {
     let (choice, map) = args.game.resolve()?;
-    if !args.combat.is_empty() {
-        let [ours, theirs]: [String; 2] =
-            args.combat
-                .clone()
-                .try_into()
-                .map_err(|given: Vec<String>| {
-                    anyhow::anyhow!(
-                        "--combat is given twice (team 0's units, then team 1's), not {} times",
-                        given.len()
-                    )
-                })?;
-        let mut options =
-            braiin_harness::CombatOptions::new(choice, map, [ours, theirs], &args.out);
-        options.seconds = args.seconds;
-        options.data_dirs = args.game.data_dirs.clone();
-        options.engine = args.game.engine.clone();
-        let run = braiin_harness::run_combat(&options)?;
-        if args.json {
-            println!("{}", run.report.to_json());
-        } else {
-            println!("{}", run.report);
-        }
-        return Ok(());
-    }
-    let mut options = braiin_harness::FidelityOptions::new(choice, map, &args.out);
-    options.seed = args.seed;
-    options.side = args.side;
-    options.minutes = args.minutes;
-    options.data_dirs = args.game.data_dirs.clone();
-    options.engine = args.game.engine.clone();
-    let run = braiin_harness::run_fidelity(&options)?;
-    if args.json {
-        println!("{}", run.report.to_json());
+    let (data_dirs, engine) = (args.game.data_dirs.clone(), args.game.engine.clone());
+    let (json, text) = if args.combat.is_empty() {
+        let mut options = braiin_harness::FidelityOptions::new(choice, map, &args.out);
+        options.seed = args.seed;
+        options.side = args.side;
+        options.minutes = args.minutes;
+        (options.data_dirs, options.engine) = (data_dirs, engine);
+        let report = braiin_harness::run_fidelity(&options)?.report;
+        (report.to_json(), report.to_string())
     } else {
-        println!("{}", run.report);
-    }
+        let units: [String; 2] = args
+            .combat
+            .clone()
+            .try_into()
+            .map_err(|given: Vec<String>| {
+                anyhow::anyhow!(
+                    "--combat is given twice (team 0's units, then team 1's), not {} times",
+                    given.len()
+                )
+            })?;
+        let mut options = braiin_harness::CombatOptions::new(choice, map, units, &args.out);
+        options.seconds = args.seconds;
+        (options.data_dirs, options.engine) = (data_dirs, engine);
+        let report = braiin_harness::run_combat(&options)?.report;
+        (report.to_json(), report.to_string())
+    };
+    println!("{}", if args.json { json } else { text });
     Ok(())
 }
