@@ -19,8 +19,9 @@ use braiin_ai::trace::{Trace, OPTION_TRACE};
 use braiin_sim::world::{try_play, Seat, WorldConfig};
 use serde::Serialize;
 
+use crate::fidelity::{fresh_out_dir, load_engine_trace};
 use crate::game::{GameChoice, MapChoice};
-use crate::runner::{play, relevant_lines, AiSpec, MatchConfig};
+use crate::runner::{play, AiSpec, MatchConfig};
 
 const FRAMES_PER_SECOND: f64 = braiin_sim::world::FRAMES_PER_SECOND as f64;
 
@@ -264,21 +265,17 @@ pub fn run_combat(options: &CombatOptions) -> anyhow::Result<Combat> {
     for units in &options.units {
         braiin_ai::combat::parse_units(units).map_err(|e| anyhow::anyhow!("--combat: {e}"))?;
     }
-    let out = std::path::absolute(&options.out_dir)
-        .map_err(|e| anyhow::anyhow!("bad out dir {}: {e}", options.out_dir.display()))?;
-    std::fs::create_dir_all(&out)
-        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", out.display()))?;
+    let trace_file = |host: &str, team: usize| format!("{host}-trace-{team}.json");
+    let files = [
+        "game.json".to_string(),
+        trace_file("engine", 0),
+        trace_file("engine", 1),
+        trace_file("world", 0),
+        trace_file("world", 1),
+    ];
+    let out = fresh_out_dir(&options.out_dir, &files.each_ref().map(String::as_str))?;
     let game_path = out.join("game.json");
-    let trace = |host: &str, team: usize| out.join(format!("{host}-trace-{team}.json"));
-    for stale in [
-        game_path.clone(),
-        trace("engine", 0),
-        trace("engine", 1),
-        trace("world", 0),
-        trace("world", 1),
-    ] {
-        let _ = std::fs::remove_file(stale);
-    }
+    let trace = |host: &str, team: usize| out.join(trace_file(host, team));
 
     let ais = (0..2)
         .map(|team| {
@@ -307,15 +304,10 @@ pub fn run_combat(options: &CombatOptions) -> anyhow::Result<Combat> {
     config.keep_write_dir = true;
     let summary =
         play(&config).map_err(|e| anyhow::anyhow!("the engine run of the fight failed: {e}"))?;
-    let load = |path: PathBuf| {
-        Trace::load(&path).map_err(|e| {
-            anyhow::anyhow!(
-                "BrAIIn wrote no trace in the engine ({e}):\n{}",
-                relevant_lines(&summary.infolog)
-            )
-        })
-    };
-    let engine = [load(trace("engine", 0))?, load(trace("engine", 1))?];
+    let engine = [
+        load_engine_trace(&trace("engine", 0), &summary.infolog)?,
+        load_engine_trace(&trace("engine", 1), &summary.infolog)?,
+    ];
     let file = GameFile::load(&game_path)?;
 
     let seats = (0..2)

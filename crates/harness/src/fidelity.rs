@@ -339,21 +339,41 @@ pub struct Fidelity {
     pub game_file: GameFile,
 }
 
+/// `dir` made absolute and created, without the `files` an earlier run left there.
+pub(crate) fn fresh_out_dir(dir: &Path, files: &[&str]) -> anyhow::Result<PathBuf> {
+    let out = std::path::absolute(dir)
+        .map_err(|e| anyhow::anyhow!("bad out dir {}: {e}", dir.display()))?;
+    std::fs::create_dir_all(&out)
+        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", out.display()))?;
+    for file in files {
+        let _ = std::fs::remove_file(out.join(file));
+    }
+    Ok(out)
+}
+
+/// The trace BrAIIn wrote in the engine; if there is none, the error shows the infolog's telling
+/// lines.
+pub(crate) fn load_engine_trace(path: &Path, infolog: &str) -> anyhow::Result<Trace> {
+    Trace::load(path).map_err(|e| {
+        anyhow::anyhow!(
+            "BrAIIn wrote no trace in the engine ({e}):\n{}",
+            relevant_lines(infolog)
+        )
+    })
+}
+
 /// Plays the scripted opening in the engine, then in the world, and compares them.
 pub fn run_fidelity(options: &FidelityOptions) -> anyhow::Result<Fidelity> {
     if options.minutes == 0 || options.minutes > 30 {
         anyhow::bail!("--minutes must be 1 to 30, got {}", options.minutes);
     }
-    let out = std::path::absolute(&options.out_dir)
-        .map_err(|e| anyhow::anyhow!("bad out dir {}: {e}", options.out_dir.display()))?;
-    std::fs::create_dir_all(&out)
-        .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", out.display()))?;
+    let out = fresh_out_dir(
+        &options.out_dir,
+        &["game.json", "engine-trace.json", "world-trace.json"],
+    )?;
     let game_path = out.join("game.json");
     let engine_trace = out.join("engine-trace.json");
     let world_trace = out.join("world-trace.json");
-    for stale in [&game_path, &engine_trace, &world_trace] {
-        let _ = std::fs::remove_file(stale);
-    }
 
     let mut braiin = AiSpec::new(braiin_ai::SHORT_NAME);
     braiin.options = vec![
@@ -378,12 +398,7 @@ pub fn run_fidelity(options: &FidelityOptions) -> anyhow::Result<Fidelity> {
     config.keep_write_dir = true;
     let summary =
         play(&config).map_err(|e| anyhow::anyhow!("the engine run of the opening failed: {e}"))?;
-    let engine = Trace::load(&engine_trace).map_err(|e| {
-        anyhow::anyhow!(
-            "BrAIIn wrote no trace in the engine ({e}):\n{}",
-            relevant_lines(&summary.infolog)
-        )
-    })?;
+    let engine = load_engine_trace(&engine_trace, &summary.infolog)?;
     let file = GameFile::load(&game_path)?;
 
     let catalog = file.catalog();

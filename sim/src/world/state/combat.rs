@@ -76,14 +76,14 @@ impl State {
                         left = left.max(0.0) + reload.max(DT);
                         // What of the salvo hits, on average: the world draws no misses.
                         let damage = match self.unit(t) {
-                            Some(v) => {
+                            Some(v) if weapon.inaccuracy > 0.0 => {
                                 let size = self.unit_type(v.def).def.footprint;
                                 let radius =
                                     size.0.max(size.1).max(1) as f32 * HIT_RADIUS_PER_SQUARE;
                                 damage
                                     * hit_share(weapon.inaccuracy, v.pos.distance_2d(pos), radius)
                             }
-                            None => damage,
+                            _ => damage,
                         };
                         hits.push((id, t, damage));
                         // Damage lands now, so later shooters this frame see the wound.
