@@ -165,12 +165,13 @@ fn braiin_beats_nullai_in_ba_within_20_minutes() {
 fn braiin_holds_its_own_against_kaik_in_ba() {
     let Some(game) = ba() else { return };
     let summary = braiin_against(&game, "KAIK", 2);
-    // the game ran to an end: a victory, or the time limit
-    assert!(summary.game_seconds >= 600.0, "{summary}");
+    // A win before 10 minutes holds its own; it is compared at its last progress line.
+    let won_early = summary.winner == Some(0) && summary.game_seconds < 600.0;
+    assert!(won_early || summary.game_seconds >= 600.0, "{summary}");
     let at_10 = summary
         .progress_at(600.0)
         .unwrap_or_else(|| panic!("no progress line at 10 minutes: {:?}", summary.progress));
-    assert!(at_10.game_seconds >= 599.0, "{at_10:?}");
+    assert!(won_early || at_10.game_seconds >= 599.0, "{at_10:?}");
     let (ours, kaik) = (&at_10.teams[0], &at_10.teams[1]);
     assert!(
         ours.commander_alive,
