@@ -91,6 +91,8 @@ pub struct MatchOptions {
     /// An AI option for the start script, `KEY=VALUE` for every team or `TEAM:KEY=VALUE` for one
     /// (e.g. `pretrained=out/train/builders.bin`, `0:learning=false`); repeatable.
     pub ai_options: Vec<AiOption>,
+    /// Hold the game at this speed (1: real time) instead of as fast as the machine runs it.
+    pub speed: Option<f64>,
 }
 
 /// One `--ai-option`: a key and value for one team, or for all when `team` is `None`.
@@ -147,6 +149,7 @@ impl Default for MatchOptions {
             json: false,
             repeat: 1,
             ai_options: Vec::new(),
+            speed: None,
         }
     }
 }
@@ -196,6 +199,7 @@ impl MatchOptions {
             game: game.clone(),
             sides,
             ally_teams: Vec::new(),
+            speed: self.speed,
         }
     }
 }
@@ -218,6 +222,9 @@ pub fn run_match(args: &MatchOptions) -> anyhow::Result<()> {
     let teams = args.ais.len();
     check_teams("--ai-option", &args.ai_options, |o| o.team, teams)?;
     check_teams("--side", &args.sides, |o| o.team, teams)?;
+    if let Some(speed) = args.speed.filter(|s| !(s.is_finite() && *s > 0.0)) {
+        anyhow::bail!("--speed {speed}: a game speed is a positive number (1: real time)");
+    }
     let game = args.game().map_err(anyhow::Error::msg)?;
     let mut per_minute = Vec::new();
     let mut failed = Vec::new();

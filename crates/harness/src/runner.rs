@@ -107,6 +107,9 @@ pub struct MatchConfig {
     /// Each team's ally team, by team, numbered from 0 without gaps (e.g. `[0, 0, 1]`: teams 0 and
     /// 1 allied against team 2); empty: free for all.
     pub ally_teams: Vec<usize>,
+    /// The game speed the engine holds (1: real time, as players play); `None`: as fast as the
+    /// machine runs it.
+    pub speed: Option<f64>,
 }
 
 impl MatchConfig {
@@ -125,6 +128,7 @@ impl MatchConfig {
             game: GameChoice::Test,
             sides: Vec::new(),
             ally_teams: Vec::new(),
+            speed: None,
         }
     }
 
@@ -136,8 +140,10 @@ impl MatchConfig {
     fn timeout(&self) -> Duration {
         // an archive game such as BA takes longer to load than the test game
         let start = if self.game.is_test() { 60.0 } else { 120.0 };
+        // a held speed takes 60 / speed wall seconds per game minute, on top of the margin
+        let held = self.speed.map_or(0.0, |speed| 60.0 / speed.max(0.01));
         self.timeout
-            .unwrap_or_else(|| Duration::from_secs_f64(start + 30.0 * self.minutes))
+            .unwrap_or_else(|| Duration::from_secs_f64(start + (30.0 + held) * self.minutes))
     }
 
     fn engine(&self) -> PathBuf {
@@ -522,6 +528,7 @@ fn prepare(
             })
             .collect(),
         max_game_seconds: (config.minutes * 60.0).round() as u32,
+        speed: config.speed,
         seed: config.seed,
         modoptions: match archive {
             None => Vec::new(),

@@ -22,6 +22,8 @@ pub struct StartScript {
     pub map_name: String,
     pub teams: Vec<ScriptTeam>,
     pub max_game_seconds: u32,
+    /// The game speed the engine holds (1: real time); `None`: as fast as it can.
+    pub speed: Option<f64>,
     pub seed: u64,
     /// More modoptions, key = value (the game's own rules settings).
     pub modoptions: Vec<(String, String)>,
@@ -86,8 +88,9 @@ impl StartScript {
             if chosen { 3 } else { 0 }
         );
         let _ = writeln!(s, "\t[MODOPTIONS]\n\t{{");
-        // let headless run as fast as it can instead of in real time
-        let _ = writeln!(s, "\t\tMinSpeed=1000;\n\t\tMaxSpeed=1000;");
+        // without a speed, headless runs as fast as it can instead of in real time
+        let speed = self.speed.unwrap_or(1000.0);
+        let _ = writeln!(s, "\t\tMinSpeed={speed};\n\t\tMaxSpeed={speed};");
         let _ = writeln!(s, "\t\tmaxgameseconds={};", self.max_game_seconds);
         let _ = writeln!(s, "\t\tbraiin_seed={};", self.seed);
         for (k, v) in &self.modoptions {
@@ -156,6 +159,7 @@ mod tests {
                 },
             ],
             max_game_seconds: 120,
+            speed: None,
             seed: 7,
             modoptions: vec![("deathmode".into(), "com".into())],
             ally_teams: vec![],
@@ -182,6 +186,33 @@ mod tests {
     }
 
     #[test]
+    fn a_held_speed_is_both_the_least_and_the_most() {
+        let script = |speed| {
+            StartScript {
+                game_type: "BraiinBA 1".into(),
+                map_name: "BraiinMap_256".into(),
+                teams: vec![],
+                max_game_seconds: 60,
+                speed,
+                seed: 1,
+                modoptions: vec![],
+                ally_teams: vec![],
+            }
+            .render()
+        };
+        let held = script(Some(4.0));
+        assert!(
+            held.contains("MinSpeed=4;") && held.contains("MaxSpeed=4;"),
+            "{held}"
+        );
+        let fast = script(None);
+        assert!(
+            fast.contains("MinSpeed=1000;") && fast.contains("MaxSpeed=1000;"),
+            "{fast}"
+        );
+    }
+
+    #[test]
     fn ally_teams_are_one_per_team_without_gaps() {
         assert!(check_ally_teams(&[], 3).is_ok());
         assert!(check_ally_teams(&[0, 0, 1], 3).is_ok());
@@ -204,6 +235,7 @@ mod tests {
             map_name: "BraiinMap_256".into(),
             teams: vec![team("BrAIIn"), team("BrAIIn"), team("NullAI")],
             max_game_seconds: 120,
+            speed: None,
             seed: 7,
             modoptions: vec![],
             ally_teams: vec![0, 0, 1],

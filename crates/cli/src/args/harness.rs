@@ -73,6 +73,10 @@ options_args! {
         /// (e.g. `pretrained=out/train/builders.bin`, `0:learning=false`); repeatable.
         #[arg(long = "ai-option", value_parser = braiin_harness::parse_ai_option)]
         pub ai_options: Vec<AiOption>,
+        /// Hold the game at this speed (1: real time, as a player's game runs) instead of as fast
+        /// as the machine can run it. AIs that budget their work by the clock play differently.
+        #[arg(long)]
+        pub speed: Option<f64>,
     }
 }
 
