@@ -416,7 +416,7 @@ const AI_FAILURE_MARKERS: [&str; 8] = [
     "handling EVENT_INIT",
     "Failed to initialize an AI for team",
     "has no handleEvent function",
-    "being removed from team",
+    REMOVED_MARKER,
     "unknown skirmish AI",
     "required AI Interface for Skirmish AI",
     "AI Interface <C-0.1>: severety",
@@ -430,16 +430,39 @@ fn rules_errors(infolog: &str) -> Vec<&str> {
         .collect()
 }
 
-/// The infolog lines saying an AI failed before the game's result (empty: none did). After the
-/// result the game is over: BA then removes the losing team, and its AI with it.
+/// The infolog lines saying an AI failed before the game's result (empty: none did). The result
+/// ends the game: BA then removes the losing team, and its AI with it; the engine may remove a
+/// defeated team's AI a frame or so before the result is written (seen at real-time speed), so a
+/// removal in the last second before the result is the game's end too.
 fn ai_failures(infolog: &str) -> Vec<&str> {
-    let played = infolog
-        .find(RESULT_TAG)
-        .map_or(infolog, |at| &infolog[..at]);
+    let result = infolog.find(RESULT_TAG);
+    let played = result.map_or(infolog, |at| &infolog[..at]);
+    let end_frame = result.and_then(|at| {
+        let line_start = infolog[..at].rfind('\n').map_or(0, |n| n + 1);
+        line_frame(&infolog[line_start..at])
+    });
     played
         .lines()
         .filter(|l| AI_FAILURE_MARKERS.iter().any(|m| l.contains(m)))
+        .filter(|l| {
+            let at_the_end = end_frame
+                .zip(line_frame(l))
+                .is_some_and(|(end, f)| f + REMOVAL_GRACE_FRAMES >= end);
+            !(l.contains(REMOVED_MARKER) && at_the_end)
+        })
         .collect()
+}
+
+/// The engine's message when it takes an AI off its team.
+const REMOVED_MARKER: &str = "being removed from team";
+/// A removal this close to the result (frames) is the defeated team's, not a failure.
+const REMOVAL_GRACE_FRAMES: i64 = 30;
+
+/// The game frame an infolog line was written at (`[f=0033579]`), if it says.
+fn line_frame(line: &str) -> Option<i64> {
+    let start = line.find("[f=")? + 3;
+    let end = start + line[start..].find(']')?;
+    line[start..end].trim().parse().ok()
 }
 
 /// What [`prepare`] wrote: the start script, the map's name and the engine config (archive games).
@@ -770,6 +793,14 @@ mod tests {
             "[f=0021813] {RESULT_TAG}{{}}\n[f=0021815] [Game::ClientReadNet] local skirmish AI \"AAI_1\" (ID: 1) being removed from team 1\n"
         );
         assert!(ai_failures(&after_the_end).is_empty());
+        let just_before_the_end = format!(
+            "[f=0033579] [Game::ClientReadNet] local skirmish AI \"BrAIIn_0\" (ID: 0) being removed from team 0\n[f=0033580] {RESULT_TAG}{{}}\n"
+        );
+        assert!(ai_failures(&just_before_the_end).is_empty());
+        let long_before_the_end = format!(
+            "[f=0030000] [Game::ClientReadNet] local skirmish AI \"BrAIIn_0\" (ID: 0) being removed from team 0\n[f=0033580] {RESULT_TAG}{{}}\n"
+        );
+        assert_eq!(ai_failures(&long_before_the_end).len(), 1);
         let long = format!("[f=1] Error: {}", "x".repeat(1000));
         assert!(relevant_lines(&long).len() < 300);
     }
