@@ -74,7 +74,7 @@ options_args! {
         #[arg(long = "ai-option", value_parser = braiin_harness::parse_ai_option)]
         pub ai_options: Vec<AiOption>,
         /// Hold the game at this speed (1: real time, as a player's game runs) instead of as fast
-        /// as the machine can run it. AIs that budget their work by the clock play differently.
+        /// as the machine can run it.
         #[arg(long)]
         pub speed: Option<f64>,
     }
