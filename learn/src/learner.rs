@@ -64,6 +64,10 @@ struct Trace {
     state: usize,
     action: usize,
     eligibility: f64,
+    /// The error this visit of the pair has met so far: the sum of `td * eligibility` of every
+    /// update since the visit, which adds up to the λ-return less the value (see
+    /// [`Learner::track_spread`]).
+    error: f64,
 }
 
 /// An action that completed under an on-policy learner, waiting for the agent's next action to
@@ -146,6 +150,8 @@ pub struct Learner {
     potential: Option<Potential>,
     bootstrap: Bootstrap,
     updates: u64,
+    /// Per entry, the moving mean square of the error of its visits (see [`Learner::track_spread`]).
+    spread: Option<QTable>,
 }
 
 impl std::fmt::Debug for Learner {
@@ -158,6 +164,7 @@ impl std::fmt::Debug for Learner {
             .field("shaping", &self.potential.is_some())
             .field("bootstrap", &self.bootstrap)
             .field("updates", &self.updates)
+            .field("spread", &self.spread.is_some())
             .finish()
     }
 }
@@ -172,7 +179,43 @@ impl Learner {
             potential: None,
             bootstrap: Bootstrap::default(),
             updates: 0,
+            spread: None,
         })
+    }
+
+    /// Records from now on how widely each entry's targets scatter: when a visit of an entry ends
+    /// (its trace fades out, is replaced by a new visit, or the episode ends), the error it met,
+    /// target less value, is squared and the entry of `spread` moves `alpha` of the way to it, as
+    /// the value itself moves. Over many visits the entry is the mean square error of the value's
+    /// targets, from which [`value_noise`] tells how far the value itself still wanders. Entries
+    /// of `spread` start at 0 (nothing recorded); it must be the table's shape.
+    pub fn track_spread(&mut self, spread: QTable) -> Result<(), LearnError> {
+        if (spread.state_count(), spread.action_count())
+            != (self.table.state_count(), self.table.action_count())
+        {
+            return Err(LearnError::SpreadShape {
+                states: spread.state_count(),
+                actions: spread.action_count(),
+            });
+        }
+        self.spread = Some(spread);
+        Ok(())
+    }
+
+    /// The recorded spread, if tracked.
+    pub fn spread(&self) -> Option<&QTable> {
+        self.spread.as_ref()
+    }
+
+    /// Ends the agent's traces: each visit's error is recorded (if the spread is tracked) and the
+    /// traces are dropped. Learning already done is kept.
+    pub fn end_traces(&mut self, agent: &mut Agent) {
+        if let Some(spread) = self.spread.as_mut() {
+            for t in &agent.traces {
+                record_spread(spread, self.hp.alpha, t);
+            }
+        }
+        agent.traces.clear();
     }
 
     /// What updates bootstrap from (Q-learning's best next value unless set).
@@ -279,7 +322,7 @@ impl Learner {
             self.update(agent, done, Some((state, next)));
         }
         if !self.on_policy() && self.is_exploratory(state, action) {
-            agent.traces.clear();
+            self.end_traces(agent);
         }
         agent.pending = Some(Pending {
             state,
@@ -350,7 +393,7 @@ impl Learner {
             Some(done) if agent.pending.is_none() => self.update(agent, done, None),
             _ => self.apply(agent, None, time)?,
         };
-        agent.traces.clear();
+        self.end_traces(agent);
         Ok(td)
     }
 
@@ -449,6 +492,15 @@ impl Learner {
         let alpha = self.hp.alpha;
         if self.hp.lambda == 0.0 {
             self.table.add(pending.state, pending.action, alpha * td);
+            if let Some(spread) = self.spread.as_mut() {
+                let visit = Trace {
+                    state: pending.state,
+                    action: pending.action,
+                    eligibility: 1.0,
+                    error: td,
+                };
+                record_spread(spread, alpha, &visit);
+            }
         } else {
             self.update_traces(agent, pending, td, discount * self.hp.lambda);
         }
@@ -459,25 +511,42 @@ impl Learner {
     /// Replacing traces: the completed pair gets eligibility 1, every traced pair moves by
     /// alpha * td * e, then all decay by gamma^k * lambda and the faint ones are dropped.
     fn update_traces(&mut self, agent: &mut Agent, pending: Pending, td: f64, decay: f64) {
+        let alpha = self.hp.alpha;
+        let mut spread = self.spread.as_mut();
         match agent
             .traces
             .iter_mut()
             .find(|t| t.state == pending.state && t.action == pending.action)
         {
-            Some(t) => t.eligibility = 1.0,
+            Some(t) => {
+                // The pair's earlier visit ends here; a new one starts.
+                if let Some(spread) = spread.as_deref_mut() {
+                    record_spread(spread, alpha, t);
+                }
+                t.eligibility = 1.0;
+                t.error = 0.0;
+            }
             None => agent.traces.push(Trace {
                 state: pending.state,
                 action: pending.action,
                 eligibility: 1.0,
+                error: 0.0,
             }),
         }
-        let step = self.hp.alpha * td;
+        let step = alpha * td;
         let cutoff = self.hp.trace_cutoff;
         let table = &mut self.table;
         agent.traces.retain_mut(|t| {
             table.add(t.state, t.action, step * t.eligibility);
+            t.error += td * t.eligibility;
             t.eligibility *= decay;
-            t.eligibility >= cutoff
+            let alive = t.eligibility >= cutoff;
+            if !alive {
+                if let Some(spread) = spread.as_deref_mut() {
+                    record_spread(spread, alpha, t);
+                }
+            }
+            alive
         });
     }
 
@@ -508,6 +577,30 @@ impl Learner {
     fn is_exploratory(&self, state: usize, action: usize) -> bool {
         self.table.get(state, action) < self.table.max(state)
     }
+}
+
+/// One visit's error, squared, into its entry of `spread`.
+fn record_spread(spread: &mut QTable, alpha: f64, visit: &Trace) {
+    let square = visit.error * visit.error;
+    let old = spread.get(visit.state, visit.action);
+    spread.set(visit.state, visit.action, old + alpha * (square - old));
+}
+
+/// How far (one standard deviation) a value learnt with step `alpha` from `visits` visits still
+/// wanders around what its targets average, given the `spread` recorded for it
+/// ([`Learner::track_spread`]); `None` if nothing was recorded. The recorded spread started at 0
+/// and moved `alpha` per visit, so it is divided by `1 − (1 − alpha)^n` to undo that start. A
+/// value moved by `alpha` per target keeps a weighted mean of its last targets whose variance is
+/// the targets' variance times `alpha (1 − (1 − alpha)^(2n)) / (2 − alpha)`: it does not shrink
+/// below `alpha / (2 − alpha)` of it however many visits follow, since old targets are forgotten.
+pub fn value_noise(spread: f64, visits: f64, alpha: f64) -> Option<f64> {
+    if !(spread > 0.0 && spread.is_finite()) || visits < 1.0 || !(alpha > 0.0 && alpha <= 1.0) {
+        return None;
+    }
+    let kept = 1.0 - alpha;
+    let mean_square = spread / (1.0 - kept.powf(visits));
+    let share = alpha * (1.0 - kept.powf(2.0 * visits)) / (2.0 - alpha);
+    Some((mean_square * share).sqrt())
 }
 
 /// Sum of `gamma^k` over the time units `k < tau` of an action (`tau` itself when `gamma` is 1):

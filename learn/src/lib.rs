@@ -47,7 +47,7 @@ pub mod table;
 pub use concurrency::{Activity, Approach, ConcurrencyEncoder, ConcurrencyState, OtherAgent};
 pub use encode::{EncodeError, EncoderDescription, Intervals, ProductEncoder, Variable};
 pub use hyper::{Hyperparameters, TieBreak, UpdateRule};
-pub use learner::{discounted_duration, Agent, Bootstrap, Choice, Learner, Potential};
+pub use learner::{discounted_duration, value_noise, Agent, Bootstrap, Choice, Learner, Potential};
 pub use persist::{Format, LoadOutcome, PersistError, SavedTable};
 pub use selector::{Selection, StateSelector};
 pub use table::QTable;
@@ -69,6 +69,10 @@ pub enum LearnError {
     StateOutOfRange { state: usize, states: usize },
     #[error("action {action} is out of range (the table has {actions} actions)")]
     ActionOutOfRange { action: usize, actions: usize },
+    #[error(
+        "a spread table of {states} states x {actions} actions does not match the value table"
+    )]
+    SpreadShape { states: usize, actions: usize },
     #[error("the agent has no action running")]
     NoPendingAction,
     #[error("the agent already has an action running; complete it first")]

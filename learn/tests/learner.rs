@@ -413,3 +413,72 @@ fn on_policy_traces_are_not_cut_by_an_action_below_the_best() {
         assert_eq!(l.table().get(0, 0), first, "{bootstrap:?}");
     }
 }
+
+/// Plays `episodes` two-step episodes (state 0, then state 1, then the end) whose final reward
+/// alternates between +10 and −10, tracking the spread; returns it.
+fn spread_of_a_noisy_end(lambda: f64, episodes: usize) -> QTable {
+    let hp = Hyperparameters {
+        rule: UpdateRule::Smdpq,
+        alpha: 0.1,
+        gamma: 1.0,
+        lambda,
+        ..Default::default()
+    };
+    let mut l = learner(2, 1, hp);
+    l.track_spread(QTable::new(2, 1, 0.0).unwrap()).unwrap();
+    for k in 0..episodes {
+        let mut agent = Agent::new();
+        l.start(&mut agent, 0, 0, 0.0).unwrap();
+        l.complete(&mut agent, 1, 1.0).unwrap();
+        l.start(&mut agent, 1, 0, 1.0).unwrap();
+        let end = if k % 2 == 0 { 10.0 } else { -10.0 };
+        l.reward(&mut agent, end, 2.0).unwrap();
+        l.complete_terminal(&mut agent, 2.0).unwrap();
+    }
+    l.spread().unwrap().clone()
+}
+
+#[test]
+fn the_spread_is_the_mean_square_error_of_the_targets_each_visit_met() {
+    // The last step's targets are +10 and −10 around a value near 0: a mean square near 100.
+    let one_step = spread_of_a_noisy_end(0.0, 400);
+    assert!((90.0..115.0).contains(&one_step.get(1, 0)), "{one_step:?}");
+    // One-step, the first step's target is the second's value, which hardly moves: a small spread.
+    assert!(one_step.get(0, 0) < 10.0, "{one_step:?}");
+    // With traces the end's error reaches the first step too: its visits met the same noise.
+    let traced = spread_of_a_noisy_end(1.0, 400);
+    assert!((90.0..115.0).contains(&traced.get(0, 0)), "{traced:?}");
+    assert!((90.0..115.0).contains(&traced.get(1, 0)), "{traced:?}");
+}
+
+#[test]
+fn a_spread_of_another_shape_is_refused() {
+    let mut l = learner(2, 3, smdpq());
+    assert!(matches!(
+        l.track_spread(QTable::new(2, 2, 0.0).unwrap()),
+        Err(LearnError::SpreadShape {
+            states: 2,
+            actions: 2
+        })
+    ));
+    assert!(l.spread().is_none());
+}
+
+#[test]
+fn a_values_noise_follows_its_visits_and_never_drops_below_the_forgetting_floor() {
+    use braiin_learn::value_noise;
+    assert_eq!(value_noise(0.0, 50.0, 0.1), None, "nothing recorded");
+    assert_eq!(value_noise(100.0, 0.0, 0.1), None, "never visited");
+    // One visit: the spread moved a tenth of the way to the square (100 -> 10), the value a tenth
+    // of the way to the target: a tenth of the error's 10.
+    let once = value_noise(10.0, 1.0, 0.1).unwrap();
+    assert!((once - 1.0).abs() < 1e-9, "{once}");
+    // Many visits: sqrt(100 * 0.1 / 1.9).
+    let many = value_noise(100.0, 10_000.0, 0.1).unwrap();
+    assert!(
+        (many - (100.0_f64 * 0.1 / 1.9).sqrt()).abs() < 1e-9,
+        "{many}"
+    );
+    let more = |n: f64| value_noise(100.0 * (1.0 - 0.9_f64.powf(n)), n, 0.1).unwrap();
+    assert!(more(1.0) < more(5.0) && more(5.0) < more(30.0) && more(30.0) <= many + 1e-12);
+}

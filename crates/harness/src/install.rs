@@ -295,8 +295,13 @@ mod tests {
                 game,
                 "the world plays {game}"
             );
-            let (table, visits, played, attack) =
-                store::load_game(&fake, &model, &Default::default());
+            let store::Learnt {
+                table,
+                visits,
+                games: played,
+                attack,
+                ..
+            } = store::load_game(&fake, &model, &Default::default());
             assert!(played > 0, "{game}: the shipped table counts its games");
             let learnt = |v: &f64| *v != braiin_ai::ai::builders::INITIAL_VALUE;
             assert!(table.values().iter().any(learnt), "{game}");

@@ -75,6 +75,10 @@ const DECIDE: Every = every(DECIDE_INTERVAL, 0);
 const IDLE_GRACE: i32 = 30;
 /// How much higher the table must value an action than the rule's choice to take it instead.
 const LEARNED_MARGIN: f64 = 50.0;
+/// Where both values' spread is recorded, the difference must also exceed this many standard
+/// deviations of the difference's noise (`value_noise`): about one overrule in 44 by chance alone
+/// where both actions are worth the same.
+const OVERRULE_DEVIATIONS: f64 = 2.0;
 
 pub struct Builders {
     pub model: BuilderModel,
@@ -115,10 +119,23 @@ pub struct Builders {
 }
 
 impl Builders {
-    pub fn new(table: QTable, visits: QTable, settings: LearningSettings, seed: u64) -> Self {
+    pub fn new(
+        table: QTable,
+        visits: QTable,
+        spread: QTable,
+        settings: LearningSettings,
+        seed: u64,
+    ) -> Self {
         let model = BuilderModel::standard();
         let mut learner = model.learner(table);
         learner.set_epsilon(settings.epsilon);
+        let fresh = model.empty_counts();
+        if let Err(e) = learner.track_spread(spread) {
+            log::warn!("builders spread: {e}; recording it afresh");
+            learner
+                .track_spread(fresh)
+                .expect("a fresh spread has the table's shape");
+        }
         Builders {
             model,
             learner,
@@ -144,6 +161,13 @@ impl Builders {
 
     pub fn table(&self) -> &QTable {
         self.learner.table()
+    }
+
+    /// The spread recorded for each value (see `braiin_learn::Learner::track_spread`).
+    pub fn spread(&self) -> &QTable {
+        self.learner
+            .spread()
+            .expect("the builders' learner tracks the spread")
     }
 
     pub fn task(&self, builder: UnitId) -> Option<&Task> {
@@ -242,6 +266,8 @@ impl Builders {
                     .complete_undecided(agent, state, time)
                     .map(|td| td.unwrap_or(0.0)),
             };
+            // A time limit leaves traces running: their visits end with the game.
+            self.learner.end_traces(agent);
             match learnt {
                 Ok(_) => ended += 1,
                 Err(e) => log::warn!("builders: the game's end could not be learnt: {e}"),
@@ -661,20 +687,40 @@ impl Builders {
             .iter()
             .map(|&a| row[a])
             .fold(f64::NEG_INFINITY, f64::max);
-        // The table overrules the rule only where it values another action clearly higher.
-        if best <= row[wanted] + LEARNED_MARGIN {
-            return wanted;
-        }
         let ties: Vec<usize> = candidates.into_iter().filter(|&a| row[a] == best).collect();
         let chosen = ties[self.rng.random_range(0..ties.len())];
+        // The table overrules the rule only where it values another action clearly higher.
+        let needed = self.needed_lead(state, chosen, wanted);
+        if best <= row[wanted] + needed {
+            return wanted;
+        }
         log::debug!(
-            "builders: the table overrules the rule in state {state}: {} ({:.0}) over {} ({:.0})",
+            "builders: the table overrules the rule in state {state}: {} ({:.0}) over {} ({:.0}, lead needed {needed:.0})",
             BuildAction::ALL[chosen].name(),
             row[chosen],
             BuildAction::ALL[wanted].name(),
             row[wanted]
         );
         chosen
+    }
+
+    /// How far `better`'s value must lead `rule`'s in `state` for the table to overrule the rule:
+    /// [`LEARNED_MARGIN`], and where both values' spread is recorded also
+    /// [`OVERRULE_DEVIATIONS`] times the noise of their difference, so that a lead the noise of
+    /// a few games can make does not change the play. Tables trained before the spread was kept
+    /// (the test game's shipped ones) have the margin alone.
+    pub fn needed_lead(&self, state: usize, better: usize, rule: usize) -> f64 {
+        let noise = |a: usize| {
+            braiin_learn::value_noise(
+                self.spread().get(state, a),
+                self.visits.get(state, a),
+                LEARNING_RATE,
+            )
+        };
+        match (noise(better), noise(rule)) {
+            (Some(b), Some(r)) => LEARNED_MARGIN.max(OVERRULE_DEVIATIONS * b.hypot(r)),
+            _ => LEARNED_MARGIN,
+        }
     }
 }
 

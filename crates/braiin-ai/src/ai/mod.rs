@@ -197,8 +197,15 @@ impl Brain {
         }
         let settings = store::settings_from_options(game);
         let model = builders::BuilderModel::standard();
-        let (table, visits, games, attack) = store::load_game(game, &model, &settings);
-        let loaded = store::Snapshot::of(&table, &visits, games, Some(&attack));
+        let store::Learnt {
+            table,
+            visits,
+            spread,
+            games,
+            attack,
+        } = store::load_game(game, &model, &settings);
+        let loaded =
+            store::Snapshot::of(&table, &visits, games, Some(&attack)).with_spread(&spread);
         let tables = store::TableStore::new(game, &model, loaded);
         let seed = (game.team() as u64) << 32 ^ games;
         let selector: Box<dyn targeting::TargetSelector> = match game
@@ -225,7 +232,7 @@ impl Brain {
             }
         };
         Brain {
-            builders: Builders::new(table, visits, settings, seed),
+            builders: Builders::new(table, visits, spread, settings, seed),
             factories: Factories::new(),
             military: Military::new(selector),
             world,
@@ -370,6 +377,7 @@ impl Brain {
             games,
             self.military.selector().attack_table(),
         )
+        .with_spread(self.builders.spread())
     }
 
     /// How the game ended for us: lost when the host says our team died (release reason 2) or the

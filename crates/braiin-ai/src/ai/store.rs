@@ -18,9 +18,9 @@
 //! takes the shared lock. The merge rule, per value of each table: *on disk now + what this
 //! instance changed since it last loaded or saved* (a value nobody else changed is written exactly
 //! as this instance has it). Visit counts and the game and attack counters therefore add up over
-//! all instances; a learnt value changed by two instances moves by both changes. After the three
+//! all instances; a learnt value changed by two instances moves by both changes. After the four
 //! files, `tables.manifest` is written with a generation number and the checksum of each file, so
-//! a load can tell whether the three files are one save's (a crash between two renames leaves them
+//! a load can tell whether the four files are one save's (a crash between two renames leaves them
 //! mixed: each file is whole, and the load says which one is from another save).
 
 use super::attack::{AttackLearner, AttackStateConfig, AttackStateSpace};
@@ -152,18 +152,39 @@ pub fn load_learned(game: &dyn Game, model: &BuilderModel) -> (QTable, QTable, u
 }
 
 fn load_learned_unlocked(game: &dyn Game, model: &BuilderModel) -> (QTable, QTable, u64) {
+    let (table, visits, _, games) = load_learned_with_spread(game, model);
+    (table, visits, games)
+}
+
+/// [`load_learned_unlocked`], and the spread saved beside the table (all 0 where none was
+/// recorded: tables trained before the spread was kept).
+fn load_learned_with_spread(
+    game: &dyn Game,
+    model: &BuilderModel,
+) -> (QTable, QTable, QTable, u64) {
     let (table, games, source) = load_table_and_source(game, model);
-    let own_visits = visits_path(game);
-    let source_visits = source.as_ref().map(|(p, _)| p.with_file_name(VISITS_FILE));
-    if source_visits != own_visits {
-        // Not used (the table is fresh or pre-trained), but a bad one of ours is set aside now.
-        if let Some(own) = own_visits.filter(|p| p.exists()) {
-            let _ = load_from(&own, model, "builders visits", Origin::Own);
+    let beside = |file: &str| source.as_ref().map(|(p, _)| p.with_file_name(file));
+    let (source_visits, source_spread) = (beside(VISITS_FILE), beside(SPREAD_FILE));
+    let own = |file: &str| learned_dir(game).map(|d| d.join(file));
+    for (file, source_file, what) in [
+        (VISITS_FILE, &source_visits, "builders visits"),
+        (SPREAD_FILE, &source_spread, "builders spread"),
+    ] {
+        let own = own(file);
+        if *source_file != own {
+            // Not used (the table is fresh or pre-trained), but a bad one of ours is set aside now.
+            if let Some(own) = own.filter(|p| p.exists()) {
+                let _ = load_from(&own, model, what, Origin::Own);
+            }
         }
     }
-    let origin = source.map_or(Origin::Own, |(_, o)| o);
+    let origin = source.as_ref().map_or(Origin::Own, |(_, o)| *o);
     let visits = load_visits_at(source_visits, model, &table, origin);
-    (table, visits, games)
+    let spread = source_spread
+        .filter(|p| p.exists())
+        .and_then(|path| load_from(&path, model, "builders spread", origin))
+        .map_or_else(|| model.empty_counts(), |(spread, _)| spread);
+    (table, visits, spread, games)
 }
 
 /// Whose a file is: ours (in our own `learned/` dir: a bad one is kept aside) or one an option
@@ -308,6 +329,10 @@ const LOCK_FILE: &str = ".lock";
 /// The visit counts' file name, beside the builders' table.
 pub const VISITS_FILE: &str = "builders_visits.bin";
 
+/// The spread's file name, beside the builders' table: per entry, the moving mean square of the
+/// errors its visits met (`Learner::track_spread`), which tells how far a value can be trusted.
+pub const SPREAD_FILE: &str = "builders_spread.bin";
+
 /// Where this game's visit counts are kept: beside the builders' table, in the same layout.
 pub fn visits_path(game: &dyn Game) -> Option<PathBuf> {
     learned_dir(game).map(|d| d.join(VISITS_FILE))
@@ -349,6 +374,11 @@ fn load_visits_at(
 /// Save the visit counts atomically; failures are logged, never fatal.
 pub fn save_visits(game: &dyn Game, model: &BuilderModel, visits: &QTable, games: u64) {
     save_single(game, VISITS_FILE, model, visits, games, "builders visits");
+}
+
+/// Save the spread atomically as it is (for tools and tests); failures are logged, never fatal.
+pub fn save_spread(game: &dyn Game, model: &BuilderModel, spread: &QTable, games: u64) {
+    save_single(game, SPREAD_FILE, model, spread, games, "builders spread");
 }
 
 fn saved_table(model: &BuilderModel, table: &QTable, games: u64) -> SavedTable {

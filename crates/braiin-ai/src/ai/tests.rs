@@ -306,11 +306,19 @@ fn every_way_an_instance_ends_saves_what_it_learnt() {
         decisions >= 3.0,
         "each game's decisions are kept ({decisions})"
     );
+    let spread = store::load_game(&game, &model, &Default::default()).spread;
+    let recorded = spread.values().iter().filter(|&&v| v > 0.0).count();
+    assert!(recorded > 0, "the spread of the values is kept too");
 }
 
-/// The first build order of a commander whose table prefers energy where metal is short, with
-/// `visits` starts recorded for every action of that state.
+/// The first build order of a commander whose table prefers energy where metal is short (by 55),
+/// with `visits` starts recorded for every action of that state.
 fn first_order_with_visits(visits: f64, policy: Option<&str>) -> UnitDefId {
+    first_order_with_record(visits, None, policy)
+}
+
+/// [`first_order_with_visits`], with `spread` recorded for every action of that state.
+fn first_order_with_record(visits: f64, spread: Option<f64>, policy: Option<&str>) -> UnitDefId {
     let (_dir, mut game) = game_with_data_dir();
     if let Some(policy) = policy {
         game.options
@@ -336,6 +344,13 @@ fn first_order_with_visits(visits: f64, policy: Option<&str>) -> UnitDefId {
     }
     store::save_table(&game, &model, &table, 1);
     store::save_visits(&game, &model, &counts, 1);
+    if let Some(spread) = spread {
+        let mut record = model.empty_counts();
+        for action in 0..model.action_count() {
+            record.set(state, action, spread);
+        }
+        store::save_spread(&game, &model, &record, 1);
+    }
     let (mut ai, _) = start_commander(&mut game);
     game.run_to(&mut ai, 20);
     game.build_orders()[0].1
@@ -363,6 +378,25 @@ fn the_table_decides_only_among_experienced_actions() {
         first_order_with_visits(store::EXPERIENCED, Some("rule")),
         UnitDefId(4)
     );
+}
+
+#[test]
+fn the_table_overrules_the_rule_only_by_a_lead_its_noise_cannot_make() {
+    let visits = 200.0;
+    // Targets scattering by 10: each value wanders by 2.3, the difference by 3.2; the lead of 55
+    // is beyond the margin of 50 and beyond twice the noise, so the table decides (energy).
+    assert_eq!(
+        first_order_with_record(visits, Some(100.0), None),
+        UnitDefId(5)
+    );
+    // Targets scattering by 100: the difference's noise is 32, twice that is more than the lead,
+    // and the rule decides (an extractor).
+    assert_eq!(
+        first_order_with_record(visits, Some(10_000.0), None),
+        UnitDefId(4)
+    );
+    // Nothing recorded (a table trained before the spread was kept): the margin alone.
+    assert_eq!(first_order_with_record(visits, None, None), UnitDefId(5));
 }
 
 #[test]

@@ -6,7 +6,7 @@ use super::*;
 /// The table files brAIIn keeps in `<data dir>/learned/<game>/`, how a batch's changes of each are
 /// merged, whether the file carries the builders' games count (which seeds the AI's choices), and
 /// the value a fresh table of it starts at.
-pub(super) const TABLE_FILES: [(&str, MergeRule, bool, f64); 3] = [
+pub(super) const TABLE_FILES: [(&str, MergeRule, bool, f64); 4] = [
     (
         "builders.bin",
         MergeRule::Sequential(braiin_ai::ai::builders::LEARNING_RATE),
@@ -14,6 +14,13 @@ pub(super) const TABLE_FILES: [(&str, MergeRule, bool, f64); 3] = [
         braiin_ai::ai::builders::INITIAL_VALUE,
     ),
     ("builders_visits.bin", MergeRule::SumChange, true, 0.0),
+    // The spread moves by the learning rate once per visit, as the values do.
+    (
+        "builders_spread.bin",
+        MergeRule::Sequential(braiin_ai::ai::builders::LEARNING_RATE),
+        true,
+        0.0,
+    ),
     ("attack.json", MergeRule::MeanChange, false, 0.0),
 ];
 
@@ -21,7 +28,7 @@ pub(super) const TABLE_FILES: [(&str, MergeRule, bool, f64); 3] = [
 const VISITS: usize = 1;
 
 /// The tables of [`TABLE_FILES`] in one data dir (`None`: no such file).
-type Tables = [Option<SavedTable>; 3];
+type Tables = [Option<SavedTable>; 4];
 
 /// Where the AI keeps its tables for the test game under the data dir `data_dir`.
 pub fn tables_dir(data_dir: &Path) -> PathBuf {
@@ -45,11 +52,11 @@ pub(super) fn read_tables(dir: &Path) -> Result<Tables> {
             .with_context(|| format!("reading {}", path.display()))?;
         Ok(Some(saved))
     };
-    Ok([
-        read(TABLE_FILES[0].0)?,
-        read(TABLE_FILES[1].0)?,
-        read(TABLE_FILES[2].0)?,
-    ])
+    let mut tables: Tables = Default::default();
+    for (table, (file, _, _, _)) in tables.iter_mut().zip(&TABLE_FILES) {
+        *table = read(file)?;
+    }
+    Ok(tables)
 }
 
 pub(super) fn write_tables(dir: &Path, tables: &Tables) -> Result<()> {
@@ -165,7 +172,7 @@ pub(super) struct Job {
 /// tables it ended with.
 pub(super) struct Played {
     pub(super) record: GameRecord,
-    pub(super) start_episodes: [u64; 3],
+    pub(super) start_episodes: [u64; TABLE_FILES.len()],
     pub(super) tables: Tables,
 }
 
@@ -184,8 +191,8 @@ pub(super) fn play_training_game(
     if data_dir.exists() {
         std::fs::remove_dir_all(&data_dir)?;
     }
-    let mut start_episodes = [0; 3];
-    let mut copies: Tables = [None, None, None];
+    let mut start_episodes = [0; TABLE_FILES.len()];
+    let mut copies: Tables = Default::default();
     for (i, (&(_, _, counts_games, _), table)) in TABLE_FILES.iter().zip(snapshot).enumerate() {
         if let Some(saved) = table {
             let mut copy = saved.clone();
@@ -236,7 +243,7 @@ pub(super) fn play_training_game(
 /// The shared tables after a batch: each file's snapshot merged with the games' copies, in game
 /// order.
 pub(super) fn merge_batch(snapshot: &Tables, played: &[Played]) -> Result<Tables> {
-    let mut merged: Tables = [None, None, None];
+    let mut merged: Tables = Default::default();
     // How often each game visited each builders' entry: its visit counts less the snapshot's.
     let visits: Vec<Option<Vec<f64>>> = played
         .iter()

@@ -97,6 +97,14 @@ fn a_small_run_writes_tables_the_ai_accepts() {
     assert!(counts.iter().all(|&c| c >= 0.0 && c.fract() == 0.0));
     let started: f64 = counts.iter().sum();
     assert!(started > 0.0, "the builders started actions");
+    // The spread is recorded where actions were started, and nowhere else.
+    let spread = load("builders_spread.bin");
+    assert_eq!(spread.episodes, 4);
+    let recorded = spread.table.values().iter().zip(counts);
+    assert!(recorded.clone().any(|(&v, _)| v > 0.0), "spread recorded");
+    assert!(recorded
+        .clone()
+        .all(|(&v, &c)| v >= 0.0 && (v == 0.0 || c > 0.0)));
     // A value only moves where an action was started.
     let moved = table.table.values().iter().zip(counts);
     assert!(
@@ -209,7 +217,12 @@ fn training_games_keep_tables_and_evaluations_only_read_them() {
     assert_eq!(policies, ["learned", "learned", "rule", "rule"]);
     assert!(evaluations.iter().all(|e| e.games == 2));
     let dir_of_tables = tables(&out);
-    for file in ["builders.bin", "builders_visits.bin", "attack.json"] {
+    for file in [
+        "builders.bin",
+        "builders_visits.bin",
+        "builders_spread.bin",
+        "attack.json",
+    ] {
         assert!(dir_of_tables.join(file).is_file(), "{file} saved");
     }
     // Greedy evaluation games do not write: the tables stay as the last training game left them.

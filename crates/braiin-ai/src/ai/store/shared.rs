@@ -8,6 +8,8 @@ use super::*;
 pub struct Snapshot {
     pub builders: QTable,
     pub visits: QTable,
+    /// How widely each value's targets scattered (see [`SPREAD_FILE`]).
+    pub spread: QTable,
     /// Games the builders' table (and the counts) learnt from.
     pub games: u64,
     /// The attack table, if the army learns one.
@@ -15,36 +17,57 @@ pub struct Snapshot {
 }
 
 impl Snapshot {
+    /// The snapshot, with no spread recorded (see [`Snapshot::with_spread`]).
     pub fn of(
         table: &QTable,
         visits: &QTable,
         games: u64,
         attack: Option<&AttackLearner>,
     ) -> Snapshot {
+        let unrecorded = QTable::new(table.state_count(), table.action_count(), 0.0)
+            .expect("a table's shape is a valid table's");
         Snapshot {
             builders: table.clone(),
             visits: visits.clone(),
+            spread: unrecorded,
             games,
             attack: attack.map(AttackLearner::to_saved),
         }
+    }
+
+    /// The snapshot with `spread` as the values' recorded spread.
+    pub fn with_spread(mut self, spread: &QTable) -> Snapshot {
+        self.spread = spread.clone();
+        self
     }
 }
 
 /// The learnt tables at start, from this game's directory (or the pre-trained files, or fresh),
 /// read under the directory's shared lock, the snapshot checked against the manifest.
-pub fn load_game(
-    game: &dyn Game,
-    model: &BuilderModel,
-    settings: &LearningSettings,
-) -> (QTable, QTable, u64, AttackLearner) {
+pub fn load_game(game: &dyn Game, model: &BuilderModel, settings: &LearningSettings) -> Learnt {
     let dir = learned_dir(game);
     let _lock = dir.as_deref().and_then(DirLock::shared);
-    let (table, visits, games) = load_learned_unlocked(game, model);
+    let (table, visits, spread, games) = load_learned_with_spread(game, model);
     let attack = load_attack_unlocked(game, settings);
     if let Some(dir) = &dir {
         check_manifest(dir);
     }
-    (table, visits, games, attack)
+    Learnt {
+        table,
+        visits,
+        spread,
+        games,
+        attack,
+    }
+}
+
+/// What [`load_game`] found.
+pub struct Learnt {
+    pub table: QTable,
+    pub visits: QTable,
+    pub spread: QTable,
+    pub games: u64,
+    pub attack: AttackLearner,
 }
 
 /// One line per file of `dir` that is not the last complete save's (see the module notes).
@@ -72,7 +95,7 @@ pub(super) fn check_manifest(dir: &Path) {
     }
 }
 
-/// `tables.manifest`: which save the three files are from.
+/// `tables.manifest`: which save the four files are from.
 #[derive(serde::Serialize, serde::Deserialize, Debug, Default)]
 pub(super) struct Manifest {
     pub(super) generation: u64,
@@ -101,7 +124,7 @@ pub(super) fn merge(disk: &QTable, base: &QTable, mine: &QTable) -> QTable {
 }
 
 /// Save `mine` into `dir`: lock, read what is on disk, merge (see [`merge`]; counters: on disk +
-/// ours since `base`), write the three files atomically and the manifest, unlock. Returns the
+/// ours since `base`), write the four files atomically and the manifest, unlock. Returns the
 /// lines to log and, if everything was written, `mine` (the new base of later saves).
 pub(super) fn save_merged(
     dir: &Path,
@@ -155,6 +178,7 @@ pub(super) fn save_merged(
             &base.builders,
         ),
         (VISITS_FILE, "builders visits", &mine.visits, &base.visits),
+        (SPREAD_FILE, "builders spread", &mine.spread, &base.spread),
     ] {
         let disk = on_disk(file, model.action_count(), &desc);
         let table = match &disk {

@@ -51,7 +51,12 @@ fn files_an_option_names_are_never_moved_or_changed() {
             attack.display().to_string(),
         );
         let settings = LearningSettings::default();
-        let (table, _, games, learner) = load_game(&game, &model, &settings);
+        let Learnt {
+            table,
+            games,
+            attack: learner,
+            ..
+        } = load_game(&game, &model, &settings);
         assert_eq!((table, games), (model.empty_table(), 0), "fresh");
         assert_eq!(learner.episodes, 0);
         assert_eq!(
@@ -81,7 +86,7 @@ fn a_fifo_or_a_device_named_by_an_option_is_refused_at_once() {
         game.options
             .insert(OPTION_PRETRAINED_ATTACK.into(), name.clone());
         let started = std::time::Instant::now();
-        let (table, _, games, _) = load_game(&game, &model, &LearningSettings::default());
+        let Learnt { table, games, .. } = load_game(&game, &model, &LearningSettings::default());
         assert_eq!((table, games), (model.empty_table(), 0), "{name}");
         assert!(started.elapsed().as_secs() < 5, "{name} took long");
     }
@@ -170,7 +175,13 @@ fn two_instances_sharing_a_dir_both_count() {
     let mut stores = Vec::new();
     let mut mine = Vec::new();
     for _ in 0..2 {
-        let (table, visits, games, attack) = load_game(&game, &model, &settings);
+        let Learnt {
+            table,
+            visits,
+            games,
+            attack,
+            ..
+        } = load_game(&game, &model, &settings);
         let loaded = Snapshot::of(&table, &visits, games, Some(&attack));
         stores.push(TableStore::new(&game, &model, loaded));
         mine.push((table, visits, attack));
@@ -189,7 +200,13 @@ fn two_instances_sharing_a_dir_both_count() {
     for (store, (t, v, a)) in stores.iter_mut().zip(&mine) {
         store.save_now(Snapshot::of(t, v, 1, Some(a)));
     }
-    let (table, visits, games, attack) = load_game(&game, &model, &settings);
+    let Learnt {
+        table,
+        visits,
+        games,
+        attack,
+        ..
+    } = load_game(&game, &model, &settings);
     assert_eq!(games, 2, "both games count");
     assert_eq!(
         (visits.get(10, 0), visits.get(11, 0), visits.get(99, 2)),
@@ -198,12 +215,12 @@ fn two_instances_sharing_a_dir_both_count() {
     assert_eq!((table.get(10, 0), table.get(11, 0)), (5.0, 6.0));
     assert_eq!(attack.episodes, 2);
     assert!(attack.value(3).unwrap() > 0.0 && attack.value(4).unwrap() > 0.0);
-    // The manifest names the last save and the three files as they are.
+    // The manifest names the last save and the four files as they are.
     let dir = learned_dir(&game).unwrap();
     let manifest: Manifest =
         serde_json::from_slice(&std::fs::read(dir.join(MANIFEST_FILE)).unwrap()).unwrap();
     assert_eq!(manifest.generation, 3);
-    assert_eq!(manifest.files.len(), 3);
+    assert_eq!(manifest.files.len(), 4);
     for (name, sum) in &manifest.files {
         assert_eq!(
             persist::checksum(&std::fs::read(dir.join(name)).unwrap()),
@@ -266,7 +283,12 @@ fn a_game_without_tables_of_its_own_starts_from_the_shipped_ones_and_keeps_them_
     write(&shipped, &table);
     write(&shipped.with_file_name(VISITS_FILE), &visits);
     let before = std::fs::read(&shipped).unwrap();
-    let (loaded, loaded_visits, games, _) = load_game(&game, &model, &LearningSettings::default());
+    let Learnt {
+        table: loaded,
+        visits: loaded_visits,
+        games,
+        ..
+    } = load_game(&game, &model, &LearningSettings::default());
     assert_eq!(loaded.get(7, 2), 12.5);
     assert_eq!(loaded_visits.get(7, 2), 9.0);
     assert_eq!(games, 40);
@@ -275,7 +297,11 @@ fn a_game_without_tables_of_its_own_starts_from_the_shipped_ones_and_keeps_them_
     mine.set(7, 2, 20.0);
     save_table(&game, &model, &mine, 41);
     assert_eq!(std::fs::read(&shipped).unwrap(), before);
-    let (again, _, games, _) = load_game(&game, &model, &LearningSettings::default());
+    let Learnt {
+        table: again,
+        games,
+        ..
+    } = load_game(&game, &model, &LearningSettings::default());
     assert_eq!((again.get(7, 2), games), (20.0, 41));
 }
 
