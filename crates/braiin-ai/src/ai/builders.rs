@@ -12,7 +12,8 @@
 //!
 //! The greedy (non-exploring) choice starts from the rule's (`rule_choice`); with
 //! `BuilderPolicy::Learned`, the default, the table overrules it where it values another well-tried
-//! action clearly higher (`choose`), and with `BuilderPolicy::Rule` the rule decides everywhere.
+//! action clearly higher, by more than its noise can account for (`choose`, `needed_lead`), and
+//! with `BuilderPolicy::Rule` the rule decides everywhere.
 //! The table learns from every game either way. Around
 //! the choice, a few rules keep a game playable by narrowing what is offered:
 //! - an action is offered only where it can build: a free metal spot that no superior enemy threat

@@ -138,6 +138,40 @@ fn the_visits_file_is_checked_even_when_the_table_starts_fresh() {
 }
 
 #[test]
+fn a_bad_spread_file_is_kept_aside_and_the_spread_starts_unrecorded() {
+    let data = tempfile::tempdir().unwrap();
+    let game = game_in(data.path());
+    let model = BuilderModel::standard();
+    // A learnt table of our own, and a spread beside it that is not one.
+    let mut table = model.empty_table();
+    table.set(7, 2, 12.5);
+    save_table(&game, &model, &table, 3);
+    let spread = learned_dir(&game).unwrap().join(SPREAD_FILE);
+    std::fs::write(&spread, b"garbage").unwrap();
+    let learnt = load_game(&game, &model, &LearningSettings::default());
+    assert_eq!(
+        (learnt.table.get(7, 2), learnt.games),
+        (12.5, 3),
+        "the table is kept"
+    );
+    assert_eq!(learnt.spread, model.empty_counts());
+    assert!(!spread.exists(), "the bad spread file was kept aside");
+    let names = files_in(spread.parent().unwrap());
+    assert!(
+        names
+            .iter()
+            .any(|n| n.starts_with("builders_spread.bin.corrupt-")),
+        "{names:?}"
+    );
+    // A good one is read back as saved.
+    let mut recorded = model.empty_counts();
+    recorded.set(7, 2, 400.0);
+    save_spread(&game, &model, &recorded, 3);
+    let learnt = load_game(&game, &model, &LearningSettings::default());
+    assert_eq!(learnt.spread.get(7, 2), 400.0);
+}
+
+#[test]
 fn flipped_bits_in_the_attack_table_are_caught() {
     let data = tempfile::tempdir().unwrap();
     let game = game_in(data.path());
