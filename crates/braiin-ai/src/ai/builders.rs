@@ -688,9 +688,13 @@ impl Builders {
             .iter()
             .map(|&a| row[a])
             .fold(f64::NEG_INFINITY, f64::max);
+        // The table overrules the rule only where it values another action clearly higher (the
+        // margin is checked first, so a table with no spread draws as it always did).
+        if best <= row[wanted] + LEARNED_MARGIN {
+            return wanted;
+        }
         let ties: Vec<usize> = candidates.into_iter().filter(|&a| row[a] == best).collect();
         let chosen = ties[self.rng.random_range(0..ties.len())];
-        // The table overrules the rule only where it values another action clearly higher.
         let needed = self.needed_lead(state, chosen, wanted);
         if best <= row[wanted] + needed {
             return wanted;
