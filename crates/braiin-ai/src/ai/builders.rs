@@ -74,6 +74,8 @@ const DECIDE_INTERVAL: i32 = 15;
 const DECIDE: Every = every(DECIDE_INTERVAL, 0);
 /// An idle report this many frames after the order can still be the old one.
 const IDLE_GRACE: i32 = 30;
+/// An energy store at least this full needs no energy building in place of the rule's choice.
+const ENERGY_AT_HAND: f64 = 0.5;
 /// How much higher the table must value an action than the rule's choice to take it instead.
 const LEARNED_MARGIN: f64 = 50.0;
 /// Where both values' spread is recorded, the difference must also exceed this many standard
@@ -657,11 +659,16 @@ impl Builders {
             BuildAction::EnergyBuilding,
             BuildAction::Factory,
         ];
+        // Energy in stock and a factory to help: energy is no stand-in for what was wanted. In BA
+        // the commander, its extractors out of reach, built wind into a full store for a minute
+        // while the first lab made its constructors alone, far slower than with its help.
+        let energy_at_hand = fullness(energy) >= ENERGY_AT_HAND && !first_factory;
         if valid.contains(&wanted.index()) {
             wanted.index()
         } else {
             economic
                 .iter()
+                .filter(|&&a| !(energy_at_hand && a == BuildAction::EnergyBuilding))
                 .map(|a| a.index())
                 .find(|a| valid.contains(a))
                 .unwrap_or(BuildAction::Assist.index())
