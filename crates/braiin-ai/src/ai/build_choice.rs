@@ -489,23 +489,24 @@ mod tests {
 
     #[test]
     fn with_no_spot_in_reach_and_energy_at_hand_the_commander_helps_the_factory() {
-        // Metal short (an extractor wanted), no spot anywhere, the energy store 60% full: the
-        // commander helps the lab rather than building energy in place of the extractor.
+        // Metal short (an extractor wanted), no spot anywhere, the energy store 90% full and
+        // not filling: the commander helps the lab rather than building energy in place of the
+        // extractor.
         let energy_order = |fullness: f32| {
             let (mut game, cmd) = ba_game(land);
             let lab = game.spawn(ba::KBOT_LAB, Pos::new(700.0, 0.0, 700.0), 0);
             game.metal.current = 400.0;
             game.metal.income = 5.0;
             game.energy.current = game.energy.storage * fullness;
-            game.energy.income = 60.0;
-            game.energy.usage = 40.0;
+            game.energy.income = 40.0;
+            game.energy.usage = 60.0;
             let _ai = first_frames(&mut game);
             let helped = game.orders.contains(&(cmd, Order::Guard(lab)));
             (game.build_orders().first().map(|o| o.1), helped)
         };
-        assert_eq!(energy_order(0.6), (None, true));
-        // With the store low, energy is still the stand-in.
-        let (built, helped) = energy_order(0.3);
+        assert_eq!(energy_order(0.9), (None, true));
+        // With the store less full, energy is still the stand-in.
+        let (built, helped) = energy_order(0.6);
         let energy = [ba::SOLAR, ba::WIND].map(|d| Some(UnitDefId(d)));
         assert!(energy.contains(&built) && !helped, "{built:?}");
     }
@@ -675,13 +676,13 @@ mod tests {
 
     #[test]
     fn spare_energy_with_metal_short_builds_an_energy_converter() {
-        assert_eq!(order_with_energy_store(0.98), Some(UnitDefId(ba::CONVERTER)));
-        // With room left in the energy store, the energy is not going to waste (the commander,
-        // with no spot in reach and energy at hand, helps the lab).
-        assert_ne!(
-            order_with_energy_store(0.5),
+        assert_eq!(
+            order_with_energy_store(0.98),
             Some(UnitDefId(ba::CONVERTER))
         );
+        // With room left in the energy store, the energy is not going to waste (the commander,
+        // with no spot in reach and energy at hand, helps the lab).
+        assert_ne!(order_with_energy_store(0.5), Some(UnitDefId(ba::CONVERTER)));
     }
 
     #[test]

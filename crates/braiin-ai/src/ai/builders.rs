@@ -75,7 +75,7 @@ const DECIDE: Every = every(DECIDE_INTERVAL, 0);
 /// An idle report this many frames after the order can still be the old one.
 const IDLE_GRACE: i32 = 30;
 /// An energy store at least this full needs no energy building in place of the rule's choice.
-const ENERGY_AT_HAND: f64 = 0.5;
+const ENERGY_AT_HAND: f64 = 0.8;
 /// How much higher the table must value an action than the rule's choice to take it instead.
 const LEARNED_MARGIN: f64 = 50.0;
 /// Where both values' spread is recorded, the difference must also exceed this many standard
@@ -610,7 +610,9 @@ impl Builders {
     /// The rule's choice among the valid actions: a tower while fewer stand than the rule wants;
     /// energy when energy runs down or is gone; the first factory when its metal is at hand and the
     /// metal income has begun; an extractor when metal is short or its income still low; energy
-    /// when the factories would drain it; else a factory; help when nothing can be built.
+    /// when the factories would drain it; else a factory. Where the choice cannot be built, the
+    /// first of extractor, energy and factory that can, energy only while the store is less than
+    /// [`ENERGY_AT_HAND`] full or no factory stands; help when nothing can be built.
     fn rule_choice(
         &self,
         world: &World,
