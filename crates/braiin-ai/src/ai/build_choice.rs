@@ -489,24 +489,24 @@ mod tests {
 
     #[test]
     fn with_no_spot_in_reach_and_energy_at_hand_the_commander_helps_the_factory() {
-        // Metal short (an extractor wanted), no spot anywhere, the energy store 90% full and
-        // not filling: the commander helps the lab rather than building energy in place of the
-        // extractor.
-        let energy_order = |fullness: f32| {
+        // Metal short (an extractor wanted), no spot anywhere, a lab standing.
+        let first_order = |fullness: f32, income: f32, usage: f32| {
             let (mut game, cmd) = ba_game(land);
             let lab = game.spawn(ba::KBOT_LAB, Pos::new(700.0, 0.0, 700.0), 0);
             game.metal.current = 400.0;
             game.metal.income = 5.0;
             game.energy.current = game.energy.storage * fullness;
-            game.energy.income = 40.0;
-            game.energy.usage = 60.0;
+            game.energy.income = income;
+            game.energy.usage = usage;
             let _ai = first_frames(&mut game);
             let helped = game.orders.contains(&(cmd, Order::Guard(lab)));
             (game.build_orders().first().map(|o| o.1), helped)
         };
-        assert_eq!(energy_order(0.9), (None, true));
-        // With the store less full, energy is still the stand-in.
-        let (built, helped) = energy_order(0.6);
+        // The energy store 90% full and not filling (so energy is offered): the commander helps
+        // the lab rather than building energy in place of the extractor.
+        assert_eq!(first_order(0.9, 40.0, 60.0), (None, true));
+        // The store 40% full and filling: energy is still the stand-in.
+        let (built, helped) = first_order(0.4, 60.0, 40.0);
         let energy = [ba::SOLAR, ba::WIND].map(|d| Some(UnitDefId(d)));
         assert!(energy.contains(&built) && !helped, "{built:?}");
     }

@@ -75,7 +75,7 @@ const DECIDE: Every = every(DECIDE_INTERVAL, 0);
 /// An idle report this many frames after the order can still be the old one.
 const IDLE_GRACE: i32 = 30;
 /// An energy store at least this full needs no energy building in place of the rule's choice.
-const ENERGY_AT_HAND: f64 = 0.8;
+const ENERGY_AT_HAND: f64 = 0.5;
 /// How much higher the table must value an action than the rule's choice to take it instead.
 const LEARNED_MARGIN: f64 = 50.0;
 /// Where both values' spread is recorded, the difference must also exceed this many standard
