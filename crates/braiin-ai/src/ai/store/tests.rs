@@ -127,14 +127,15 @@ fn the_visits_file_is_checked_even_when_the_table_starts_fresh() {
         (table, counts, games),
         (model.empty_table(), model.empty_counts(), 0)
     );
-    assert!(!visits.exists(), "the bad visits file was kept aside");
-    let names = files_in(visits.parent().unwrap());
-    assert!(
-        names
-            .iter()
-            .any(|n| n.starts_with("builders_visits.bin.corrupt-")),
-        "{names:?}"
-    );
+    assert_kept_aside(&visits);
+}
+
+/// `path` is gone, and a copy of it kept aside as `<name>.corrupt-<time>` beside it.
+fn assert_kept_aside(path: &Path) {
+    assert!(!path.exists(), "{} was kept aside", path.display());
+    let names = files_in(path.parent().unwrap());
+    let prefix = format!("{}.corrupt-", path.file_name().unwrap().to_string_lossy());
+    assert!(names.iter().any(|n| n.starts_with(&prefix)), "{names:?}");
 }
 
 #[test]
@@ -155,14 +156,7 @@ fn a_bad_spread_file_is_kept_aside_and_the_spread_starts_unrecorded() {
         "the table is kept"
     );
     assert_eq!(learnt.spread, model.empty_counts());
-    assert!(!spread.exists(), "the bad spread file was kept aside");
-    let names = files_in(spread.parent().unwrap());
-    assert!(
-        names
-            .iter()
-            .any(|n| n.starts_with("builders_spread.bin.corrupt-")),
-        "{names:?}"
-    );
+    assert_kept_aside(&spread);
     // A good one is read back as saved.
     let mut recorded = model.empty_counts();
     recorded.set(7, 2, 400.0);
