@@ -249,9 +249,15 @@ fn extra_data_dirs(config: &MatchConfig) -> Vec<PathBuf> {
     config
         .data_dirs
         .iter()
-        .cloned()
+        .map(PathBuf::as_path)
+        .map(absolute)
         .chain(user_data_dir())
         .collect()
+}
+
+/// `path` from the root: the engine refuses relative data dirs, and runs in the write dir.
+fn absolute(path: &Path) -> PathBuf {
+    std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf())
 }
 
 /// Data dirs searched for Skirmish AIs, in the engine's order of preference.
@@ -588,7 +594,7 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
         return Err(MatchError::EngineMissing(engine));
     }
     let (write_dir, chosen_dir) = match &config.write_dir {
-        Some(d) => (d.clone(), true),
+        Some(d) => (absolute(d), true),
         None => (fresh_write_dir(), false),
     };
     let search = ai_search_dirs(&write_dir, config);
@@ -652,9 +658,20 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
     };
     let wall_seconds = started.elapsed().as_secs_f64();
     // the engine logs game text as it is, not always UTF-8 (BA's does not)
-    let infolog = fs::read(&infolog_path)
-        .map(|bytes| String::from_utf8_lossy(&bytes).into_owned())
-        .unwrap_or_default();
+    let read_lossy =
+        |path: &Path| fs::read(path).map(|bytes| String::from_utf8_lossy(&bytes).into_owned());
+    let Ok(infolog) = read_lossy(&infolog_path) else {
+        // it stopped before its log opened: what it said is on its stderr
+        let stderr = read_lossy(&write_dir.join("stderr.txt")).unwrap_or_default();
+        return Err(MatchError::EngineFailed {
+            status: status.map_or("a timeout".into(), |s| s.to_string()),
+            infolog: infolog_path,
+            lines: format!(
+                "no infolog was written; its stderr:\n{}",
+                relevant_lines(&stderr)
+            ),
+        });
+    };
     let lines = || relevant_lines(&infolog);
 
     let Some(status) = status else {

@@ -166,6 +166,20 @@ fn matches_run_side_by_side_in_their_own_write_dirs() {
 }
 
 #[test]
+fn a_write_dir_given_relative_to_the_working_dir_is_played_in() {
+    engine_present();
+    // the engine refuses a relative write dir and runs in it; the harness passes it from the root
+    let cwd = std::env::current_dir().unwrap();
+    let dir = tempfile::tempdir_in(&cwd).unwrap();
+    let relative = dir.path().strip_prefix(&cwd).unwrap().join("wd");
+    let mut config = MatchConfig::new(&["NullAI", "NullAI"], 0.5, 2);
+    config.write_dir = Some(relative.clone());
+    let summary = play(&config).unwrap_or_else(|e| panic!("{}: {e}", relative.display()));
+    assert_eq!(summary.outcome, Outcome::TimeLimit, "{summary}");
+    assert!(relative.join("infolog.txt").is_file(), "{summary}");
+}
+
+#[test]
 fn a_match_over_its_wall_clock_limit_is_stopped_and_reported() {
     engine_present();
     let mut config = MatchConfig::new(&["NullAI", "NullAI"], 600.0, 1);
