@@ -46,6 +46,7 @@ pub struct InstallOptions {
 pub const SHIPPED_TABLES: &[(&str, &str, &[u8])] = &[
     shipped!("BraiinBA_1", "builders.bin"),
     shipped!("BraiinBA_1", "builders_visits.bin"),
+    shipped!("BraiinBA_1", "builders_spread.bin"),
     shipped!("BraiinBA_1", "attack.json"),
 ];
 
@@ -298,14 +299,19 @@ mod tests {
             let store::Learnt {
                 table,
                 visits,
+                spread,
                 games: played,
                 attack,
-                ..
             } = store::load_game(&fake, &model, &Default::default());
             assert!(played > 0, "{game}: the shipped table counts its games");
             let learnt = |v: &f64| *v != braiin_ai::ai::builders::INITIAL_VALUE;
             assert!(table.values().iter().any(learnt), "{game}");
             assert!(visits.values().iter().any(|&v| v > 0.0), "{game}");
+            // the overrule gate reads it beside the shipped table
+            assert!(
+                spread.values().iter().any(|&v| v > 0.0),
+                "{game}: its spread"
+            );
             assert!(attack.episodes > 0, "{game}: the shipped attack table");
         }
     }

@@ -1,6 +1,7 @@
 //! The builders (thesis ch. 4): every mobile builder, the commander included, is an agent; all
 //! share one Q-table. The learning problem (state, actions, reward) is in `model.rs`: a state that
-//! sees the game (phase, factories, threat at the base, army balance, economy), actions extractor,
+//! sees the game (phase, factories, threat at the base, army balance, economy) and the rule's
+//! choice, actions extractor,
 //! energy, factory, defence tower and assist, a time penalty per second, a loss penalty at the
 //! game's end and potential-based shaping. Decisions are taken per agent when its own action ends
 //! (an assist ends when the builder decides again); the game's end reaches every agent's last step
@@ -100,9 +101,10 @@ pub struct Builders {
     held: Vec<UnitId>,
     /// Sites where an order failed, and until which frame they are avoided.
     failed_sites: Vec<(Pos, i32)>,
-    /// The state of the game at the last round of decisions (steps that end between rounds end
-    /// in it).
-    state_now: usize,
+    /// The game at the last round of decisions, and the rule's last choice: steps that end
+    /// between decisions end in their state.
+    situation_now: Option<Situation>,
+    rule_now: BuildAction,
     pub factories_finished: u32,
     pub actions_started: [u32; 5],
     pub converters_started: u32,
@@ -149,7 +151,8 @@ impl Builders {
             rng: ChaCha8Rng::seed_from_u64(seed),
             held: Vec::new(),
             failed_sites: Vec::new(),
-            state_now: 0,
+            situation_now: None,
+            rule_now: BuildAction::MetalExtractor,
             factories_finished: 0,
             actions_started: [0; 5],
             converters_started: 0,
@@ -251,7 +254,7 @@ impl Builders {
             return 0;
         }
         let time = frame as f64 / 30.0;
-        let state = self.state_now;
+        let state = self.state_now();
         let mut ended = 0;
         let running = self.agents.values_mut().map(|a| &mut a.agent);
         for agent in running.chain(self.fallen.iter_mut()) {
@@ -280,9 +283,16 @@ impl Builders {
         ended
     }
 
+    /// The state now: the game at the last round of decisions where the rule chooses as it last
+    /// did.
+    fn state_now(&self) -> usize {
+        self.situation_now
+            .map_or(0, |s| self.model.encode(&s, self.rule_now))
+    }
+
     /// A helping builder's step (it ends when the builder decides again) ends now.
     fn settle(&mut self, builder: UnitId, frame: i32) {
-        let state = self.state_now;
+        let state = self.state_now();
         let learning = self.settings.learning;
         let Some(a) = self.agents.get_mut(&builder) else {
             return;
@@ -533,7 +543,8 @@ impl Builders {
             }
         }
         let wanted = self.rule_choice(world, &now, &valid);
-        let state = self.state_now;
+        self.rule_now = BuildAction::ALL[wanted];
+        let state = self.state_now();
         let action = BuildAction::ALL[self.choose(state, &valid, wanted)];
         let started = if action == BuildAction::Assist {
             self.help(game, world, builder, def, me.pos, frame)
@@ -722,7 +733,7 @@ impl Builders {
     /// [`LEARNED_MARGIN`], and where both values' spread is recorded also
     /// [`OVERRULE_DEVIATIONS`] times the noise of their difference, so that a lead the noise of
     /// a few games can make does not change the play. Tables trained before the spread was kept
-    /// (the test game's shipped ones) have the margin alone.
+    /// have the margin alone.
     pub fn needed_lead(&self, state: usize, better: usize, rule: usize) -> f64 {
         let noise = |a: usize| {
             braiin_learn::value_noise(
@@ -745,9 +756,7 @@ impl Manager for Builders {
         }
         let (game, world) = (&mut *ctx.game, ctx.world);
         let (metal, energy) = economy(game);
-        self.state_now = self
-            .model
-            .encode(&Situation::of(world, ctx.threat, (metal, energy)));
+        self.situation_now = Some(Situation::of(world, ctx.threat, (metal, energy)));
         self.sync_agents(game, world);
         self.check_timeouts(game, world, frame);
         self.failed_sites.retain(|&(_, until)| until > frame);

@@ -327,14 +327,16 @@ fn first_order_with_record(visits: f64, spread: Option<f64>, policy: Option<&str
     game.metal.current = 100.0;
     game.energy.current = 500.0;
     let model = builders::BuilderModel::standard();
-    let state = model.encode(&builders::Situation {
+    // metal is short, so the rule wants an extractor
+    let situation = builders::Situation {
         seconds: 0.0,
         factories: 0,
         base: threat::ThreatLevel::NoEnemyThreat,
         army: threat::ThreatLevel::NoEnemyThreat,
         metal: game.metal,
         energy: game.energy,
-    });
+    };
+    let state = model.encode(&situation, BuildAction::MetalExtractor);
     let mut table = model.empty_table();
     let mut counts = model.empty_counts();
     for action in 0..model.action_count() {

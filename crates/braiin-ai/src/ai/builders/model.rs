@@ -3,9 +3,13 @@
 //! optimum is the build order that wins, not the one with the best-looking economy.
 //!
 //! - **State**: the game phase, the factories we have, whether an enemy holds the base, how our
-//!   army compares with the enemy army we know of, the metal income, whether metal is at hand, and
-//!   the energy situation: seven small variables, 2,592 states, few enough that a few thousand
-//!   simulated games visit the ones a game reaches many times each.
+//!   army compares with the enemy army we know of, the metal income, whether metal is at hand, the
+//!   energy situation, and the rule's choice: eight small variables, 12,960 states. The rule's
+//!   choice sums up what the rule sees and the other seven do not (towers short, the factories'
+//!   energy draw, what can be placed), so each value is the return of its action where the rule
+//!   chose as it does now, and the table's comparison with the rule's action is one step of policy
+//!   improvement over the rule. Without it an action's value was that of the situations the rule
+//!   chose it in, and the table overruled the rule for situations it was not in.
 //! - **Actions**: metal extractor, energy building, factory (a tech-2 one once the economy carries
 //!   it), defence tower, and assisting a factory (the builder's build power goes into the army):
 //!   what the rules decide where a game is won or lost.
@@ -120,7 +124,8 @@ pub fn army_balance(world: &World) -> ThreatLevel {
 pub const ARMY_MEMORY: i32 = 30 * 180;
 
 /// Name of the builders' state space; part of the saved description, so a change refuses old tables.
-pub const BUILDER_STATE_SPACE: &str = "builders: game phase, factories, threat, economy, v3";
+pub const BUILDER_STATE_SPACE: &str =
+    "builders: game phase, factories, threat, economy, the rule's choice, v4";
 
 /// The amount of a resource that counts as a full store.
 pub const FULL_STORE: f64 = 1000.0;
@@ -175,6 +180,8 @@ pub struct StateValues {
     pub metal_income: usize,
     pub metal_at_hand: usize,
     pub energy: usize,
+    /// The rule's choice (a [`BuildAction`] index).
+    pub rule: usize,
 }
 
 impl BuilderModel {
@@ -185,7 +192,7 @@ impl BuilderModel {
     }
 
     /// The state variables, in encoding order.
-    pub fn variables() -> [Variable; 7] {
+    pub fn variables() -> [Variable; 8] {
         [
             Variable::new("game phase: <3, <6, <10, 10+ min", 4),
             Variable::new("factories: 0, 1, 2+", 3),
@@ -194,6 +201,10 @@ impl BuilderModel {
             Variable::new("metal income: <4, <8, <16, 16+ /s", 4),
             Variable::new("metal at hand: no, yes", 2),
             Variable::new("energy: starved, ok, full", 3),
+            Variable::new(
+                "the rule's choice: extractor, energy, factory, defence, assist",
+                BuildAction::ALL.len(),
+            ),
         ]
     }
 
@@ -209,8 +220,8 @@ impl BuilderModel {
         BuildAction::ALL.len()
     }
 
-    /// The state's values, variable by variable.
-    pub fn values(&self, s: &Situation) -> StateValues {
+    /// The state's values, variable by variable, where the rule chooses `rule`.
+    pub fn values(&self, s: &Situation, rule: BuildAction) -> StateValues {
         let bucket = |x: f32, ends: &[f32]| ends.iter().filter(|&&e| x >= e).count();
         let threat = |t: ThreatLevel| match t {
             ThreatLevel::NoEnemyThreat => 0,
@@ -234,11 +245,13 @@ impl BuilderModel {
             metal_income: bucket(s.metal.income, &METAL_INCOMES),
             metal_at_hand: usize::from(fullness(&s.metal) >= METAL_AT_HAND),
             energy,
+            rule: rule.index(),
         }
     }
 
-    pub fn encode(&self, s: &Situation) -> usize {
-        let v = self.values(s);
+    /// The state of situation `s` where the rule chooses `rule`.
+    pub fn encode(&self, s: &Situation, rule: BuildAction) -> usize {
+        let v = self.values(s, rule);
         self.encoder
             .encode(&[
                 v.phase,
@@ -248,6 +261,7 @@ impl BuilderModel {
                 v.metal_income,
                 v.metal_at_hand,
                 v.energy,
+                v.rule,
             ])
             .expect("state values are in range")
     }
@@ -263,6 +277,7 @@ impl BuilderModel {
             metal_income: v[4],
             metal_at_hand: v[5],
             energy: v[6],
+            rule: v[7],
         })
     }
 

@@ -166,6 +166,31 @@ fn a_bad_spread_file_is_kept_aside_and_the_spread_starts_unrecorded() {
 }
 
 #[test]
+fn a_table_of_the_state_space_before_the_rules_choice_is_kept_aside() {
+    let data = tempfile::tempdir().unwrap();
+    let game = game_in(data.path());
+    let model = BuilderModel::standard();
+    // The seven variables the builders' state had before the rule's choice joined it.
+    let old_space = braiin_learn::ProductEncoder::new(
+        "builders: game phase, factories, threat, economy, v3",
+        BuilderModel::variables().into_iter().take(7),
+    )
+    .unwrap()
+    .description();
+    let old = QTable::new(2592, model.action_count(), -100.0).unwrap();
+    let path = table_path(&game).unwrap();
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    persist::save(
+        &path,
+        &SavedTable::new(old_space, BuilderModel::hyperparameters(), old),
+    )
+    .unwrap();
+    let learnt = load_game(&game, &model, &LearningSettings::default());
+    assert_eq!((learnt.table, learnt.games), (model.empty_table(), 0));
+    assert_kept_aside(&path);
+}
+
+#[test]
 fn flipped_bits_in_the_attack_table_are_caught() {
     let data = tempfile::tempdir().unwrap();
     let game = game_in(data.path());
