@@ -1,11 +1,10 @@
 //! The builders (thesis ch. 4): every mobile builder, the commander included, is an agent; all
 //! share one Q-table. The learning problem (state, actions, reward) is in `model.rs`: a state that
 //! sees the game (phase, factories, threat at the base, army balance, economy) and the rule's
-//! choice, actions extractor,
-//! energy, factory, defence tower and assist, a time penalty per second, a loss penalty at the
-//! game's end and potential-based shaping. Decisions are taken per agent when its own action ends
-//! (an assist ends when the builder decides again); the game's end reaches every agent's last step
-//! (`finish_game`).
+//! choice, actions extractor, energy, factory, defence tower and assist, a time penalty per
+//! second, a loss penalty at the game's end and potential-based shaping. Decisions are taken per
+//! agent when its own action ends (an assist ends when the builder decides again); the game's end
+//! reaches every agent's last step (`finish_game`).
 //!
 //! Orders are asynchronous, so each agent tracks its own task: the order was sent at a frame; the
 //! unit it started arrives as `UnitCreated` with this builder; the task ends when that unit is

@@ -29,8 +29,9 @@ options_args! {
 options_args! {
     /// Arguments of `braiin train-world`.
     pub struct TrainWorldArgs => braiin_experiments::train_world::TrainWorldOptions {
-        /// Training games.
-        #[arg(long, default_value_t = 192)]
+        /// Training games (2,048: enough for the builders' table to overrule the rule somewhere,
+        /// since 95% of its starts are the rule's own).
+        #[arg(long, default_value_t = 2048)]
         pub games: u32,
         /// Time limit of every game, in game minutes.
         #[arg(long, default_value_t = 20.0)]
@@ -42,10 +43,10 @@ options_args! {
         #[arg(long, default_value_t = 1)]
         pub seed: u64,
         /// Evaluate every this many training games (and always before the first and after the last).
-        #[arg(long, default_value_t = 32)]
+        #[arg(long, default_value_t = 512)]
         pub eval_every: u32,
         /// Held-out games per opponent and builders' policy at each evaluation (seeds from 1000001).
-        #[arg(long, default_value_t = 16)]
+        #[arg(long, default_value_t = 32)]
         pub eval_games: u32,
         /// Exploration while training (the AI's `epsilon` option).
         #[arg(long, default_value_t = 0.1)]
