@@ -54,8 +54,16 @@ enum Command {
 }
 
 fn main() -> anyhow::Result<()> {
-    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("info")).init();
-    match Cli::parse().command {
+    let command = Cli::parse().command;
+    // Training plays thousands of games: the AI's own lines of each (tables loaded, groups
+    // formed, the summary) would bury the progress bar. RUST_LOG still sets any level.
+    let default_filter = match command {
+        Command::TrainWorld(_) => "info,braiin_ai=warn",
+        _ => "info",
+    };
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or(default_filter))
+        .init();
+    match command {
         Command::Match(args) => braiin_harness::run_match(&args.into()),
         Command::DumpGame(args) => dump_game(&args),
         Command::Fidelity(args) => fidelity(&args),
