@@ -660,11 +660,19 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
     // the engine logs game text as it is, not always UTF-8 (BA's does not)
     let read_lossy =
         |path: &Path| fs::read(path).map(|bytes| String::from_utf8_lossy(&bytes).into_owned());
-    let Ok(infolog) = read_lossy(&infolog_path) else {
+    let infolog = read_lossy(&infolog_path);
+    let Some(status) = status else {
+        return Err(MatchError::Timeout {
+            seconds: wall_seconds,
+            infolog: infolog_path,
+            lines: relevant_lines(&infolog.unwrap_or_default()),
+        });
+    };
+    let Ok(infolog) = infolog else {
         // it stopped before its log opened: what it said is on its stderr
         let stderr = read_lossy(&write_dir.join("stderr.txt")).unwrap_or_default();
         return Err(MatchError::EngineFailed {
-            status: status.map_or("a timeout".into(), |s| s.to_string()),
+            status: status.to_string(),
             infolog: infolog_path,
             lines: format!(
                 "no infolog was written; its stderr:\n{}",
@@ -674,13 +682,6 @@ pub fn play(config: &MatchConfig) -> Result<MatchSummary, MatchError> {
     };
     let lines = || relevant_lines(&infolog);
 
-    let Some(status) = status else {
-        return Err(MatchError::Timeout {
-            seconds: wall_seconds,
-            infolog: infolog_path,
-            lines: lines(),
-        });
-    };
     let failures = ai_failures(&infolog);
     if status.code() == Some(AI_CRASH_EXIT_CODE) || !failures.is_empty() {
         // a crashed or removed AI: whatever the game did next says nothing about the AI
