@@ -651,9 +651,7 @@ mod tests {
             .iter()
             .position(|d| d.0 != ba::CON_KBOT)
             .expect("combat units");
-        let world = World::new(&game);
-        let distance = world.base().distance_2d(world.enemy_start_guess);
-        let free = crate::ai::factories::constructor_allowance(distance).0 as usize;
+        let free = crate::ai::factories::FREE_CONSTRUCTORS as usize;
         assert!(first_combat <= free, "{made:?}");
         for unit in [ba::RAIDER, ba::ASSAULT] {
             assert!(made[..8].contains(&UnitDefId(unit)), "{made:?}");

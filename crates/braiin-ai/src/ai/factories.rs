@@ -1,7 +1,7 @@
 //! Factories: keep every finished factory producing. The rule for construction units: a factory
 //! builds one when we have fewer mobile builders than `4 + 2 × factories` (at most
 //! [`MAX_BUILDERS`]) and the factories have made no more than [`FREE_CONSTRUCTORS`] construction
-//! units (both more on a bigger map, [`constructor_allowance`]) beyond one for every [`COMBAT_PER_CONSTRUCTOR`] combat units (one for every combat unit
+//! units beyond one for every [`COMBAT_PER_CONSTRUCTOR`] combat units (one for every combat unit
 //! while no fewer metal spots on our side are open than we have builders); otherwise it builds the best
 //! combat unit it can (damage and health per cost). Metal at hand does not gate it: when metal is
 //! short, more builders (and their extractors) are what lifts the economy. The ratio keeps an army
@@ -15,29 +15,11 @@ use super::world::World;
 use crate::game::{Game, Order, UnitDefId, UnitId};
 use std::collections::BTreeMap;
 
-/// More mobile builders than this are never produced (on a small map; see
-/// [`constructor_allowance`]).
+/// More mobile builders than this are never produced.
 pub const MAX_BUILDERS: usize = 12;
 /// Construction units the factories may make before any combat unit (few: an army early keeps
-/// raiders off the builders; on a small map, see [`constructor_allowance`]).
+/// raiders off the builders).
 pub const FREE_CONSTRUCTORS: u32 = 3;
-/// Starts at most this far apart (elmos) make a small map...
-const SMALL_MAP_STARTS: f32 = 2000.0;
-/// ...and every this much farther apart allows one more free constructor and two more builders,
-/// at most [`MAX_DISTANCE_STEPS`] times.
-const DISTANCE_STEP: f32 = 1000.0;
-const MAX_DISTANCE_STEPS: f32 = 2.0;
-
-/// The free construction units and the most builders for starts `distance` elmos apart. The
-/// enemy's first units take longer to come the farther away it starts, and its spots are no
-/// nearer: in BA (starts 4,056 elmos apart) KAIK made 16–42 constructors to our 9–24 and took the
-/// contested spots; the world's attacker, 2,028 elmos away on the test map, punishes more.
-pub fn constructor_allowance(distance: f32) -> (u32, usize) {
-    let steps = ((distance - SMALL_MAP_STARTS) / DISTANCE_STEP)
-        .floor()
-        .clamp(0.0, MAX_DISTANCE_STEPS) as u32;
-    (FREE_CONSTRUCTORS + steps, MAX_BUILDERS + 2 * steps as usize)
-}
 /// Advanced (tech-2) constructors wanted from a factory that makes them, whatever the count of
 /// builders.
 pub const ADVANCED_CONSTRUCTORS: usize = 2;
@@ -89,8 +71,7 @@ impl Factories {
     pub fn next_unit(&self, game: &dyn Game, world: &World, factory: UnitId) -> Option<UnitDefId> {
         let def = world.own.get(&factory)?.def;
         let builders = world.mobile_builders().len();
-        let (free, most) = constructor_allowance(world.base().distance_2d(world.enemy_start_guess));
-        let wanted_builders = (4 + 2 * self.busy.len().max(1)).min(most);
+        let wanted_builders = (4 + 2 * self.busy.len().max(1)).min(MAX_BUILDERS);
         let constructor = world.catalog.best_constructor(def);
         let raided = world.enemies.values().any(|e| {
             e.visible && e.pos.distance_2d(world.base()) < RAID_RADIUS && world.is_mobile(e)
@@ -101,7 +82,7 @@ impl Factories {
         // 16 spots; with no ratio at all while spots were open, the world's attacker won more).
         let expanding = world.open_spots_on_our_side(game) + 1 > builders;
         let per_constructor = if expanding { 1 } else { COMBAT_PER_CONSTRUCTOR };
-        let constructors_allowed = free + self.combat_built / per_constructor;
+        let constructors_allowed = FREE_CONSTRUCTORS + self.combat_built / per_constructor;
         let out_of_work = self
             .builders_out_of_work_at
             .is_some_and(|f| world.frame - f < OUT_OF_WORK_FRAMES);

@@ -129,7 +129,6 @@ fn a_commander_in_danger_takes_cover_behind_our_tower() {
 #[test]
 fn factories_make_constructors_then_combat_units() {
     let mut game = FakeGame::new(catalog::tests::test_defs());
-    (game.map.width, game.map.height) = (2048.0, 2048.0);
     game.spawn(1, Pos::new(500.0, 0.0, 500.0), 0);
     let lab = game.spawn(3, Pos::new(700.0, 0.0, 700.0), 0);
     let mut ai = Ai::new();
@@ -165,11 +164,10 @@ fn factories_make_constructors_then_combat_units() {
     );
 }
 
-/// A base at (500, 500) of a map `side` elmos wide with a finished lab at (700, 700) and eight
-/// metal spots around it, all on our side of the map: the game, the AI, the lab and the spots.
-fn lab_with_open_spots_on(side: f32) -> (FakeGame, Ai, UnitId, Vec<Pos>) {
+/// A base at (500, 500) with a finished lab at (700, 700) and eight metal spots around it, all on
+/// our side of the map: the game, the AI, the lab and the spots.
+fn lab_with_open_spots() -> (FakeGame, Ai, UnitId, Vec<Pos>) {
     let mut game = FakeGame::new(catalog::tests::test_defs());
-    (game.map.width, game.map.height) = (side, side);
     let spots: Vec<Pos> = (0..8)
         .map(|i| Pos::new(800.0 + 120.0 * i as f32, 0.0, 400.0 + 90.0 * (i % 3) as f32))
         .collect();
@@ -180,11 +178,6 @@ fn lab_with_open_spots_on(side: f32) -> (FakeGame, Ai, UnitId, Vec<Pos>) {
     ai.handle_event(&mut game, &Event::Init { team: 0 });
     ai.handle_event(&mut game, &Event::UnitFinished { unit: lab });
     (game, ai, lab, spots)
-}
-
-/// The same on a map of the test game's size, where the enemy starts about 2,000 elmos away.
-fn lab_with_open_spots() -> (FakeGame, Ai, UnitId, Vec<Pos>) {
-    lab_with_open_spots_on(2048.0)
 }
 
 /// The next `n` units `lab` was ordered to make, each finished as soon as ordered.
@@ -220,22 +213,6 @@ fn open_metal_spots_on_our_side_keep_the_factories_making_constructors() {
     }
     let made = finish_from_lab(&mut game, &mut ai, lab, 2);
     assert_eq!(made, vec![g, g]);
-}
-
-#[test]
-fn a_bigger_map_allows_more_constructors_before_the_army() {
-    use crate::ai::factories::constructor_allowance;
-    // The test map's starts (2,028 elmos), a 3,072-elmo map's, BA's 4,096-elmo maps' and beyond.
-    assert_eq!(constructor_allowance(2028.0), (3, 12));
-    assert_eq!(constructor_allowance(3042.0), (4, 14));
-    assert_eq!(constructor_allowance(4056.0), (5, 16));
-    assert_eq!(constructor_allowance(9000.0), (5, 16));
-    // On a 4,096-elmo map the lab makes five constructors before its first combat unit (on the
-    // small map three, above); then the six builders one lab wants (4 + 2) stand.
-    let (mut game, mut ai, lab, _) = lab_with_open_spots_on(4096.0);
-    let made = finish_from_lab(&mut game, &mut ai, lab, 7);
-    let (c, g) = (UnitDefId(2), UnitDefId(6));
-    assert_eq!(made, vec![c, c, c, c, c, g, g]);
 }
 
 #[test]
