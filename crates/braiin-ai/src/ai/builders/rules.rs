@@ -192,9 +192,12 @@ impl Builders {
         if !self.start_build(game, world, builder, TaskKind::Converter, task, frame) {
             return false;
         }
-        // A rule's task is no learning step.
+        // A rule's task is no learning step; the step before it waits for the builder's next
+        // decision of its own.
         let a = self.agents.get_mut(&builder).expect("agent");
-        a.agent.abandon_if_pending();
+        if a.step_ended_at.is_none() {
+            a.agent.abandon_if_pending();
+        }
         self.converters_started += 1;
         true
     }
