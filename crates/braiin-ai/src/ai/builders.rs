@@ -254,14 +254,6 @@ impl Builders {
         }
         let time = frame as f64 / 30.0;
         let state = self.state_now();
-        // No next decision comes: a step waiting for one ends in the game's last state.
-        for a in self.agents.values_mut() {
-            if let Some(ended_at) = a.step_ended_at.take() {
-                if let Err(e) = self.learner.complete(&mut a.agent, state, ended_at) {
-                    log::warn!("builders: a step could not be learnt at the game's end: {e}");
-                }
-            }
-        }
         let mut ended = 0;
         let running = self.agents.values_mut().map(|a| &mut a.agent);
         for agent in running.chain(self.fallen.iter_mut()) {
@@ -297,34 +289,22 @@ impl Builders {
             .map_or(0, |s| self.model.encode(&s, self.rule_now))
     }
 
-    /// The builder's step (a task that ended, or help, which ends when the builder decides
-    /// again) ends now. It is learnt at the builder's next decision, in the state that decision
-    /// sees (the builder's own rule's choice included): SMDP Q-learning's next state is where the
-    /// agent decides next, not where another builder decided last.
+    /// A helping builder's step (it ends when the builder decides again) ends now.
     fn settle(&mut self, builder: UnitId, frame: i32) {
+        let state = self.state_now();
         let learning = self.settings.learning;
         let Some(a) = self.agents.get_mut(&builder) else {
             return;
         };
-        if a.task.is_some() || a.agent.pending().is_none() || a.step_ended_at.is_some() {
+        if a.task.is_some() || a.agent.pending().is_none() {
             return;
         }
-        if learning {
-            a.step_ended_at = Some(frame as f64 / 30.0);
-        } else {
+        if !learning {
             a.agent.abandon();
-        }
-    }
-
-    /// A step of `builder` that waits for its next decision ends in `state`.
-    fn complete_step(&mut self, builder: UnitId, state: usize) {
-        let Some(a) = self.agents.get_mut(&builder) else {
-            return;
-        };
-        let Some(ended_at) = a.step_ended_at.take() else {
-            return;
-        };
-        if let Err(e) = self.learner.complete(&mut a.agent, state, ended_at) {
+        } else if let Err(e) = self
+            .learner
+            .complete(&mut a.agent, state, frame as f64 / 30.0)
+        {
             log::warn!("builder {builder}: learning update failed: {e}");
         }
     }
@@ -564,7 +544,6 @@ impl Builders {
         let wanted = self.rule_choice(world, &now, &valid);
         self.rule_now = BuildAction::ALL[wanted];
         let state = self.state_now();
-        self.complete_step(builder, state);
         let action = BuildAction::ALL[self.choose(state, &valid, wanted)];
         let started = if action == BuildAction::Assist {
             self.help(game, world, builder, def, me.pos, frame)
@@ -819,9 +798,6 @@ impl Manager for Builders {
     }
 
     fn on_unit_destroyed(&mut self, ctx: &mut Context, unit: UnitId, _attacker: Option<UnitId>) {
-        // A step that waited for the builder's next decision ends in the state now.
-        let state = self.state_now();
-        self.complete_step(unit, state);
         if let Some(a) = self.agents.remove(&unit) {
             if a.agent.unlearnt() {
                 self.fallen.push(a.agent);

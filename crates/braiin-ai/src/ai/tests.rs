@@ -59,32 +59,6 @@ fn commander_builds_extractor_on_nearest_spot_then_energy() {
 }
 
 #[test]
-fn a_finished_task_is_learnt_at_its_builders_next_decision() {
-    let (mut game, mut ai, cmd) = commander_short_of_metal();
-    let table = |ai: &Ai| {
-        let brain = ai.brain.as_ref().expect("started");
-        brain.builders.learner.table().values().to_vec()
-    };
-    let before = table(&ai);
-    let mex = game.spawn(4, Pos::new(600.0, 0.0, 500.0), 0);
-    let builder = Some(cmd);
-    ai.handle_event(&mut game, &Event::UnitCreated { unit: mex, builder });
-    game.energy.usage = 5.0;
-    game.energy.current = 200.0;
-    ai.handle_event(&mut game, &Event::UnitFinished { unit: mex });
-    // The step is over but waits for the state of the commander's own next decision.
-    assert_eq!(table(&ai), before);
-    game.run_to(&mut ai, 50);
-    assert_eq!(game.build_orders().len(), 2, "{:?}", game.build_orders());
-    let changed = table(&ai)
-        .iter()
-        .zip(&before)
-        .filter(|(now, was)| now != was)
-        .count();
-    assert_eq!(changed, 1, "the extractor's step is learnt once");
-}
-
-#[test]
 fn an_early_idle_report_does_not_end_a_build_order() {
     let mut game = FakeGame::new(catalog::tests::test_defs());
     let (mut ai, cmd) = start_commander(&mut game);

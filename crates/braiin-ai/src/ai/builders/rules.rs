@@ -192,12 +192,9 @@ impl Builders {
         if !self.start_build(game, world, builder, TaskKind::Converter, task, frame) {
             return false;
         }
-        // A rule's task is no learning step; the step before it waits for the builder's next
-        // decision of its own.
+        // A rule's task is no learning step.
         let a = self.agents.get_mut(&builder).expect("agent");
-        if a.step_ended_at.is_none() {
-            a.agent.abandon_if_pending();
-        }
+        a.agent.abandon_if_pending();
         self.converters_started += 1;
         true
     }

@@ -41,9 +41,6 @@ pub(super) struct BuilderAgent {
     /// Helping (assisting, guarding, patrolling) since and until these frames.
     pub(super) helping_since: i32,
     pub(super) helping_until: i32,
-    /// When its last step ended (in seconds), while that step waits for the state of the
-    /// builder's next decision to complete into.
-    pub(super) step_ended_at: Option<f64>,
 }
 
 /// How a builder's action ended.
