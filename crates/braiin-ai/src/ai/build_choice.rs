@@ -512,6 +512,32 @@ mod tests {
     }
 
     #[test]
+    fn with_converters_standing_and_metal_short_energy_is_built_for_them() {
+        // Metal empty, no spot anywhere, a lab standing; the energy store held at 78% (where BA
+        // holds it while its converters turn the rest into metal).
+        let first_order = |converter: bool| {
+            let (mut game, cmd) = ba_game(land);
+            let lab = game.spawn(ba::KBOT_LAB, Pos::new(700.0, 0.0, 700.0), 0);
+            if converter {
+                game.spawn(ba::CONVERTER, Pos::new(400.0, 0.0, 700.0), 0);
+            }
+            game.metal.current = 0.0;
+            game.metal.income = 5.0;
+            game.energy.current = game.energy.storage * 0.78;
+            game.energy.income = 100.0;
+            game.energy.usage = 100.0;
+            let _ai = first_frames(&mut game);
+            let helped = game.orders.contains(&(cmd, Order::Guard(lab)));
+            (game.build_orders().first().map(|o| o.1), helped)
+        };
+        let (built, helped) = first_order(true);
+        let energy = [ba::SOLAR, ba::WIND].map(|d| Some(UnitDefId(d)));
+        assert!(energy.contains(&built) && !helped, "{built:?}");
+        // With no converter the energy would only fill the store: the commander helps the lab.
+        assert_eq!(first_order(false), (None, true));
+    }
+
+    #[test]
     fn a_builder_with_nothing_to_build_assists_a_construction() {
         let (mut game, cmd) = ba_game(land);
         for f in [ba::KBOT_LAB, ba::VEHICLE_PLANT, ba::SHIPYARD, ba::AIR_PLANT] {

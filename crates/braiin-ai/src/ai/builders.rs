@@ -622,7 +622,8 @@ impl Builders {
     /// metal income has begun; an extractor when metal is short or its income still low; energy
     /// when the factories would drain it; else a factory. Where the choice cannot be built, the
     /// first of extractor, energy and factory that can, energy only while the store is less than
-    /// [`ENERGY_AT_HAND`] full or no factory stands; help when nothing can be built.
+    /// [`ENERGY_AT_HAND`] full, no factory stands or our converters would turn it into metal;
+    /// help when nothing can be built.
     fn rule_choice(
         &self,
         world: &World,
@@ -674,7 +675,10 @@ impl Builders {
         // Energy in stock and a factory to help: energy is no stand-in for what was wanted. In BA
         // the commander, its extractors out of reach, built wind into a full store for a minute
         // while the first lab made its constructors alone, far slower than with its help.
-        let energy_at_hand = fullness(energy) >= ENERGY_AT_HAND && !first_factory;
+        // Unless our converters would turn it into the metal that was wanted.
+        let energy_at_hand = fullness(energy) >= ENERGY_AT_HAND
+            && !first_factory
+            && !rules::energy_becomes_metal(world, metal, energy);
         if valid.contains(&wanted.index()) {
             wanted.index()
         } else {

@@ -22,7 +22,11 @@ pub(super) fn worth_it(
 ) -> bool {
     match action {
         BuildAction::MetalExtractor => true,
-        BuildAction::EnergyBuilding => fullness(energy) < ENERGY_FULL || energy.gain() < 0.0,
+        BuildAction::EnergyBuilding => {
+            fullness(energy) < ENERGY_FULL
+                || energy.gain() < 0.0
+                || rules::energy_becomes_metal(world, metal, energy)
+        }
         BuildAction::Factory => {
             let factories = world.count_finished(Role::Factory);
             if factories == 0 || fullness(metal) > 0.5 {

@@ -29,6 +29,22 @@ pub(super) fn spare_energy_for(
         && spare >= capacity * CONVERT_SPARE_SHARE
 }
 
+/// Whether more energy would be more metal: metal short, converters of ours standing, and the
+/// energy store below the level at which they are all busy (from there another converter is
+/// wanted, not energy). A game that runs its converters by the store's level (BA turns energy
+/// above 75% of the store into metal) holds the store there, under the level at which energy is
+/// otherwise offered: in BA the construction units then helped a lab the empty metal store held
+/// back, while each wind generator would have paid for itself in metal in about two minutes.
+pub(super) fn energy_becomes_metal(
+    world: &World,
+    metal: &ResourceState,
+    energy: &ResourceState,
+) -> bool {
+    world.count_finished(Role::Converter) > 0
+        && fullness(metal) <= CONVERT_METAL_SHORT
+        && fullness(energy) < CONVERT_ENERGY_FULL
+}
+
 impl Builders {
     /// Towers wanted now: none before enemies were seen, then one per three factories and
     /// extractors.
