@@ -513,8 +513,8 @@ mod tests {
 
     #[test]
     fn with_converters_standing_and_metal_short_energy_is_built_for_them() {
-        // Metal empty, no spot anywhere, a lab standing; the energy store held at 78% (where BA
-        // holds it while its converters turn the rest into metal).
+        // Metal empty, no spot anywhere, a lab standing; the energy store held at 78% of a store
+        // of 1,500 (where BA holds it while its converters turn the rest into metal).
         let first_order = |converter: bool| {
             let (mut game, cmd) = ba_game(land);
             let lab = game.spawn(ba::KBOT_LAB, Pos::new(700.0, 0.0, 700.0), 0);
@@ -523,6 +523,7 @@ mod tests {
             }
             game.metal.current = 0.0;
             game.metal.income = 5.0;
+            game.energy.storage = 1500.0;
             game.energy.current = game.energy.storage * 0.78;
             game.energy.income = 100.0;
             game.energy.usage = 100.0;

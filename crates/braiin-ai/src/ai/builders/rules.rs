@@ -32,17 +32,19 @@ pub(super) fn spare_energy_for(
 /// Whether more energy would be more metal: metal short, converters of ours standing, and the
 /// energy store below the level at which they are all busy (from there another converter is
 /// wanted, not energy). A game that runs its converters by the store's level (BA turns energy
-/// above 75% of the store into metal) holds the store there, under the level at which energy is
-/// otherwise offered: in BA the construction units then helped a lab the empty metal store held
-/// back, while each wind generator would have paid for itself in metal in about two minutes.
+/// above 75% of the store into metal) holds the store there, and with BA's stores of 1,400 and
+/// more that reads as full (see [`fullness`]), so energy was not offered: the construction units
+/// helped a lab that the empty metal store held back, while each wind generator would have paid
+/// for itself in metal in about two minutes. The level is the share of the team's own storage.
 pub(super) fn energy_becomes_metal(
     world: &World,
     metal: &ResourceState,
     energy: &ResourceState,
 ) -> bool {
+    let energy_share = f64::from(energy.current) / f64::from(energy.storage.max(1.0));
     world.count_finished(Role::Converter) > 0
         && fullness(metal) <= CONVERT_METAL_SHORT
-        && fullness(energy) < CONVERT_ENERGY_FULL
+        && energy_share < CONVERT_ENERGY_FULL
 }
 
 impl Builders {
