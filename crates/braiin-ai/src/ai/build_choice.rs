@@ -688,14 +688,14 @@ mod tests {
     }
 
     /// The first order of the commander with a kbot lab standing, the metal store empty, and the
-    /// energy store this full with 200/s coming in and 50/s used.
-    fn order_with_energy_store(fullness: f32) -> Option<UnitDefId> {
+    /// energy store this full with 50/s used and `income` coming in.
+    fn order_with_energy_store(fullness: f32, income: f32) -> Option<UnitDefId> {
         let (mut game, _) = ba_game(land);
         game.spawn(ba::KBOT_LAB, Pos::new(700.0, 0.0, 700.0), 0);
         game.metal.current = 0.0;
         game.metal.income = 5.0;
         game.energy.current = game.energy.storage * fullness;
-        game.energy.income = 200.0;
+        game.energy.income = income;
         game.energy.usage = 50.0;
         let _ai = first_frames(&mut game);
         game.build_orders().first().map(|o| o.1)
@@ -703,13 +703,15 @@ mod tests {
 
     #[test]
     fn spare_energy_with_metal_short_builds_an_energy_converter() {
-        assert_eq!(
-            order_with_energy_store(0.98),
-            Some(UnitDefId(ba::CONVERTER))
-        );
+        let converter = Some(UnitDefId(ba::CONVERTER));
+        assert_eq!(order_with_energy_store(0.98, 200.0), converter);
+        // 30/s to spare keeps 43% of one converter's 70/s busy: still more metal for next to none.
+        assert_eq!(order_with_energy_store(0.98, 80.0), converter);
+        // 15/s would keep a fifth of it busy.
+        assert_ne!(order_with_energy_store(0.98, 65.0), converter);
         // With room left in the energy store, the energy is not going to waste (the commander,
         // with no spot in reach and energy at hand, helps the lab).
-        assert_ne!(order_with_energy_store(0.5), Some(UnitDefId(ba::CONVERTER)));
+        assert_ne!(order_with_energy_store(0.5, 200.0), converter);
     }
 
     #[test]

@@ -12,7 +12,10 @@ const CONVERT_ENERGY_FULL: f64 = 0.9;
 /// ...the metal store at most this full...
 const CONVERT_METAL_SHORT: f64 = 0.2;
 /// ...and the spare energy income would keep this share of one more converter's capacity busy.
-const CONVERT_SPARE_SHARE: f32 = 0.8;
+/// A converter costs next to no metal (BA's 1) and its energy comes from a store that is full
+/// anyway: at 80% a BA store stood full for minutes with 50 a second to spare and the metal store
+/// empty.
+const CONVERT_SPARE_SHARE: f32 = 0.3;
 
 /// Whether the economy has spare energy for one more converter of `capacity` energy per second:
 /// the energy store nearly full, metal short, and the income beyond what is used (less what the
