@@ -19,7 +19,9 @@
 //! - an action is offered only where it can build: a free metal spot that no superior enemy threat
 //!   covers and where no order failed in the last two minutes; a site for energy or a factory that
 //!   leaves every factory's exit lane free (and, for a factory, whose own lane is free);
-//! - energy is not offered while the energy store is at least 80% full and still filling;
+//! - energy is not offered while the energy store is at least 80% full and still filling, unless
+//!   metal is short and converters of ours stand with the store below 90% of the team's storage
+//!   (they would turn more energy into metal: `rules::energy_becomes_metal`);
 //! - another factory is not offered while the metal income is less than 1.25 times what one more
 //!   factory draws making its best combat unit (the builders need metal too), unless the metal
 //!   store is more than half full, and never while the energy store is empty; the first factory is
@@ -28,8 +30,8 @@
 //!   every three factories and extractors, and one more for every three enemy units known near the
 //!   base, at most six more);
 //! - energy converters (metal makers) are not an action: while the energy store is nearly full,
-//!   metal is short and the spare energy income would keep one running, an idle builder builds one
-//!   (see `rules.rs`).
+//!   metal is short and the spare energy income would keep 30% of one busy, an idle builder builds
+//!   one (see `rules.rs`).
 
 use super::build_choice::{self, Masks};
 use super::catalog::{Catalog, Role};

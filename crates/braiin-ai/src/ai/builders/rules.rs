@@ -37,8 +37,9 @@ pub(super) fn spare_energy_for(
 /// wanted, not energy). A game that runs its converters by the store's level (BA turns energy
 /// above 75% of the store into metal) holds the store there, and with BA's stores of 1,400 and
 /// more that reads as full (see [`fullness`]), so energy was not offered: the construction units
-/// helped a lab that the empty metal store held back, while each wind generator would have paid
-/// for itself in metal in about two minutes. The level is the share of the team's own storage.
+/// helped a lab that the empty metal store held back, while a wind generator (37 metal; wind 8–22
+/// on our land map, 70 energy a metal) pays for itself in metal in about three minutes. The level
+/// is the share of the team's own storage.
 pub(super) fn energy_becomes_metal(
     world: &World,
     metal: &ResourceState,
