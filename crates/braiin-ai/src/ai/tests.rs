@@ -92,6 +92,75 @@ fn a_spot_where_the_order_failed_is_left_alone_for_a_while() {
     );
 }
 
+/// The last extractor order given to `builder`, if any.
+fn last_extractor_site(game: &FakeGame, builder: UnitId) -> Option<Pos> {
+    game.build_orders()
+        .into_iter()
+        .rfind(|o| o.0 == builder && o.1 == UnitDefId(4))
+        .map(|o| o.2)
+}
+
+/// A finished construction unit of ours at `at`.
+fn finished_constructor(game: &mut FakeGame, ai: &mut Ai, at: Pos) -> UnitId {
+    let unit = game.spawn(2, at, 0);
+    ai.handle_event(
+        game,
+        &Event::UnitCreated {
+            unit,
+            builder: None,
+        },
+    );
+    ai.handle_event(game, &Event::UnitFinished { unit });
+    unit
+}
+
+#[test]
+fn a_builder_lost_away_from_the_base_keeps_the_next_off_that_corner_for_a_while() {
+    let mut game = FakeGame::new(catalog::tests::test_defs());
+    game.metal.current = 100.0;
+    // Three spots in a corner 1,000 elmos from the base, one other as far the other way.
+    let corner = [(1500.0, 600.0), (1620.0, 600.0), (1500.0, 720.0)];
+    let other = Pos::new(500.0, 0.0, 1500.0);
+    game.map.metal_spots = corner
+        .iter()
+        .map(|&(x, z)| Pos::new(x, 0.0, z))
+        .chain([other])
+        .collect();
+    let (mut ai, _cmd) = start_commander(&mut game);
+    game.run_to(&mut ai, 10);
+    let from = Pos::new(900.0, 0.0, 600.0);
+    let first = finished_constructor(&mut game, &mut ai, from);
+    game.run_to(&mut ai, 40);
+    let sent_to = last_extractor_site(&game, first).expect("an extractor order");
+    assert_eq!(sent_to, Pos::new(1500.0, 0.0, 600.0), "the nearest spot");
+    // It dies on the way; the next one from the same place goes elsewhere.
+    game.own.remove(&first);
+    ai.handle_event(
+        &mut game,
+        &Event::UnitDestroyed {
+            unit: first,
+            attacker: None,
+        },
+    );
+    let second = finished_constructor(&mut game, &mut ai, from);
+    game.run_to(&mut ai, 80);
+    assert_eq!(last_extractor_site(&game, second), Some(other));
+    // Two minutes on the corner is open again.
+    game.own.remove(&second);
+    ai.handle_event(
+        &mut game,
+        &Event::UnitDestroyed {
+            unit: second,
+            attacker: None,
+        },
+    );
+    game.run_to(&mut ai, 80 + 30 * 121);
+    let third = finished_constructor(&mut game, &mut ai, from);
+    game.run_to(&mut ai, 80 + 30 * 123);
+    let site = last_extractor_site(&game, third).expect("an extractor order");
+    assert!(corner.contains(&(site.x, site.z)), "{site:?}");
+}
+
 #[test]
 fn a_commander_in_danger_takes_cover_behind_our_tower() {
     let mut game = FakeGame::new(catalog::tests::test_defs());
