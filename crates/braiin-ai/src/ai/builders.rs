@@ -62,10 +62,6 @@ pub use tasks::*;
 pub const COMMANDER_RANGE: f32 = 700.0;
 /// A site where an order failed is not tried again for this many frames.
 const FAILED_SITE_MEMORY: i32 = 30 * 120;
-/// A builder lost on its way to a site this far from the base, or at it, leaves the site...
-const LOST_BUILDER_BEYOND: f32 = 800.0;
-/// ...and the metal spots this close to it alone for [`FAILED_SITE_MEMORY`].
-const LOST_BUILDER_RADIUS: f32 = 400.0;
 /// Energy is not offered while the store is at least this full (and not emptying).
 const ENERGY_FULL: f64 = 0.8;
 /// Enemy units known this close to the base ask for more towers...
@@ -106,8 +102,6 @@ pub struct Builders {
     held: Vec<UnitId>,
     /// Sites where an order failed, and until which frame they are avoided.
     failed_sites: Vec<(Pos, i32)>,
-    /// Builders lost with a task away from the base (see `builder_lost`).
-    pub builders_lost_away: u32,
     /// The game at the last round of decisions, and the rule's last choice: steps that end
     /// between decisions end in their state.
     situation_now: Option<Situation>,
@@ -158,7 +152,6 @@ impl Builders {
             rng: ChaCha8Rng::seed_from_u64(seed),
             held: Vec::new(),
             failed_sites: Vec::new(),
-            builders_lost_away: 0,
             situation_now: None,
             rule_now: BuildAction::MetalExtractor,
             factories_finished: 0,
@@ -443,36 +436,6 @@ impl Builders {
         a.helping_since = frame;
         a.helping_until = frame + ASSIST_FRAMES;
         true
-    }
-
-    /// A builder died on its way to `task` or at it. Away from the base, where the defence does
-    /// not reach, whatever killed it is likely still about: the site and the metal spots next to
-    /// it count as failed orders for a while. In BA against KAIK the next builders were sent to
-    /// the same contested corner one after another (five to one spot in a game), and their
-    /// deaths marked nothing, since only an order that ends unbuilt did.
-    fn builder_lost(&mut self, world: &World, builder: UnitId, task: &Task, frame: i32) {
-        if task.site.distance_2d(world.base()) <= LOST_BUILDER_BEYOND {
-            return;
-        }
-        let until = frame + FAILED_SITE_MEMORY;
-        let near: Vec<Pos> = world
-            .map
-            .metal_spots
-            .iter()
-            .copied()
-            .filter(|s| s.distance_2d(task.site) <= LOST_BUILDER_RADIUS)
-            .chain(std::iter::once(task.site))
-            .collect();
-        log::debug!(
-            "builder {builder}: lost on its {} task at ({:.0}, {:.0}); {} sites there left alone until frame {until}",
-            task.kind.name(),
-            task.site.x,
-            task.site.z,
-            near.len()
-        );
-        self.failed_sites
-            .extend(near.into_iter().map(|p| (p, until)));
-        self.builders_lost_away += 1;
     }
 
     fn recently_failed(&self, site: Pos) -> bool {
@@ -842,9 +805,6 @@ impl Manager for Builders {
 
     fn on_unit_destroyed(&mut self, ctx: &mut Context, unit: UnitId, _attacker: Option<UnitId>) {
         if let Some(a) = self.agents.remove(&unit) {
-            if let Some(task) = &a.task {
-                self.builder_lost(ctx.world, unit, task, ctx.game.frame());
-            }
             if a.agent.unlearnt() {
                 self.fallen.push(a.agent);
             }

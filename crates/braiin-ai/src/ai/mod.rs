@@ -405,7 +405,7 @@ impl Brain {
         log::info!("the game ends {end:?}; {ended} builder steps learn it");
         let built: u32 = self.factories.built.values().sum();
         log::info!(
-            "{}frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), defences {}, energy converters {}, factory assists {}, reclaims {}, builders lost away from the base {}, attacks {} (last size {}), retreats {} (commander {}), recalls {}, sorties on our side {}, combat losses {:?} (forming: by units, by buildings; groups: by units, by buildings), learning updates {}, attack table episodes {}, idle builder-seconds {}, helping builder-seconds {}, idle factory-seconds {}",
+            "{}frame {}, factories {}, extractors {}, units from factories {}, builder actions {:?} (extractor, energy, factory), defences {}, energy converters {}, factory assists {}, reclaims {}, attacks {} (last size {}), retreats {} (commander {}), recalls {}, sorties on our side {}, combat losses {:?} (forming: by units, by buildings; groups: by units, by buildings), learning updates {}, attack table episodes {}, idle builder-seconds {}, helping builder-seconds {}, idle factory-seconds {}",
             log_lines::SUMMARY_TAG,
             game.frame(),
             self.builders.factories_finished,
@@ -416,7 +416,6 @@ impl Brain {
             self.builders.converters_started,
             self.builders.assists,
             self.builders.reclaims,
-            self.builders.builders_lost_away,
             self.military.attacks_started,
             self.military.attack_size,
             self.military.retreats,
