@@ -161,7 +161,7 @@ fn braiin_beats_nullai_in_ba_within_20_minutes() {
 }
 
 #[test]
-#[ignore = "the bar is not met yet: over the land series of docs/results.md brAIIn had KAIK's metal at 10 minutes in 44 of 61 games that reached 10 minutes, and this test's own game passed 7 of 8 times; run with --ignored"]
+#[ignore = "the bar is not met yet: in the later series of docs/results.md the current library had KAIK's metal at 10 minutes in 75 of 106 games that reached 10 minutes, and this test's own game passed 14 of 16 times; run with --ignored"]
 fn braiin_holds_its_own_against_kaik_in_ba() {
     let Some(game) = ba() else { return };
     let summary = braiin_against(&game, "KAIK", 2);
