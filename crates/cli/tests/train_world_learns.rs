@@ -3,8 +3,8 @@
 //! beat the rule playing with the same attack table. Simulated games replay exactly and the run's
 //! result does not depend on the number of threads, so this is one fixed measurement of the code
 //! as it is, not a sample that may come out either way. It is one training seed's: from other
-//! first seeds the same run ends level with the rule (docs/results.md), so a pass says what this
-//! run learns is unchanged, not that learning gains from any start.
+//! first seeds the same run ends within a win of the rule (docs/results.md), so a pass says what
+//! this run learns is unchanged, not that learning gains from any start.
 
 use braiin_harness::install::release_artifact;
 
