@@ -96,7 +96,16 @@ pub struct TrainWorldOptions {
     /// Evaluate a third way too: the learned builders with the rule choosing the attack targets
     /// (the ablation of the attack learner).
     pub eval_attack_rule: bool,
+    /// Evaluate against brAIIn itself too: the same tables with the rule's builders (see
+    /// [`HEAD_TO_HEAD`]).
+    pub eval_head_to_head: bool,
 }
+
+/// The opponent `eval.csv` names `braiin-rule`: brAIIn with the same tables, learning off and the
+/// rule deciding for its builders. Against it the learned builders meet the rule head to head,
+/// where there is room to be better: against the scripted opponents both win nine games in ten.
+/// The two play from each other's starts on every second seed, so neither keeps the better one.
+pub const HEAD_TO_HEAD: PlayerKind = PlayerKind::Braiin;
 
 /// How one game went for brAIIn (team 0).
 #[derive(Clone, Debug, PartialEq)]
@@ -258,6 +267,16 @@ fn name(kind: PlayerKind) -> String {
     format!("{kind:?}").to_lowercase()
 }
 
+/// An evaluation opponent's name: as the command line spells it, or `braiin-rule` for
+/// [`HEAD_TO_HEAD`].
+fn eval_name(kind: PlayerKind) -> String {
+    if kind == HEAD_TO_HEAD {
+        "braiin-rule".into()
+    } else {
+        name(kind)
+    }
+}
+
 /// The world of one game: brAIIn with the tables in `out` against `opponent`, in the game of
 /// `game` (the built-in test game without one).
 fn config(
@@ -280,6 +299,30 @@ fn config(
     }
     .minutes(minutes);
     jitter_starts(&mut config.map, seed);
+    Ok(config)
+}
+
+/// The world of held-out game `k` against [`HEAD_TO_HEAD`]: brAIIn playing `arm` with the tables
+/// in `out` (its `options`) against brAIIn with the same tables and the rule's builders, from
+/// each other's starts when `k` is odd.
+fn head_to_head(
+    k: u64,
+    minutes: f64,
+    out: &Path,
+    options: &[(&str, String)],
+    arm: &EvalArm,
+    game: Option<&GameFile>,
+) -> Result<WorldConfig> {
+    let rule = Seat::from(PlayerKind::Braiin)
+        .with_data_dir(out)
+        .with_option("learning", "off")
+        .with_option("epsilon", "0")
+        .with_option("builder_policy", "rule")
+        .with_option("attack_selector", arm.attack_selector);
+    let mut config = config(EVAL_SEED_BASE + k, minutes, rule, out, options, game)?;
+    if k % 2 == 1 {
+        config.map.start_positions.swap(0, 1);
+    }
     Ok(config)
 }
 
@@ -351,7 +394,11 @@ fn evaluate_counted(
                 .into_par_iter()
                 .map(|k| {
                     let seed = EVAL_SEED_BASE + k;
-                    let summary = try_play(config(seed, minutes, opponent, out, &greedy, game)?)?;
+                    let summary = try_play(if opponent == HEAD_TO_HEAD {
+                        head_to_head(k, minutes, out, &greedy, arm, game)?
+                    } else {
+                        config(seed, minutes, opponent, out, &greedy, game)?
+                    })?;
                     bar.inc(1);
                     Ok(GameRecord::of(&summary, opponent))
                 })
@@ -442,8 +489,12 @@ pub fn train_world_timed(
     let shared = game_tables_dir(&args.out, game);
     let mut frozen = league(&args.out)?;
     let arms = eval_arms(args.eval_attack_rule);
+    let mut eval_opponents = args.opponents.clone();
+    if args.eval_head_to_head {
+        eval_opponents.push(HEAD_TO_HEAD);
+    }
     let eval_games = u64::from(args.eval_games)
-        * args.opponents.len() as u64
+        * eval_opponents.len() as u64
         * arms.len() as u64
         * evaluation_count(args.games, args.eval_every);
     let bar = progress_bar(u64::from(args.games) + eval_games);
@@ -452,7 +503,7 @@ pub fn train_world_timed(
     let mut evaluations = evaluate_counted(
         &args.out,
         args.minutes,
-        &args.opponents,
+        &eval_opponents,
         (args.eval_games, 0),
         game,
         &arms,
@@ -512,7 +563,7 @@ pub fn train_world_timed(
             evaluations.extend(evaluate_counted(
                 &args.out,
                 args.minutes,
-                &args.opponents,
+                &eval_opponents,
                 (args.eval_games, played),
                 game,
                 &arms,
@@ -564,7 +615,7 @@ fn write_outputs(out: &Path, records: &[GameRecord], evaluations: &[Evaluation])
         .map(|e| {
             vec![
                 e.after_games.to_string(),
-                name(e.opponent),
+                eval_name(e.opponent),
                 e.builders.to_string(),
                 e.games.to_string(),
                 e.wins.to_string(),
@@ -600,13 +651,13 @@ fn write_outputs(out: &Path, records: &[GameRecord], evaluations: &[Evaluation])
         .iter()
         .map(|e| (e.opponent, e.builders))
         .collect();
-    kinds.sort_by_key(|&(o, b)| (name(o), b));
+    kinds.sort_by_key(|&(o, b)| (eval_name(o), b));
     kinds.dedup();
     let curve = |value: &dyn Fn(&Evaluation) -> f64| -> Vec<Series> {
         kinds
             .iter()
             .map(|&(o, b)| Series {
-                name: format!("vs {}, builders {b}", name(o)),
+                name: format!("vs {}, builders {b}", eval_name(o)),
                 points: evaluations
                     .iter()
                     .filter(|e| e.opponent == o && e.builders == b)
@@ -682,14 +733,14 @@ pub fn run(args: &TrainWorldOptions) -> Result<()> {
         args.eval_games
     );
     println!(
-        "after_games opponent  builders                wins losses win_rate [95% interval] win_minutes metal/min kills/loss"
+        "after_games opponent    builders                wins losses win_rate [95% interval] win_minutes metal/min kills/loss"
     );
     for e in &evaluations {
         let (low, high) = e.win_rate_interval();
         println!(
-            "{:>11} {:<9} {:<23} {:>4} {:>6} {:>8.2} [{low:.2}, {high:.2}] {:>11.2} {:>9.1} {:>10.2}",
+            "{:>11} {:<11} {:<23} {:>4} {:>6} {:>8.2} [{low:.2}, {high:.2}] {:>11.2} {:>9.1} {:>10.2}",
             e.after_games,
-            name(e.opponent),
+            eval_name(e.opponent),
             e.builders,
             e.wins,
             e.losses,

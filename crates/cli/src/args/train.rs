@@ -82,5 +82,9 @@ options_args! {
         /// targets (the ablation of the attack learner).
         #[arg(long)]
         pub eval_attack_rule: bool,
+        /// Evaluate against brAIIn itself too (`braiin-rule` in eval.csv): the same tables with
+        /// the rule deciding for its builders, so the learned builders meet the rule head to head.
+        #[arg(long)]
+        pub eval_head_to_head: bool,
     }
 }

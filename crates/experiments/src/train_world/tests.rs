@@ -21,6 +21,7 @@ fn args(out: &Path, games: u32) -> TrainWorldOptions {
         out: out.to_path_buf(),
         resume: false,
         eval_attack_rule: false,
+        eval_head_to_head: false,
     }
 }
 
@@ -343,4 +344,82 @@ fn evaluations_count_wins_and_average_their_minutes() {
     assert!((e.mean_metal_per_minute - 120.0).abs() < 1e-9);
     assert_eq!(e.win_rate(), 0.5);
     assert_eq!(e.kills_per_loss, 14.0 / 8.0);
+}
+
+#[test]
+fn head_to_head_games_meet_the_rule_from_both_starts() {
+    let dir = tempfile::tempdir().unwrap();
+    let greedy = [("builder_policy", "learned".to_string())];
+    let arm = eval_arms(false)[0];
+    let of = |k: u64| head_to_head(k, 2.0, dir.path(), &greedy, &arm, None).unwrap();
+    let plain = |k: u64| {
+        config(
+            EVAL_SEED_BASE + k,
+            2.0,
+            PlayerKind::Idle,
+            dir.path(),
+            &greedy,
+            None,
+        )
+        .unwrap()
+        .map
+        .start_positions
+    };
+    let (even, odd) = (of(0), of(1));
+    assert_eq!(even.map.start_positions, plain(0));
+    let mut swapped = plain(1);
+    swapped.swap(0, 1);
+    assert_eq!(
+        odd.map.start_positions, swapped,
+        "odd games swap the starts"
+    );
+    for config in [&even, &odd] {
+        let [us, them] = &config.players[..] else {
+            panic!("two players");
+        };
+        assert_eq!(us.options["builder_policy"], "learned");
+        assert_eq!(them.options["builder_policy"], "rule");
+        assert_eq!(them.options["learning"], "off");
+        assert_eq!(
+            them.data_dir.as_deref(),
+            Some(dir.path()),
+            "the same tables"
+        );
+    }
+}
+
+#[test]
+fn a_run_evaluates_head_to_head_and_names_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tw");
+    let mut a = args(&out, 0);
+    a.minutes = 2.0;
+    a.opponents = vec![PlayerKind::Scripted];
+    a.eval_head_to_head = true;
+    let (records, evaluations) = train_world(&a).unwrap();
+    let rows: Vec<(String, &str, usize)> = evaluations
+        .iter()
+        .map(|e| (eval_name(e.opponent), e.builders, e.games))
+        .collect();
+    let row = |o: &str, b| (o.to_string(), b, 2);
+    assert_eq!(
+        rows,
+        [
+            row("scripted", "learned"),
+            row("braiin-rule", "learned"),
+            row("scripted", "rule"),
+            row("braiin-rule", "rule"),
+        ]
+    );
+    // With empty tables the learned builders are the rule's, head to head too.
+    assert_eq!(
+        (evaluations[1].wins, evaluations[1].losses),
+        (evaluations[3].wins, evaluations[3].losses)
+    );
+    write_outputs(&out, &records, &evaluations).unwrap();
+    let eval_csv = std::fs::read_to_string(out.join("eval.csv")).unwrap();
+    assert!(
+        eval_csv.contains("\n0,braiin-rule,learned,2,"),
+        "{eval_csv}"
+    );
 }
