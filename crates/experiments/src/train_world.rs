@@ -302,6 +302,16 @@ fn config(
     Ok(config)
 }
 
+/// brAIIn as an opponent: playing from the tables in `dir` with learning off and no exploration,
+/// its builders following `builder_policy` (a frozen copy of the league, or [`HEAD_TO_HEAD`]).
+fn greedy_braiin(dir: &Path, builder_policy: &str) -> Seat {
+    Seat::from(PlayerKind::Braiin)
+        .with_data_dir(dir)
+        .with_option("learning", "off")
+        .with_option("epsilon", "0")
+        .with_option("builder_policy", builder_policy)
+}
+
 /// The world of held-out game `k` against [`HEAD_TO_HEAD`]: brAIIn playing `arm` with the tables
 /// in `out` (its `options`) against brAIIn with the same tables and the rule's builders, from
 /// each other's starts when `k` is odd.
@@ -313,12 +323,7 @@ fn head_to_head(
     arm: &EvalArm,
     game: Option<&GameFile>,
 ) -> Result<WorldConfig> {
-    let rule = Seat::from(PlayerKind::Braiin)
-        .with_data_dir(out)
-        .with_option("learning", "off")
-        .with_option("epsilon", "0")
-        .with_option("builder_policy", "rule")
-        .with_option("attack_selector", arm.attack_selector);
+    let rule = greedy_braiin(out, "rule").with_option("attack_selector", arm.attack_selector);
     let mut config = config(EVAL_SEED_BASE + k, minutes, rule, out, options, game)?;
     if k % 2 == 1 {
         config.map.start_positions.swap(0, 1);

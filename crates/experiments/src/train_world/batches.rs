@@ -212,11 +212,7 @@ pub(super) fn play_training_game(
         Opponent::Scripted(kind) => (Seat::from(kind), kind, None),
         Opponent::Frozen(i) => {
             let frozen = &league[i];
-            let seat = Seat::from(PlayerKind::Braiin)
-                .with_data_dir(&frozen.dir)
-                .with_option("learning", "off")
-                .with_option("epsilon", "0")
-                .with_option("builder_policy", &args.builder_policy);
+            let seat = greedy_braiin(&frozen.dir, &args.builder_policy);
             (seat, PlayerKind::Braiin, Some(frozen.games))
         }
     };
