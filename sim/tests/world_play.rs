@@ -416,3 +416,44 @@ fn enemies_in_sight_hear_when_a_unit_is_finished() {
         .all(|(_, e)| !matches!(e, Event::EnemyCreated { .. })));
     assert!(world.unit(tower).is_some());
 }
+
+#[test]
+fn the_metal_first_opening_builds_extractors_first_and_runs_short_of_energy() {
+    let dir = tempfile::tempdir().unwrap();
+    let trace_path = dir.path().join("trace.json");
+    let seat = Seat::new(Box::new(braiin_ai::ai::Ai::new()))
+        .with_option(braiin_ai::scripted::OPTION_SCRIPT, "metal-first")
+        .with_option(
+            braiin_ai::trace::OPTION_TRACE,
+            &trace_path.display().to_string(),
+        )
+        .with_option("learning", "false");
+    play(WorldConfig::duel(2, seat, PlayerKind::Idle).minutes(5.0));
+    let trace = braiin_ai::trace::Trace::load(&trace_path).unwrap();
+    let order: Vec<&str> = trace.finished.iter().map(|f| f.def.as_str()).collect();
+    let first_energy = order.iter().position(|&d| d == "solar").expect("{order:?}");
+    assert!(
+        order[..first_energy]
+            .iter()
+            .filter(|&&d| d == "mex")
+            .count()
+            >= 5,
+        "{order:?}"
+    );
+    assert!(order[..first_energy].contains(&"kbotlab"), "{order:?}");
+    // Until the first energy building stands, the energy store is as good as empty most of the time.
+    let before: Vec<f32> = trace
+        .samples
+        .iter()
+        .filter(|s| {
+            s.frame >= 30 * FRAMES_PER_SECOND && s.frame < trace.finished[first_energy].frame
+        })
+        .map(|s| s.energy.current)
+        .collect();
+    let starved = before.iter().filter(|&&e| e < 20.0).count();
+    assert!(
+        before.len() >= 60 && starved * 10 >= before.len() * 9,
+        "{starved} of {} samples starved",
+        before.len()
+    );
+}

@@ -7,8 +7,9 @@ use crate::game::{Event, Game, Order, Pos, UnitDefId, UnitId};
 use crate::Player;
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
 
-/// The AIOptions key that asks the AI to play a script instead: `scripted`, `attacker` or
-/// `combat` (the combat scenario, [`crate::combat`]).
+/// The AIOptions key that asks the AI to play a script instead: `scripted`, `metal-first` (the
+/// same base built extractors first, so that energy runs short), `attacker` or `combat` (the
+/// combat scenario, [`crate::combat`]).
 pub const OPTION_SCRIPT: &str = "script";
 
 /// The script the option asks for, if any; an unknown value is said and ignored.
@@ -19,6 +20,10 @@ pub fn from_options(game: &dyn Game) -> Option<Box<dyn Player + Send>> {
         "scripted" => {
             log::info!("playing the scripted base instead of the learning AI");
             Some(Box::new(ScriptedOpponent::new()))
+        }
+        "metal-first" => {
+            log::info!("playing the metal-first scripted base instead of the learning AI");
+            Some(Box::new(ScriptedOpponent::metal_first()))
         }
         "attacker" => {
             log::info!("playing the scripted attacker instead of the learning AI");
@@ -41,7 +46,7 @@ pub fn from_options(game: &dyn Game) -> Option<Box<dyn Player + Send>> {
         }
         other => {
             log::warn!(
-                "option {OPTION_SCRIPT}: '{other}' is not none, scripted, attacker or combat; playing the AI"
+                "option {OPTION_SCRIPT}: '{other}' is not none, scripted, metal-first, attacker or combat; playing the AI"
             );
             None
         }
@@ -91,6 +96,22 @@ const BUILD_PLAN: [Step; 14] = [
     Step::Tower,
 ];
 
+/// A base that spends more energy than it makes for its first minutes: extractors (each costs
+/// about ten times its metal in energy) and the factory come before any energy building. It is
+/// the opening that tests how a host shares energy that is short (`braiin fidelity --opening`).
+const METAL_FIRST_PLAN: [Step; 10] = [
+    Step::Extractor,
+    Step::Extractor,
+    Step::Extractor,
+    Step::Factory,
+    Step::Extractor,
+    Step::Extractor,
+    Step::Energy,
+    Step::Extractor,
+    Step::Tower,
+    Step::Energy,
+];
+
 /// Metal spots farther than this from the start are left alone.
 const EXTRACTOR_RANGE: f32 = 1200.0;
 /// How far from a spot's centre its extractor may stand.
@@ -136,6 +157,8 @@ pub struct ScriptedOpponent {
     factories: BTreeMap<UnitId, UnitDefId>,
     fighters: BTreeSet<UnitId>,
     defending: bool,
+    /// The base built in order (`None`: [`BUILD_PLAN`]).
+    opening: Option<&'static [Step]>,
     /// Attack with this many combat units at a time (`None`: stay home).
     attack_wave: Option<usize>,
     /// Combat units sent to attack (no longer defending).
@@ -156,6 +179,14 @@ impl ScriptedOpponent {
         }
     }
 
+    /// The same base built in the order of [`METAL_FIRST_PLAN`]: short of energy from the start.
+    pub fn metal_first() -> Self {
+        ScriptedOpponent {
+            opening: Some(&METAL_FIRST_PLAN),
+            ..ScriptedOpponent::default()
+        }
+    }
+
     fn enemy_start(&self) -> Pos {
         Pos::new(
             self.base.x + 2.0 * (self.centre.x - self.base.x),
@@ -170,7 +201,12 @@ impl ScriptedOpponent {
         self.spots = map.metal_spots.clone();
         self.centre = Pos::new(map.width / 2.0, 0.0, map.height / 2.0);
         self.set_base(map.start_pos);
-        self.plan = BUILD_PLAN.iter().copied().collect();
+        self.plan = self
+            .opening
+            .unwrap_or(&BUILD_PLAN)
+            .iter()
+            .copied()
+            .collect();
         self.started = true;
     }
 
@@ -396,6 +432,8 @@ impl Player for ScriptedOpponent {
     fn name(&self) -> String {
         if self.attack_wave.is_some() {
             "attacker"
+        } else if self.opening.is_some() {
+            "metal-first"
         } else {
             "scripted"
         }

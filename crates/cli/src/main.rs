@@ -171,6 +171,10 @@ struct FidelityArgs {
     /// Game minutes compared.
     #[arg(long, default_value_t = 5)]
     minutes: u32,
+    /// The opening played: `scripted` (energy built as needed) or `metal-first` (extractors and
+    /// the factory first, so energy is short for minutes).
+    #[arg(long, default_value = "scripted")]
+    opening: braiin_harness::Opening,
     /// Where the game file, both traces, the engine's write dir and fidelity.json go.
     #[arg(long, default_value = "fidelity")]
     out: PathBuf,
@@ -194,6 +198,7 @@ fn fidelity(args: &FidelityArgs) -> anyhow::Result<()> {
         options.seed = args.seed;
         options.side = args.side;
         options.minutes = args.minutes;
+        options.opening = args.opening;
         (options.data_dirs, options.engine) = (data_dirs, engine);
         let report = braiin_harness::run_fidelity(&options)?.report;
         (report.to_json(), report.to_string())

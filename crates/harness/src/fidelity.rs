@@ -30,9 +30,45 @@ const WINDOW_MARGIN_SECONDS: f64 = 6.0;
 
 const FRAMES_PER_SECOND: f64 = braiin_sim::world::FRAMES_PER_SECOND as f64;
 
+/// The scripted opening both hosts play.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Opening {
+    /// The simulator's scripted base, energy built as it is needed.
+    #[default]
+    Scripted,
+    /// The same base built extractors and factory first: energy is short for minutes, so the
+    /// comparison shows how each host shares energy it does not have.
+    MetalFirst,
+}
+
+impl Opening {
+    /// The AI's `script` option value that plays it.
+    pub fn script(self) -> &'static str {
+        match self {
+            Opening::Scripted => "scripted",
+            Opening::MetalFirst => "metal-first",
+        }
+    }
+}
+
+impl std::str::FromStr for Opening {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim() {
+            "scripted" => Ok(Opening::Scripted),
+            "metal-first" => Ok(Opening::MetalFirst),
+            other => Err(format!(
+                "unknown opening '{other}': scripted or metal-first"
+            )),
+        }
+    }
+}
+
 /// What to compare.
 #[derive(Debug, Clone)]
 pub struct FidelityOptions {
+    pub opening: Opening,
     pub game: GameChoice,
     pub map: MapChoice,
     /// Game minutes compared (the first `minutes` of the game).
@@ -52,6 +88,7 @@ pub struct FidelityOptions {
 impl FidelityOptions {
     pub fn new(game: GameChoice, map: MapChoice, out_dir: &Path) -> Self {
         FidelityOptions {
+            opening: Opening::default(),
             game,
             map,
             minutes: 5,
@@ -139,6 +176,8 @@ pub struct FidelityReport {
     pub game: String,
     pub map: String,
     pub side: String,
+    /// The opening's `script` value (`scripted`, `metal-first`).
+    pub opening: String,
     pub minutes: u32,
     pub buildings: Vec<BuildingRow>,
     /// Units the world finished within the window that the engine did not.
@@ -209,6 +248,7 @@ impl FidelityReport {
             game: engine.game.clone(),
             map: engine.map.clone(),
             side: engine.start_units.first().cloned().unwrap_or_default(),
+            opening: Opening::default().script().to_string(),
             minutes,
             buildings,
             world_only,
@@ -253,11 +293,12 @@ impl fmt::Display for FidelityReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         writeln!(
             f,
-            "fidelity: '{}' on '{}', {} playing the scripted base, first {} game minutes \
+            "fidelity: '{}' on '{}', {} playing the {} opening, first {} game minutes \
              (engine {:.0} s, world {:.2} s wall); * = off by more than {:.0}%",
             self.game,
             self.map,
             self.side,
+            self.opening,
             self.minutes,
             self.engine_wall_seconds,
             self.world_wall_seconds,
@@ -377,7 +418,10 @@ pub fn run_fidelity(options: &FidelityOptions) -> anyhow::Result<Fidelity> {
 
     let mut braiin = AiSpec::new(braiin_ai::SHORT_NAME);
     braiin.options = vec![
-        (OPTION_SCRIPT.to_string(), "scripted".to_string()),
+        (
+            OPTION_SCRIPT.to_string(),
+            options.opening.script().to_string(),
+        ),
         (OPTION_TRACE.to_string(), engine_trace.display().to_string()),
         (
             OPTION_DUMP_GAME.to_string(),
@@ -417,7 +461,7 @@ pub fn run_fidelity(options: &FidelityOptions) -> anyhow::Result<Fidelity> {
             )
         })?;
     let braiin_seat = Seat::new(Box::new(braiin_ai::ai::Ai::new()))
-        .with_option(OPTION_SCRIPT, "scripted")
+        .with_option(OPTION_SCRIPT, options.opening.script())
         .with_option(OPTION_TRACE, &world_trace.display().to_string())
         .with_option("learning", "false")
         .with_side(&commander);
@@ -438,6 +482,7 @@ pub fn run_fidelity(options: &FidelityOptions) -> anyhow::Result<Fidelity> {
     let world = Trace::load(&world_trace)?;
 
     let mut report = FidelityReport::compare(&engine, &world, options.minutes);
+    report.opening = options.opening.script().to_string();
     report.engine_wall_seconds = summary.wall_seconds;
     report.world_wall_seconds = world_wall_seconds;
     std::fs::write(out.join("fidelity.json"), report.to_json()).map_err(|e| {

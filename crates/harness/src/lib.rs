@@ -29,7 +29,7 @@ pub use braiin_sim::testgame::{MapKind, MapLayout, MapSpec, TerrainSpec};
 pub use combat::{run_combat, Combat, CombatOptions, CombatReport};
 pub use content::{generate_content, generate_content_with_map, Content, GAME_NAME, UNIT_NAMES};
 pub use dump::{dump_game, DumpOptions, Dumped};
-pub use fidelity::{run_fidelity, Fidelity, FidelityOptions, FidelityReport};
+pub use fidelity::{run_fidelity, Fidelity, FidelityOptions, FidelityReport, Opening};
 pub use game::{
     default_map_kind, default_map_size, generated_map, GameArchive, GameChoice, MapChoice, Side,
     SideOption,

@@ -18,7 +18,7 @@ use braiin_harness::game::ba_archive;
 use braiin_harness::install::install_release_ai;
 use braiin_harness::{
     engine_installed, generated_map, run_combat, run_fidelity, Combat, CombatOptions, Fidelity,
-    FidelityOptions, GameChoice,
+    FidelityOptions, GameChoice, Opening,
 };
 
 /// Finish times may be off by this share at most (measured: at most 15%, over engine runs that
@@ -27,7 +27,7 @@ const FINISH_MARGIN: f64 = 0.2;
 /// Metal produced by a minute may be off by this share at most (measured: at most 13%).
 const METAL_MARGIN: f64 = 0.2;
 
-fn fidelity(game: GameChoice) -> Fidelity {
+fn fidelity(game: GameChoice, opening: Opening) -> Fidelity {
     assert!(
         engine_installed(),
         "spring-headless is not installed: `cargo xtask setup` installs the Debian package `spring`"
@@ -37,12 +37,15 @@ fn fidelity(game: GameChoice) -> Fidelity {
     let map = generated_map(&game, None, None, 0);
     let mut options = FidelityOptions::new(game, map, &data.path().join("fidelity"));
     options.data_dirs.push(data.path().to_path_buf());
+    options.opening = opening;
     let run = run_fidelity(&options).unwrap_or_else(|e| panic!("fidelity failed: {e:#}"));
     println!("{}", run.report);
     run
 }
 
-fn check(run: &Fidelity) {
+/// Holds the run to the margins; the first `in_order` constructions must come in the same order
+/// and take as long once started.
+fn check(run: &Fidelity, in_order: usize) {
     let report = &run.report;
     // the opening: extractors, energy, the factory, its units and towers
     assert!(report.buildings.len() >= 12, "{report}");
@@ -64,13 +67,13 @@ fn check(run: &Fidelity) {
             b.engine_seconds
         );
     }
-    // the same order for the first six (the commander's opening up to the factory), and each of
+    // the same order for the first ones (the commander's opening up to the factory), and each of
     // those constructions as long once started (later ones may wait for resources)
     let firsts = |t: &braiin_ai::trace::Trace| -> Vec<String> {
         t.finished
             .iter()
             .filter(|f| f.frame > 0)
-            .take(6)
+            .take(in_order)
             .map(|f| f.def.clone())
             .collect()
     };
@@ -79,7 +82,7 @@ fn check(run: &Fidelity) {
         let f = t.finished.iter().filter(|f| f.frame > 0).nth(nth).unwrap();
         f64::from(f.frame - f.started)
     };
-    for nth in 0..6 {
+    for nth in 0..in_order {
         let (de, dw) = (duration(&run.engine, nth), duration(&run.world, nth));
         assert!(
             (dw - de).abs() <= 0.1 * de.max(30.0),
@@ -99,14 +102,36 @@ fn check(run: &Fidelity) {
 
 #[test]
 fn the_world_plays_the_test_games_scripted_opening_as_the_engine_does() {
-    check(&fidelity(GameChoice::Test));
+    check(&fidelity(GameChoice::Test, Opening::Scripted), 6);
+}
+
+#[test]
+fn the_world_shares_energy_that_is_short_as_the_engine_does() {
+    let run = fidelity(GameChoice::Test, Opening::MetalFirst);
+    // three extractors and the factory; then the factory's first unit and the fourth extractor
+    // finish seconds apart, in either order
+    check(&run, 4);
+    // The opening is short of energy for minutes: at the first minutes' samples the store is empty
+    // in both hosts (the check above holds the builds and the metal to the engine's).
+    let report = &run.report;
+    for r in &report.resources[..3] {
+        assert!(
+            r.energy_stored.engine < 50.0 && r.energy_stored.world < 50.0,
+            "minute {}: energy stored {:?}\n{report}",
+            r.minute,
+            r.energy_stored
+        );
+    }
 }
 
 #[test]
 fn the_world_plays_balanced_annihilations_scripted_opening_as_the_engine_does() {
     let archive = ba_archive()
         .unwrap_or_else(|e| panic!("the Balanced Annihilation fidelity needs the archive: {e}"));
-    check(&fidelity(GameChoice::Archive(archive)));
+    check(
+        &fidelity(GameChoice::Archive(archive), Opening::Scripted),
+        6,
+    );
 }
 
 /// One fight of the combat scenario in both hosts.
