@@ -156,12 +156,17 @@ fn build_order_gives_created_finished_command_finished_and_idle() {
     assert!(info.is_finished());
     assert_eq!(info.health, info.max_health);
     assert_eq!(info.pos, site);
-    // The extractor's 2 M/s shows in the income (commander 1.5 + extractor 2.0).
+    // The extractor's yield shows in the income (commander 1.5 + the engine's 1.67 a spot).
     let metal = world
         .view(0)
         .economy(braiin_ai::game::Resource::Metal)
         .unwrap();
-    assert!((metal.income - 3.5).abs() < 0.01, "income {}", metal.income);
+    let expected = 1.5 + braiin_sim::testgame::ENGINE_SPOT_METAL_PER_SECOND;
+    assert!(
+        (metal.income - expected).abs() < 0.01,
+        "income {}",
+        metal.income
+    );
 }
 
 #[test]

@@ -218,7 +218,12 @@ fn construction_slows_to_what_the_team_can_pay() {
         .view(0)
         .economy(braiin_ai::game::Resource::Metal)
         .unwrap();
-    assert!((metal.income - 3.5).abs() < 0.01);
+    let expected = 1.5 + braiin_sim::testgame::ENGINE_SPOT_METAL_PER_SECOND;
+    assert!(
+        (metal.income - expected).abs() < 0.01,
+        "income {}",
+        metal.income
+    );
 }
 
 #[test]

@@ -313,8 +313,10 @@ fn greedy_braiin(dir: &Path, builder_policy: &str) -> Seat {
 }
 
 /// The world of held-out game `k` against [`HEAD_TO_HEAD`]: brAIIn playing `arm` with the tables
-/// in `out` (its `options`) against brAIIn with the same tables and the rule's builders, from
-/// each other's starts when `k` is odd.
+/// in `out` (its `options`) against brAIIn with the same tables and the rule's builders. Games come
+/// in pairs on one seed, the second from the other's start, so that neither side has the better
+/// start more often on any map (a game file's map has one pair of starts, which its seeds' parity
+/// swaps; swapping on odd games as well gave one side the same start in every game).
 fn head_to_head(
     k: u64,
     minutes: f64,
@@ -324,7 +326,7 @@ fn head_to_head(
     game: Option<&GameFile>,
 ) -> Result<WorldConfig> {
     let rule = greedy_braiin(out, "rule").with_option("attack_selector", arm.attack_selector);
-    let mut config = config(EVAL_SEED_BASE + k, minutes, rule, out, options, game)?;
+    let mut config = config(EVAL_SEED_BASE + k / 2, minutes, rule, out, options, game)?;
     if k % 2 == 1 {
         config.map.start_positions.swap(0, 1);
     }

@@ -55,107 +55,12 @@ pub fn write_terrain(maps_dir: &Path, spec: &TerrainSpec) -> io::Result<MapLayou
     Ok(info)
 }
 
-/// The flat kind's one height, as a share of the land's range.
-const FLAT_RELIEF: f32 = 0.5;
-
-/// Ground height in elmos over the map, (size + 1)² vertices row by row: the relief of
-/// [`height_field`], cut by the kind's lakes or sunk into its sea around the islands.
-fn terrain_elmos(spec: &MapSpec, info: &MapLayout) -> Vec<f32> {
-    let n = spec.size as usize + 1;
-    let relief = if info.kind == MapKind::Flat {
-        vec![FLAT_RELIEF; n * n]
-    } else {
-        height_field(spec, info)
-    };
-    let land = |h: f32| MIN_HEIGHT + (MAX_HEIGHT - MIN_HEIGHT) * h;
-    (0..n * n)
-        .map(|i| {
-            let (x, z) = ((i % n) as f32 * SQUARE_SIZE, (i / n) as f32 * SQUARE_SIZE);
-            let mut h = land(relief[i]);
-            for &(lx, lz, r) in &info.lakes {
-                // flat floor within 55% of the radius, rising to the land at the rim
-                let d = (x - lx).hypot(z - lz);
-                let t = smoothstep(((d - 0.55 * r) / (0.45 * r)).clamp(0.0, 1.0));
-                h = h.min(-LAKE_DEPTH + (h + LAKE_DEPTH) * t);
-            }
-            if !info.islands.is_empty() {
-                let on_land = info
-                    .islands
-                    .iter()
-                    .map(|&(ix, iz, r)| {
-                        smoothstep(((r - (x - ix).hypot(z - iz)) / SHORE).clamp(0.0, 1.0))
-                    })
-                    .fold(0.0f32, f32::max);
-                h = -SEA_DEPTH + (h + SEA_DEPTH) * on_land;
-            }
-            h
-        })
-        .collect()
-}
-
 /// Ground height in elmos at (x, z), from the vertex grid of [`terrain_elmos`].
 fn height_at(heights: &[f32], size: u32, x: f32, z: f32) -> f32 {
     let n = size as usize + 1;
     let xi = ((x / SQUARE_SIZE).round() as usize).min(n - 1);
     let zi = ((z / SQUARE_SIZE).round() as usize).min(n - 1);
     heights[zi * n + xi]
-}
-
-/// Height in [0, 1] over the map: a few seeded hills, flattened around start positions and metal
-/// spots so that buildings fit there.
-fn height_field(spec: &MapSpec, info: &MapLayout) -> Vec<f32> {
-    let n = spec.size as usize + 1;
-    let side = info.size_elmos();
-    let mut rng = ChaCha8Rng::seed_from_u64(spec.seed ^ 0x6272_6169_696e);
-    let hills: Vec<(f32, f32, f32, f32)> = (0..12)
-        .map(|_| {
-            (
-                rng.random_range(0.0..side),
-                rng.random_range(0.0..side),
-                rng.random_range(side * 0.08..side * 0.16),
-                rng.random_range(0.12..0.3f32),
-            )
-        })
-        .collect();
-    let flats: Vec<(f32, f32, f32)> = info
-        .start_positions
-        .iter()
-        .map(|&(x, z)| (x, z, 260.0))
-        .chain(info.metal_spots.iter().map(|&(x, z)| (x, z, 60.0)))
-        .chain(info.geovents.iter().map(|&(x, z)| (x, z, VENT_FLAT)))
-        .collect();
-    let base = 0.3;
-    let mut out = Vec::with_capacity(n * n);
-    for zi in 0..n {
-        for xi in 0..n {
-            let (x, z) = (xi as f32 * SQUARE_SIZE, zi as f32 * SQUARE_SIZE);
-            let relief: f32 = hills
-                .iter()
-                .map(|&(hx, hz, r, a)| {
-                    a * (-((x - hx).powi(2) + (z - hz).powi(2)) / (2.0 * r * r)).exp()
-                })
-                .sum();
-            // 0 within a flat area's radius, rising to 1 over the next FLAT_EDGE elmos
-            let keep = flats
-                .iter()
-                .map(|&(fx, fz, r)| {
-                    let d = ((x - fx).powi(2) + (z - fz).powi(2)).sqrt();
-                    smoothstep(((d - r) / FLAT_EDGE).clamp(0.0, 1.0))
-                })
-                .fold(1.0f32, f32::min);
-            // soft cap where hills overlap, so slopes stay walkable (kbots climb 36 degrees)
-            let capped = 0.35 * (1.0 - (-3.0 * relief).exp());
-            out.push((base + capped * keep).clamp(0.0, 1.0));
-        }
-    }
-    out
-}
-
-/// Width of the slope from a flat area up into the hills, in elmos.
-const FLAT_EDGE: f32 = 250.0;
-
-fn smoothstep(t: f32) -> f32 {
-    t * t * (3.0 - 2.0 * t)
 }
 
 /// Metal map (one byte per 2×2 squares): discs of two cells' radius around each spot, valued so that

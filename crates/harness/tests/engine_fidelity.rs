@@ -102,7 +102,47 @@ fn check(run: &Fidelity, in_order: usize) {
 
 #[test]
 fn the_world_plays_the_test_games_scripted_opening_as_the_engine_does() {
-    check(&fidelity(GameChoice::Test, Opening::Scripted), 6);
+    let run = fidelity(GameChoice::Test, Opening::Scripted);
+    check(&run, 6);
+    the_built_in_test_map_is_the_engines(&run.game_file);
+}
+
+/// The world's built-in test map (what `braiin simulate` and `braiin train-world` play without a
+/// game file) has the engine's spot yields and ground, as the engine run's game file tells them.
+fn the_built_in_test_map_is_the_engines(file: &braiin_ai::game_file::GameFile) {
+    let info = &file.map.info;
+    let built_in = braiin_sim::world::SimMap::test_map(
+        (info.width / braiin_sim::testgame::SQUARE_SIZE) as u32,
+        2,
+        0,
+    )
+    .unwrap();
+    let extractor = file.def_named("mex").expect("the test game's extractor");
+    assert_eq!(info.spot_yields.len(), built_in.metal_spots.len());
+    for (engine, world) in info.spot_yields.iter().zip(&built_in.metal_spots) {
+        let engine = engine * extractor.extracts_metal;
+        assert!(
+            (engine - world.metal).abs() < 0.01,
+            "a spot yields {engine} metal/s in the engine, {} in the world's test map",
+            world.metal
+        );
+    }
+    let (engine, world) = (&file.map.heights, built_in.heights.as_ref().unwrap());
+    assert_eq!(
+        (engine.step, engine.columns, engine.rows),
+        (world.step, world.columns, world.rows)
+    );
+    // Both sample the same generated vertices (the engine stores them in 16 bits).
+    let worst = engine
+        .heights
+        .iter()
+        .zip(&world.heights)
+        .map(|(e, w)| (e - w).abs())
+        .fold(0.0f32, f32::max);
+    assert!(
+        worst < 1.0,
+        "the test map's ground is up to {worst} elmos off the engine's"
+    );
 }
 
 #[test]

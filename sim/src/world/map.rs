@@ -1,9 +1,9 @@
 //! The simulated map: its size, metal spots, start positions and terrain (heights, water, wind,
 //! tide, geothermal vents).
 
-use crate::testgame::{layout, MapSpec, SPOT_METAL_PER_SECOND, SQUARE_SIZE};
+use crate::testgame::{layout, terrain_elmos, MapSpec, ENGINE_SPOT_METAL_PER_SECOND, SQUARE_SIZE};
 use braiin_ai::game::{Pos, UnitDef};
-use braiin_ai::game_file::HeightField;
+use braiin_ai::game_file::{HeightField, HEIGHT_STEP};
 use serde::{Deserialize, Serialize};
 
 /// A metal spot and how rich it is.
@@ -63,10 +63,11 @@ impl SimMap {
     /// runner does for real matches: a duel is played across one of the two diagonals, and the
     /// seed picks the diagonal and who starts where.
     pub fn test_map(size_squares: u32, teams: usize, seed: u64) -> Result<Self, MapError> {
-        let info = layout(&MapSpec {
+        let spec = MapSpec {
             size: size_squares,
             seed: 0,
-        })?;
+        };
+        let info = layout(&spec)?;
         let starts = &info.start_positions;
         if teams > starts.len() {
             return Err(MapError::TooManyTeams {
@@ -95,7 +96,7 @@ impl SimMap {
                 .iter()
                 .map(|&(x, z)| MetalSpot {
                     pos: Pos::new(x, 0.0, z),
-                    metal: SPOT_METAL_PER_SECOND,
+                    metal: ENGINE_SPOT_METAL_PER_SECOND,
                 })
                 .collect(),
             start_positions: order
@@ -103,7 +104,7 @@ impl SimMap {
                 .take(teams.max(1))
                 .map(|i| Pos::new(starts[i].0, 0.0, starts[i].1))
                 .collect(),
-            heights: None,
+            heights: Some(test_map_heights(&spec, &terrain_elmos(&spec, &info), side)),
             min_wind: 0.0,
             max_wind: 0.0,
             wind_schedule: Vec::new(),
@@ -185,5 +186,30 @@ impl SimMap {
             pos.y,
             pos.z.clamp(0.0, self.height),
         )
+    }
+}
+
+/// The generated terrain of a test map (`elmos`, its (size + 1)² vertices 8 elmos apart) sampled
+/// as brAIIn's game file samples the engine's ground: every [`HEIGHT_STEP`] elmos, at the
+/// centres of the steps, from the nearest vertex.
+fn test_map_heights(spec: &MapSpec, elmos: &[f32], side: f32) -> HeightField {
+    let vertices = spec.size as usize + 1;
+    let count = ((side / HEIGHT_STEP).ceil() as usize).max(1);
+    let vertex = |v: f32| ((v / SQUARE_SIZE).round() as usize).min(vertices - 1);
+    let mut heights = Vec::with_capacity(count * count);
+    for j in 0..count {
+        for i in 0..count {
+            let (x, z) = (
+                (i as f32 + 0.5) * HEIGHT_STEP,
+                (j as f32 + 0.5) * HEIGHT_STEP,
+            );
+            heights.push(elmos[vertex(z) * vertices + vertex(x)]);
+        }
+    }
+    HeightField {
+        step: HEIGHT_STEP,
+        columns: count,
+        rows: count,
+        heights,
     }
 }

@@ -631,7 +631,8 @@ pub struct SimulateOptions {
     /// The writable data dir brAIIn players get (`Game::data_dir`: their learned tables live
     /// there across games); none by default.
     pub data_dir: Option<PathBuf>,
-    /// A lobby option for brAIIn players, `KEY=VALUE` (e.g. `learning=off`, `epsilon=0`); repeatable.
+    /// A lobby option for brAIIn players, `[TEAM:]KEY=VALUE` (e.g. `learning=off`,
+    /// `1:builder_policy=rule`); without a team for both; repeatable.
     pub ai_options: Vec<String>,
     /// Print the summary as JSON.
     pub json: bool,
@@ -642,27 +643,43 @@ pub fn run_simulate(args: &SimulateOptions) -> anyhow::Result<()> {
     if !(args.minutes.is_finite() && args.minutes > 0.0 && args.minutes <= 600.0) {
         anyhow::bail!("--minutes must be in (0, 600], got {}", args.minutes);
     }
-    let mut options = BTreeMap::new();
+    // Options for both teams' brAIIn players, then those for one team (`TEAM:KEY=VALUE`, as
+    // `braiin match` takes them).
+    let mut options = [BTreeMap::new(), BTreeMap::new()];
     for option in &args.ai_options {
+        let (teams, option) = match option.split_once(':') {
+            Some((team, rest)) if team.trim().parse::<usize>().is_ok() => {
+                let team = team.trim().parse::<usize>().unwrap_or_default();
+                if team > 1 {
+                    anyhow::bail!("--ai-option {option:?}: the team must be 0 or 1");
+                }
+                (team..team + 1, rest)
+            }
+            _ => (0..2, option.as_str()),
+        };
         let (key, value) = option
             .split_once('=')
             .filter(|(k, _)| !k.trim().is_empty())
-            .ok_or_else(|| anyhow::anyhow!("--ai-option must be KEY=VALUE, got {option:?}"))?;
-        options.insert(key.trim().to_string(), value.trim().to_string());
+            .ok_or_else(|| {
+                anyhow::anyhow!("--ai-option must be [TEAM:]KEY=VALUE, got {option:?}")
+            })?;
+        for team in teams {
+            options[team].insert(key.trim().to_string(), value.trim().to_string());
+        }
     }
     if let Some(dir) = &args.data_dir {
         std::fs::create_dir_all(dir)
             .map_err(|e| anyhow::anyhow!("cannot create data dir {}: {e}", dir.display()))?;
     }
-    let player = |kind: PlayerKind| {
+    let player = |kind: PlayerKind, team: usize| {
         let mut p = Seat::from(kind);
         if kind == PlayerKind::Braiin {
             p.data_dir = args.data_dir.clone();
-            p.options = options.clone();
+            p.options = options[team].clone();
         }
         p
     };
-    let mut seats = [player(args.player), player(args.opponent)];
+    let mut seats = [player(args.player, 0), player(args.opponent, 1)];
     for side in &args.sides {
         let (team, commander) = side
             .split_once(':')

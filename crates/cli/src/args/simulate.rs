@@ -48,8 +48,9 @@ options_args! {
         /// there across games); none by default.
         #[arg(long)]
         pub data_dir: Option<PathBuf>,
-        /// A lobby option for brAIIn players, `KEY=VALUE` (e.g. `learning=off`, `epsilon=0`); repeatable.
-        #[arg(long = "ai-option", value_name = "KEY=VALUE")]
+        /// A lobby option for brAIIn players, `[TEAM:]KEY=VALUE` (e.g. `learning=off`,
+        /// `1:builder_policy=rule`); without a team for both; repeatable.
+        #[arg(long = "ai-option", value_name = "[TEAM:]KEY=VALUE")]
         pub ai_options: Vec<String>,
         /// Print the summary as JSON.
         #[arg(long)]

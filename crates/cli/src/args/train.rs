@@ -48,8 +48,9 @@ options_args! {
         /// Held-out games per opponent and builders' policy at each evaluation (seeds from 1000001).
         #[arg(long, default_value_t = 32)]
         pub eval_games: u32,
-        /// Exploration while training (the AI's `epsilon` option).
-        #[arg(long, default_value_t = 0.1)]
+        /// Exploration while training (the AI's `epsilon` option; 0.3: with 0.1 too few actions
+        /// besides the rule's were tried for the table to overrule it anywhere that held up).
+        #[arg(long, default_value_t = 0.3)]
         pub epsilon: f64,
         /// Who decides for the builders in the training games (`learned` or `rule`; with the rule the
         /// builders' table learns the rule's values).
@@ -64,7 +65,7 @@ options_args! {
         #[arg(long, default_value_t = 64)]
         pub snapshot_every: u32,
         /// Share of the training games played against a frozen copy, once there is one.
-        #[arg(long, default_value_t = 0.25)]
+        #[arg(long, default_value_t = 0.5)]
         pub league_share: f64,
         /// Threads playing games (0: all cores); the results do not depend on it.
         #[arg(long, default_value_t = 0)]

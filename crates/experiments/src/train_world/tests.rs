@@ -365,13 +365,34 @@ fn head_to_head_games_meet_the_rule_from_both_starts() {
         .map
         .start_positions
     };
-    let (even, odd) = (of(0), of(1));
-    assert_eq!(even.map.start_positions, plain(0));
+    let (even, odd) = (of(2), of(3));
+    assert_eq!(even.map.start_positions, plain(1));
     let mut swapped = plain(1);
     swapped.swap(0, 1);
     assert_eq!(
         odd.map.start_positions, swapped,
-        "odd games swap the starts"
+        "the pair's second game plays the same seed from the other's start"
+    );
+    // On a game file's map (one pair of starts, swapped by the seed's parity) each side starts
+    // from each in two of four games.
+    let file = braiin_ai::game_file::GameFile::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("../../sim/tests/data/ba_game.json"),
+    )
+    .unwrap();
+    let start = file.map.info.start_pos;
+    let from_the_files_start: Vec<bool> = (0..4)
+        .map(|k| {
+            let starts = head_to_head(k, 2.0, dir.path(), &greedy, &arm, Some(&file))
+                .unwrap()
+                .map
+                .start_positions;
+            starts[0].distance_2d(start) < starts[1].distance_2d(start)
+        })
+        .collect();
+    let first = from_the_files_start.iter().filter(|&&b| b).count();
+    assert_eq!(
+        first, 2,
+        "team 0 at the file's start: {from_the_files_start:?}"
     );
     for config in [&even, &odd] {
         let [us, them] = &config.players[..] else {
