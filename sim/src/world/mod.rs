@@ -638,24 +638,21 @@ pub struct SimulateOptions {
     pub json: bool,
 }
 
-/// `braiin simulate`: one game in the simulator, summarised.
-pub fn run_simulate(args: &SimulateOptions) -> anyhow::Result<()> {
-    if !(args.minutes.is_finite() && args.minutes > 0.0 && args.minutes <= 600.0) {
-        anyhow::bail!("--minutes must be in (0, 600], got {}", args.minutes);
-    }
-    // Options for both teams' brAIIn players, then those for one team (`TEAM:KEY=VALUE`, as
-    // `braiin match` takes them).
-    let mut options = [BTreeMap::new(), BTreeMap::new()];
-    for option in &args.ai_options {
-        let (teams, option) = match option.split_once(':') {
+/// `--ai-option` values as each team's brAIIn options: `KEY=VALUE` for both teams, and
+/// `TEAM:KEY=VALUE` for one, which wins over the former whatever the order (as `braiin match`
+/// takes them).
+fn team_options(given: &[String]) -> anyhow::Result<[BTreeMap<String, String>; 2]> {
+    let mut parsed = Vec::new();
+    for option in given {
+        let (team, option) = match option.split_once(':') {
             Some((team, rest)) if team.trim().parse::<usize>().is_ok() => {
                 let team = team.trim().parse::<usize>().unwrap_or_default();
                 if team > 1 {
                     anyhow::bail!("--ai-option {option:?}: the team must be 0 or 1");
                 }
-                (team..team + 1, rest)
+                (Some(team), rest)
             }
-            _ => (0..2, option.as_str()),
+            _ => (None, option.as_str()),
         };
         let (key, value) = option
             .split_once('=')
@@ -663,10 +660,26 @@ pub fn run_simulate(args: &SimulateOptions) -> anyhow::Result<()> {
             .ok_or_else(|| {
                 anyhow::anyhow!("--ai-option must be [TEAM:]KEY=VALUE, got {option:?}")
             })?;
-        for team in teams {
-            options[team].insert(key.trim().to_string(), value.trim().to_string());
+        parsed.push((team, key.trim().to_string(), value.trim().to_string()));
+    }
+    // Both teams' first, so that a team's own value stays.
+    parsed.sort_by_key(|(team, _, _)| team.is_some());
+    let mut options = [BTreeMap::new(), BTreeMap::new()];
+    for (team, key, value) in parsed {
+        let teams = team.map_or(0..2, |t| t..t + 1);
+        for t in teams {
+            options[t].insert(key.clone(), value.clone());
         }
     }
+    Ok(options)
+}
+
+/// `braiin simulate`: one game in the simulator, summarised.
+pub fn run_simulate(args: &SimulateOptions) -> anyhow::Result<()> {
+    if !(args.minutes.is_finite() && args.minutes > 0.0 && args.minutes <= 600.0) {
+        anyhow::bail!("--minutes must be in (0, 600], got {}", args.minutes);
+    }
+    let options = team_options(&args.ai_options)?;
     if let Some(dir) = &args.data_dir {
         std::fs::create_dir_all(dir)
             .map_err(|e| anyhow::anyhow!("cannot create data dir {}: {e}", dir.display()))?;
@@ -710,4 +723,32 @@ pub fn run_simulate(args: &SimulateOptions) -> anyhow::Result<()> {
         print!("{summary}");
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::team_options;
+
+    fn given(options: &[&str]) -> Vec<String> {
+        options.iter().map(|o| o.to_string()).collect()
+    }
+
+    #[test]
+    fn an_ai_option_goes_to_both_teams_or_to_the_one_it_names() {
+        let [first, second] = team_options(&given(&[
+            "1:builder_policy=rule",
+            "builder_policy=learned",
+            "learning=off",
+            "pretrained=/tables/a:b.bin",
+        ]))
+        .unwrap();
+        assert_eq!(first["builder_policy"], "learned");
+        assert_eq!(second["builder_policy"], "rule", "a team's own value wins");
+        assert_eq!(first["learning"], "off");
+        assert_eq!(second["learning"], "off");
+        assert_eq!(second["pretrained"], "/tables/a:b.bin");
+        assert!(team_options(&given(&["2:learning=off"])).is_err());
+        assert!(team_options(&given(&["0:learning"])).is_err());
+        assert!(team_options(&given(&["=off"])).is_err());
+    }
 }
