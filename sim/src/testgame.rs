@@ -334,20 +334,33 @@ pub fn snap_to_metal_cells(x: f32, z: f32) -> (f32, f32) {
 /// The flat kind's one height, as a share of the land's range.
 const FLAT_RELIEF: f32 = 0.5;
 
+/// The map's (size + 1)² vertices, row by row, as (x, z) in elmos.
+fn vertices(spec: &MapSpec) -> Vec<(f32, f32)> {
+    let n = spec.size as usize + 1;
+    (0..n * n)
+        .map(|i| ((i % n) as f32 * SQUARE_SIZE, (i / n) as f32 * SQUARE_SIZE))
+        .collect()
+}
+
 /// Ground height in elmos over the map, (size + 1)² vertices row by row: the relief of
 /// [`height_field`], cut by the kind's lakes or sunk into its sea around the islands.
 pub fn terrain_elmos(spec: &MapSpec, info: &MapLayout) -> Vec<f32> {
-    let n = spec.size as usize + 1;
+    terrain_elmos_at(spec, info, &vertices(spec))
+}
+
+/// [`terrain_elmos`] at the given points only (x, z in elmos).
+pub fn terrain_elmos_at(spec: &MapSpec, info: &MapLayout, points: &[(f32, f32)]) -> Vec<f32> {
     let relief = if info.kind == MapKind::Flat {
-        vec![FLAT_RELIEF; n * n]
+        vec![FLAT_RELIEF; points.len()]
     } else {
-        height_field(spec, info)
+        height_field_at(spec, info, points)
     };
     let land = |h: f32| MIN_HEIGHT + (MAX_HEIGHT - MIN_HEIGHT) * h;
-    (0..n * n)
-        .map(|i| {
-            let (x, z) = ((i % n) as f32 * SQUARE_SIZE, (i / n) as f32 * SQUARE_SIZE);
-            let mut h = land(relief[i]);
+    points
+        .iter()
+        .zip(relief)
+        .map(|(&(x, z), relief)| {
+            let mut h = land(relief);
             for &(lx, lz, r) in &info.lakes {
                 // flat floor within 55% of the radius, rising to the land at the rim
                 let d = (x - lx).hypot(z - lz);
@@ -369,10 +382,14 @@ pub fn terrain_elmos(spec: &MapSpec, info: &MapLayout) -> Vec<f32> {
         .collect()
 }
 
-/// Height in [0, 1] over the map: a few seeded hills, flattened around start positions and metal
-/// spots so that buildings fit there.
+/// Height in [0, 1] over the map's vertices, row by row: a few seeded hills, flattened around
+/// start positions and metal spots so that buildings fit there.
 pub fn height_field(spec: &MapSpec, info: &MapLayout) -> Vec<f32> {
-    let n = spec.size as usize + 1;
+    height_field_at(spec, info, &vertices(spec))
+}
+
+/// [`height_field`] at the given points only (x, z in elmos).
+fn height_field_at(spec: &MapSpec, info: &MapLayout, points: &[(f32, f32)]) -> Vec<f32> {
     let side = info.size_elmos();
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed ^ 0x6272_6169_696e);
     let hills: Vec<(f32, f32, f32, f32)> = (0..12)
@@ -393,10 +410,9 @@ pub fn height_field(spec: &MapSpec, info: &MapLayout) -> Vec<f32> {
         .chain(info.geovents.iter().map(|&(x, z)| (x, z, VENT_FLAT)))
         .collect();
     let base = 0.3;
-    let mut out = Vec::with_capacity(n * n);
-    for zi in 0..n {
-        for xi in 0..n {
-            let (x, z) = (xi as f32 * SQUARE_SIZE, zi as f32 * SQUARE_SIZE);
+    points
+        .iter()
+        .map(|&(x, z)| {
             let relief: f32 = hills
                 .iter()
                 .map(|&(hx, hz, r, a)| {
@@ -413,10 +429,9 @@ pub fn height_field(spec: &MapSpec, info: &MapLayout) -> Vec<f32> {
                 .fold(1.0f32, f32::min);
             // soft cap where hills overlap, so slopes stay walkable (kbots climb 36 degrees)
             let capped = 0.35 * (1.0 - (-3.0 * relief).exp());
-            out.push((base + capped * keep).clamp(0.0, 1.0));
-        }
-    }
-    out
+            (base + capped * keep).clamp(0.0, 1.0)
+        })
+        .collect()
 }
 
 /// Width of the slope from a flat area up into the hills, in elmos.

@@ -1,7 +1,9 @@
 //! The simulated map: its size, metal spots, start positions and terrain (heights, water, wind,
 //! tide, geothermal vents).
 
-use crate::testgame::{layout, terrain_elmos, MapSpec, ENGINE_SPOT_METAL_PER_SECOND, SQUARE_SIZE};
+use crate::testgame::{
+    layout, terrain_elmos_at, MapLayout, MapSpec, ENGINE_SPOT_METAL_PER_SECOND, SQUARE_SIZE,
+};
 use braiin_ai::game::{Pos, UnitDef};
 use braiin_ai::game_file::{HeightField, HEIGHT_STEP};
 use serde::{Deserialize, Serialize};
@@ -104,7 +106,7 @@ impl SimMap {
                 .take(teams.max(1))
                 .map(|i| Pos::new(starts[i].0, 0.0, starts[i].1))
                 .collect(),
-            heights: Some(test_map_heights(&spec, &terrain_elmos(&spec, &info), side)),
+            heights: Some(test_map_heights(&spec, &info, side)),
             min_wind: 0.0,
             max_wind: 0.0,
             wind_schedule: Vec::new(),
@@ -189,27 +191,26 @@ impl SimMap {
     }
 }
 
-/// The generated terrain of a test map (`elmos`, its (size + 1)² vertices 8 elmos apart) sampled
-/// as brAIIn's game file samples the engine's ground: every [`HEIGHT_STEP`] elmos, at the
-/// centres of the steps, from the nearest vertex.
-fn test_map_heights(spec: &MapSpec, elmos: &[f32], side: f32) -> HeightField {
-    let vertices = spec.size as usize + 1;
+/// The generated terrain of a test map sampled as brAIIn's game file samples the engine's ground:
+/// every [`HEIGHT_STEP`] elmos, at the centres of the steps, from the nearest of the map's
+/// vertices (8 elmos apart; only those are computed).
+fn test_map_heights(spec: &MapSpec, info: &MapLayout, side: f32) -> HeightField {
     let count = ((side / HEIGHT_STEP).ceil() as usize).max(1);
-    let vertex = |v: f32| ((v / SQUARE_SIZE).round() as usize).min(vertices - 1);
-    let mut heights = Vec::with_capacity(count * count);
-    for j in 0..count {
-        for i in 0..count {
-            let (x, z) = (
-                (i as f32 + 0.5) * HEIGHT_STEP,
-                (j as f32 + 0.5) * HEIGHT_STEP,
-            );
-            heights.push(elmos[vertex(z) * vertices + vertex(x)]);
-        }
-    }
+    let last = spec.size as f32 * SQUARE_SIZE;
+    let vertex = |v: f32| ((v / SQUARE_SIZE).round() * SQUARE_SIZE).min(last);
+    let points: Vec<(f32, f32)> = (0..count * count)
+        .map(|k| {
+            let (i, j) = (k % count, k / count);
+            (
+                vertex((i as f32 + 0.5) * HEIGHT_STEP),
+                vertex((j as f32 + 0.5) * HEIGHT_STEP),
+            )
+        })
+        .collect();
     HeightField {
         step: HEIGHT_STEP,
         columns: count,
         rows: count,
-        heights,
+        heights: terrain_elmos_at(spec, info, &points),
     }
 }
