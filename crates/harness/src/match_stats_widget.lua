@@ -136,6 +136,24 @@ local function teamRecord(teamID)
   }
 end
 
+-- Metal each team's mobile builders made beyond what their type makes by itself: what they
+-- reclaimed (wrecks, rocks). The engine keeps no such statistic; the builders' metal-making rate
+-- is sampled once a game second and summed.
+local reclaimed = {}   -- teamID -> metal
+local function sampleReclaim()
+  for _, teamID in ipairs(playingTeams()) do
+    local sum = reclaimed[teamID] or 0
+    for _, unitID in ipairs(Spring.GetTeamUnits(teamID) or {}) do
+      local ud = UnitDefs[Spring.GetUnitDefID(unitID) or -1]
+      if ud ~= nil and ud.isBuilder and ud.canMove then
+        local make = Spring.GetUnitResources(unitID) or 0
+        sum = sum + math.max(0, make - (ud.metalMake or 0))
+      end
+    end
+    reclaimed[teamID] = sum
+  end
+end
+
 local function writeProgress(frame)
   local teams = {}
   for _, teamID in ipairs(playingTeams()) do
@@ -145,6 +163,7 @@ local function writeProgress(frame)
     teams[#teams + 1] = {
       team = teamID,
       metal_produced = metalProduced,
+      metal_reclaimed = reclaimed[teamID] or 0,
       energy_produced = energyProduced,
       units_produced = stats.unitsProduced or 0,
       units_killed = stats.unitsKilled or 0,
@@ -261,6 +280,10 @@ function widget:GameFrame(frame)
   if limitSeconds > 0 and frame >= limitSeconds * FRAMES_PER_SECOND then
     finish("time_limit")
     return
+  end
+  if frame % FRAMES_PER_SECOND == 0 then
+    local ok, err = pcall(sampleReclaim)
+    if not ok then Spring.Echo("brAIIn match stats: error: " .. tostring(err)) end
   end
   if frame > 0 and frame % (PROGRESS_SECONDS * FRAMES_PER_SECOND) == 0 then
     local ok, err = pcall(writeProgress, frame)

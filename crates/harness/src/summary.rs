@@ -110,6 +110,10 @@ pub struct Progress {
 pub struct TeamProgress {
     pub team: u32,
     pub metal_produced: f64,
+    /// Of that, what the team's mobile builders reclaimed (wrecks, rocks), sampled once a game
+    /// second by the stats widget.
+    #[serde(default)]
+    pub metal_reclaimed: f64,
     pub energy_produced: f64,
     /// Units finished so far (the engine's count: the start commander included).
     pub units_produced: u32,
@@ -362,13 +366,14 @@ mod tests {
     fn progress_lines_parse_in_order() {
         let log = format!(
             "[f=0001800] {PROGRESS_TAG}{{\"frame\":1800,\"game_seconds\":60,\"teams\":[{{\"team\":0,\
-             \"metal_produced\":120.5,\"energy_produced\":900,\"units_produced\":2,\"units_killed\":0,\
+             \"metal_produced\":120.5,\"metal_reclaimed\":20.25,\"energy_produced\":900,\"units_produced\":2,\"units_killed\":0,\
              \"units_died\":0,\"alive_total\":3,\"commander_alive\":true}}]}}\n\
              [f=0003600] {PROGRESS_TAG}{{\"game_seconds\":120,\"teams\":[]}}\n{LINE}\n"
         );
         let progress = parse_progress(&log).unwrap();
         assert_eq!(progress.len(), 2);
         assert_eq!(progress[0].teams[0].units_produced, 2);
+        assert_eq!(progress[0].teams[0].metal_reclaimed, 20.25);
         assert_eq!(progress[1].game_seconds, 120.0);
         assert!(parse_progress(&format!("{PROGRESS_TAG}{{")).is_err());
         // the result line is not a progress line

@@ -107,6 +107,16 @@ fn null_ais_play_ba_to_the_time_limit_with_both_factions() {
     );
     let at_minute = summary.progress_at(60.0).expect("progress at 1 minute");
     assert!(at_minute.teams.iter().all(|t| t.commander_alive));
+    // NullAI reclaims nothing: what the commander makes by itself is not counted as reclaimed.
+    assert!(summary.infolog.contains("\"metal_reclaimed\":0,"));
+    assert!(
+        summary
+            .progress
+            .iter()
+            .all(|p| p.teams.iter().all(|t| t.metal_reclaimed == 0.0)),
+        "{:?}",
+        summary.progress
+    );
     assert!(
         at_minute.teams[0].metal_produced < summary.teams[0].metal_produced,
         "running totals grow: {:?}",
