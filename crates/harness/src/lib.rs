@@ -62,7 +62,9 @@ pub struct MatchOptions {
     /// A team's side (faction) in games that have several: `CORE` for every team or `TEAM:CORE`
     /// for one (repeatable; default ARM).
     pub sides: Vec<SideOption>,
-    /// In a series (--repeat), every second match flips every team's side (ARM <-> CORE).
+    /// In a series (--repeat), every second pair of matches flips every team's side (ARM <-> CORE):
+    /// the sides go A, A, B, B, A, A, ... while the seed, which picks the generated map's diagonal
+    /// of starts, alternates, so each side plays from both diagonals.
     pub swap_sides: bool,
     /// The kind of generated map: plain (the test game's, its default), land (hills, geothermal
     /// vents; the default for other games), lakes (land with lakes deep enough for ships) or island
@@ -180,7 +182,10 @@ impl MatchOptions {
             }
         }
         let mut sides = game::sides_for(&self.sides, ais.len());
-        if self.swap_sides && index % 2 == 1 {
+        // In pairs: the generated map's diagonal of starts follows the seed's parity (see
+        // `runner::choose_starts`), so flipping every second match would give each side one
+        // diagonal only.
+        if self.swap_sides && (index / 2) % 2 == 1 {
             sides = sides.into_iter().map(Side::other).collect();
         }
         MatchConfig {
@@ -311,6 +316,31 @@ mod tests {
             config.ais[1].options,
             vec![("pretrained".to_string(), "t.bin".to_string())]
         );
+    }
+
+    #[test]
+    fn swapped_sides_meet_both_diagonals_of_starts() {
+        let options = MatchOptions {
+            ais: vec!["BrAIIn".parse().unwrap(), "KAIK".parse().unwrap()],
+            sides: vec!["1:CORE".parse().unwrap()],
+            swap_sides: true,
+            seed: 83,
+            ..MatchOptions::default()
+        };
+        let played: Vec<(Side, u64)> = (0..8)
+            .map(|i| {
+                let config = options.to_config_for(&GameChoice::Test, i);
+                (config.sides[0], config.seed % 2)
+            })
+            .collect();
+        for side in [Side::Arm, Side::Core] {
+            for parity in [0, 1] {
+                let n = played.iter().filter(|&&p| p == (side, parity)).count();
+                assert_eq!(n, 2, "{side:?} on seed parity {parity}: {played:?}");
+            }
+        }
+        let config = options.to_config_for(&GameChoice::Test, 2);
+        assert_eq!(config.sides, vec![Side::Core, Side::Arm]);
     }
 
     #[test]

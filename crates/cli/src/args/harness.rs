@@ -33,7 +33,9 @@ options_args! {
         /// for one (repeatable; default ARM).
         #[arg(long = "side")]
         pub sides: Vec<SideOption>,
-        /// In a series (--repeat), every second match flips every team's side (ARM <-> CORE).
+        /// In a series (--repeat), every second pair of matches flips every team's side (ARM <->
+        /// CORE; the seed's parity picks the generated map's diagonal of starts, so each side
+        /// plays from both).
         #[arg(long)]
         pub swap_sides: bool,
         /// The kind of generated map: plain (the test game's, its default), land (hills, geothermal
