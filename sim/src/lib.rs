@@ -1,6 +1,7 @@
 //! brAIIn's simulators: hosts that stand in for the Spring engine, so the whole AI and its learners
 //! run, are tested and are trained without it.
 //!
+//! - [`ai_options`]: the `[TEAM:]KEY=VALUE` AI options both `braiin match` and `braiin simulate` take.
 //! - [`economy`]: the shared metal/energy economy (continuous rates between events).
 //! - [`scenario`]: the numbers of a simulated game (BA-like by default, overridable from a file).
 //! - [`base`]: the event-driven base of the thesis' chapters 3 and 4 (builders choosing actions).
@@ -10,6 +11,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod ai_options;
 pub mod base;
 pub mod battle;
 pub mod economy;

@@ -97,37 +97,8 @@ pub struct MatchOptions {
     pub speed: Option<f64>,
 }
 
-/// One `--ai-option`: a key and value for one team, or for all when `team` is `None`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct AiOption {
-    pub team: Option<usize>,
-    pub key: String,
-    pub value: String,
-}
-
-/// Parses one `--ai-option`: `KEY=VALUE` for every team or `TEAM:KEY=VALUE` for one.
-pub fn parse_ai_option(text: &str) -> Result<AiOption, String> {
-    let (target, value) = text
-        .split_once('=')
-        .ok_or_else(|| format!("'{text}' is not KEY=VALUE or TEAM:KEY=VALUE"))?;
-    let (team, key) = match target.split_once(':') {
-        Some((team, key)) => {
-            let team = team
-                .parse()
-                .map_err(|_| format!("'{team}' in '{text}' is not a team number"))?;
-            (Some(team), key)
-        }
-        None => (None, target),
-    };
-    if key.is_empty() {
-        return Err(format!("'{text}' has an empty option name"));
-    }
-    Ok(AiOption {
-        team,
-        key: key.to_string(),
-        value: value.to_string(),
-    })
-}
+use braiin_sim::ai_options::options_for_team;
+pub use braiin_sim::ai_options::{parse_ai_option, AiOption};
 
 impl Default for MatchOptions {
     /// The command line's defaults, with no AIs.
@@ -174,12 +145,8 @@ impl MatchOptions {
     /// The match config of match `index` (0-based) of the series, playing `game`.
     pub fn to_config_for(&self, game: &GameChoice, index: u32) -> MatchConfig {
         let mut ais = self.ais.clone();
-        for option in &self.ai_options {
-            for (team, ai) in ais.iter_mut().enumerate() {
-                if option.team.map_or(true, |t| t == team) {
-                    ai.options.push((option.key.clone(), option.value.clone()));
-                }
-            }
+        for (team, ai) in ais.iter_mut().enumerate() {
+            ai.options.extend(options_for_team(&self.ai_options, team));
         }
         let mut sides = game::sides_for(&self.sides, ais.len());
         // In pairs: the generated map's diagonal of starts follows the seed's parity (see

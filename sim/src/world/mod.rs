@@ -33,6 +33,7 @@ pub use map::{MapError, MetalSpot, SimMap};
 pub use state::{command_id, BUILD_STANCE_FRAMES, COMMAND_INTERVAL, FRAMES_PER_SECOND};
 pub use view::TeamView;
 
+use crate::ai_options::{options_for_team, AiOption};
 use crate::economy::Res;
 use braiin_ai::game::{Event, GameError, Order, Pos, UnitDefId, UnitId, UnitInfo};
 use serde::Serialize;
@@ -633,45 +634,17 @@ pub struct SimulateOptions {
     pub data_dir: Option<PathBuf>,
     /// A lobby option for brAIIn players, `[TEAM:]KEY=VALUE` (e.g. `learning=off`,
     /// `1:builder_policy=rule`); without a team for both; repeatable.
-    pub ai_options: Vec<String>,
+    pub ai_options: Vec<AiOption>,
     /// Print the summary as JSON.
     pub json: bool,
 }
 
-/// `--ai-option` values as each team's brAIIn options: `KEY=VALUE` for both teams, and
-/// `TEAM:KEY=VALUE` for one, which wins over the former whatever the order (as `braiin match`
-/// takes them).
-fn team_options(given: &[String]) -> anyhow::Result<[BTreeMap<String, String>; 2]> {
-    let mut parsed = Vec::new();
-    for option in given {
-        let (team, option) = match option.split_once(':') {
-            Some((team, rest)) if team.trim().parse::<usize>().is_ok() => {
-                let team = team.trim().parse::<usize>().unwrap_or_default();
-                if team > 1 {
-                    anyhow::bail!("--ai-option {option:?}: the team must be 0 or 1");
-                }
-                (Some(team), rest)
-            }
-            _ => (None, option.as_str()),
-        };
-        let (key, value) = option
-            .split_once('=')
-            .filter(|(k, _)| !k.trim().is_empty())
-            .ok_or_else(|| {
-                anyhow::anyhow!("--ai-option must be [TEAM:]KEY=VALUE, got {option:?}")
-            })?;
-        parsed.push((team, key.trim().to_string(), value.trim().to_string()));
+/// `--ai-option` values as each team's brAIIn options (see [`options_for_team`]).
+fn team_options(given: &[AiOption]) -> anyhow::Result<[BTreeMap<String, String>; 2]> {
+    if let Some(o) = given.iter().find(|o| o.team.is_some_and(|t| t > 1)) {
+        anyhow::bail!("--ai-option {}={}: the team must be 0 or 1", o.key, o.value);
     }
-    // Both teams' first, so that a team's own value stays.
-    parsed.sort_by_key(|(team, _, _)| team.is_some());
-    let mut options = [BTreeMap::new(), BTreeMap::new()];
-    for (team, key, value) in parsed {
-        let teams = team.map_or(0..2, |t| t..t + 1);
-        for t in teams {
-            options[t].insert(key.clone(), value.clone());
-        }
-    }
-    Ok(options)
+    Ok([0, 1].map(|team| options_for_team(given, team).into_iter().collect()))
 }
 
 /// `braiin simulate`: one game in the simulator, summarised.
@@ -728,9 +701,13 @@ pub fn run_simulate(args: &SimulateOptions) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::team_options;
+    use crate::ai_options::{parse_ai_option, AiOption};
 
-    fn given(options: &[&str]) -> Vec<String> {
-        options.iter().map(|o| o.to_string()).collect()
+    fn given(options: &[&str]) -> Vec<AiOption> {
+        options
+            .iter()
+            .map(|o| parse_ai_option(o).unwrap())
+            .collect()
     }
 
     #[test]
@@ -748,7 +725,7 @@ mod tests {
         assert_eq!(second["learning"], "off");
         assert_eq!(second["pretrained"], "/tables/a:b.bin");
         assert!(team_options(&given(&["2:learning=off"])).is_err());
-        assert!(team_options(&given(&["0:learning"])).is_err());
-        assert!(team_options(&given(&["=off"])).is_err());
+        assert!(parse_ai_option("0:learning").is_err());
+        assert!(parse_ai_option("=off").is_err());
     }
 }

@@ -50,8 +50,12 @@ options_args! {
         pub data_dir: Option<PathBuf>,
         /// A lobby option for brAIIn players, `[TEAM:]KEY=VALUE` (e.g. `learning=off`,
         /// `1:builder_policy=rule`); without a team for both; repeatable.
-        #[arg(long = "ai-option", value_name = "[TEAM:]KEY=VALUE")]
-        pub ai_options: Vec<String>,
+        #[arg(
+            long = "ai-option",
+            value_name = "[TEAM:]KEY=VALUE",
+            value_parser = braiin_sim::ai_options::parse_ai_option
+        )]
+        pub ai_options: Vec<braiin_sim::ai_options::AiOption>,
         /// Print the summary as JSON.
         #[arg(long)]
         pub json: bool,
