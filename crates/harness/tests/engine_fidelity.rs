@@ -10,6 +10,11 @@
 //! order, each of its constructions takes the same time once started, and the finish times and
 //! the metal stay within the margins measured.
 //!
+//! The engine runs one at a time: a Skirmish AI's orders reach its units through the engine's
+//! local server, so how many frames an order waits depends on how busy the machine is. Alone, a
+//! run repeats its finish times to the frame; two engines on two cores spread them by a second or
+//! two, and more load has put them over 20% late.
+//!
 //! Needs spring-headless and the release library (`cargo build --release -p braiin`, or
 //! $BRAIIN_AI_LIB); without them, or without the BA archive, the tests fail and say what is
 //! missing.
@@ -27,11 +32,21 @@ const FINISH_MARGIN: f64 = 0.2;
 /// Metal produced by a minute may be off by this share at most (measured: at most 13%).
 const METAL_MARGIN: f64 = 0.2;
 
+/// Held through every engine run of this file (see above); a failed test leaves it usable.
+static ONE_ENGINE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn engine_to_ourselves() -> std::sync::MutexGuard<'static, ()> {
+    ONE_ENGINE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 fn fidelity(game: GameChoice, opening: Opening) -> Fidelity {
     assert!(
         engine_installed(),
         "spring-headless is not installed: `cargo xtask setup` installs the Debian package `spring`"
     );
+    let _engine = engine_to_ourselves();
     let data = tempfile::tempdir().unwrap();
     install_release_ai(data.path());
     let map = generated_map(&game, None, None, 0);
@@ -180,6 +195,7 @@ fn combat(game: GameChoice, kind: Option<braiin_harness::MapKind>, units: [&str;
         engine_installed(),
         "spring-headless is not installed: `cargo xtask setup` installs the Debian package `spring`"
     );
+    let _engine = engine_to_ourselves();
     let data = tempfile::tempdir().unwrap();
     install_release_ai(data.path());
     let map = generated_map(&game, kind, None, 0);
