@@ -90,6 +90,10 @@ pub struct EconomyActivity {
     pub completed: u64,
     /// How many identical units this activity stands for (demand, output and work are for all of them).
     pub count: u32,
+    /// An energy converter run by the game's rules: it draws only energy above the economy's
+    /// [`Economy::conversion_floor`] (the rest of the time it idles).
+    #[serde(default)]
+    pub spare_energy_only: bool,
 }
 
 /// How fast an activity runs under the given shortage ratios.
@@ -224,6 +228,7 @@ impl EconomyActivity {
             repeat: false,
             completed: 0,
             count: 1,
+            spare_energy_only: false,
         }
     }
 
@@ -245,6 +250,16 @@ impl EconomyActivity {
             repeat: false,
             completed: 0,
             count,
+            spare_energy_only: false,
+        }
+    }
+
+    /// `count` energy converters turning up to `demand` energy a second into `output` metal, only
+    /// from energy above the economy's [`Economy::conversion_floor`].
+    pub fn conversion(demand: Res, output: Res, count: u32) -> Self {
+        EconomyActivity {
+            spare_energy_only: true,
+            ..EconomyActivity::upkeep(demand, output, count)
         }
     }
 
@@ -298,6 +313,8 @@ pub enum EventKind {
     Empty(Resource),
     /// A stock fills up (income beyond storage is lost from here on).
     Full(Resource),
+    /// The energy stock reaches the converters' floor, from above or below.
+    ConversionFloor,
 }
 
 /// Stock values closer than this to 0 or to storage are snapped to it (avoids events a few ulps away).
@@ -317,6 +334,9 @@ pub struct Economy {
     next_id: u32,
     /// Resources lost because a stock was full (for diagnostics and tests).
     pub wasted: Res,
+    /// Share of the energy storage that converters leave alone (0: they draw like any upkeep).
+    /// Balanced Annihilation's rules convert only what is above 75%.
+    pub conversion_floor: f64,
     /// Reused buffer of the stepping functions.
     scratch: Flows,
 }
@@ -339,7 +359,16 @@ impl Economy {
             activities: Vec::new(),
             next_id: 0,
             wasted: Res::ZERO,
+            conversion_floor: 0.0,
             scratch: Flows::default(),
+        }
+    }
+
+    /// The same economy with converters leaving `share` of the energy storage alone.
+    pub fn with_conversion_floor(self, share: f64) -> Self {
+        Economy {
+            conversion_floor: share.clamp(0.0, 1.0),
+            ..self
         }
     }
 
@@ -426,10 +455,11 @@ impl Economy {
         let empty = (self.metal.current <= 0.0, self.energy.current <= 0.0);
         if empty.0 || empty.1 {
             // The running activities' rates, gathered once (on the stack for the usual handful).
+            let floor_on = self.conversion_floor > 0.0;
             let rows = self
                 .activities
                 .iter()
-                .filter(|a| !a.is_done())
+                .filter(|a| !a.is_done() && !(floor_on && a.spare_energy_only))
                 .map(|a| Row {
                     demand: a.demand,
                     output: a.output,
@@ -452,11 +482,38 @@ impl Economy {
         out.speed.clear();
         let mut income = self.income;
         let mut usage = Res::ZERO;
+        let mut converting = Res::ZERO;
+        let spare_only = |a: &EconomyActivity| self.conversion_floor > 0.0 && a.spare_energy_only;
         for a in &self.activities {
             let s = speed_at(a, ratio);
             out.speed.push(s);
+            if spare_only(a) {
+                converting += a.demand.scale(s);
+                continue;
+            }
             income += a.output.scale(s);
             usage += a.demand.scale(s);
+        }
+        // Converters run at full speed above the floor, not at all below it, and at the floor on
+        // what is spare: the energy stock then stays there.
+        let conversion = if converting.energy <= 0.0 {
+            1.0
+        } else {
+            let floor = self.conversion_floor * self.energy.storage;
+            if self.energy.current > floor + EPS {
+                1.0
+            } else if self.energy.current >= floor - EPS {
+                ((income.energy - usage.energy) / converting.energy).clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        };
+        for (a, s) in self.activities.iter().zip(out.speed.iter_mut()) {
+            if spare_only(a) {
+                *s *= conversion;
+                income += a.output.scale(*s);
+                usage += a.demand.scale(*s);
+            }
         }
         out.income = income;
         out.usage = usage;
@@ -486,6 +543,13 @@ impl Economy {
             }
         }
         let net = flows.net();
+        if self.conversion_floor > 0.0 && self.activities.iter().any(|a| a.spare_energy_only) {
+            let floor = self.conversion_floor * self.energy.storage;
+            let (current, n) = (self.energy.current, net.energy);
+            if (n < 0.0 && current > floor + EPS) || (n > 0.0 && current < floor - EPS) {
+                consider((floor - current) / n, EventKind::ConversionFloor);
+            }
+        }
         for r in Resource::ALL {
             let s = self.stock(r);
             let n = net.get(r);
@@ -570,6 +634,9 @@ impl Economy {
                 let s = self.stock_mut(r);
                 s.current = s.storage;
             }
+            EventKind::ConversionFloor => {
+                self.energy.current = self.conversion_floor * self.energy.storage;
+            }
         }
     }
 
@@ -638,6 +705,58 @@ mod tests {
     /// A kbot lab (650 M, `energy` E, 6500 work) built by a construction kbot (workertime 80).
     fn lab_construction(energy: f64) -> EconomyActivity {
         EconomyActivity::construction(Res::new(650.0, energy), 6500.0, 80.0)
+    }
+
+    /// `count` BA metal makers: 60 E/s into 1 M/s each, on spare energy only.
+    fn makers(count: u32) -> EconomyActivity {
+        let n = f64::from(count);
+        EconomyActivity::conversion(Res::new(0.0, 60.0 * n), Res::new(n, 0.0), count)
+    }
+
+    #[test]
+    fn converters_draw_only_the_energy_above_the_floor() {
+        // 1000 E of 1000 stored, 100 E/s in, two makers wanting 120 E/s, the floor at 75%.
+        let mut e =
+            economy((0.0, 1000.0), (1000.0, 1000.0), (0.0, 100.0)).with_conversion_floor(0.75);
+        e.add_activity(makers(2));
+        // Above the floor they run at full speed and the store drains 20 E/s to it.
+        let f = e.flows();
+        assert_eq!(f.speed, vec![1.0]);
+        assert!((f.income.metal - 2.0).abs() < 1e-12);
+        let (t, k) = e.next_event().unwrap();
+        assert_eq!(k, EventKind::ConversionFloor);
+        assert!((t - 12.5).abs() < 1e-9);
+        // At the floor they convert what is spare (100 of 120 E/s) and the store stays there.
+        e.advance(60.0);
+        assert!((e.energy.current - 750.0).abs() < 1e-6);
+        let f = e.flows();
+        assert!((f.speed[0] - 100.0 / 120.0).abs() < 1e-9);
+        assert!(f.net().energy.abs() < 1e-9);
+        // Metal: 2 M/s for 12.5 s, then 5/3 M/s.
+        assert!((e.metal.current - (25.0 + 47.5 * 100.0 / 60.0)).abs() < 1e-6);
+        // Another consumer takes the spare energy: they stop, and only it drains the store.
+        e.add_activity(EconomyActivity::upkeep(Res::new(0.0, 150.0), Res::ZERO, 1));
+        let f = e.flows();
+        assert_eq!(f.speed[0], 0.0);
+        assert!((f.net().energy + 50.0).abs() < 1e-9);
+        e.advance(5.0);
+        assert!((e.energy.current - 500.0).abs() < 1e-6);
+        // Below the floor with energy to spare again, they wait until the store is back at it.
+        e.remove_activity(e.activities().last().unwrap().0);
+        let f = e.flows();
+        assert_eq!(f.speed[0], 0.0);
+        let (t, k) = e.next_event().unwrap();
+        assert_eq!(k, EventKind::ConversionFloor);
+        assert!((t - 2.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn without_a_floor_converters_share_a_shortage_like_any_upkeep() {
+        let mut e = economy((0.0, 0.0), (1000.0, 1000.0), (0.0, 60.0));
+        e.add_activity(makers(2));
+        let f = e.flows();
+        assert!((f.ratio.energy - 0.5).abs() < 1e-12);
+        assert!((f.income.metal - 1.0).abs() < 1e-12);
     }
 
     #[test]

@@ -33,6 +33,10 @@ pub mod command_id {
     pub const RECLAIM: i32 = 90;
 }
 
+/// Share of the energy storage the game's rules leave to other uses before converters draw on it
+/// (Balanced Annihilation's energy-conversion rules: 75%, the default of its `mmLevel`).
+pub const CONVERSION_FLOOR: f64 = 0.75;
+
 /// How far beyond its weapon's reach an idle or fighting unit goes after an enemy it sees.
 const ENGAGE_MARGIN: f32 = 150.0;
 /// How far an idle unit strays from where it stopped to fight.
@@ -226,7 +230,8 @@ impl State {
             .map(|(i, &start)| Team {
                 id: i as i32,
                 start,
-                economy: Economy::new(stock, storage, Res::ZERO),
+                economy: Economy::new(stock, storage, Res::ZERO)
+                    .with_conversion_floor(CONVERSION_FLOOR),
                 events: Vec::new(),
                 commander: None,
                 commander_alive: false,

@@ -130,8 +130,8 @@ impl State {
         // The tide is constant; the wind is what blows now (see `State::set_wind`).
         let wind = self.wind.clamp(0.0, ty.def.wind_generator.max(0.0));
         let tidal = ty.def.tidal_generator.max(0.0) * self.map.tidal_strength.max(0.0);
-        // A converter turns its energy into metal whenever the team can pay the energy (the game's
-        // rules run converters only on spare energy; the world runs them like any upkeep).
+        // A converter turns energy into metal only from the spare energy above the team's
+        // conversion floor, as the game's rules run it (`Economy::conversion_floor`).
         let converted = ty.def.converted_metal().max(0.0) as f64;
         let converts = if converted > 0.0 {
             ty.def.converts_energy.max(0.0) as f64
@@ -155,7 +155,12 @@ impl State {
             ));
             let activity = if upkeep.metal > 0.0 || upkeep.energy > 0.0 {
                 // Output that needs upkeep runs at the speed the team can pay for.
-                Some(economy.add_activity(EconomyActivity::upkeep(upkeep, output, 1)))
+                let activity = if converts > 0.0 {
+                    EconomyActivity::conversion(upkeep, output, 1)
+                } else {
+                    EconomyActivity::upkeep(upkeep, output, 1)
+                };
+                Some(economy.add_activity(activity))
             } else {
                 economy.add_income(output);
                 None
