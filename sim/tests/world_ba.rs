@@ -283,3 +283,79 @@ fn the_combat_script_places_both_groups_and_the_larger_one_wins() {
     // the commanders at their starts were left out of it
     assert!(world.commander(0).is_some() && world.commander(1).is_some());
 }
+
+/// BA's tech 2 as the catalog finds it from the unit defs alone: the advanced labs and vehicle
+/// plants open it (their constructors build moho extractors), the hovercraft platform, which also
+/// needs a constructor, does not; and each factory's constructor is the one that builds the
+/// economy (not the advanced lab's fast assistant or the combat engineer).
+#[test]
+fn the_catalog_finds_bas_tech_two_from_the_unit_defs() {
+    let file = ba();
+    let catalog = file.catalog();
+    let id = |name: &str| file.def_named(name).unwrap_or_else(|| panic!("{name}")).id;
+    for lab in ["armalab", "armavp", "coralab", "coravp"] {
+        assert!(catalog.opens_tech_two(id(lab)), "{lab}");
+    }
+    for other in ["armlab", "armvp", "armhp", "corhp", "corlab"] {
+        assert!(!catalog.opens_tech_two(id(other)), "{other}");
+    }
+    for (factory, constructor) in [
+        ("armalab", "armack"),
+        ("armavp", "armacv"),
+        ("coralab", "corack"),
+        ("coravp", "coracv"),
+        ("armlab", "armck"),
+        ("corvp", "corcv"),
+    ] {
+        assert_eq!(
+            catalog.best_constructor(id(factory)),
+            Some(id(constructor)),
+            "{factory}"
+        );
+        assert_eq!(
+            catalog.is_advanced_constructor(id(constructor)),
+            catalog.opens_tech_two(id(factory)),
+            "{constructor}"
+        );
+    }
+    for helper in ["armfark", "consul", "armch"] {
+        assert!(!catalog.is_advanced_constructor(id(helper)), "{helper}");
+    }
+}
+
+/// With its economy grown, brAIIn builds a tech-2 factory and advanced constructors in BA.
+#[test]
+fn braiin_reaches_tech_two_in_ba() {
+    let file = ba();
+    let catalog = file.catalog();
+    let mut reached = 0;
+    for seed in [1, 2] {
+        let seats = vec![
+            Seat::from(PlayerKind::Braiin).with_side("armcom"),
+            Seat::from(PlayerKind::Scripted).with_side("corcom"),
+        ];
+        let config = WorldConfig::from_game_file(&file, seed, seats)
+            .unwrap()
+            .minutes(20.0);
+        let mut world = Simulation::new(config).unwrap();
+        world.run();
+        let summary = world.summary();
+        let built = &summary.teams[0].units_built;
+        let of = |test: &dyn Fn(braiin_ai::game::UnitDefId) -> bool| -> u32 {
+            built
+                .iter()
+                .filter(|(name, _)| file.def_named(name).is_some_and(|d| test(d.id)))
+                .map(|(_, &n)| n)
+                .sum()
+        };
+        let labs = of(&|d| catalog.opens_tech_two(d));
+        let constructors = of(&|d| catalog.is_advanced_constructor(d));
+        println!(
+            "seed {seed}: tech-2 factories {labs}, advanced constructors {constructors}: {built:?}"
+        );
+        if labs >= 1 && constructors >= 1 {
+            reached += 1;
+        }
+    }
+    assert!(reached >= 1, "no game reached tech 2");
+}

@@ -13,8 +13,10 @@ pub const MASK_FRAMES: i32 = 30 * 90;
 /// A candidate costing more metal than what we hold plus this many seconds of income is skipped
 /// while a cheaper one is possible.
 pub const AFFORD_SECONDS: f32 = 60.0;
-/// Metal income (per second) from which tech-2 factories are considered.
-pub const ADVANCED_METAL_INCOME: f32 = 12.0;
+/// Metal income (per second) from which tech-2 factories are considered. In BA against KAIK,
+/// a tech-2 lab started from 12 metal/s (minutes 8–10) cost the army its fights: 14 / 8 / 1 and
+/// 11 / 9 / 4 of the first 24 games where the tech-1 play won 24 / 7 / 1 of 32.
+pub const ADVANCED_METAL_INCOME: f32 = 25.0;
 /// Energy income (per second) needed with it.
 pub const ADVANCED_ENERGY_INCOME: f32 = 200.0;
 /// Factories of tech 1 we have before a tech-2 factory is considered.
@@ -134,6 +136,25 @@ pub fn advanced_time(world: &World, metal: &ResourceState, energy: &ResourceStat
         && energy.income >= ADVANCED_ENERGY_INCOME
 }
 
+/// Whether the first tech-2 factory is due: the economy carries one and none stands or is being
+/// built. It is then worth saving up for, as the first factory is: built as the metal comes, it
+/// would never be within reach of a store that the factories keep spending.
+pub fn advanced_due(world: &World, metal: &ResourceState, energy: &ResourceState) -> bool {
+    advanced_time(world, metal, energy)
+        && !factories_owned(world)
+            .keys()
+            .any(|&f| world.catalog.opens_tech_two(f))
+}
+
+/// Whether `builder` can build a tech-2 factory.
+pub fn builds_advanced_factory(world: &World, builder: UnitDefId) -> bool {
+    world
+        .catalog
+        .factory_options(builder)
+        .into_iter()
+        .any(|f| world.catalog.opens_tech_two(f))
+}
+
 /// The factories `builder` should consider, best first. A mix that fits the map: a type we do not
 /// have yet before a second of one we have; land factories first, ships once there is water by the
 /// base (first on a sea map), aircraft once two factories stand; tech-2 factories (those a
@@ -149,7 +170,7 @@ pub fn factory_candidates(
     let owned = factories_owned(world);
     let total: usize = owned.values().sum();
     let advanced = advanced_time(world, metal, energy);
-    let have_advanced = owned.keys().any(|&f| catalog.tech(f) > 0);
+    let have_advanced = owned.keys().any(|&f| catalog.opens_tech_two(f));
     let mut keyed: Vec<((u8, usize, u8), f32, UnitDefId)> = catalog
         .factory_options(builder)
         .into_iter()
@@ -157,7 +178,7 @@ pub fn factory_candidates(
         .filter(|&f| catalog.tech(f) == 0 || advanced)
         .filter_map(|f| catalog.def(f).map(|d| (f, d)))
         .map(|(f, d)| {
-            let tier = if catalog.tech(f) > 0 && !have_advanced {
+            let tier = if catalog.opens_tech_two(f) && !have_advanced {
                 0
             } else {
                 1
@@ -186,9 +207,17 @@ pub fn factory_candidates(
         .collect();
     keyed.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
     let candidates = keyed.into_iter().map(|(_, _, f)| f).collect();
-    // The first factory is always worth saving up for.
+    // The first factory is always worth saving up for, and so is the first tech-2 one.
     if total == 0 {
         candidates
+    } else if !have_advanced && advanced {
+        let (tech_two, tech_one): (Vec<_>, Vec<_>) = candidates
+            .into_iter()
+            .partition(|&f| catalog.opens_tech_two(f));
+        tech_two
+            .into_iter()
+            .chain(within_reach(world, tech_one, metal))
+            .collect()
     } else {
         within_reach(world, candidates, metal)
     }
@@ -607,7 +636,12 @@ mod tests {
             vec![UnitDefId(ba::KBOT_LAB), UnitDefId(ba::VEHICLE_PLANT)],
             "one of each stands: the cheaper again"
         );
-        let rich = factory_candidates(&world, builder, &rate(20.0), &rate(300.0));
+        let rich = factory_candidates(
+            &world,
+            builder,
+            &rate(ADVANCED_METAL_INCOME + 1.0),
+            &rate(300.0),
+        );
         assert_eq!(rich[0], UnitDefId(ba::ADV_KBOT_LAB), "{rich:?}");
     }
 

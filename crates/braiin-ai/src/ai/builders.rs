@@ -621,7 +621,8 @@ impl Builders {
 
     /// The rule's choice among the valid actions: a tower while fewer stand than the rule wants;
     /// energy when energy runs down or is gone; the first factory when its metal is at hand and the
-    /// metal income has begun; an extractor when metal is short or its income still low; energy
+    /// metal income has begun; the first tech-2 factory once the economy carries it; an extractor
+    /// when metal is short or its income still low; energy
     /// when the factories would drain it; else a factory. Where the choice cannot be built, the
     /// first of extractor, energy and factory that can, energy only while the store is less than
     /// [`ENERGY_AT_HAND`] full, no factory stands or our converters would turn it into metal;
@@ -637,12 +638,12 @@ impl Builders {
         {
             return BuildAction::Defence.index();
         }
-        let first_factory = build_choice::factories_owned(world).is_empty()
-            && !self.agents.values().any(|a| {
-                a.task
-                    .as_ref()
-                    .is_some_and(|t| t.kind == TaskKind::Action(BuildAction::Factory))
-            });
+        let factory_underway = self.agents.values().any(|a| {
+            a.task
+                .as_ref()
+                .is_some_and(|t| t.kind == TaskKind::Action(BuildAction::Factory))
+        });
+        let first_factory = build_choice::factories_owned(world).is_empty() && !factory_underway;
         let factories_energy_draw: f32 = world
             .own
             .values()
@@ -659,6 +660,9 @@ impl Builders {
             {
                 // No factory yet and the metal for one at hand: an army and constructors sooner are
                 // worth more than one more extractor first.
+                BuildAction::Factory
+            } else if build_choice::advanced_due(world, metal, energy) && !factory_underway {
+                // The economy carries tech 2: its factory before more of the same.
                 BuildAction::Factory
             } else if fullness(metal) < 0.3 || metal.income < OPENING_METAL_INCOME {
                 BuildAction::MetalExtractor

@@ -40,10 +40,11 @@ fn best_first(mut scored: Vec<(UnitDefId, f32)>) -> Vec<UnitDefId> {
     scored.into_iter().map(|(o, _)| o).collect()
 }
 
-/// Energy a type produces per second without conditions: its `energy_make` plus a negative upkeep
-/// (TA-like games often declare solar collectors as units that "use" negative energy).
+/// Energy a type produces per second without conditions: its `energy_make` less its upkeep. TA-like
+/// games often declare solar collectors as units that "use" negative energy; BA's advanced radar
+/// makes 18 and uses 18, and makes nothing.
 pub fn energy_output(def: &UnitDef) -> f32 {
-    def.energy_make + (-def.energy_upkeep).max(0.0)
+    (def.energy_make - def.energy_upkeep).max(0.0)
 }
 
 /// Energy a type is expected to produce on `map`: its unconditional output, plus the wind it can
@@ -149,6 +150,43 @@ impl Catalog {
     /// Whether a type needs an advanced (tech-2) builder or factory.
     pub fn is_advanced(&self, id: UnitDefId) -> bool {
         self.tech(id) >= ADVANCED
+    }
+
+    /// Whether a factory opens tech 2: construction units it makes build types that need an
+    /// advanced builder (BA's advanced labs, whose constructors build moho extractors and fusion
+    /// plants; not its hovercraft platform, which needs a constructor but whose constructors build
+    /// what the first ones do).
+    pub fn opens_tech_two(&self, factory: UnitDefId) -> bool {
+        self.tech(factory) > 0
+            && self.def(factory).is_some_and(|f| {
+                f.build_options.iter().any(|&unit| {
+                    self.is_mobile_builder(unit)
+                        && self
+                            .def(unit)
+                            .is_some_and(|u| self.builds_advanced_economy(u))
+                })
+            })
+    }
+
+    /// Whether a type is a mobile builder of the tech-2 economy (BA's advanced constructors).
+    pub fn is_advanced_constructor(&self, id: UnitDefId) -> bool {
+        self.is_mobile_builder(id)
+            && self
+                .def(id)
+                .is_some_and(|d| self.builds_advanced_economy(d))
+    }
+
+    /// Whether a builder builds an extractor, converter or factory of tech 2. An advanced lab's
+    /// fast assistant and combat engineer build other tech-2 types, and energy producers are no
+    /// sign: BA's advanced radar makes energy too.
+    fn builds_advanced_economy(&self, builder: &UnitDef) -> bool {
+        builder.build_options.iter().any(|&o| {
+            self.is_advanced(o)
+                && matches!(
+                    self.role(o),
+                    Role::MetalExtractor | Role::Converter | Role::Factory
+                )
+        })
     }
 
     pub fn len(&self) -> usize {
@@ -417,12 +455,16 @@ impl Catalog {
                 })
                 .count()
         };
+        // One that builds the tech-2 economy first: an advanced lab's fast assistant has the
+        // build power per cost, its advanced constructor the moho extractors and fusion plants.
+        let opens = |d: &UnitDef| self.builds_advanced_economy(d);
         self.defs_with_role(factory, Role::MobileBuilder)
             .filter(|(_, d)| economic(d) > 0)
             .max_by(|a, b| {
                 let power = |d: &UnitDef| d.worker_time / cost(d).max(1.0);
-                power(a.1)
-                    .total_cmp(&power(b.1))
+                opens(a.1)
+                    .cmp(&opens(b.1))
+                    .then(power(a.1).total_cmp(&power(b.1)))
                     .then(economic(a.1).cmp(&economic(b.1)))
                     .then(b.0.cmp(&a.0))
             })

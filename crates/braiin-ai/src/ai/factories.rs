@@ -93,13 +93,11 @@ impl Factories {
         {
             return constructor;
         }
-        if let Some(c) = constructor.filter(|&c| world.catalog.is_advanced(c)) {
+        if let Some(c) = constructor.filter(|&c| world.catalog.is_advanced_constructor(c)) {
             let advanced = world
                 .own
                 .values()
-                .filter(|u| {
-                    world.catalog.is_advanced(u.def) && world.catalog.is_mobile_builder(u.def)
-                })
+                .filter(|u| world.catalog.is_advanced_constructor(u.def))
                 .count();
             if advanced < ADVANCED_CONSTRUCTORS && !raided {
                 return Some(c);

@@ -32,6 +32,21 @@ pub(super) fn worth_it(
             if factories == 0 || fullness(metal) > 0.5 {
                 return true;
             }
+            // The tech-2 factory takes the place of one more of tech 1, and one factory is
+            // started at a time: a builder that cannot build it leaves the start to one that can.
+            if build_choice::advanced_due(world, metal, energy) {
+                let can = |d: UnitDefId| build_choice::builds_advanced_factory(world, d);
+                if can(def) {
+                    return fullness(energy) >= STARVED;
+                }
+                if world
+                    .own
+                    .values()
+                    .any(|u| world.catalog.is_mobile_builder(u.def) && can(u.def))
+                {
+                    return false;
+                }
+            }
             if fullness(energy) < STARVED {
                 return false;
             }

@@ -118,3 +118,83 @@ fn builders_reclaim_the_richest_wrecks_for_the_way_and_keep_off_armed_enemies() 
     let near = |p: &Pos| p.distance_2d(at) < 300.0;
     assert_eq!(reclaim_site(&game, &world, at, near), None);
 }
+
+#[test]
+fn the_first_tech_two_factory_is_offered_and_saved_up_for_once_the_economy_carries_it() {
+    use crate::ai::catalog::tests::{ba, ba_defs};
+    let mut game = FakeGame::new(ba_defs());
+    game.spawn(ba::KBOT_LAB, Pos::new(700.0, 0.0, 700.0), 0);
+    game.spawn(ba::VEHICLE_PLANT, Pos::new(900.0, 0.0, 700.0), 0);
+    let world = World::new(&game);
+    let builder = UnitDefId(ba::CON_KBOT);
+    let state = |current: f32, income: f32| ResourceState {
+        current,
+        income,
+        usage: income,
+        storage: 1000.0,
+    };
+    // The factories spend the metal as it comes: the store is near empty.
+    let rich_income = build_choice::ADVANCED_METAL_INCOME + 0.5;
+    let (poor, rich) = (state(20.0, 5.0), state(20.0, rich_income));
+    let energy = state(800.0, 300.0);
+    assert!(!build_choice::advanced_due(&world, &poor, &energy));
+    assert!(!worth_it(
+        &world,
+        builder,
+        BuildAction::Factory,
+        &poor,
+        &energy
+    ));
+    assert!(build_choice::advanced_due(&world, &rich, &energy));
+    assert!(worth_it(
+        &world,
+        builder,
+        BuildAction::Factory,
+        &rich,
+        &energy
+    ));
+    // Not within a minute's income, and still first: it is saved up for.
+    let candidates = build_choice::factory_candidates(&world, builder, &rich, &energy);
+    assert_eq!(
+        candidates.first(),
+        Some(&UnitDefId(ba::ADV_KBOT_LAB)),
+        "{candidates:?}"
+    );
+    assert!(!build_choice::affordable(
+        &world,
+        UnitDefId(ba::ADV_KBOT_LAB),
+        &rich
+    ));
+    // Never into an empty energy store.
+    assert!(!worth_it(
+        &world,
+        builder,
+        BuildAction::Factory,
+        &rich,
+        &state(10.0, 300.0)
+    ));
+    // The commander cannot build it, and a construction kbot of ours can: the commander starts no
+    // factory meanwhile (one factory is started at a time), even with the income for one.
+    let commander = UnitDefId(ba::COMMANDER);
+    let flush = state(20.0, 100.0);
+    assert!(worth_it(
+        &world,
+        commander,
+        BuildAction::Factory,
+        &flush,
+        &energy
+    ));
+    game.spawn(ba::CON_KBOT, Pos::new(600.0, 0.0, 600.0), 0);
+    let world = World::new(&game);
+    assert!(!worth_it(
+        &world,
+        commander,
+        BuildAction::Factory,
+        &flush,
+        &energy
+    ));
+    // Once one stands, another is no longer due.
+    game.spawn(ba::ADV_KBOT_LAB, Pos::new(1100.0, 0.0, 700.0), 0);
+    let world = World::new(&game);
+    assert!(!build_choice::advanced_due(&world, &rich, &energy));
+}
