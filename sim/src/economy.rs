@@ -455,11 +455,12 @@ impl Economy {
         let empty = (self.metal.current <= 0.0, self.energy.current <= 0.0);
         if empty.0 || empty.1 {
             // The running activities' rates, gathered once (on the stack for the usual handful).
-            let floor_on = self.conversion_floor > 0.0;
+            // Converters on spare energy take no part in a shortage: they only run above the floor.
+            let on_spare = |a: &EconomyActivity| self.conversion_floor > 0.0 && a.spare_energy_only;
             let rows = self
                 .activities
                 .iter()
-                .filter(|a| !a.is_done() && !(floor_on && a.spare_energy_only))
+                .filter(|a| !a.is_done() && !on_spare(a))
                 .map(|a| Row {
                     demand: a.demand,
                     output: a.output,
