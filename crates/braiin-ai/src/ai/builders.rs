@@ -622,8 +622,8 @@ impl Builders {
     /// The rule's choice among the valid actions: a tower while fewer stand than the rule wants;
     /// energy when energy runs down or is gone; the first factory when its metal is at hand and the
     /// metal income has begun; the first tech-2 factory once the economy carries it; an extractor
-    /// when metal is short or its income still low; energy
-    /// when the factories would drain it; else a factory. Where the choice cannot be built, the
+    /// when metal is short or its income still low; energy when the factories would drain it; else
+    /// a factory. Where the choice cannot be built, the
     /// first of extractor, energy and factory that can, energy only while the store is less than
     /// [`ENERGY_AT_HAND`] full, no factory stands or our converters would turn it into metal;
     /// help when nothing can be built.
