@@ -451,12 +451,12 @@ impl Economy {
 
     /// [`Economy::flows`] into a reused buffer.
     pub fn flows_into(&self, out: &mut Flows) {
+        // Converters on spare energy take no part in a shortage: they only run above the floor.
+        let on_spare = |a: &EconomyActivity| self.conversion_floor > 0.0 && a.spare_energy_only;
         let mut ratio = Res::new(1.0, 1.0);
         let empty = (self.metal.current <= 0.0, self.energy.current <= 0.0);
         if empty.0 || empty.1 {
             // The running activities' rates, gathered once (on the stack for the usual handful).
-            // Converters on spare energy take no part in a shortage: they only run above the floor.
-            let on_spare = |a: &EconomyActivity| self.conversion_floor > 0.0 && a.spare_energy_only;
             let rows = self
                 .activities
                 .iter()
@@ -484,11 +484,10 @@ impl Economy {
         let mut income = self.income;
         let mut usage = Res::ZERO;
         let mut converting = Res::ZERO;
-        let spare_only = |a: &EconomyActivity| self.conversion_floor > 0.0 && a.spare_energy_only;
         for a in &self.activities {
             let s = speed_at(a, ratio);
             out.speed.push(s);
-            if spare_only(a) {
+            if on_spare(a) {
                 converting += a.demand.scale(s);
                 continue;
             }
@@ -510,7 +509,7 @@ impl Economy {
             }
         };
         for (a, s) in self.activities.iter().zip(out.speed.iter_mut()) {
-            if spare_only(a) {
+            if on_spare(a) {
                 *s *= conversion;
                 income += a.output.scale(*s);
                 usage += a.demand.scale(*s);

@@ -444,6 +444,16 @@ impl Builders {
             .any(|(p, _)| p.distance_2d(site) < SITE_MATCH)
     }
 
+    /// Whether a builder (other than `other_than`) is on its way to start a factory.
+    fn starting_a_factory(&self, other_than: Option<UnitId>) -> bool {
+        self.agents.iter().any(|(&b, a)| {
+            Some(b) != other_than
+                && a.task
+                    .as_ref()
+                    .is_some_and(|t| t.kind == TaskKind::Action(BuildAction::Factory))
+        })
+    }
+
     /// Where each action would build, if it can at all and it is worth it; else why not.
     #[allow(clippy::too_many_arguments)]
     fn plans(
@@ -467,12 +477,7 @@ impl Builders {
             .collect();
         // One new factory at a time: builders sent to the same site would only get in each
         // other's way (the host makes the later ones assist, and their orders end unreported).
-        let factory_underway = self.agents.iter().any(|(&b, a)| {
-            b != builder
-                && a.task
-                    .as_ref()
-                    .is_some_and(|t| t.kind == TaskKind::Action(BuildAction::Factory))
-        });
+        let factory_underway = self.starting_a_factory(Some(builder));
         let mut plans = Vec::new();
         for &action in &BuildAction::ALL {
             let planned = match action {
@@ -638,11 +643,7 @@ impl Builders {
         {
             return BuildAction::Defence.index();
         }
-        let factory_underway = self.agents.values().any(|a| {
-            a.task
-                .as_ref()
-                .is_some_and(|t| t.kind == TaskKind::Action(BuildAction::Factory))
-        });
+        let factory_underway = self.starting_a_factory(None);
         let first_factory = build_choice::factories_owned(world).is_empty() && !factory_underway;
         let factories_energy_draw: f32 = world
             .own
