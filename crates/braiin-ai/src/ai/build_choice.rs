@@ -343,10 +343,25 @@ mod tests {
         let (mut game, cmd) = ba_game(land);
         game.map.metal_spots = vec![Pos::new(600.0, 0.0, 500.0), Pos::new(900.0, 0.0, 900.0)];
         game.metal.income = 5.5;
+        // The commander's own 25 energy a second and a full store carry the lab's build.
+        game.energy.income = 25.0;
         let _ai = first_frames(&mut game);
         assert_eq!(
             (game.build_orders()[0].0, first_build(&game).0),
             (cmd, UnitDefId(ba::KBOT_LAB))
+        );
+        // A store of 300 does not (300 + 25 × 21.5 s < 1,290): energy first.
+        let (mut game, cmd) = ba_game(land);
+        game.map.metal_spots = vec![Pos::new(600.0, 0.0, 500.0), Pos::new(900.0, 0.0, 900.0)];
+        game.metal.income = 5.5;
+        game.energy.income = 25.0;
+        game.energy.current = 300.0;
+        let _ai = first_frames(&mut game);
+        let (builder, def, _) = game.build_orders()[0];
+        assert_eq!(builder, cmd);
+        assert!(
+            [UnitDefId(ba::WIND), UnitDefId(ba::SOLAR)].contains(&def),
+            "{def:?}"
         );
         // Before any metal income, extractors first.
         let (mut game, _) = ba_game(land);
@@ -764,6 +779,39 @@ mod tests {
     /// Land within 1300 elmos of the commander at (500, 500), water 40 deep beyond.
     fn lake_far(p: Pos) -> f32 {
         water_if(p.distance_2d(Pos::new(500.0, 0.0, 500.0)) > 1300.0, 40.0)
+    }
+
+    /// Land within 900 elmos of the commander at (500, 500), water 40 deep beyond.
+    fn lake_near(p: Pos) -> f32 {
+        water_if(p.distance_2d(Pos::new(500.0, 0.0, 500.0)) > 900.0, 40.0)
+    }
+
+    #[test]
+    fn the_walk_to_a_site_counts_against_the_energy_built_there() {
+        // A tide that makes tidal generators the most energy per cost (45 per 160 against the
+        // solar's 20 per 150), in water 900 elmos off: the walk there takes the commander 24 s,
+        // the build 7, and the solar collector by the base is worth more.
+        let wind_tide = |game: &mut FakeGame| {
+            game.map.tidal_strength = 45.0;
+            game.map.min_wind = 4.0;
+            game.map.max_wind = 4.0;
+            game.energy.current = 10.0;
+        };
+        let (mut game, _) = ba_game(lake_near);
+        wind_tide(&mut game);
+        let _ai = first_frames(&mut game);
+        assert_eq!(first_build(&game).0, UnitDefId(ba::SOLAR));
+        // Standing by the water, the commander builds the tidal generator.
+        let (mut game, cmd) = ba_game(lake_near);
+        wind_tide(&mut game);
+        game.own.get_mut(&cmd).expect("commander").pos = Pos::new(1120.0, 0.0, 1120.0);
+        let _ai = first_frames(&mut game);
+        assert_eq!(
+            first_build(&game).0,
+            UnitDefId(ba::TIDAL),
+            "{:?}",
+            game.build_orders()
+        );
     }
 
     #[test]

@@ -548,7 +548,11 @@ impl Builders {
                 self.out_of_work_at = Some(frame);
             }
         }
-        let wanted = self.rule_choice(world, &now, &valid);
+        let factory_target = plans[BuildAction::Factory.index()]
+            .as_ref()
+            .ok()
+            .map(|&(target, _)| target);
+        let wanted = self.rule_choice(world, &now, &valid, (def, factory_target));
         self.rule_now = BuildAction::ALL[wanted];
         let state = self.state_now();
         let action = BuildAction::ALL[self.choose(state, &valid, wanted)];
@@ -625,8 +629,9 @@ impl Builders {
     }
 
     /// The rule's choice among the valid actions: a tower while fewer stand than the rule wants;
-    /// energy when energy runs down or is gone; the first factory when its metal is at hand and the
-    /// metal income has begun; the first tech-2 factory once the economy carries it; an extractor
+    /// energy when energy runs down or is gone; the first factory when its metal is at hand, the
+    /// metal income has begun and the energy store and income carry its build (else energy
+    /// first); the first tech-2 factory once the economy carries it; an extractor
     /// when metal is short or its income still low; energy when the factories would drain it; else
     /// a factory. Where the choice cannot be built, the
     /// first of extractor, energy and factory that can, energy only while the store is less than
@@ -637,6 +642,7 @@ impl Builders {
         world: &World,
         (metal, energy): &(ResourceState, ResourceState),
         valid: &[usize],
+        (builder, factory): (UnitDefId, Option<UnitDefId>),
     ) -> usize {
         if valid.contains(&BuildAction::Defence.index())
             && self.defences_had(world) < self.defences_wanted(world)
@@ -660,8 +666,17 @@ impl Builders {
                 && metal.income >= FIRST_FACTORY_INCOME
             {
                 // No factory yet and the metal for one at hand: an army and constructors sooner are
-                // worth more than one more extractor first.
-                BuildAction::Factory
+                // worth more than one more extractor first, once there is the energy to build it.
+                // Begun on a store that cannot carry it, it ran the store dry, and everything after
+                // it waited on the commander's own energy (BA in the world: the first energy
+                // building came 40 s after the lab).
+                if factory.map_or(true, |f| {
+                    rules::energy_carries_build(world, builder, f, energy)
+                }) {
+                    BuildAction::Factory
+                } else {
+                    BuildAction::EnergyBuilding
+                }
             } else if build_choice::advanced_due(world, metal, energy) && !factory_underway {
                 // The economy carries tech 2: its factory before more of the same.
                 BuildAction::Factory

@@ -2,6 +2,7 @@
 //! or a factory), the site search with the factories' exit lanes kept free, and facing.
 
 use super::*;
+use crate::ai::catalog::{cost, expected_energy};
 use crate::game::Feature;
 
 /// Metal and energy now (zeros if the host cannot tell).
@@ -176,7 +177,7 @@ pub(super) fn plan(
                 return Err("builds no energy building this map powers".into());
             }
             let near = towards(world.base(), at, 0.5);
-            first_site(game, world, def, candidates, cx, |target| {
+            let search = |target| {
                 if catalog.def(target).is_some_and(|d| d.needs_geo) {
                     let vent = world
                         .map
@@ -188,7 +189,21 @@ pub(super) fn plan(
                 } else {
                     (build_choice::search_centre(world, target, near), 800.0)
                 }
-            })
+            };
+            // Of the best few with a site, the one that makes the most energy per cost, less for
+            // a long walk there: a tidal generator in a lake 900 elmos off had the BA commander
+            // walking three times as long as it built.
+            let sites = placeable_sites(game, world, def, candidates, cx, search, ENERGY_SITES)?;
+            let value = |&(target, site): &(UnitDefId, Pos)| {
+                catalog.def(target).map_or(0.0, |d| {
+                    expected_energy(d, &world.map) / cost(d).max(1.0)
+                        * walk_worth(world, def, at, site)
+                })
+            };
+            Ok(sites
+                .into_iter()
+                .max_by(|a, b| value(a).total_cmp(&value(b)))
+                .expect("placeable_sites returns at least one site"))
         }
         BuildAction::Factory => {
             let candidates = build_choice::factory_candidates(world, def, cx.metal, cx.energy);
@@ -278,6 +293,51 @@ fn first_site(
     cx: &mut PlanContext,
     search: impl Fn(UnitDefId) -> (Pos, f32),
 ) -> Result<(UnitDefId, Pos), String> {
+    placeable_sites(game, world, builder, candidates, cx, search, 1)
+        .map(|mut sites| sites.remove(0))
+}
+
+/// Energy buildings weighed against each other with their sites (each one more site search).
+const ENERGY_SITES: usize = 3;
+
+/// A walk of up to this many seconds costs a building nothing: the base is that close...
+const WALK_FREE: f32 = 10.0;
+/// ...and this many seconds more halve what a building there is worth.
+const WALK_HALVES_WORTH: f32 = 10.0;
+
+/// What a site is worth to `builder` at `at` for the walk there (to within build distance): 1 up
+/// to [`WALK_FREE`] seconds away, half at [`WALK_HALVES_WORTH`] seconds more. Sites about the base
+/// keep the types' own order: a discount for every second had BA's commander build solar
+/// collectors (155 metal) instead of wind generators (37) whose site was a few seconds farther,
+/// where metal was what ran short (its first lab came 5-7 s later; against KAIK it lost 10 of 32
+/// games where the build before had lost 2).
+fn walk_worth(world: &World, builder: UnitDefId, at: Pos, site: Pos) -> f32 {
+    let Some(b) = world.catalog.def(builder) else {
+        return 1.0;
+    };
+    let walk_distance = (at.distance_2d(site) - b.build_distance).max(0.0);
+    if walk_distance == 0.0 {
+        return 1.0;
+    }
+    if b.speed <= 0.0 {
+        return 0.0;
+    }
+    let beyond = (walk_distance / b.speed - WALK_FREE).max(0.0);
+    1.0 / (1.0 + beyond / WALK_HALVES_WORTH)
+}
+
+/// Up to `limit` of `candidates` (best first) with a site `builder` may build on, in their order;
+/// the rules of [`first_site`], and an error saying why each was passed over when none has one.
+fn placeable_sites(
+    game: &dyn Game,
+    world: &World,
+    builder: UnitDefId,
+    candidates: Vec<UnitDefId>,
+    cx: &mut PlanContext,
+    search: impl Fn(UnitDefId) -> (Pos, f32),
+    limit: usize,
+) -> Result<Vec<(UnitDefId, Pos)>, String> {
+    let mut found = Vec::new();
     let name = |d: UnitDefId| {
         world
             .catalog
@@ -298,14 +358,23 @@ fn first_site(
                     name(target)
                 ));
             }
-            Some(p) => return Ok((target, p)),
+            Some(p) => {
+                found.push((target, p));
+                if found.len() >= limit {
+                    break;
+                }
+            }
             None => {
                 cx.masks.mask(target, cx.frame);
                 why.push(format!("no placeable site for {}", name(target)));
             }
         }
     }
-    Err(why.join(", "))
+    if found.is_empty() {
+        Err(why.join(", "))
+    } else {
+        Ok(found)
+    }
 }
 
 /// The commander builds energy and factories at most this far from the base: a tidal site in a

@@ -51,6 +51,25 @@ pub(super) fn energy_becomes_metal(
         && energy_share < CONVERT_ENERGY_FULL
 }
 
+/// Whether the energy store and income carry `builder`'s build of `target` at full speed: what is
+/// stored plus what comes in over the build time covers its energy cost. A build the store
+/// cannot carry starves, and with it every other consumer, until it is done.
+pub(super) fn energy_carries_build(
+    world: &World,
+    builder: UnitDefId,
+    target: UnitDefId,
+    energy: &ResourceState,
+) -> bool {
+    let (Some(b), Some(t)) = (world.catalog.def(builder), world.catalog.def(target)) else {
+        return true;
+    };
+    if b.worker_time <= 0.0 {
+        return true;
+    }
+    let seconds = t.build_time / b.worker_time;
+    energy.current + energy.income.max(0.0) * seconds >= t.energy_cost
+}
+
 impl Builders {
     /// Towers wanted now: none before enemies were seen, then one per three factories and
     /// extractors.
