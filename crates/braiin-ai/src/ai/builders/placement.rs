@@ -200,9 +200,10 @@ pub(super) fn plan(
                         * walk_worth(world, def, at, site)
                 })
             };
+            // On a tie the better ranked, as when only the first was searched.
             Ok(sites
                 .into_iter()
-                .max_by(|a, b| value(a).total_cmp(&value(b)))
+                .reduce(|best, s| if value(&s) > value(&best) { s } else { best })
                 .expect("placeable_sites returns at least one site"))
         }
         BuildAction::Factory => {
@@ -213,9 +214,8 @@ pub(super) fn plan(
             // Factories go between the base and the map centre, so their units come out forwards.
             let centre = Pos::new(world.map.width / 2.0, 0.0, world.map.height / 2.0);
             let near = towards(world.base(), centre, 0.15);
-            first_site(game, world, def, candidates, cx, |target| {
-                (build_choice::search_centre(world, target, near), 1200.0)
-            })
+            let search = |target| (build_choice::search_centre(world, target, near), 1200.0);
+            placeable_sites(game, world, def, candidates, cx, search, 1).map(|sites| sites[0])
         }
         BuildAction::Defence | BuildAction::Assist => {
             Err(format!("{} is planned by the builders", action.name()))
@@ -281,22 +281,6 @@ pub(super) fn reclaim_site(
         })
 }
 
-/// The first of `candidates` (best first) that `builder` may build somewhere: each not masked is
-/// searched around the centre and within the radius `search` gives; a type with no placeable site
-/// is masked (so the next best is tried for a while), one placeable only out of the commander's
-/// reach is passed over. The error says why each was passed over.
-fn first_site(
-    game: &dyn Game,
-    world: &World,
-    builder: UnitDefId,
-    candidates: Vec<UnitDefId>,
-    cx: &mut PlanContext,
-    search: impl Fn(UnitDefId) -> (Pos, f32),
-) -> Result<(UnitDefId, Pos), String> {
-    placeable_sites(game, world, builder, candidates, cx, search, 1)
-        .map(|mut sites| sites.remove(0))
-}
-
 /// Energy buildings weighed against each other with their sites (each one more site search).
 const ENERGY_SITES: usize = 3;
 
@@ -309,7 +293,7 @@ const WALK_HALVES_WORTH: f32 = 10.0;
 /// to [`WALK_FREE`] seconds away, half at [`WALK_HALVES_WORTH`] seconds more. Sites about the base
 /// keep the types' own order: a discount for every second had BA's commander build solar
 /// collectors (155 metal) instead of wind generators (37) whose site was a few seconds farther,
-/// where metal was what ran short (its first lab came 5-7 s later; against KAIK it lost 10 of 32
+/// where metal was what ran short (its first lab came 5-8 s later; against KAIK it lost 10 of 32
 /// games where the build before had lost 2).
 fn walk_worth(world: &World, builder: UnitDefId, at: Pos, site: Pos) -> f32 {
     let Some(b) = world.catalog.def(builder) else {
@@ -326,8 +310,11 @@ fn walk_worth(world: &World, builder: UnitDefId, at: Pos, site: Pos) -> f32 {
     1.0 / (1.0 + beyond / WALK_HALVES_WORTH)
 }
 
-/// Up to `limit` of `candidates` (best first) with a site `builder` may build on, in their order;
-/// the rules of [`first_site`], and an error saying why each was passed over when none has one.
+/// Up to `limit` of `candidates` (best first) with a site `builder` may build on, in their order:
+/// each not masked is searched around the centre and within the radius `search` gives; a type with
+/// no placeable site is masked (so the next best is tried for a while), one placeable only out of
+/// the commander's reach is passed over. When none has a site, the error says why each was passed
+/// over.
 fn placeable_sites(
     game: &dyn Game,
     world: &World,
