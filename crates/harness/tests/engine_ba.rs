@@ -171,7 +171,7 @@ fn braiin_beats_nullai_in_ba_within_20_minutes() {
 }
 
 #[test]
-#[ignore = "the bar is not met yet: in the later series of docs/results.md the current library had KAIK's metal at 10 minutes in 75 of 106 games that reached 10 minutes, and this test's own game passed 14 of 16 times; run with --ignored"]
+#[ignore = "the bar is not met yet: in the 96 games against KAIK of docs/results.md (\"The first lab's energy\") the current library had KAIK's metal at 10 minutes in 62 of the 74 that reached 10 minutes; run with --ignored"]
 fn braiin_holds_its_own_against_kaik_in_ba() {
     let Some(game) = ba() else { return };
     let summary = braiin_against(&game, "KAIK", 2);
