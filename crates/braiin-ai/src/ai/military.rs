@@ -41,11 +41,6 @@ const MANUAL_FIRE_ENERGY: f32 = 800.0;
 const ROUND: Every = every(60, 10);
 /// More attack groups than this are not formed; new units reinforce the smallest.
 const MAX_GROUPS: usize = 2;
-/// Units the first attack group waits for. Four rather than six: the first pressure comes sooner,
-/// and a group too small for what it meets makes the next one bigger (see [`grown`]). In the world
-/// on the same held-out seeds, four won more against every opponent on both games (see
-/// docs/results.md, "The first attack with four units").
-const FIRST_ATTACK_SIZE: usize = 4;
 /// Attack groups never wait for more units than this.
 const MAX_ATTACK_SIZE: usize = 40;
 /// When each attack group's size, place and target are written to the debug log.
@@ -101,7 +96,7 @@ impl Military {
             selector,
             forming: Vec::new(),
             groups: Vec::new(),
-            attack_size: FIRST_ATTACK_SIZE,
+            attack_size: 6,
             commander_held_until: 0,
             commander_retreating_until: 0,
             commander_checked: 0,
